@@ -1,0 +1,37 @@
+#pragma once
+/**
+ * @file
+ * Parameter-file interface of the materials: declaration, parsing with
+ * validation, and writing a material section back.
+ *
+ * A material section (any subsection name, e.g. "Material") looks like
+ *
+ *   subsection Material
+ *     set Law             = micropolar hypoplastic
+ *     set Internal length = 1.0        # [mm]
+ *     subsection Micropolar hypoplastic
+ *       set Constants given as    = triaxial quantities   # or: C1 to C4
+ *       set Stiffness ratio       = 200   # E_i/|sigma_c| [-]
+ *       set Friction angle        = 35    # [deg]
+ *       set Dilatancy angle       = 10    # [deg]
+ *       set Initial Poisson ratio = 0.2   # [-]
+ *       set C1 = -55.56 ...               # used with "C1 to C4"
+ *     end
+ *   end
+ */
+
+#include "material/calibration.h"
+
+#include <iosfwd>
+#include <string>
+
+namespace cosserat::material
+{
+/// Text of a material section for the law "micropolar hypoplastic" with
+/// the constants given as C1..C4 (and the triaxial quantities they came
+/// from as comments), ready to paste into a parameter file.
+std::string hypoplastic_material_section(const std::string& section_name,
+                                         const HypoplasticConstants& constants,
+                                         const TriaxialQuantities& origin,
+                                         double internal_length);
+} // namespace cosserat::material
