@@ -35,3 +35,29 @@ std::string hypoplastic_material_section(const std::string& section_name,
                                          const TriaxialQuantities& origin,
                                          double internal_length);
 } // namespace cosserat::material
+
+#include "material/material_point.h"
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <memory>
+
+namespace cosserat::material
+{
+/// What a material section defines besides the law itself.
+struct MaterialSection
+{
+  std::string law_name;
+  double internal_length = 1.0;    ///< [mm]
+  double initial_void_ratio = 0.6; ///< [-]
+  std::shared_ptr<const MaterialLaw> law;
+};
+
+/// Declare the entries of a material section; call inside the section.
+void declare_material_section(dealii::ParameterHandler& prm);
+
+/// Parse a material section (call inside it) and build its law. Throws
+/// InputError naming "@p section_path/Entry" on bad values.
+MaterialSection parse_material_section(dealii::ParameterHandler& prm,
+                                       const std::string& section_path);
+} // namespace cosserat::material

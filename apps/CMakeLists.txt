@@ -1,0 +1,3 @@
+add_executable(cosserat-point cosserat_point.cc)
+target_link_libraries(cosserat-point cosserat_point)
+cosserat_setup_target(cosserat-point)

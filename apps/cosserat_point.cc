@@ -1,0 +1,246 @@
+// cosserat-point: calibration and element tests of one material point.
+#include "common/input_error.h"
+#include "common/parameter_file.h"
+#include "material/calibration.h"
+#include "point/element_test_output.h"
+#include "point/element_test_parameters.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace
+{
+using namespace cosserat;
+
+const char* usage =
+    "usage:\n"
+    "  cosserat-point calibrate --E E_over_sigma_c --phi DEG --psi DEG --nu NU [--csv]\n"
+    "      C1..C4 of eq. 3.27 from a triaxial compression test (eq. 3.43)\n"
+    "  cosserat-point run FILE.prm [--set \"Subsection/Entry=value\"]...\n"
+    "      drive one material point along the path in FILE.prm\n"
+    "  cosserat-point parameters\n"
+    "      print all parameters of 'run' with their defaults and documentation\n";
+
+double number_argument(const std::string& name, const std::string& text)
+{
+  try
+  {
+    std::size_t used = 0;
+    const double x = std::stod(text, &used);
+    if (used == text.size() && std::isfinite(x))
+      return x;
+  }
+  catch (const std::exception&)
+  {
+  }
+  throw InputError("argument " + name + " = '" + text + "' is not a finite number");
+}
+
+int calibrate_command(const std::vector<std::string>& args)
+{
+  material::TriaxialQuantities q;
+  bool csv = false;
+  bool seen[4] = {false, false, false, false};
+  for (std::size_t i = 0; i < args.size(); ++i)
+  {
+    const std::string& a = args[i];
+    if (a == "--csv")
+    {
+      csv = true;
+      continue;
+    }
+    const std::vector<std::string> names = {"--E", "--phi", "--psi", "--nu"};
+    const auto it = std::find(names.begin(), names.end(), a);
+    if (it == names.end())
+      throw InputError("unknown argument '" + a + "'; allowed: --E --phi --psi --nu --csv");
+    if (i + 1 >= args.size())
+      throw InputError("argument " + a + " needs a value");
+    const double x = number_argument(a, args[++i]);
+    const auto k = it - names.begin();
+    seen[k] = true;
+    (k == 0 ? q.stiffness_ratio
+            : k == 1 ? q.friction_angle : k == 2 ? q.dilatancy_angle : q.poisson_ratio) = x;
+  }
+  const char* names[4] = {"--E", "--phi", "--psi", "--nu"};
+  for (int k = 0; k < 4; ++k)
+    if (!seen[k])
+      throw InputError(std::string("argument ") + names[k] + " is missing");
+  std::string problem = material::check_triaxial_quantities(q);
+  if (!problem.empty())
+  {
+    // name the command-line argument that holds the bad value
+    const char* arg = problem.rfind("stiffness", 0) == 0  ? "--E"
+                      : problem.rfind("friction", 0) == 0 ? "--phi"
+                      : problem.rfind("dilatancy", 0) == 0 ? "--psi"
+                                                           : "--nu";
+    throw InputError(std::string("argument ") + arg + ": " + problem);
+  }
+  const auto c = material::calibrate(q);
+  if (csv)
+  {
+    std::cout << "C1,C2,C3,C4\n"
+              << std::setprecision(10) << c.C1 << ',' << c.C2 << ',' << c.C3 << ',' << c.C4
+              << '\n';
+  }
+  else
+  {
+    std::cout << "Calibration from E_i/|sigma_c| = " << q.stiffness_ratio
+              << ", phi = " << q.friction_angle << " deg, psi = " << q.dilatancy_angle
+              << " deg, nu_i = " << q.poisson_ratio << "\n"
+              << "  R_f = sigma_1/sigma_3 at failure = "
+              << material::failure_stress_ratio(q.friction_angle) << "\n"
+              << std::fixed << std::setprecision(4) << "  C1 = " << c.C1 << "\n  C2 = " << c.C2
+              << "\n  C3 = " << c.C3 << "\n  C4 = " << c.C4 << "\n";
+  }
+  return 0;
+}
+
+void declare(dealii::ParameterHandler& prm) { point::ElementTestParameters::declare_parameters(prm); }
+
+int run_command(const std::vector<std::string>& args)
+{
+  std::string file;
+  std::vector<std::string> overrides;
+  for (std::size_t i = 0; i < args.size(); ++i)
+  {
+    if (args[i] == "--set")
+    {
+      if (i + 1 >= args.size())
+        throw InputError("--set needs an argument \"Subsection/Entry=value\"");
+      overrides.push_back(args[++i]);
+    }
+    else if (file.empty())
+      file = args[i];
+    else
+      throw InputError("unexpected argument '" + args[i] + "'");
+  }
+  if (file.empty())
+    throw InputError("run needs a parameter file");
+
+  dealii::ParameterHandler prm;
+  declare(prm);
+  parse_parameter_file(prm, file);
+  apply_overrides(prm, overrides);
+  point::ElementTestParameters par;
+  try
+  {
+    par.parse_parameters(prm);
+  }
+  catch (const InputError& e)
+  {
+    throw InputError("in parameter file '" + file + "': " + e.what());
+  }
+  const auto programme = par.programme();
+
+  namespace fs = std::filesystem;
+  const fs::path dir(par.output_directory);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec)
+    throw InputError("cannot create output directory '" + dir.string() + "': " + ec.message());
+  write_used_parameters(prm, (dir / "used_parameters.prm").string());
+
+  std::cout << "cosserat-point: " << par.test_type_name << " with law '"
+            << par.material.law_name << "', l = " << par.material.internal_length
+            << " mm, sigma_c = " << par.confining_stress << " kPa\n";
+  unsigned int total = 0;
+  for (const auto& s : programme.stages)
+    total += std::max(1u, s.n_increments);
+  std::cout << "  " << programme.stages.size() << " stage(s), " << total << " increments\n";
+
+  const auto t0 = std::chrono::steady_clock::now();
+  unsigned int next_report = 0;
+  auto progress = [&](unsigned int done, unsigned int n) {
+    if (done * 10 >= next_report * n && n >= 100)
+    {
+      const double s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double eta = done > 0 ? s * (n - done) / done : 0.0;
+      std::cout << "  " << std::setw(3) << (100 * done) / n << "%  increment " << done << "/"
+                << n << "  elapsed " << std::fixed << std::setprecision(2) << s
+                << " s  remaining ~" << eta << " s\n"
+                << std::defaultfloat << std::flush;
+      ++next_report;
+    }
+  };
+  std::vector<point::ResponseRow> rows;
+  try
+  {
+    rows = point::run_element_test(*par.material.law, programme, progress);
+  }
+  catch (const point::ElementTestError& e)
+  {
+    std::cerr << "cosserat-point: error: " << e.what() << "\n";
+    return 3;
+  }
+  const std::string csv = (dir / "response.csv").string();
+  point::write_csv(rows, csv);
+  const auto last = point::derived_quantities(rows.back());
+  double peak = 0;
+  for (const auto& r : rows)
+    peak = std::max(peak, point::derived_quantities(r).stress_ratio);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << std::setprecision(6) << "  done in " << seconds << " s\n"
+            << "  final: eps_axial = " << last.eps_axial << ", eps_vol = " << last.eps_vol
+            << ", sigma_1 = " << last.sigma_1 << " kPa, sigma_3 = " << last.sigma_3
+            << " kPa, sigma_1/sigma_3 = " << last.stress_ratio << " (peak " << peak << ")\n"
+            << "  wrote " << csv << "\n";
+  if (par.plot)
+  {
+    const std::string png = (dir / "response.png").string();
+    if (point::plot_stress_ratio_and_volume(csv, png, par.test_type_name,
+                                            !par.mixed &&
+                                                par.test_type == point::TestType::simple_shear))
+      std::cout << "  wrote " << png << "\n";
+    else
+      std::cout << "  gnuplot not found: wrote the script " << (dir / "response.gp").string()
+                << " but no PNG\n";
+  }
+  std::cout << "  parameters used: " << (dir / "used_parameters.prm").string() << "\n";
+  return 0;
+}
+} // namespace
+
+int main(int argc, char** argv)
+{
+  std::vector<std::string> args(argv + 1, argv + argc);
+  try
+  {
+    if (args.empty() || args[0] == "--help" || args[0] == "-h")
+    {
+      std::cout << usage;
+      return args.empty() ? 2 : 0;
+    }
+    const std::string command = args[0];
+    args.erase(args.begin());
+    if (command == "calibrate")
+      return calibrate_command(args);
+    if (command == "run")
+      return run_command(args);
+    if (command == "parameters")
+    {
+      dealii::ParameterHandler prm;
+      declare(prm);
+      prm.print_parameters(std::cout, dealii::ParameterHandler::PRM);
+      return 0;
+    }
+    throw InputError("unknown command '" + command + "'\n" + usage);
+  }
+  catch (const InputError& e)
+  {
+    std::cerr << "cosserat-point: error: " << e.what() << "\n";
+    return 2;
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << "cosserat-point: error: " << cosserat::deal_ii_message(e) << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,32 @@
+#pragma once
+/**
+ * @file
+ * Reading deal.II parameter files with user-readable errors, command-line
+ * overrides, and writing back the parameters used.
+ */
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <string>
+#include <vector>
+
+namespace cosserat
+{
+/**
+ * Parse @p file into @p prm (whose entries are declared). Unknown or
+ * malformed entries, unknown subsections and a missing file raise an
+ * InputError naming the file, the line and the entry.
+ */
+void parse_parameter_file(dealii::ParameterHandler& prm, const std::string& file);
+
+/// Apply overrides of the form "Subsection/Sub/Entry=value"; a bad path or
+/// value raises an InputError naming the override.
+void apply_overrides(dealii::ParameterHandler& prm, const std::vector<std::string>& overrides);
+
+/// Write the parameters in @p prm to @p path in .prm format.
+void write_used_parameters(const dealii::ParameterHandler& prm, const std::string& path);
+
+/// Run @p parse (which reads entries from @p prm), turning deal.II's
+/// exceptions into an InputError that names @p file.
+std::string deal_ii_message(const std::exception& e);
+} // namespace cosserat

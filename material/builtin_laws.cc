@@ -1,0 +1,150 @@
+// Registration of the laws shipped with the project.
+#include "common/input_error.h"
+#include "material/elastic_law.h"
+#include "material/hypoplastic_law.h"
+#include "material/law_registry.h"
+
+#include <deal.II/base/patterns.h>
+
+#include <sstream>
+
+using dealii::ParameterHandler;
+namespace Patterns = dealii::Patterns;
+
+namespace cosserat::material
+{
+namespace
+{
+void declare_hypoplastic_constants(ParameterHandler& prm)
+{
+  prm.declare_entry("Constants given as", "triaxial quantities",
+                    Patterns::Selection("triaxial quantities|C1 to C4"),
+                    "How the constants of eq. 3.27 are given: calibrated at start-up from "
+                    "the four triaxial quantities below (eq. 3.43), or directly as C1..C4.");
+  prm.declare_entry("Stiffness ratio", "200", Patterns::Double(),
+                    "Initial Young's modulus over the cell pressure, E_i/|sigma_c| [-].");
+  prm.declare_entry("Friction angle", "35", Patterns::Double(),
+                    "Peak friction angle phi [degrees], in (0, 90).");
+  prm.declare_entry("Dilatancy angle", "10", Patterns::Double(),
+                    "Dilatancy angle psi at failure [degrees], in (-90, 90).");
+  prm.declare_entry("Initial Poisson ratio", "0.2", Patterns::Double(),
+                    "Initial Poisson ratio nu_i = -eps3_rate/eps1_rate [-], in [0, 0.5).");
+  for (const char* c : {"C1", "C2", "C3", "C4"})
+    prm.declare_entry(c, "0", Patterns::Double(),
+                      std::string("Constant ") + c +
+                          " of eq. 3.27 [-], used when 'Constants given as' is 'C1 to C4'.");
+}
+
+HypoplasticConstants parse_hypoplastic_constants(ParameterHandler& prm,
+                                                 const std::string& where)
+{
+  if (prm.get("Constants given as") == "C1 to C4")
+  {
+    HypoplasticConstants c{prm.get_double("C1"), prm.get_double("C2"), prm.get_double("C3"),
+                           prm.get_double("C4")};
+    for (auto [name, v] : {std::pair{"C1", c.C1}, {"C2", c.C2}, {"C3", c.C3}, {"C4", c.C4}})
+      require_finite(where + "/" + name, v);
+    if (!(c.C1 < 0))
+      throw_bad_entry(where + "/C1", prm.get("C1"),
+                      "negative (C1 tr T is the stiffness; compression is negative)");
+    return c;
+  }
+  TriaxialQuantities q;
+  q.stiffness_ratio = prm.get_double("Stiffness ratio");
+  q.friction_angle = prm.get_double("Friction angle");
+  q.dilatancy_angle = prm.get_double("Dilatancy angle");
+  q.poisson_ratio = prm.get_double("Initial Poisson ratio");
+  const std::string problem = check_triaxial_quantities(q);
+  if (!problem.empty())
+    throw InputError("in subsection '" + where + "': " + problem);
+  return calibrate(q);
+}
+
+void declare_void_ratio_dependence(ParameterHandler& prm)
+{
+  prm.declare_entry("Critical void ratio", "0.8", Patterns::Double(),
+                    "Critical void ratio e_c of eqs. 4.30-4.31 [-].");
+  prm.declare_entry("Minimum void ratio", "0.5", Patterns::Double(),
+                    "Minimum void ratio e_min of eqs. 4.30-4.31 [-], below e_c.");
+  prm.declare_entry("a", "0.5", Patterns::Double(),
+                    "Value a of the factor (1-a)(e-e_min)/(e_c-e_min)+a at e = e_min [-].");
+}
+
+std::unique_ptr<MaterialLaw> create_hypoplastic(ParameterHandler& prm,
+                                                const CommonLawParameters& common)
+{
+  const std::string where = common.section + "/Micropolar hypoplastic";
+  return std::make_unique<MicropolarHypoplasticLaw>(parse_hypoplastic_constants(prm, where),
+                                                    common.internal_length, common.controls);
+}
+
+std::unique_ptr<MaterialLaw> create_void_ratio_hypoplastic(ParameterHandler& prm,
+                                                           const CommonLawParameters& common)
+{
+  const std::string where = common.section + "/Micropolar hypoplastic void ratio";
+  const auto constants = parse_hypoplastic_constants(prm, where);
+  VoidRatioDependence vr;
+  vr.critical_void_ratio = prm.get_double("Critical void ratio");
+  vr.minimum_void_ratio = prm.get_double("Minimum void ratio");
+  vr.a = prm.get_double("a");
+  require_positive(where + "/Critical void ratio", vr.critical_void_ratio);
+  require_finite(where + "/Minimum void ratio", vr.minimum_void_ratio);
+  require_finite(where + "/a", vr.a);
+  if (!(vr.minimum_void_ratio >= 0 && vr.minimum_void_ratio < vr.critical_void_ratio))
+    throw_bad_entry(where + "/Minimum void ratio", prm.get("Minimum void ratio"),
+                    "in [0, e_c) with e_c = " + prm.get("Critical void ratio"));
+  return std::make_unique<MicropolarHypoplasticLaw>(constants, common.internal_length, vr,
+                                                    common.controls);
+}
+
+void declare_elastic(ParameterHandler& prm)
+{
+  prm.declare_entry("Lame lambda", "5000", Patterns::Double(),
+                    "Lame's first parameter lambda of eq. 4.36 [kPa].");
+  prm.declare_entry("Shear modulus", "10000", Patterns::Double(),
+                    "Shear modulus mu of eqs. 4.36-4.37 [kPa], > 0.");
+  prm.declare_entry("Cosserat shear modulus", "5000", Patterns::Double(),
+                    "Cosserat couple modulus mu_c of eqs. 4.36-4.37 [kPa], >= 0.");
+}
+
+std::unique_ptr<MaterialLaw> create_elastic(ParameterHandler& prm,
+                                            const CommonLawParameters& common)
+{
+  const std::string where = common.section + "/Micropolar elastic";
+  ElasticConstants c;
+  c.lambda = prm.get_double("Lame lambda");
+  c.mu = prm.get_double("Shear modulus");
+  c.mu_c = prm.get_double("Cosserat shear modulus");
+  require_finite(where + "/Lame lambda", c.lambda);
+  require_positive(where + "/Shear modulus", c.mu);
+  require_finite(where + "/Cosserat shear modulus", c.mu_c);
+  if (c.mu_c < 0)
+    throw_bad_entry(where + "/Cosserat shear modulus", prm.get("Cosserat shear modulus"),
+                    ">= 0");
+  if (!(c.lambda + c.mu > 0))
+    throw_bad_entry(where + "/Lame lambda", prm.get("Lame lambda"),
+                    "> -mu (plane-strain bulk modulus lambda + mu must be positive)");
+  return std::make_unique<MicropolarElasticLaw>(c, common.internal_length);
+}
+} // namespace
+} // namespace cosserat::material
+
+COSSERAT_REGISTER_LAW(hypoplastic,
+                      {"micropolar hypoplastic",
+                       "Micropolar hypoplastic law, eqs. 4.28-4.29 (reduces to eq. 3.27 "
+                       "without curvature).",
+                       cosserat::material::declare_hypoplastic_constants,
+                       cosserat::material::create_hypoplastic})
+COSSERAT_REGISTER_LAW(hypoplastic_void_ratio,
+                      {"micropolar hypoplastic void ratio",
+                       "Micropolar hypoplastic law with void-ratio dependence, eqs. "
+                       "4.30-4.32.",
+                       [](dealii::ParameterHandler& prm) {
+                         cosserat::material::declare_hypoplastic_constants(prm);
+                         cosserat::material::declare_void_ratio_dependence(prm);
+                       },
+                       cosserat::material::create_void_ratio_hypoplastic})
+COSSERAT_REGISTER_LAW(elastic,
+                      {"micropolar elastic",
+                       "Micropolar linear elasticity, eqs. 4.36-4.37 (verification law).",
+                       cosserat::material::declare_elastic, cosserat::material::create_elastic})

@@ -1,0 +1,68 @@
+#pragma once
+/**
+ * @file
+ * Registry of the material laws. Each law registers a name, a description
+ * and the declaration of its parameters; the names form the
+ * Patterns::Selection of the "Law" entry, so a typo fails when the file is
+ * read.
+ */
+
+#include "material/hypoplastic_law.h"
+#include "material/material_point.h"
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cosserat::material
+{
+/// Parameters every law shares.
+struct CommonLawParameters
+{
+  double internal_length = 1.0; ///< l [mm]
+  IntegrationControls controls;
+  /// Path of the material section, for messages, e.g. "Material soft".
+  std::string section;
+};
+
+/// One registered law.
+struct LawEntry
+{
+  std::string name;
+  std::string description;
+  /// Declare the law's own entries (called inside the law's subsection).
+  std::function<void(dealii::ParameterHandler&)> declare_parameters;
+  /// Parse the entries (inside the law's subsection) and build the law;
+  /// throws InputError naming the entry on bad values.
+  std::function<std::unique_ptr<MaterialLaw>(dealii::ParameterHandler&,
+                                             const CommonLawParameters&)>
+      create;
+};
+
+/// All registered laws, in registration order.
+const std::vector<LawEntry>& registered_laws();
+
+/// Register a law; returns true so it can initialise a static.
+bool register_law(LawEntry entry);
+
+/// "name1|name2|..." for Patterns::Selection.
+std::string law_selection();
+
+/// Subsection holding the parameters of law @p name ("Micropolar hypoplastic"
+/// for "micropolar hypoplastic").
+std::string law_subsection(const std::string& name);
+
+/// Find a law by name (nullptr if unknown).
+const LawEntry* find_law(const std::string& name);
+
+} // namespace cosserat::material
+
+/// Register a law at static-initialisation time.
+#define COSSERAT_REGISTER_LAW(identifier, ...)                                          \
+  namespace                                                                             \
+  {                                                                                     \
+  const bool registered_##identifier = ::cosserat::material::register_law(__VA_ARGS__); \
+  }

@@ -1,0 +1,22 @@
+#include "material/material_point.h"
+
+#include <cmath>
+
+namespace cosserat::material
+{
+double updated_void_ratio(double e0, const StrainIncrement& increment)
+{
+  const double tr = increment.strain[c11] + increment.strain[c22] + increment.strain[c33];
+  return (1.0 + e0) * std::exp(tr) - 1.0;
+}
+
+double equivalent_deviatoric_strain(const StrainIncrement& increment)
+{
+  const auto& e = increment.strain;
+  const double m = (e[c11] + e[c22] + e[c33]) / 3.0;
+  const double s12 = 0.5 * (e[c12] + e[c21]);
+  const double sq = (e[c11] - m) * (e[c11] - m) + (e[c22] - m) * (e[c22] - m) +
+                    (e[c33] - m) * (e[c33] - m) + 2.0 * s12 * s12;
+  return std::sqrt(2.0 / 3.0 * sq);
+}
+} // namespace cosserat::material

@@ -1,0 +1,59 @@
+#pragma once
+/**
+ * @file
+ * Parameter file of the element-test driver `cosserat-point run FILE.prm`.
+ *
+ *   subsection Element test
+ *     set Test type        = triaxial compression
+ *     set Confining stress = -100     # [kPa]
+ *     set Targets          = -0.2     # end values of the stages
+ *     set Maximum increment = 1e-4
+ *     set Mixed stages     =          # for Test type = mixed
+ *   end
+ *   subsection Output
+ *     set Directory = results/triaxial_compression
+ *   end
+ *   subsection Material
+ *     ... (material/material_parameters.h)
+ *   end
+ */
+
+#include "material/material_parameters.h"
+#include "point/element_test.h"
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <string>
+
+namespace cosserat::point
+{
+/// Everything `cosserat-point run` reads.
+struct ElementTestParameters
+{
+  std::string test_type_name;
+  bool mixed = false;
+  TestType test_type = TestType::triaxial_compression;
+  double confining_stress = -100.0;
+  std::vector<double> targets;
+  double max_increment = 1e-4;
+  std::string mixed_stages;
+  std::string output_directory;
+  bool plot = true;
+  material::MaterialSection material;
+
+  static void declare_parameters(dealii::ParameterHandler& prm);
+  /// Throws InputError naming the entry on bad values.
+  void parse_parameters(dealii::ParameterHandler& prm);
+
+  /// The loading programme the parameters describe.
+  LoadingProgramme programme() const;
+};
+
+/**
+ * Parse the mixed-control stages: stages separated by ';', each a list of
+ * "name=value" with names from strain_control_names() (strain control) or
+ * stress_control_names() (stress control), plus "n=increments". Strain
+ * components not named are held. Throws InputError.
+ */
+std::vector<Stage> parse_mixed_stages(const std::string& text);
+} // namespace cosserat::point
