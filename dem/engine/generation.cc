@@ -1,0 +1,139 @@
+#include "dem/engine/generation.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace cosserat::dem
+{
+template <int dim>
+void add_box_walls(Simulation<dim>& sim, const Vec<dim>& lo, const Vec<dim>& hi)
+{
+  for (int d = 0; d < dim; ++d)
+  {
+    Wall<dim> a, b;
+    a.point[d] = lo[d];
+    a.normal[d] = 1.0;
+    b.point[d] = hi[d];
+    b.normal[d] = -1.0;
+    for (int e = 0; e < dim; ++e)
+      if (e != d)
+      {
+        a.point[e] = b.point[e] = 0.5 * (lo[e] + hi[e]);
+      }
+    a.pivot = a.point;
+    b.pivot = b.point;
+    sim.add_wall(a);
+    sim.add_wall(b);
+  }
+}
+
+template <int dim>
+Vec<dim> box_size_for(double solid_volume, double pore_ratio, const Vec<dim>& aspect)
+{
+  const double volume = solid_volume * (1.0 + pore_ratio);
+  double prod = 1;
+  for (int d = 0; d < dim; ++d) prod *= aspect[d];
+  const double l0 = std::pow(volume / prod, 1.0 / dim);
+  Vec<dim> s;
+  for (int d = 0; d < dim; ++d) s[d] = l0 * aspect[d];
+  return s;
+}
+
+template <int dim>
+unsigned int relax(Simulation<dim>& sim, double unbalanced_threshold, double kinetic_threshold,
+                   unsigned int max_steps, bool* reached)
+{
+  unsigned int done = 0;
+  const unsigned int chunk = 100;
+  if (reached) *reached = false;
+  while (done < max_steps)
+  {
+    sim.step(chunk);
+    done += chunk;
+    const double ke = sim.kinetic_energy();
+    const double ee = sim.elastic_energy();
+    if (sim.unbalanced_force_ratio() < unbalanced_threshold && ee > 0 &&
+        ke < kinetic_threshold * ee)
+    {
+      if (reached) *reached = true;
+      break;
+    }
+  }
+  return done;
+}
+
+template <int dim>
+GenerationResult generate_by_radius_expansion(Simulation<dim>& sim, const Vec<dim>& lo,
+                                              const Vec<dim>& hi, const GenerationParameters& g,
+                                              const std::function<void(const std::string&)>& progress)
+{
+  SeededRandom rng(g.seed);
+  const double r_min = 2.0 * g.mean_radius / (1.0 + g.radius_ratio);
+  const double r_max = g.radius_ratio * r_min;
+  std::vector<double> radii(g.n_particles);
+  double solid = 0;
+  for (auto& rr : radii)
+  {
+    rr = rng.uniform(r_min, r_max);
+    solid += ball_volume<dim>(rr);
+  }
+  double box_volume = 1;
+  for (int d = 0; d < dim; ++d) box_volume *= hi[d] - lo[d];
+  // Radii scaled so that the solid volume gives the pore ratio.
+  const double s_final = std::pow(box_volume / (1.0 + g.pore_ratio) / solid, 1.0 / dim);
+  const double s0 = g.initial_scale * s_final;
+  for (auto rr : radii)
+  {
+    const double ri = rr * s0;
+    Vec<dim> p;
+    for (int d = 0; d < dim; ++d) p[d] = rng.uniform(lo[d] + ri, hi[d] - ri);
+    sim.add_particle(p, ri);
+  }
+  sim.sort_spatially();
+  // The lightest particles set the step: take it at the final radii, then
+  // hold it (the expansion only makes particles heavier). A larger radius
+  // gives a larger mass and a longer critical step.
+  sim.scale_radii(s_final / s0);
+  sim.set_time_step(g.time_step_safety * sim.critical_time_step(1e-3 * r_min * s_final));
+  sim.scale_radii(s0 / s_final);
+  // Expansion: the radii grow geometrically from s0 to s_final.
+  const double growth = std::pow(s_final / s0, 1.0 / g.expansion_stages);
+  for (unsigned int k = 0; k < g.expansion_stages; ++k)
+  {
+    sim.scale_radii(growth);
+    // Damp the energy released by the new overlaps.
+    for (auto& vv : sim.v) vv = Vec<dim>{};
+    sim.step(g.steps_per_stage);
+    if (progress)
+    {
+      std::ostringstream s;
+      s << "radius expansion " << k + 1 << "/" << g.expansion_stages;
+      progress(s.str());
+    }
+  }
+  GenerationResult res{};
+  bool ok = false;
+  res.relaxation_steps = relax(sim, g.unbalanced_force_threshold, g.kinetic_energy_threshold,
+                               g.max_relaxation_steps, &ok);
+  res.relaxed = ok;
+  double solid_now = 0;
+  for (auto rr : sim.r) solid_now += ball_volume<dim>(rr);
+  res.pore_ratio = box_volume / solid_now - 1.0;
+  res.unbalanced_ratio = sim.unbalanced_force_ratio();
+  res.kinetic_energy = sim.kinetic_energy();
+  return res;
+}
+
+template void add_box_walls(Simulation<2>&, const Vec<2>&, const Vec<2>&);
+template void add_box_walls(Simulation<3>&, const Vec<3>&, const Vec<3>&);
+template Vec<2> box_size_for(double, double, const Vec<2>&);
+template Vec<3> box_size_for(double, double, const Vec<3>&);
+template unsigned int relax(Simulation<2>&, double, double, unsigned int, bool*);
+template unsigned int relax(Simulation<3>&, double, double, unsigned int, bool*);
+template GenerationResult generate_by_radius_expansion(Simulation<2>&, const Vec<2>&, const Vec<2>&,
+                                                       const GenerationParameters&,
+                                                       const std::function<void(const std::string&)>&);
+template GenerationResult generate_by_radius_expansion(Simulation<3>&, const Vec<3>&, const Vec<3>&,
+                                                       const GenerationParameters&,
+                                                       const std::function<void(const std::string&)>&);
+} // namespace cosserat::dem

@@ -1,0 +1,842 @@
+#include "dem/engine/simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace cosserat::dem
+{
+double damping_ratio(double e)
+{
+  if (e >= 1.0) return 0.0;
+  if (e <= 0.0) return 1.0;
+  const double l = std::log(e);
+  return -l / std::sqrt(M_PI * M_PI + l * l);
+}
+
+namespace
+{
+/// Remove the normal part of a spring and keep its length: the spring
+/// follows the rotation of the contact frame (objectivity).
+template <int dim>
+inline void rotate_into_plane(Vec<dim>& s, const Vec<dim>& n)
+{
+  const double l2 = norm_squared(s);
+  if (l2 == 0.0) return;
+  s -= dot(s, n) * n;
+  const double l2n = norm_squared(s);
+  if (l2n > 0.0)
+    s *= std::sqrt(l2 / l2n);
+}
+
+template <int dim>
+struct KernelResult
+{
+  Vec<dim> force;      // on i
+  Spin<dim> torque_i{};
+  Spin<dim> torque_j{};
+  double normal_force; // signed magnitude along n
+  double stiffness;    // normal tangent stiffness
+};
+
+/// Normal tangent stiffness and elastic normal force at overlap delta.
+inline void normal_spring(const ContactParameters& p, double r_eff, double delta, double& k,
+                          double& f_el)
+{
+  if (p.normal_law == NormalLaw::linear)
+  {
+    k = p.normal_stiffness;
+    f_el = k * delta;
+  }
+  else
+  {
+    const double e_star = p.youngs_modulus / (2.0 * (1.0 - p.poisson_ratio * p.poisson_ratio));
+    const double k_hz = 4.0 / 3.0 * e_star * std::sqrt(r_eff);
+    const double sd = std::sqrt(delta);
+    f_el = k_hz * delta * sd;
+    k = 1.5 * k_hz * sd;
+  }
+}
+
+/**
+ * One contact: n from j to i, overlap delta, relative surface velocity
+ * v_ij (eq. 2.8), spins, corrected radii a_i, a_j and the reduced radius.
+ */
+template <int dim>
+inline KernelResult<dim> contact_kernel(const ContactParameters& p, double zeta,
+                                        const Vec<dim>& n, double delta, const Vec<dim>& vij,
+                                        const Spin<dim>& wi, const Spin<dim>& wj, double a_i,
+                                        double a_j, double a_red, double m_eff, double r_eff,
+                                        double mu, ContactHistory<dim>& h, double dt)
+{
+  KernelResult<dim> out;
+  const double vn = dot(n, vij);
+  double k, f_el;
+  normal_spring(p, r_eff, delta, k, f_el);
+  const double b = zeta > 0 ? 2.0 * zeta * std::sqrt(m_eff * k) : 0.0;
+  const double fn = f_el - b * vn; // delta_dot = -vn
+  const double fn_cap = fn > 0 ? fn : 0.0;
+  out.normal_force = fn;
+  out.stiffness = k;
+  out.force = fn * n;
+
+  const double kt = p.tangential_stiffness_ratio * k;
+  if (kt > 0.0)
+  {
+    const Vec<dim> vt = vij - vn * n;
+    rotate_into_plane(h.tangential, n);
+    h.tangential += dt * vt;
+    const double bt = (p.tangential_damping && zeta > 0) ? 2.0 * zeta * std::sqrt(m_eff * kt) : 0.0;
+    Vec<dim> ft = -kt * h.tangential - bt * vt;
+    const double ft2 = norm_squared(ft);
+    const double cap = mu * fn_cap;
+    if (ft2 > cap * cap)
+    {
+      ft *= cap / std::sqrt(ft2);
+      h.tangential = (-1.0 / kt) * (ft + bt * vt);
+    }
+    out.force += ft;
+    const auto nxf = cross(n, ft);
+    out.torque_i = -a_i * nxf;
+    out.torque_j = -a_j * nxf;
+  }
+
+  if (p.rolling_friction > 0.0 && p.rolling_stiffness_ratio > 0.0)
+  {
+    const double kr = p.rolling_stiffness_ratio * kt;
+    const Vec<dim> vr = -a_red * (cross(n, wi) - cross(n, wj)); // eq. 2.10
+    rotate_into_plane(h.rolling, n);
+    h.rolling += dt * vr;
+    const double br = zeta > 0 ? 2.0 * zeta * std::sqrt(m_eff * kr) : 0.0;
+    Vec<dim> fr = -kr * h.rolling - br * vr;
+    const double fr2 = norm_squared(fr);
+    const double cap = p.rolling_friction * fn_cap;
+    if (fr2 > cap * cap)
+    {
+      fr *= cap / std::sqrt(fr2);
+      h.rolling = (-1.0 / kr) * (fr + br * vr);
+    }
+    const auto q = a_red * cross(n, fr);
+    out.torque_i += q;
+    out.torque_j -= q;
+  }
+
+  if constexpr (dim == 3)
+  {
+    if (p.torsion_friction > 0.0 && p.torsion_stiffness_ratio > 0.0)
+    {
+      const double ko = p.torsion_stiffness_ratio * kt;
+      const double s = a_red * (dot(n, wi) - dot(n, wj)); // eq. 2.11
+      h.torsion += dt * s;
+      const double bo = zeta > 0 ? 2.0 * zeta * std::sqrt(m_eff * ko) : 0.0;
+      double fo = -ko * h.torsion - bo * s;
+      const double cap = p.torsion_friction * fn_cap;
+      if (std::abs(fo) > cap)
+      {
+        fo = std::copysign(cap, fo);
+        h.torsion = -(fo + bo * s) / ko;
+      }
+      out.torque_i += (a_red * fo) * n;
+      out.torque_j -= (a_red * fo) * n;
+    }
+  }
+  return out;
+}
+
+template <int dim>
+inline void add_scaled(Spin<dim>& a, double s, const Spin<dim>& b)
+{
+  a += s * b;
+}
+} // namespace
+
+template <int dim>
+Simulation<dim>::Simulation(const ContactParameters& parameters) : contact(parameters)
+{
+}
+
+template <int dim>
+std::uint32_t Simulation<dim>::add_particle(const V& xx, double radius, const V& vv, const S& ww)
+{
+  if (!(radius > 0)) throw std::invalid_argument("particle radius must be positive");
+  x.push_back(xx);
+  v.push_back(vv);
+  w.push_back(ww);
+  f.push_back(V{});
+  torque.push_back(S{});
+  r.push_back(radius);
+  const double mass = contact.density * ball_volume<dim>(radius);
+  m.push_back(mass);
+  inertia.push_back(inertia_factor<dim>() * mass * radius * radius);
+  external_force.push_back(V{});
+  fixed.push_back(0);
+  neighbours_valid = false;
+  forces_valid = false;
+  return static_cast<std::uint32_t>(x.size() - 1);
+}
+
+template <int dim>
+unsigned int Simulation<dim>::add_wall(const Wall<dim>& wall)
+{
+  Wall<dim> wl = wall;
+  const double l = norm(wl.normal);
+  if (!(l > 0)) throw std::invalid_argument("wall normal must be non-zero");
+  wl.normal *= 1.0 / l;
+  walls.push_back(wl);
+  neighbours_valid = false;
+  forces_valid = false;
+  return static_cast<unsigned int>(walls.size() - 1);
+}
+
+template <int dim>
+void Simulation<dim>::set_radius(std::uint32_t i, double rr)
+{
+  r[i] = rr;
+  m[i] = contact.density * ball_volume<dim>(rr);
+  inertia[i] = inertia_factor<dim>() * m[i] * rr * rr;
+  forces_valid = false;
+}
+
+template <int dim>
+void Simulation<dim>::scale_radii(double factor)
+{
+  for (std::size_t i = 0; i < r.size(); ++i) set_radius(static_cast<std::uint32_t>(i), r[i] * factor);
+  neighbours_valid = false;
+  forces_valid = false;
+}
+
+template <int dim>
+unsigned int Simulation<dim>::threads() const
+{
+#ifdef _OPENMP
+  return n_threads > 0 ? n_threads : static_cast<unsigned int>(omp_get_max_threads());
+#else
+  return 1;
+#endif
+}
+
+template <int dim>
+double Simulation<dim>::critical_time_step(double reference_overlap) const
+{
+  const double zeta = damping_ratio(contact.restitution);
+  auto t_of = [&](double k, double mass) {
+    const double b = 2.0 * zeta * std::sqrt(mass * k);
+    const double om = std::sqrt(k / mass + (b / (2 * mass)) * (b / (2 * mass))); // eq. 2.13
+    return M_PI / om;                                                          // eq. 2.12
+  };
+  double t = std::numeric_limits<double>::max();
+  if (m.empty()) return t;
+  const double m_min = *std::min_element(m.begin(), m.end());
+  const double r_min = *std::min_element(r.begin(), r.end());
+  if (contact.normal_law == NormalLaw::linear)
+  {
+    // Constant stiffness: the lightest pair bounds every contact.
+    t = t_of(contact.normal_stiffness, 0.5 * m_min);
+  }
+  else
+  {
+    double k, fe;
+    normal_spring(contact, 0.5 * r_min, std::max(reference_overlap, 1e-12), k, fe);
+    t = t_of(k, 0.5 * m_min);
+    for (const auto& c : contacts())
+    {
+      const double ri = r[c.i];
+      double delta, r_eff, mass;
+      if (c.j >= 0)
+      {
+        delta = ri + r[c.j] - norm(x[c.i] - x[c.j]);
+        r_eff = ri * r[c.j] / (ri + r[c.j]);
+        mass = m[c.i] * m[c.j] / (m[c.i] + m[c.j]);
+      }
+      else
+      {
+        const auto& wl = walls[-c.j - 1];
+        delta = ri - dot(x[c.i] - wl.point, wl.normal);
+        r_eff = ri;
+        mass = m[c.i];
+      }
+      if (delta <= 0) continue;
+      normal_spring(contact, r_eff, delta, k, fe);
+      t = std::min(t, t_of(k, mass));
+    }
+  }
+  return t;
+}
+
+template <int dim>
+typename Simulation<dim>::V Simulation<dim>::wall_velocity(unsigned int k, const V& p) const
+{
+  const auto& wl = walls[k];
+  V u = wl.velocity;
+  if constexpr (dim == 2)
+    u += cross(wl.angular_velocity, p - wl.pivot);
+  else
+    u += cross(wl.angular_velocity, p - wl.pivot);
+  return u;
+}
+
+template <int dim>
+void Simulation<dim>::move_walls(double h)
+{
+  for (auto& wl : walls)
+  {
+    wl.point += h * wl.velocity;
+    wl.pivot += h * wl.velocity;
+    const double om = spin_norm(wl.angular_velocity);
+    if (om == 0.0) continue;
+    const double angle = om * h;
+    // Rotate point and normal about the pivot (Rodrigues / planar rotation).
+    auto rotate = [&](const V& a) {
+      if constexpr (dim == 2)
+      {
+        const double c = std::cos(std::copysign(angle, wl.angular_velocity));
+        const double s = std::sin(std::copysign(angle, wl.angular_velocity));
+        return V{{c * a[0] - s * a[1], s * a[0] + c * a[1]}};
+      }
+      else
+      {
+        const Vec<3> k = (1.0 / om) * wl.angular_velocity;
+        const double c = std::cos(angle), s = std::sin(angle);
+        return c * a + s * cross(k, a) + ((1 - c) * dot(k, a)) * k;
+      }
+    };
+    wl.point = wl.pivot + rotate(wl.point - wl.pivot);
+    wl.normal = rotate(wl.normal);
+    wl.normal *= 1.0 / norm(wl.normal);
+  }
+}
+
+template <int dim>
+void Simulation<dim>::sort_spatially()
+{
+  const std::size_t n = x.size();
+  if (n == 0) return;
+  V lo = x[0], hi = x[0];
+  double rmax = 0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    for (int d = 0; d < dim; ++d)
+    {
+      lo[d] = std::min(lo[d], x[i][d]);
+      hi[d] = std::max(hi[d], x[i][d]);
+    }
+    rmax = std::max(rmax, r[i]);
+  }
+  const double cs = 2 * rmax;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> key(n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    std::uint64_t k = 0;
+    for (int d = dim - 1; d >= 0; --d)
+      k = k * 1000003ULL + static_cast<std::uint64_t>((x[i][d] - lo[d]) / cs);
+    key[i] = {k, static_cast<std::uint32_t>(i)};
+  }
+  std::sort(key.begin(), key.end());
+  auto permute = [&](auto& a) {
+    auto b = a;
+    for (std::size_t k = 0; k < n; ++k) a[k] = b[key[k].second];
+  };
+  permute(x), permute(v), permute(f), permute(w), permute(torque), permute(r), permute(m),
+    permute(inertia), permute(external_force), permute(fixed);
+  pairs.clear();
+  wall_history.clear();
+  neighbours_valid = false;
+  forces_valid = false;
+}
+
+template <int dim>
+bool Simulation<dim>::needs_rebuild() const
+{
+  if (!neighbours_valid || x_at_build.size() != x.size()) return true;
+  const double lim = 0.25 * skin * skin;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (norm_squared(x[i] - x_at_build[i]) > lim) return true;
+  return false;
+}
+
+template <int dim>
+void Simulation<dim>::build_neighbour_list()
+{
+  const std::size_t n = x.size();
+  ++builds;
+  if (skin < 0)
+    skin = 0.1 * (n ? *std::min_element(r.begin(), r.end()) : 0.0);
+  std::vector<Pair<dim>> old;
+  old.swap(pairs);
+  x_at_build = x;
+  if (n == 0) return;
+  V lo = x[0], hi = x[0];
+  double rmax = 0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    for (int d = 0; d < dim; ++d)
+    {
+      if (!std::isfinite(x[i][d]))
+        throw InstabilityError("particle " + std::to_string(i) +
+                               " has a non-finite position: the run became unstable");
+      lo[d] = std::min(lo[d], x[i][d]);
+      hi[d] = std::max(hi[d], x[i][d]);
+    }
+    rmax = std::max(rmax, r[i]);
+  }
+  double cs = 2 * rmax + skin;
+  std::array<long, 3> nc{1, 1, 1};
+  for (;;)
+  {
+    double total = 1;
+    for (int d = 0; d < dim; ++d)
+    {
+      nc[d] = std::max(1L, static_cast<long>((hi[d] - lo[d]) / cs) + 1);
+      total *= nc[d];
+    }
+    if (total <= 8.0 * n + 64) break;
+    cs *= 2; // sparse or runaway particles: coarser cells keep memory linear in N
+  }
+  const long n_cells = nc[0] * nc[1] * nc[2];
+  std::vector<long> cell_of(n);
+  std::vector<std::uint32_t> start(n_cells + 1, 0), items(n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    long c = 0;
+    for (int d = dim - 1; d >= 0; --d)
+      c = c * nc[d] + std::min(nc[d] - 1, static_cast<long>((x[i][d] - lo[d]) / cs));
+    cell_of[i] = c;
+    ++start[c + 1];
+  }
+  for (long c = 0; c < n_cells; ++c) start[c + 1] += start[c];
+  {
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  pairs.reserve(old.size() + n);
+  std::vector<std::uint32_t> cand;
+  std::size_t o = 0; // merge cursor into old (sorted by i, then j)
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    cand.clear();
+    long ci = cell_of[i];
+    std::array<long, 3> idx{0, 0, 0};
+    for (int d = 0; d < dim; ++d)
+    {
+      idx[d] = ci % nc[d];
+      ci /= nc[d];
+    }
+    const long z0 = dim == 3 ? -1 : 0, z1 = dim == 3 ? 1 : 0;
+    for (long dz = z0; dz <= z1; ++dz)
+      for (long dy = -1; dy <= 1; ++dy)
+        for (long dx = -1; dx <= 1; ++dx)
+        {
+          const long cx = idx[0] + dx, cy = idx[1] + dy, cz = idx[2] + dz;
+          if (cx < 0 || cy < 0 || cz < 0 || cx >= nc[0] || cy >= nc[1] || cz >= nc[2]) continue;
+          const long c = (cz * nc[1] + cy) * nc[0] + cx;
+          for (std::uint32_t k = start[c]; k < start[c + 1]; ++k)
+          {
+            const std::uint32_t j = items[k];
+            if (j <= i) continue;
+            const double reach = r[i] + r[j] + skin;
+            if (norm_squared(x[i] - x[j]) < reach * reach) cand.push_back(j);
+          }
+        }
+    std::sort(cand.begin(), cand.end());
+    for (std::uint32_t j : cand)
+    {
+      Pair<dim> p{static_cast<std::uint32_t>(i), j, {}, {}, 0.0};
+      while (o < old.size() && (old[o].i < i || (old[o].i == i && old[o].j < j))) ++o;
+      if (o < old.size() && old[o].i == i && old[o].j == j) p = old[o];
+      pairs.push_back(p);
+    }
+  }
+  neighbours_valid = true;
+}
+
+template <int dim>
+void Simulation<dim>::compute_forces()
+{
+  evaluate_forces(0.0);
+}
+
+template <int dim>
+void Simulation<dim>::evaluate_forces(const double h)
+{
+  const std::size_t n = x.size();
+  const std::size_t nw = walls.size();
+  if (!neighbours_valid || needs_rebuild()) build_neighbour_list();
+  if (wall_history.size() != n * nw)
+  {
+    wall_history.assign(n * nw, ContactHistory<dim>{});
+    wall_contact_force.assign(n * nw, V{});
+    wall_normal_force.assign(n * nw, 0.0);
+  }
+  const double zeta = damping_ratio(contact.restitution);
+  const unsigned int nt = n >= parallel_threshold ? threads() : 1;
+  if (thread_f.size() != nt)
+  {
+    thread_f.assign(nt, {});
+    thread_t.assign(nt, {});
+  }
+  std::vector<std::vector<double>> wall_acc(nt, std::vector<double>(nw * (dim + 2), 0.0));
+  const ContactParameters& p = contact;
+
+#pragma omp parallel num_threads(nt)
+  {
+#ifdef _OPENMP
+    const unsigned int tid = static_cast<unsigned int>(omp_get_thread_num());
+#else
+    const unsigned int tid = 0;
+#endif
+    std::vector<V>& tf = thread_f[tid];
+    std::vector<S>& tt = thread_t[tid];
+    tf.assign(n, V{});
+    tt.assign(n, S{});
+    const std::size_t np = pairs.size();
+#pragma omp for schedule(static)
+    for (std::size_t k = 0; k < np; ++k)
+    {
+      Pair<dim>& pr = pairs[k];
+      const std::uint32_t i = pr.i, j = pr.j;
+      const V d = x[i] - x[j];
+      const double dist2 = norm_squared(d);
+      const double rs = r[i] + r[j];
+      if (dist2 >= rs * rs)
+      {
+        pr.history = ContactHistory<dim>{};
+        pr.normal_force = 0.0;
+        pr.force = V{};
+        continue;
+      }
+      const double dist = std::sqrt(dist2);
+      const V nrm = (1.0 / dist) * d;
+      const double delta = rs - dist;
+      const double ai = r[i] - 0.5 * delta, aj = r[j] - 0.5 * delta;
+      const V vij = v[i] - v[j] + ai * cross(nrm, w[i]) + aj * cross(nrm, w[j]);
+      const double a_red = ai * aj / (ai + aj);
+      const double m_eff = m[i] * m[j] / (m[i] + m[j]);
+      const double r_eff = r[i] * r[j] / rs;
+      const auto res = contact_kernel<dim>(p, zeta, nrm, delta, vij, w[i], w[j], ai, aj, a_red,
+                                           m_eff, r_eff, p.friction, pr.history, h);
+      pr.force = res.force;
+      pr.normal_force = res.normal_force == 0.0 ? 1e-300 : res.normal_force;
+      tf[i] += res.force;
+      tf[j] -= res.force;
+      tt[i] += res.torque_i;
+      tt[j] += res.torque_j;
+    }
+    // Wall contacts: every particle against every wall (few walls).
+    if (nw > 0)
+    {
+      std::vector<double>& acc = wall_acc[tid];
+#pragma omp for schedule(static)
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        for (std::size_t k = 0; k < nw; ++k)
+        {
+          const Wall<dim>& wl = walls[k];
+          const std::size_t hk = i * nw + k;
+          const double dist = wl.active ? dot(x[i] - wl.point, wl.normal) : 1e300;
+          const double delta = r[i] - dist;
+          if (delta <= 0)
+          {
+            wall_history[hk] = ContactHistory<dim>{};
+            wall_normal_force[hk] = 0.0;
+            continue;
+          }
+          const V& nrm = wl.normal;
+          const double ai = r[i] - delta;
+          const V cp = x[i] - ai * nrm;
+          const V vij = v[i] - wall_velocity(static_cast<unsigned int>(k), cp) + ai * cross(nrm, w[i]);
+          const auto res =
+            contact_kernel<dim>(p, zeta, nrm, delta, vij, w[i], wl.angular_velocity, ai, 0.0, ai,
+                                m[i], r[i], p.wall_friction, wall_history[hk], h);
+          wall_contact_force[hk] = res.force;
+          wall_normal_force[hk] = res.normal_force == 0.0 ? 1e-300 : res.normal_force;
+          tf[i] += res.force;
+          tt[i] += res.torque_i;
+          double* a = &acc[k * (dim + 2)];
+          for (int dd = 0; dd < dim; ++dd) a[dd] -= res.force[dd];
+          a[dim] += res.stiffness;
+          a[dim + 1] += 1.0;
+        }
+      }
+    }
+    // Reduce the per-thread buffers and add body and external forces.
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      V fi = external_force[i] + m[i] * gravity;
+      S ti{};
+      for (unsigned int t = 0; t < nt; ++t)
+      {
+        fi += thread_f[t][i];
+        ti += thread_t[t][i];
+      }
+      f[i] = fi;
+      torque[i] = ti;
+    }
+  }
+  for (std::size_t k = 0; k < nw; ++k)
+  {
+    Wall<dim>& wl = walls[k];
+    wl.force = V{};
+    wl.stiffness = 0;
+    wl.n_contacts = 0;
+    for (unsigned int t = 0; t < nt; ++t)
+    {
+      const double* a = &wall_acc[t][k * (dim + 2)];
+      for (int dd = 0; dd < dim; ++dd) wl.force[dd] += a[dd];
+      wl.stiffness += a[dim];
+      wl.n_contacts += static_cast<unsigned int>(a[dim + 1]);
+    }
+  }
+}
+
+template <int dim>
+void Simulation<dim>::check_state() const
+{
+  const double r_min = *std::min_element(r.begin(), r.end());
+  for (std::size_t i = 0; i < x.size(); ++i)
+  {
+    bool bad = false;
+    for (int d = 0; d < dim; ++d)
+      bad = bad || !std::isfinite(x[i][d]) || !std::isfinite(v[i][d]);
+    if (bad)
+    {
+      std::ostringstream s;
+      s << "particle " << i << " has a non-finite position or velocity at step " << step_count
+        << " (t = " << time << " s): the run is unstable; reduce the time step safety factor";
+      throw InstabilityError(s.str());
+    }
+    if (norm(v[i]) * dt > 0.5 * r_min)
+    {
+      std::ostringstream s;
+      s << "particle " << i << " moves more than half the smallest radius in one step at step "
+        << step_count << " (|v| = " << norm(v[i])
+        << " m/s): the time step is unstable for this loading";
+      throw InstabilityError(s.str());
+    }
+    if (has_limits)
+      for (int d = 0; d < dim; ++d)
+        if (x[i][d] < limit_lo[d] || x[i][d] > limit_hi[d])
+        {
+          std::ostringstream s;
+          s << "particle " << i << " left the domain at step " << step_count << " (x[" << d
+            << "] = " << x[i][d] << " m): particles are lost";
+          throw InstabilityError(s.str());
+        }
+  }
+}
+
+template <int dim>
+void Simulation<dim>::step(unsigned int n_steps)
+{
+  const std::size_t n = x.size();
+  if (!forces_valid || f.size() != n) evaluate_forces(0.0);
+  forces_valid = true;
+  const double alpha = contact.local_damping;
+  const unsigned int nt = n >= parallel_threshold ? threads() : 1;
+  auto kick = [&](std::size_t i, double h) {
+    V fi = f[i];
+    S ti = torque[i];
+    if (alpha > 0)
+    {
+      // Cundall's local damping: reduce each component opposite to the velocity.
+      for (int d = 0; d < dim; ++d)
+        if (v[i][d] != 0) fi[d] -= alpha * std::abs(fi[d]) * (v[i][d] > 0 ? 1 : -1);
+      if constexpr (dim == 2)
+      {
+        if (w[i] != 0) ti -= alpha * std::abs(ti) * (w[i] > 0 ? 1 : -1);
+      }
+      else
+      {
+        for (int d = 0; d < 3; ++d)
+          if (w[i][d] != 0) ti[d] -= alpha * std::abs(ti[d]) * (w[i][d] > 0 ? 1 : -1);
+      }
+    }
+    v[i] += (h / m[i]) * fi;
+    w[i] += (h / inertia[i]) * ti;
+  };
+  for (unsigned int s = 0; s < n_steps; ++s)
+  {
+    // Velocity Verlet: half kick, drift, forces, half kick. The closing half
+    // kick of a step is done at the start of the next one (one pass).
+    const bool close_previous = half_kick_pending;
+#pragma omp parallel for schedule(static) num_threads(nt)
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      if (!fixed[i])
+      {
+        if (close_previous) kick(i, 0.5 * dt);
+        kick(i, 0.5 * dt);
+      }
+      x[i] += dt * v[i]; // fixed particles keep their prescribed velocity
+    }
+    half_kick_pending = true;
+    move_walls(dt);
+    evaluate_forces(dt);
+    time += dt;
+    ++step_count;
+    if ((step_count & 63) == 0) check_state();
+  }
+  finish_step();
+}
+
+template <int dim>
+void Simulation<dim>::finish_step()
+{
+  if (!half_kick_pending) return;
+  const std::size_t n = x.size();
+  const double alpha = contact.local_damping;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    if (fixed[i]) continue;
+    V fi = f[i];
+    S ti = torque[i];
+    if (alpha > 0)
+    {
+      for (int d = 0; d < dim; ++d)
+        if (v[i][d] != 0) fi[d] -= alpha * std::abs(fi[d]) * (v[i][d] > 0 ? 1 : -1);
+      if constexpr (dim == 2)
+      {
+        if (w[i] != 0) ti -= alpha * std::abs(ti) * (w[i] > 0 ? 1 : -1);
+      }
+      else
+      {
+        for (int d = 0; d < 3; ++d)
+          if (w[i][d] != 0) ti[d] -= alpha * std::abs(ti[d]) * (w[i][d] > 0 ? 1 : -1);
+      }
+    }
+    v[i] += (0.5 * dt / m[i]) * fi;
+    w[i] += (0.5 * dt / inertia[i]) * ti;
+  }
+  half_kick_pending = false;
+}
+
+template <int dim>
+double Simulation<dim>::kinetic_energy() const
+{
+  double e = 0;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    e += 0.5 * m[i] * norm_squared(v[i]) + 0.5 * inertia[i] * spin_dot(w[i], w[i]);
+  return e;
+}
+
+template <int dim>
+double Simulation<dim>::gravitational_energy() const
+{
+  double e = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) e -= m[i] * dot(gravity, x[i]);
+  return e;
+}
+
+template <int dim>
+double Simulation<dim>::elastic_energy() const
+{
+  double e = 0;
+  auto add = [&](double delta, double r_eff, const ContactHistory<dim>& h) {
+    double k, fe;
+    normal_spring(contact, r_eff, delta, k, fe);
+    e += contact.normal_law == NormalLaw::linear ? 0.5 * k * delta * delta : 0.4 * fe * delta;
+    const double kt = contact.tangential_stiffness_ratio * k;
+    // The tangential spring of a Hertz contact stiffens with overlap; 1/2 k |s|^2 is the usual estimate.
+    e += 0.5 * kt * norm_squared(h.tangential);
+    const double kr = contact.rolling_stiffness_ratio * kt;
+    if (contact.rolling_friction > 0) e += 0.5 * kr * norm_squared(h.rolling);
+    if (contact.torsion_friction > 0)
+      e += 0.5 * contact.torsion_stiffness_ratio * kt * h.torsion * h.torsion;
+  };
+  for (const auto& p : pairs)
+  {
+    const double rs = r[p.i] + r[p.j];
+    const double delta = rs - norm(x[p.i] - x[p.j]);
+    if (delta > 0) add(delta, r[p.i] * r[p.j] / rs, p.history);
+  }
+  const std::size_t nw = walls.size();
+  for (std::size_t i = 0; i < x.size() && wall_history.size() == x.size() * nw; ++i)
+    for (std::size_t k = 0; k < nw; ++k)
+    {
+      if (!walls[k].active) continue;
+      const double delta = r[i] - dot(x[i] - walls[k].point, walls[k].normal);
+      if (delta > 0) add(delta, r[i], wall_history[i * nw + k]);
+    }
+  return e;
+}
+
+template <int dim>
+std::vector<ContactInfo<dim>> Simulation<dim>::contacts() const
+{
+  std::vector<ContactInfo<dim>> out;
+  for (const auto& p : pairs)
+  {
+    if (p.normal_force == 0.0) continue;
+    const V d = x[p.i] - x[p.j];
+    const double dist = norm(d);
+    const double rs = r[p.i] + r[p.j];
+    if (dist >= rs) continue;
+    const V nrm = (1.0 / dist) * d;
+    const double delta = rs - dist;
+    ContactInfo<dim> c{p.i, static_cast<int>(p.j), x[p.i] - (r[p.i] - 0.5 * delta) * nrm, nrm,
+                       p.force, p.normal_force};
+    out.push_back(c);
+  }
+  const std::size_t nw = walls.size();
+  if (wall_normal_force.size() == x.size() * nw)
+    for (std::size_t i = 0; i < x.size(); ++i)
+      for (std::size_t k = 0; k < nw; ++k)
+      {
+        const std::size_t hk = i * nw + k;
+        if (wall_normal_force[hk] == 0.0 || !walls[k].active) continue;
+        const double delta = r[i] - dot(x[i] - walls[k].point, walls[k].normal);
+        if (delta <= 0) continue;
+        out.push_back({static_cast<std::uint32_t>(i), -static_cast<int>(k) - 1,
+                       x[i] - (r[i] - delta) * walls[k].normal, walls[k].normal,
+                       wall_contact_force[hk], wall_normal_force[hk]});
+      }
+  return out;
+}
+
+template <int dim>
+std::size_t Simulation<dim>::n_contacts() const
+{
+  std::size_t c = 0;
+  for (const auto& p : pairs)
+    if (p.normal_force != 0.0) ++c;
+  return c;
+}
+
+template <int dim>
+double Simulation<dim>::mean_contact_force() const
+{
+  double s = 0;
+  std::size_t c = 0;
+  for (const auto& p : pairs)
+    if (p.normal_force != 0.0)
+    {
+      s += norm(p.force);
+      ++c;
+    }
+  for (std::size_t k = 0; k < wall_normal_force.size(); ++k)
+    if (wall_normal_force[k] != 0.0)
+    {
+      s += norm(wall_contact_force[k]);
+      ++c;
+    }
+  return c ? s / c : 0.0;
+}
+
+template <int dim>
+double Simulation<dim>::unbalanced_force_ratio() const
+{
+  const double mc = mean_contact_force();
+  if (mc == 0.0 || x.empty()) return 0.0;
+  double s = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) s += norm(f[i]);
+  return s / x.size() / mc;
+}
+
+template class Simulation<2>;
+template class Simulation<3>;
+} // namespace cosserat::dem

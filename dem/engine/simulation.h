@@ -1,0 +1,264 @@
+#pragma once
+/**
+ * @file
+ * The DEM engine: disks (dim = 2, unit thickness) or spheres (dim = 3),
+ * planar walls, contact laws of seed §2.1.1, velocity Verlet integration,
+ * Verlet neighbour lists built by linked cells, and an OpenMP force loop.
+ *
+ * Units are SI throughout (m, kg, s, N, Pa). Forces on 2D disks are per
+ * unit thickness (a disk is a cylinder 1 m long), so 2D stresses are in Pa.
+ */
+
+#include "dem/engine/vec.h"
+
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace cosserat::dem
+{
+/// Normal contact law.
+enum class NormalLaw
+{
+  linear, ///< F_n = k_n delta + b_n delta_dot (eq. 2.5)
+  hertz   ///< F_n = k_hz delta^{3/2} + damping (eq. 2.6)
+};
+
+/// Contact parameters shared by all contacts of a run.
+struct ContactParameters
+{
+  NormalLaw normal_law = NormalLaw::linear;
+  /// Linear normal stiffness k_n [N/m].
+  double normal_stiffness = 1e8;
+  /// Young's modulus for Hertz [Pa]: k_hz = 4/3 E* sqrt(R*), E* = E/(2(1-nu^2)).
+  double youngs_modulus = 70e9;
+  /// Poisson's ratio for Hertz [-].
+  double poisson_ratio = 0.25;
+  /// Normal coefficient of restitution (sets the dashpot) [-]; 1 = no damping.
+  double restitution = 0.5;
+  /// Tangential stiffness over the normal (tangent) stiffness [-].
+  double tangential_stiffness_ratio = 0.5;
+  /// Whether the tangential spring is also damped with the normal damping ratio.
+  bool tangential_damping = true;
+  /// Coulomb friction coefficient between particles [-].
+  double friction = 0.577;
+  /// Coulomb friction coefficient between particles and walls [-].
+  double wall_friction = 0.0;
+  /// Rolling stiffness over the tangential stiffness [-].
+  double rolling_stiffness_ratio = 0.0;
+  /// Rolling friction coefficient mu_r (cap of the rolling quasi-force mu_r F_n) [-].
+  double rolling_friction = 0.0;
+  /// Torsion stiffness over the tangential stiffness [-] (3D only).
+  double torsion_stiffness_ratio = 0.0;
+  /// Torsion friction coefficient [-] (3D only).
+  double torsion_friction = 0.0;
+  /// Particle density [kg/m^3].
+  double density = 2650.0;
+  /// Cundall's local (non-viscous) damping coefficient [-], 0 = off.
+  double local_damping = 0.0;
+};
+
+/// A planar wall: the points x with (x - point).normal = 0; particles live
+/// on the side the normal points to.
+template <int dim>
+struct Wall
+{
+  Vec<dim> point{};
+  Vec<dim> normal{};
+  /// Translational velocity [m/s].
+  Vec<dim> velocity{};
+  /// Angular velocity about pivot [rad/s] (2D: scalar, 3D: vector).
+  Spin<dim> angular_velocity{};
+  Vec<dim> pivot{};
+  bool active = true;
+  // Filled by the force computation (sum over the wall's contacts):
+  /// Force exerted by the particles on the wall [N].
+  Vec<dim> force{};
+  /// Sum of the contact stiffnesses of the wall's contacts [N/m] (for the servo, eq. 2.14).
+  double stiffness = 0.0;
+  unsigned int n_contacts = 0;
+};
+
+/// History of one contact: tangential, rolling and torsion springs.
+template <int dim>
+struct ContactHistory
+{
+  Vec<dim> tangential{};
+  Vec<dim> rolling{};
+  double torsion = 0.0;
+};
+
+/// A particle-particle pair of the neighbour list, with its history.
+template <int dim>
+struct Pair
+{
+  std::uint32_t i, j;
+  ContactHistory<dim> history;
+  /// Force on i from j at the last evaluation [N]; zero when not touching.
+  Vec<dim> force{};
+  double normal_force = 0.0;
+};
+
+/// Raised when a run becomes unstable or produces invalid numbers.
+struct InstabilityError : std::runtime_error
+{
+  using std::runtime_error::runtime_error;
+};
+
+/// Description of one contact for output and averaging.
+template <int dim>
+struct ContactInfo
+{
+  std::uint32_t i;       ///< particle
+  int j;                 ///< other particle, or -(wall index + 1)
+  Vec<dim> point;        ///< contact point [m]
+  Vec<dim> normal;       ///< unit normal from j to i
+  Vec<dim> force;        ///< force on i [N]
+  double normal_force;   ///< magnitude of the normal part [N]
+};
+
+/**
+ * Particles, walls and the time integration.
+ */
+template <int dim>
+class Simulation
+{
+public:
+  using V = Vec<dim>;
+  using S = Spin<dim>;
+
+  explicit Simulation(const ContactParameters& parameters = {});
+
+  /// Add a particle; returns its index.
+  std::uint32_t add_particle(const V& x, double radius, const V& v = {}, const S& w = {});
+  /// Add a wall; returns its index.
+  unsigned int add_wall(const Wall<dim>& wall);
+
+  std::size_t n_particles() const { return x.size(); }
+
+  /// Set all radii to r_i * factor (radius expansion), updating masses.
+  void scale_radii(double factor);
+  /// Set one radius (and mass).
+  void set_radius(std::uint32_t i, double r);
+
+  /// Critical time step of eqs. 2.12-2.13 over the current contacts (or, without
+  /// contacts, for the lightest particle pair at @p reference_overlap for Hertz) [s].
+  double critical_time_step(double reference_overlap = 0.0) const;
+  /// Set the time step [s].
+  void set_time_step(double dt_) { dt = dt_; }
+  double time_step() const { return dt; }
+
+  /// Number of OpenMP threads for the force loop (0 = OpenMP default).
+  void set_threads(unsigned int n) { n_threads = n; }
+  unsigned int threads() const;
+
+  /// Gravity [m/s^2].
+  void set_gravity(const V& g) { gravity = g; }
+
+  /// Extra distance of the neighbour list [m] (default: 0.1 of the smallest radius).
+  void set_skin(double s) { skin = s; }
+
+  /// Advance @p n steps. Velocities are synchronised with positions on return.
+  void step(unsigned int n = 1);
+
+  /// Systems smaller than this run the loops on one thread (thread start-up
+  /// would cost more than it saves).
+  void set_parallel_threshold(std::size_t n) { parallel_threshold = n; }
+
+  /// Evaluate forces for the current state without moving and without
+  /// advancing the contact springs (e.g. after setup or for output).
+  void compute_forces();
+
+  // State, public for drivers, tests and output (structure of arrays).
+  std::vector<V> x, v, f;
+  std::vector<S> w, torque;
+  std::vector<double> r, m, inertia;
+  /// External force per particle, added each step [N] (stress boundaries).
+  std::vector<V> external_force;
+  /// Particles with fixed_velocity[i] are not integrated (kept at their velocity).
+  std::vector<char> fixed;
+  /// Contacts per particle after the last force evaluation.
+  std::vector<unsigned int> coordination;
+  std::vector<Wall<dim>> walls;
+
+  ContactParameters contact;
+  double time = 0.0;
+  std::uint64_t step_count = 0;
+
+  /// Kinetic energy, translational plus rotational [J].
+  double kinetic_energy() const;
+  /// Elastic energy stored in the normal and tangential springs [J].
+  double elastic_energy() const;
+  /// Potential energy in gravity [J].
+  double gravitational_energy() const;
+  /// Mean |unbalanced force| over the mean contact force [-] (PFC's ratio).
+  double unbalanced_force_ratio() const;
+  /// Number of particle-particle contacts (touching pairs).
+  std::size_t n_contacts() const;
+  /// Mean contact-force magnitude over all touching contacts [N].
+  double mean_contact_force() const;
+
+  /// All touching contacts (particle-particle and particle-wall).
+  std::vector<ContactInfo<dim>> contacts() const;
+
+  /// Velocity of wall @p k at point @p p [m/s].
+  V wall_velocity(unsigned int k, const V& p) const;
+  /// Move walls by velocity * h and rotate them about their pivots.
+  void move_walls(double h);
+
+  /// Bounds beyond which a particle counts as lost (default: none).
+  void set_domain_limits(const V& lo, const V& hi)
+  {
+    limit_lo = lo;
+    limit_hi = hi;
+    has_limits = true;
+  }
+
+  /// Force a rebuild of the neighbour list at the next step.
+  void invalidate_neighbours() { neighbours_valid = false; }
+
+  /// Number of neighbour-list builds so far.
+  std::uint64_t n_neighbour_builds() const { return builds; }
+
+  /// Re-order particles along the linked cells (improves locality; breaks indices).
+  void sort_spatially();
+
+private:
+  void build_neighbour_list();
+  void finish_step();
+  /// Forces at the current state; the springs advance by their rates times h.
+  void evaluate_forces(double h);
+  bool forces_valid = false;
+  bool half_kick_pending = false;
+  std::size_t parallel_threshold = 512;
+  void check_state() const;
+  bool needs_rebuild() const;
+
+  double dt = 1e-6;
+  unsigned int n_threads = 0;
+  V gravity{};
+  double skin = -1;
+  bool neighbours_valid = false;
+  std::uint64_t builds = 0;
+  std::vector<Pair<dim>> pairs;
+  std::vector<V> x_at_build;
+  /// Wall-contact history per (particle, wall) and last forces.
+  std::vector<ContactHistory<dim>> wall_history;
+  std::vector<V> wall_contact_force;
+  std::vector<double> wall_normal_force;
+  std::vector<V> wall_point_at_build;
+  std::vector<V> wall_normal_at_build;
+  // Per-thread buffers.
+  std::vector<std::vector<V>> thread_f;
+  std::vector<std::vector<S>> thread_t;
+  std::vector<std::vector<unsigned int>> thread_coordination;
+  V limit_lo{}, limit_hi{};
+  bool has_limits = false;
+};
+
+/// Damping ratio zeta of a linear spring-dashpot with restitution e.
+double damping_ratio(double restitution);
+
+} // namespace cosserat::dem

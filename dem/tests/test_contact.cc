@@ -1,0 +1,197 @@
+// Binary collisions against analytical solutions (Chung & Ooi 2011, test 1;
+// linear spring-dashpot) and the objectivity of the tangential spring.
+#include "dem/engine/simulation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace cosserat::dem;
+
+namespace
+{
+struct ImpactRecord
+{
+  double duration = 0, max_overlap = 0, max_force = 0, v_after = 0;
+};
+
+/// Two equal particles approaching head-on at +-v0 along axis 0.
+template <int dim>
+ImpactRecord head_on(const ContactParameters& p, double radius, double v0, double dt)
+{
+  Simulation<dim> sim(p);
+  sim.set_threads(1);
+  Vec<dim> a{}, b{};
+  a[0] = -radius - 1e-9;
+  b[0] = radius + 1e-9;
+  Vec<dim> va{}, vb{};
+  va[0] = v0;
+  vb[0] = -v0;
+  sim.add_particle(a, radius, va);
+  sim.add_particle(b, radius, vb);
+  sim.set_time_step(dt);
+  ImpactRecord rec;
+  double t_start = -1;
+  double prev_delta = -1;
+  for (int k = 0; k < 10000000; ++k)
+  {
+    sim.step();
+    const double delta = 2 * radius - norm(sim.x[1] - sim.x[0]);
+    if (delta > 0 && t_start < 0)
+    {
+      // Linear interpolation of the instant the overlap became zero.
+      t_start = sim.time - dt * delta / (delta - prev_delta);
+    }
+    if (delta > 0)
+    {
+      rec.max_overlap = std::max(rec.max_overlap, delta);
+      rec.max_force = std::max(rec.max_force, std::abs(sim.f[0][0]));
+    }
+    if (t_start >= 0 && delta <= 0)
+    {
+      const double t_end = sim.time - dt * (-delta) / (prev_delta - delta);
+      rec.duration = t_end - t_start;
+      rec.v_after = sim.v[1][0] - sim.v[0][0];
+      break;
+    }
+    prev_delta = delta;
+  }
+  return rec;
+}
+} // namespace
+
+// Chung & Ooi test 1: glass spheres R = 10 mm, +-10 m/s, E = 48 GPa, nu = 0.2,
+// rho = 2800 kg/m^3. Hertz: max overlap ~274 um, max force ~10.7 kN, ~40 us.
+TEST(DemContact, HertzImpactOfSpheresMatchesHertzTheory)
+{
+  ContactParameters p;
+  p.normal_law = NormalLaw::hertz;
+  p.youngs_modulus = 48e9;
+  p.poisson_ratio = 0.2;
+  p.density = 2800;
+  p.restitution = 1.0;
+  p.friction = 0.0;
+  const double R = 0.01, v0 = 10.0;
+  const auto rec = head_on<3>(p, R, v0, 2e-9);
+
+  const double e_star = p.youngs_modulus / (2 * (1 - 0.04));
+  const double r_star = R / 2;
+  const double m_star = 0.5 * 2800 * 4.0 / 3.0 * M_PI * R * R * R;
+  const double v = 2 * v0;
+  const double k_hz = 4.0 / 3.0 * e_star * std::sqrt(r_star);
+  const double delta_max = std::pow(5.0 * m_star * v * v / (4.0 * k_hz), 0.4);
+  const double f_max = k_hz * std::pow(delta_max, 1.5);
+  const double t_c = 2.9432 * delta_max / v;
+  EXPECT_NEAR(delta_max, 274e-6, 2e-6);
+  EXPECT_NEAR(f_max, 10.7e3, 0.1e3);
+  EXPECT_NEAR(t_c, 40e-6, 1e-6);
+  EXPECT_NEAR(rec.max_overlap / delta_max, 1.0, 0.01);
+  EXPECT_NEAR(rec.max_force / f_max, 1.0, 0.01);
+  EXPECT_NEAR(rec.duration / t_c, 1.0, 0.01);
+  EXPECT_NEAR(rec.v_after / v, 1.0, 1e-3); // elastic: the spheres separate at 2 v0
+}
+
+TEST(DemContact, LinearImpactOfDisksMatchesHarmonicOscillator)
+{
+  ContactParameters p;
+  p.normal_law = NormalLaw::linear;
+  p.normal_stiffness = 1e6;
+  p.restitution = 1.0;
+  p.friction = 0.0;
+  const double R = 1e-3, v0 = 0.5;
+  const double m = p.density * M_PI * R * R;
+  const double m_star = m / 2;
+  const double omega = std::sqrt(p.normal_stiffness / m_star);
+  const auto rec = head_on<2>(p, R, v0, 1e-3 / omega);
+  EXPECT_NEAR(rec.duration / (M_PI / omega), 1.0, 0.01);
+  EXPECT_NEAR(rec.max_overlap / (2 * v0 / omega), 1.0, 0.01);
+  EXPECT_NEAR(rec.max_force / (p.normal_stiffness * 2 * v0 / omega), 1.0, 0.01);
+}
+
+TEST(DemContact, LinearDashpotGivesItsRestitutionCoefficient)
+{
+  for (double e : {0.3, 0.6, 0.9})
+  {
+    ContactParameters p;
+    p.normal_stiffness = 1e7;
+    p.restitution = e;
+    p.friction = 0.0;
+    const double R = 1e-3, v0 = 0.2;
+    const double m_star = 0.5 * p.density * 4.0 / 3.0 * M_PI * R * R * R;
+    const double zeta = damping_ratio(e);
+    const double omega0 = std::sqrt(p.normal_stiffness / m_star);
+    const auto rec = head_on<3>(p, R, v0, 1e-3 / omega0);
+    EXPECT_NEAR(rec.v_after / (2 * v0), e, 2e-3 * e) << "e = " << e;
+    // Damped half period pi / (omega0 sqrt(1 - zeta^2)).
+    EXPECT_NEAR(rec.duration * omega0 * std::sqrt(1 - zeta * zeta) / M_PI, 1.0, 0.01);
+  }
+}
+
+TEST(DemContact, CriticalTimeStepFollowsEq212)
+{
+  ContactParameters p;
+  p.normal_stiffness = 1e6;
+  p.restitution = 0.5;
+  Simulation<2> sim(p);
+  sim.add_particle({{0, 0}}, 1e-3);
+  sim.add_particle({{1, 0}}, 2e-3);
+  const double m = p.density * M_PI * 1e-6, ms = m / 2;
+  const double zeta = damping_ratio(0.5);
+  const double b = 2 * zeta * std::sqrt(ms * p.normal_stiffness);
+  const double om = std::sqrt(p.normal_stiffness / ms + std::pow(b / (2 * ms), 2));
+  EXPECT_NEAR(sim.critical_time_step(), M_PI / om, 1e-12 * M_PI / om);
+}
+
+// A pair in contact with a loaded tangential spring turned rigidly by 90
+// degrees: the spring turns with it and keeps its length.
+TEST(DemContact, TangentialSpringRotatesWithTheContactFrame)
+{
+  ContactParameters p;
+  p.normal_stiffness = 1e6;
+  p.restitution = 1.0;
+  p.friction = 10.0; // no sliding
+  p.tangential_damping = false;
+  Simulation<2> sim(p);
+  sim.set_threads(1);
+  const double R = 1e-3, delta = 1e-5;
+  sim.add_particle({{0, 0}}, R);
+  sim.add_particle({{2 * R - delta, 0}}, R);
+  sim.fixed[0] = sim.fixed[1] = 1;
+  const double dt = 1e-7;
+  sim.set_time_step(dt);
+  // Load the spring by a relative tangential displacement of 1e-6 m.
+  sim.v[1] = {{0, 1e-6 / (100 * dt)}};
+  sim.step(100);
+  sim.v[1] = {{0, 0}};
+  sim.step(1);
+  Vec<2> n0 = sim.x[1] - sim.x[0];
+  n0 *= 1.0 / norm(n0);
+  const Vec<2> ft0 = sim.f[1] - dot(sim.f[1], n0) * n0;
+  const double t0 = norm(ft0);
+  ASSERT_NEAR(t0, 0.5, 0.01); // k_t * 1e-6 m
+  // Rigid rotation about the pair's centre at Omega, velocities set each step.
+  const double omega = 1000.0;
+  const int n = static_cast<int>(std::round(0.5 * M_PI / omega / dt));
+  const Vec<2> c = 0.5 * (sim.x[0] + sim.x[1]);
+  const double ca = std::cos(omega * dt), sa = std::sin(omega * dt);
+  for (int k = 0; k < n; ++k)
+  {
+    // Velocities along the chord, so the positions stay on the circle.
+    for (int i = 0; i < 2; ++i)
+    {
+      const Vec<2> d = sim.x[i] - c;
+      const Vec<2> target = c + Vec<2>{{ca * d[0] - sa * d[1], sa * d[0] + ca * d[1]}};
+      sim.v[i] = (1.0 / dt) * (target - sim.x[i]);
+      sim.w[i] = omega;
+    }
+    sim.step();
+  }
+  Vec<2> nrm = sim.x[1] - sim.x[0];
+  nrm *= 1.0 / norm(nrm);
+  ASSERT_NEAR(dot(nrm, Vec<2>{{-n0[1], n0[0]}}), 1.0, 1e-6); // turned by 90 degrees
+  const Vec<2> ft = sim.f[1] - dot(sim.f[1], nrm) * nrm;
+  EXPECT_NEAR(norm(ft) / t0, 1.0, 1e-4);
+  // The tangential force turned with the pair: rotate ft0 by +90 degrees.
+  const Vec<2> expected{{-ft0[1], ft0[0]}};
+  EXPECT_NEAR(dot(ft, expected) / (t0 * norm(ft)), 1.0, 1e-6);
+}
