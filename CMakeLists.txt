@@ -17,7 +17,6 @@ option(COSSERAT_BUILD_TESTS "Build the unit and regression tests" ON)
 option(COSSERAT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(COSSERAT_BUILD_DEM "Build the discrete-element module" ON)
 
-add_compile_options(-Wno-missing-braces)
 include(cmake/cosserat_target.cmake)
 enable_testing()
 

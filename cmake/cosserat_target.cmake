@@ -2,5 +2,5 @@
 # flags enable -Wmissing-braces, which std::array initialisers trip).
 macro(cosserat_setup_target _target)
   deal_ii_setup_target(${_target})
-  set_property(TARGET ${_target} APPEND_STRING PROPERTY COMPILE_FLAGS " -Wno-missing-braces")
+  target_compile_options(${_target} PRIVATE -Wno-missing-braces)
 endmacro()

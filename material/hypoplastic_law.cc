@@ -9,7 +9,8 @@ namespace cosserat::material
 {
 namespace
 {
-constexpr int n_y = n_generalized; // (T11, T22, T33, T12, T21, M31, M32)
+constexpr int n_y = n_generalized;
+constexpr double error_safety = 0.5; // (T11, T22, T33, T12, T21, M31, M32)
 using Vector = std::array<double, n_y>;
 using Dual7 = Dual<n_y>;
 
@@ -270,16 +271,16 @@ IntegrationResult MicropolarHypoplasticLaw::integrate(const State& start,
   unsigned int n = std::max(1u, static_cast<unsigned int>(std::ceil(relative_rate / rho)));
   n = std::min(n, controls.max_substeps);
 
-  // Richardson check: accept n when the solution with 2n substeps differs
-  // by less than the tolerance (the RK4 error of Y_n is about 16/15 of it).
+  // Step-doubling check: the RK4 error of Y_n is about 16/15 of its
+  // distance to Y_2n. Far from the asymptotic regime (a few substeps over a
+  // large increment) that estimate can be low by a factor of a few, hence
+  // the safety factor.
   Vector Yn, Y2n;
   if (!runge_kutta(law, inc, Y0, n, Yn))
     return fail("mean stress reached zero or tension during the increment", 0.25);
   double err = 0;
   while (true)
   {
-    if (2 * n > 2 * controls.max_substeps)
-      return fail("substepping did not reach the tolerance", 0.25);
     if (!runge_kutta(law, inc, Y0, 2 * n, Y2n))
       return fail("mean stress reached zero or tension during the increment", 0.25);
     Vector diff;
@@ -287,7 +288,7 @@ IntegrationResult MicropolarHypoplasticLaw::integrate(const State& start,
       diff[i] = Y2n[i] - Yn[i];
     const double scale = std::max(scale0, weighted_norm(Yn, inv_l));
     err = (16.0 / 15.0) * weighted_norm(diff, inv_l) / scale;
-    if (err <= controls.tolerance)
+    if (err <= error_safety * controls.tolerance)
       break;
     if (2 * n > controls.max_substeps)
       return fail("substepping did not reach the tolerance", 0.25);
@@ -299,7 +300,7 @@ IntegrationResult MicropolarHypoplasticLaw::integrate(const State& start,
   result.n_substeps = n;
   result.error_estimate = err;
   result.suggested_step_factor =
-      err > 0 ? std::min(2.0, 0.9 * std::pow(controls.tolerance / err, 0.2)) : 2.0;
+      err > 0 ? std::min(2.0, 0.9 * std::pow(error_safety * controls.tolerance / err, 0.2)) : 2.0;
 
   if (tangent)
   {

@@ -7,7 +7,7 @@ namespace cosserat::material
 double updated_void_ratio(double e0, const StrainIncrement& increment)
 {
   const double tr = increment.strain[c11] + increment.strain[c22] + increment.strain[c33];
-  return (1.0 + e0) * std::exp(tr) - 1.0;
+  return e0 + (1.0 + e0) * std::expm1(tr);
 }
 
 double equivalent_deviatoric_strain(const StrainIncrement& increment)

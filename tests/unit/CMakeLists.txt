@@ -1,0 +1,8 @@
+# Material-core tests: plain C++, no deal.II.
+add_executable(material_tests
+  test_calibration.cc
+  test_material_tangent.cc
+  test_material_properties.cc)
+target_link_libraries(material_tests PRIVATE cosserat_material_core GTest::gtest_main)
+target_compile_options(material_tests PRIVATE -O2)
+gtest_discover_tests(material_tests DISCOVERY_TIMEOUT 60)
