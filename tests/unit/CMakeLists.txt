@@ -6,3 +6,9 @@ add_executable(material_tests
 target_link_libraries(material_tests PRIVATE cosserat_material_core GTest::gtest_main)
 target_compile_options(material_tests PRIVATE -O2)
 gtest_discover_tests(material_tests DISCOVERY_TIMEOUT 60)
+
+# Driver and parameter tests (deal.II's ParameterHandler).
+add_executable(point_tests test_element_test.cc test_parameters.cc)
+target_link_libraries(point_tests cosserat_point GTest::gtest_main)
+cosserat_setup_target(point_tests)
+gtest_discover_tests(point_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,142 @@
+// Parameter files: the law registry, material sections and their errors.
+#include "common/input_error.h"
+#include "common/parameter_file.h"
+#include "material/law_registry.h"
+#include "material/material_parameters.h"
+#include "point/element_test_parameters.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+using namespace cosserat;
+
+namespace
+{
+/// Parse a material section from text; returns the error text or "".
+std::string material_error(const std::string& body)
+{
+  dealii::ParameterHandler prm;
+  prm.enter_subsection("Material");
+  material::declare_material_section(prm);
+  prm.leave_subsection();
+  const std::string file = ::testing::TempDir() + "/material_test.prm";
+  std::ofstream(file) << "subsection Material\n" << body << "\nend\n";
+  try
+  {
+    parse_parameter_file(prm, file);
+    prm.enter_subsection("Material");
+    material::parse_material_section(prm, "Material");
+    prm.leave_subsection();
+  }
+  catch (const InputError& e)
+  {
+    return e.what();
+  }
+  return "";
+}
+} // namespace
+
+TEST(Registry, HoldsTheThreeLawsWithDescriptions)
+{
+  EXPECT_NE(material::find_law("micropolar hypoplastic"), nullptr);
+  EXPECT_NE(material::find_law("micropolar hypoplastic void ratio"), nullptr);
+  EXPECT_NE(material::find_law("micropolar elastic"), nullptr);
+  EXPECT_EQ(material::find_law("hypoplastic"), nullptr);
+  for (const auto& e : material::registered_laws())
+    EXPECT_GT(e.description.size(), 20u);
+  EXPECT_EQ(material::law_selection(),
+            "micropolar hypoplastic|micropolar hypoplastic void ratio|micropolar elastic");
+}
+
+TEST(MaterialSection, CalibratesFromTriaxialQuantitiesOrTakesConstants)
+{
+  for (const std::string given : {"triaxial", "constants"})
+  {
+    dealii::ParameterHandler prm;
+    material::declare_material_section(prm);
+    prm.set("Internal length", "0.5");
+    prm.enter_subsection("Micropolar hypoplastic");
+    if (given == "constants")
+    {
+      prm.set("Constants given as", "C1 to C4");
+      prm.set("C1", "-55.5555555556");
+      prm.set("C2", "-142.5528122");
+      prm.set("C3", "-523.6729712");
+      prm.set("C4", "-151.0087999");
+    }
+    prm.leave_subsection();
+    const auto m = material::parse_material_section(prm, "Material");
+    const auto* law = dynamic_cast<const material::MicropolarHypoplasticLaw*>(m.law.get());
+    ASSERT_NE(law, nullptr);
+    EXPECT_NEAR(law->constants().C3, -523.6729712, 1e-6);
+    EXPECT_EQ(law->internal_length(), 0.5);
+  }
+}
+
+TEST(MaterialSection, RefusesBadValuesNamingTheEntry)
+{
+  EXPECT_NE(material_error("set Internal length = 0").find("Material/Internal length"),
+            std::string::npos);
+  EXPECT_NE(material_error("set Internal length = -1").find("> 0"), std::string::npos);
+  EXPECT_NE(material_error("set Internal length = nan").find("Internal length"),
+            std::string::npos);
+  EXPECT_NE(material_error("set Internal length = inf").find("Internal length"),
+            std::string::npos);
+  const auto typo = material_error("set Law = micropolar hypoplastik");
+  EXPECT_NE(typo.find("micropolar hypoplastik"), std::string::npos) << typo;
+  EXPECT_NE(typo.find("material_test.prm"), std::string::npos) << typo;
+  EXPECT_NE(material_error("subsection Micropolar hypoplastic\nset Friction angle = 95\nend")
+                .find("friction angle"),
+            std::string::npos);
+  EXPECT_NE(material_error("subsection Micropolar hypoplastic\nset Constants given as = C1 to "
+                           "C4\nset C1 = 5\nend")
+                .find("Material/Micropolar hypoplastic/C1"),
+            std::string::npos);
+  EXPECT_NE(material_error("set Law = micropolar elastic\nsubsection Micropolar elastic\nset "
+                           "Shear modulus = 0\nend")
+                .find("Shear modulus"),
+            std::string::npos);
+  EXPECT_NE(material_error("set Unknown entry = 3").find("Unknown entry"), std::string::npos);
+  EXPECT_EQ(material_error("set Internal length = 0.3"), "");
+}
+
+TEST(MixedStages, ParsesAndRefuses)
+{
+  const auto stages = point::parse_mixed_stages("eps11=-0.05 sig22=-100 n=50; eps11=-0.01 n=10");
+  ASSERT_EQ(stages.size(), 2u);
+  EXPECT_EQ(stages[0].n_increments, 50u);
+  EXPECT_TRUE(stages[0].stress_controlled[1]);
+  EXPECT_FALSE(stages[0].stress_controlled[0]);
+  EXPECT_DOUBLE_EQ(stages[0].target[0], -0.05);
+  EXPECT_TRUE(std::isnan(stages[1].target[2])); // held
+  auto error = [](const std::string& t) {
+    try
+    {
+      point::parse_mixed_stages(t);
+    }
+    catch (const InputError& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error("eps12=0.1").find("unknown component 'eps12'"), std::string::npos);
+  EXPECT_NE(error("eps11=abc").find("not a number"), std::string::npos);
+  EXPECT_NE(error("eps11=-0.1 sig11=-100").find("given twice"), std::string::npos);
+  EXPECT_NE(error("n=0").find("whole number"), std::string::npos);
+}
+
+TEST(Overrides, SetEntriesAndRefuseUnknownOnes)
+{
+  dealii::ParameterHandler prm;
+  point::ElementTestParameters::declare_parameters(prm);
+  apply_overrides(prm, {"Material/Internal length=0.25", "Element test/Targets=-0.1, -0.05"});
+  prm.enter_subsection("Material");
+  EXPECT_EQ(prm.get_double("Internal length"), 0.25);
+  prm.leave_subsection();
+  EXPECT_THROW(apply_overrides(prm, {"Material/Internal lenght=0.25"}), InputError);
+  EXPECT_THROW(apply_overrides(prm, {"Material/Internal length=abc"}), InputError);
+  EXPECT_THROW(apply_overrides(prm, {"Material"}), InputError);
+  EXPECT_THROW(apply_overrides(prm, {"Nowhere/Internal length=1"}), InputError);
+}
