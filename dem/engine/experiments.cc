@@ -1,0 +1,427 @@
+#include "dem/engine/experiments.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+namespace cosserat::dem
+{
+namespace
+{
+using Clock = std::chrono::steady_clock;
+
+/// Access to the box of walls made by add_box_walls.
+template <int dim>
+struct Box
+{
+  Simulation<dim>& s;
+  static constexpr int axial = dim - 1;
+  double lo(int d) const { return s.walls[2 * d].point[d]; }
+  double hi(int d) const { return s.walls[2 * d + 1].point[d]; }
+  double extent(int d) const { return hi(d) - lo(d); }
+  /// Area of the walls normal to axis d (2D: per unit thickness).
+  double area(int d) const
+  {
+    double a = 1;
+    for (int e = 0; e < dim; ++e)
+      if (e != d) a *= extent(e);
+    return a;
+  }
+  /// Compressive stress on wall k [Pa], positive in compression.
+  double wall_stress(int k, double a) const
+  {
+    const auto& wl = s.walls[k];
+    return -dot(wl.force, wl.normal) / a;
+  }
+  double wall_stress(int k) const { return wall_stress(k, area(k / 2)); }
+};
+
+/// Servo of eq. 2.14: the normal speed of wall k that moves its stress to
+/// the target; the tangential part of its velocity is kept.
+template <int dim>
+void servo(Simulation<dim>& s, int k, double target, double area, const ExperimentParameters& p)
+{
+  auto& wl = s.walls[k];
+  const double sigma = -dot(wl.force, wl.normal) / area;
+  double v = p.max_wall_velocity;
+  if (wl.stiffness > 0)
+    v = p.servo_alpha * area * (target - sigma) / (wl.stiffness * s.time_step());
+  v = std::clamp(v, -p.max_wall_velocity, p.max_wall_velocity);
+  const Vec<dim> tangential = wl.velocity - dot(wl.velocity, wl.normal) * wl.normal;
+  wl.velocity = tangential + v * wl.normal;
+}
+
+template <int dim>
+double solid_volume(const Simulation<dim>& s)
+{
+  double v = 0;
+  for (double r : s.r) v += ball_volume<dim>(r);
+  return v;
+}
+
+/// Progress line with strain, steps per second and remaining time.
+class Progress
+{
+public:
+  Progress(const std::function<void(const std::string&)>& out, double interval)
+    : out(out), interval(interval), start(Clock::now()), last(start)
+  {
+  }
+  void report(const std::string& stage, unsigned long long steps, double strain, double target,
+              const std::string& extra = "")
+  {
+    if (!out) return;
+    const auto now = Clock::now();
+    if (std::chrono::duration<double>(now - last).count() < interval) return;
+    const double dt_wall = std::chrono::duration<double>(now - last).count();
+    const double rate = (steps - last_steps) / std::max(dt_wall, 1e-9);
+    std::ostringstream s;
+    s << stage << ": strain " << std::fixed << std::setprecision(4) << strain;
+    if (target > 0) s << " / " << target;
+    s << ", step " << steps << ", " << std::setprecision(0) << rate << " steps/s";
+    if (target > 0 && strain > 0)
+    {
+      const double elapsed = std::chrono::duration<double>(now - stage_start).count();
+      const double eta = elapsed * (target - strain) / strain;
+      s << ", ETA " << std::setprecision(0) << eta << " s";
+    }
+    if (!extra.empty()) s << ", " << extra;
+    out(s.str());
+    last = now;
+    last_steps = steps;
+  }
+  void new_stage(unsigned long long steps)
+  {
+    stage_start = Clock::now();
+    last_steps = steps;
+  }
+  double seconds() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+private:
+  std::function<void(const std::string&)> out;
+  double interval;
+  Clock::time_point start, last, stage_start = Clock::now();
+  unsigned long long last_steps = 0;
+};
+
+template <int dim>
+Vec<dim> unit(int d)
+{
+  Vec<dim> e{};
+  e[d] = 1.0;
+  return e;
+}
+
+/// Generation and isotropic servo loading, common to both tests.
+template <int dim>
+void prepare_sample(Simulation<dim>& sim, const ExperimentParameters& p,
+                    const ExperimentObserver<dim>& obs, ExperimentSummary& summary, Progress& prog)
+{
+  const auto& g = p.generation;
+  // Box extents: width 1, height aspect, depth from the mean diameter.
+  double solid = 0;
+  {
+    SeededRandom rng(g.seed);
+    const double rmin = 2 * g.mean_radius / (1 + g.radius_ratio);
+    for (unsigned int i = 0; i < g.n_particles; ++i)
+      solid += ball_volume<dim>(rng.uniform(rmin, g.radius_ratio * rmin));
+  }
+  Vec<dim> size;
+  if constexpr (dim == 2)
+  {
+    size = box_size_for<2>(solid, g.pore_ratio, {{1.0, p.aspect_ratio}});
+  }
+  else
+  {
+    const double depth = p.depth_in_diameters * 2 * g.mean_radius;
+    const double wh = solid * (1 + g.pore_ratio) / depth; // width * height
+    const double width = std::sqrt(wh / p.aspect_ratio);
+    size = Vec<3>{{width, depth, p.aspect_ratio * width}};
+  }
+  add_box_walls<dim>(sim, Vec<dim>{}, size);
+  // Particles further than a box size away are lost.
+  Vec<dim> lo, hi;
+  for (int d = 0; d < dim; ++d)
+  {
+    lo[d] = -size[d] - 1.0 * size[Box<dim>::axial];
+    hi[d] = 2 * size[d] + 1.0 * size[Box<dim>::axial];
+  }
+  sim.set_domain_limits(lo, hi);
+  const double friction = sim.contact.friction;
+  sim.contact.friction = p.generation_friction;
+  summary.generation = generate_by_radius_expansion<dim>(sim, Vec<dim>{}, size, g, obs.progress);
+  summary.n_particles = sim.n_particles();
+  summary.time_step = sim.time_step();
+  if (obs.snapshot) obs.snapshot(sim, "generated", 0);
+  if (obs.progress)
+  {
+    std::ostringstream s;
+    s << "generated " << sim.n_particles() << " particles, pore ratio "
+      << summary.generation.pore_ratio << ", unbalanced force ratio "
+      << summary.generation.unbalanced_ratio << ", time step " << sim.time_step() << " s";
+    obs.progress(s.str());
+  }
+
+  // Isotropic servo loading (the plane-strain walls of 3D stay fixed).
+  Box<dim> box{sim};
+  std::vector<int> servo_walls;
+  for (int d = 0; d < dim; ++d)
+    if (!(dim == 3 && d == 1)) servo_walls.insert(servo_walls.end(), {2 * d, 2 * d + 1});
+  prog.new_stage(sim.step_count);
+  const unsigned long long start = sim.step_count;
+  summary.isotropic_converged = false;
+  while (sim.step_count - start < p.max_isotropic_steps)
+  {
+    for (int k : servo_walls) servo(sim, k, p.confining_stress, box.area(k / 2), p);
+    sim.step();
+    if ((sim.step_count - start) % 200 == 0)
+    {
+      double worst = 0;
+      for (int k : servo_walls)
+        worst = std::max(worst, std::abs(box.wall_stress(k) - p.confining_stress) / p.confining_stress);
+      const double ub = sim.unbalanced_force_ratio();
+      std::ostringstream extra;
+      extra << "stress error " << std::setprecision(3) << worst << ", unbalanced " << ub;
+      prog.report("isotropic", sim.step_count, 0, 0, extra.str());
+      if (worst < p.stress_tolerance && ub < g.unbalanced_force_threshold)
+      {
+        summary.isotropic_converged = true;
+        break;
+      }
+    }
+  }
+  summary.isotropic_steps = sim.step_count - start;
+  for (auto& wl : sim.walls) wl.velocity = Vec<dim>{};
+  sim.contact.friction = friction;
+  if (obs.snapshot) obs.snapshot(sim, "isotropic", 0);
+}
+
+template <int dim>
+TestRow make_row(Simulation<dim>& sim, const std::string& stage)
+{
+  TestRow row;
+  row.stage = stage;
+  row.step = sim.step_count;
+  row.time = sim.time;
+  row.kinetic_energy = sim.kinetic_energy();
+  row.unbalanced_ratio = sim.unbalanced_force_ratio();
+  row.coordination = sim.n_particles() ? 2.0 * sim.n_contacts() / sim.n_particles() : 0;
+  return row;
+}
+} // namespace
+
+template <int dim>
+std::vector<int> find_boundary_balls(const Simulation<dim>& sim)
+{
+  const std::size_t n = sim.n_particles();
+  std::vector<double> lo(n, 1e300), hi(n, -1e300);
+  for (const auto& c : sim.contacts())
+  {
+    const double off = c.point[0] - sim.x[c.i][0];
+    lo[c.i] = std::min(lo[c.i], off);
+    hi[c.i] = std::max(hi[c.i], off);
+    if (c.j >= 0)
+    {
+      const double offj = c.point[0] - sim.x[c.j][0];
+      lo[c.j] = std::min(lo[c.j], offj);
+      hi[c.j] = std::max(hi[c.j], offj);
+    }
+  }
+  double centre = 0;
+  for (const auto& x : sim.x) centre += x[0];
+  centre /= std::max<std::size_t>(n, 1);
+  std::vector<int> side(n, 0);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const double tol = 1e-3 * sim.r[i];
+    if (sim.x[i][0] > centre && hi[i] <= tol) side[i] = 1; // nothing touches its outer half
+    else if (sim.x[i][0] < centre && lo[i] >= -tol) side[i] = -1;
+  }
+  return side;
+}
+
+template <int dim>
+ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParameters& p,
+                                   const ExperimentObserver<dim>& obs)
+{
+  ExperimentSummary summary;
+  Progress prog(obs.progress, p.progress_interval);
+  prepare_sample(sim, p, obs, summary, prog);
+  Box<dim> box{sim};
+  constexpr int a = Box<dim>::axial;
+  const double h0 = box.extent(a), w0 = box.extent(0);
+  const bool balls = p.lateral_boundary == LateralBoundary::boundary_balls;
+  if (balls) sim.walls[0].active = sim.walls[1].active = false;
+  // Sample width from the outermost particles (stress boundary) or the walls.
+  auto width = [&]() {
+    if (!balls) return box.extent(0);
+    double l = 1e300, h = -1e300;
+    for (std::size_t i = 0; i < sim.n_particles(); ++i)
+    {
+      l = std::min(l, sim.x[i][0] - sim.r[i]);
+      h = std::max(h, sim.x[i][0] + sim.r[i]);
+    }
+    return h - l;
+  };
+  const double w_start = width();
+  const double solid = solid_volume(sim);
+  auto record = [&](const std::string& stage) {
+    TestRow row = make_row(sim, stage);
+    const double hh = box.extent(a), ww = width();
+    row.eps_axial = (hh - h0) / h0;
+    row.eps_lateral = (ww - w_start) / w_start;
+    row.eps_vol = row.eps_axial + row.eps_lateral;
+    double area_axial = ww, area_lateral = hh;
+    double volume = ww * hh;
+    if constexpr (dim == 3)
+    {
+      area_axial *= box.extent(1);
+      area_lateral *= box.extent(1);
+      volume *= box.extent(1);
+      row.sigma_plane = -0.5 * (box.wall_stress(2, ww * hh) + box.wall_stress(3, ww * hh));
+    }
+    row.sigma_axial = -0.5 * (box.wall_stress(2 * a, area_axial) + box.wall_stress(2 * a + 1, area_axial));
+    row.sigma_lateral = balls ? -p.confining_stress
+                              : -0.5 * (box.wall_stress(0, area_lateral) + box.wall_stress(1, area_lateral));
+    row.pore_ratio = volume / solid - 1.0;
+    if (obs.row) obs.row(row);
+  };
+  (void)w0;
+  // Axial loading: the lower wall is fixed, the upper one moves at constant speed.
+  sim.walls[2 * a].velocity = Vec<dim>{};
+  sim.walls[2 * a + 1].velocity = (p.strain_rate * h0) * sim.walls[2 * a + 1].normal;
+  record("axial");
+  prog.new_stage(sim.step_count);
+  const unsigned long long start = sim.step_count;
+  double next_row = p.output_strain_interval, next_snap = p.snapshot_strain_interval;
+  unsigned int snap = 1;
+  for (;;)
+  {
+    if (balls)
+    {
+      const auto side = find_boundary_balls(sim);
+      for (std::size_t i = 0; i < sim.n_particles(); ++i)
+      {
+        const double load = dim == 3 ? p.confining_stress * M_PI * sim.r[i] * sim.r[i]
+                                     : p.confining_stress * 2 * sim.r[i]; // eq. 2.15
+        sim.external_force[i] = Vec<dim>{};
+        sim.external_force[i][0] = -side[i] * load;
+      }
+    }
+    else
+    {
+      for (int k : {0, 1}) servo(sim, k, p.confining_stress, box.area(0), p);
+    }
+    sim.step();
+    const double strain = (h0 - box.extent(a)) / h0;
+    prog.report(balls ? "axial (stress boundary)" : "axial", sim.step_count, strain, p.final_strain);
+    if (strain >= next_row - 1e-12)
+    {
+      record("axial");
+      next_row += p.output_strain_interval;
+    }
+    if (p.snapshot_strain_interval > 0 && strain >= next_snap && obs.snapshot)
+    {
+      obs.snapshot(sim, "axial", snap++);
+      next_snap += p.snapshot_strain_interval;
+    }
+    if (strain >= p.final_strain) break;
+  }
+  if (obs.snapshot) obs.snapshot(sim, "final", snap);
+  summary.loading_steps = sim.step_count - start;
+  summary.wall_seconds = prog.seconds();
+  return summary;
+}
+
+template <int dim>
+ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentParameters& p,
+                                        const ExperimentObserver<dim>& obs)
+{
+  ExperimentSummary summary;
+  Progress prog(obs.progress, p.progress_interval);
+  prepare_sample(sim, p, obs, summary, prog);
+  Box<dim> box{sim};
+  constexpr int a = Box<dim>::axial;
+  const double h0 = box.extent(a);
+  const double width = box.extent(0);
+  const double bottom = box.lo(a);
+  double area_top = width;
+  if constexpr (dim == 3) area_top *= box.extent(1);
+  // Side walls pivot about their lower ends.
+  for (int k : {0, 1})
+  {
+    sim.walls[k].pivot = sim.walls[k].point;
+    sim.walls[k].pivot[a] = bottom;
+    sim.walls[k].velocity = Vec<dim>{};
+  }
+  const double solid = solid_volume(sim);
+  auto top_height = [&]() { return sim.walls[2 * a + 1].point[a] - bottom; };
+  double gamma = 0;
+  auto record = [&]() {
+    TestRow row = make_row(sim, "shear");
+    const double hh = top_height();
+    row.gamma = gamma;
+    row.eps_axial = (hh - h0) / h0;
+    row.eps_vol = row.eps_axial; // the parallelogram keeps its width
+    const auto& top = sim.walls[2 * a + 1];
+    row.sigma_axial = dot(top.force, top.normal) / area_top;
+    row.tau = -top.force[0] / area_top;
+    double volume = width * hh;
+    if constexpr (dim == 3) volume *= box.extent(1);
+    row.pore_ratio = volume / solid - 1.0;
+    if (obs.row) obs.row(row);
+  };
+  record();
+  prog.new_stage(sim.step_count);
+  const unsigned long long start = sim.step_count;
+  double next_row = p.output_strain_interval, next_snap = p.snapshot_strain_interval;
+  unsigned int snap = 1;
+  const double dt = sim.time_step();
+  for (;;)
+  {
+    // theta = atan(gamma), gamma = rate * t: d theta/dt = rate / (1 + gamma^2).
+    const double om = p.strain_rate / (1 + gamma * gamma);
+    for (int k : {0, 1})
+    {
+      if constexpr (dim == 2)
+        sim.walls[k].angular_velocity = -om; // tops tilt towards +x
+      else
+        sim.walls[k].angular_velocity = Vec<3>{{0, om, 0}};
+    }
+    auto& top = sim.walls[2 * a + 1];
+    top.velocity = (p.strain_rate * top_height()) * unit<dim>(0) + dot(top.velocity, top.normal) * top.normal;
+    servo(sim, 2 * a + 1, p.confining_stress, area_top, p);
+    sim.step();
+    gamma += p.strain_rate * dt;
+    prog.report("simple shear", sim.step_count, gamma, p.final_strain);
+    if (gamma >= next_row - 1e-12)
+    {
+      record();
+      next_row += p.output_strain_interval;
+    }
+    if (p.snapshot_strain_interval > 0 && gamma >= next_snap && obs.snapshot)
+    {
+      obs.snapshot(sim, "shear", snap++);
+      next_snap += p.snapshot_strain_interval;
+    }
+    if (gamma >= p.final_strain) break;
+  }
+  if (obs.snapshot) obs.snapshot(sim, "final", snap);
+  summary.loading_steps = sim.step_count - start;
+  summary.wall_seconds = prog.seconds();
+  return summary;
+}
+
+template ExperimentSummary run_biaxial_test(Simulation<2>&, const ExperimentParameters&,
+                                            const ExperimentObserver<2>&);
+template ExperimentSummary run_biaxial_test(Simulation<3>&, const ExperimentParameters&,
+                                            const ExperimentObserver<3>&);
+template ExperimentSummary run_simple_shear_test(Simulation<2>&, const ExperimentParameters&,
+                                                 const ExperimentObserver<2>&);
+template ExperimentSummary run_simple_shear_test(Simulation<3>&, const ExperimentParameters&,
+                                                 const ExperimentObserver<3>&);
+template std::vector<int> find_boundary_balls(const Simulation<2>&);
+template std::vector<int> find_boundary_balls(const Simulation<3>&);
+} // namespace cosserat::dem

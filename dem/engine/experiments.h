@@ -1,0 +1,128 @@
+#pragma once
+/**
+ * @file
+ * The element tests of seed §2.2 on the engine: the biaxial test with
+ * servo-controlled walls (2.2.1) or with the stress boundary of boundary
+ * balls (2.2.2), and the simple shear test with rotating side walls (2.2.3).
+ *
+ * Axes: in 2D x is lateral and y axial; in 3D x is lateral, y the plane
+ * strain direction (two fixed walls) and z axial. Rows report stresses and
+ * strains with compression negative (the continuum convention), in Pa and
+ * as fractions.
+ */
+
+#include "dem/engine/generation.h"
+#include "dem/engine/simulation.h"
+
+#include <functional>
+#include <string>
+
+namespace cosserat::dem
+{
+/// How the lateral stress of the biaxial test is applied.
+enum class LateralBoundary
+{
+  servo_walls,   ///< two walls driven by the servo of eq. 2.14
+  boundary_balls ///< forces F = P pi r^2 (3D) or P 2r (2D) on boundary balls (eq. 2.15)
+};
+
+/// Controls of the tests.
+struct ExperimentParameters
+{
+  GenerationParameters generation;
+  /// Height over width of the sample [-].
+  double aspect_ratio = 2.0;
+  /// 3D: depth (plane-strain direction) in mean particle diameters [-].
+  double depth_in_diameters = 5.0;
+  /// Isotropic confining stress, magnitude [Pa] (the seed used 6000 kPa).
+  double confining_stress = 6e6;
+  /// Relaxation factor alpha of the servo (eq. 2.14), in (0, 1] [-].
+  double servo_alpha = 0.5;
+  /// Largest servo wall speed [m/s].
+  double max_wall_velocity = 0.05;
+  /// Isotropic stage ends when every servo stress is within this relative
+  /// error and the unbalanced force ratio is below the generation threshold [-].
+  double stress_tolerance = 0.01;
+  unsigned int max_isotropic_steps = 200000;
+  /// Axial (or shear) strain rate, magnitude [1/s].
+  double strain_rate = 0.5;
+  /// Final axial (or shear) strain, magnitude [-].
+  double final_strain = 0.1;
+  /// A row is recorded every this much strain [-].
+  double output_strain_interval = 1e-3;
+  /// Particle/contact VTU files are written every this much strain (0 = only start and end) [-].
+  double snapshot_strain_interval = 0.02;
+  LateralBoundary lateral_boundary = LateralBoundary::servo_walls;
+  /// Friction between particles during generation and isotropic loading [-].
+  double generation_friction = 0.577;
+  /// Seconds between progress lines.
+  double progress_interval = 2.0;
+};
+
+/// One recorded state of a biaxial or simple shear test.
+struct TestRow
+{
+  std::string stage;
+  unsigned long long step = 0;
+  double time = 0;
+  double eps_axial = 0;   ///< (H - H0)/H0 (biaxial) [-]
+  double eps_lateral = 0; ///< (W - W0)/W0 [-]
+  double eps_vol = 0;     ///< eps_axial + eps_lateral (plane strain) [-]
+  double sigma_axial = 0; ///< wall stress, compression negative [Pa]
+  double sigma_lateral = 0;
+  double sigma_plane = 0; ///< 3D: on the plane-strain walls
+  double gamma = 0;       ///< simple shear: shear strain tan(theta) [-]
+  double tau = 0;         ///< simple shear: shear stress on the top wall [Pa]
+  double pore_ratio = 0;
+  double coordination = 0;
+  double kinetic_energy = 0;
+  double unbalanced_ratio = 0;
+};
+
+/// Callbacks of a running test.
+template <int dim>
+struct ExperimentObserver
+{
+  std::function<void(const TestRow&)> row;
+  /// Called with the stage name and a running snapshot number.
+  std::function<void(const Simulation<dim>&, const std::string&, unsigned int)> snapshot;
+  std::function<void(const std::string&)> progress;
+};
+
+/// Summary of a finished test.
+struct ExperimentSummary
+{
+  GenerationResult generation;
+  unsigned long long isotropic_steps = 0;
+  bool isotropic_converged = false;
+  unsigned long long loading_steps = 0;
+  double wall_seconds = 0;
+  double time_step = 0;
+  std::size_t n_particles = 0;
+};
+
+/**
+ * Biaxial test: radius expansion, isotropic servo loading to the confining
+ * stress, then axial loading at constant rate with the lateral stress kept
+ * by the chosen boundary.
+ */
+template <int dim>
+ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParameters& p,
+                                   const ExperimentObserver<dim>& observer);
+
+/**
+ * Simple shear test: sample and isotropic stage as the biaxial test, then
+ * the side walls rotate about their lower ends at a constant shear rate
+ * while the top wall keeps the vertical stress (servo) and follows the
+ * side walls horizontally.
+ */
+template <int dim>
+ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentParameters& p,
+                                        const ExperimentObserver<dim>& observer);
+
+/// Indices of the particles on the lateral boundaries (seed §2.2.2): all
+/// their contact points lie in the inner half towards the sample's centre line
+/// along axis 0. Returns +1/-1 per particle for the high/low side, 0 inside.
+template <int dim>
+std::vector<int> find_boundary_balls(const Simulation<dim>& sim);
+} // namespace cosserat::dem

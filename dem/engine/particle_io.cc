@@ -1,0 +1,221 @@
+#include "dem/engine/particle_io.h"
+
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+namespace cosserat::dem
+{
+namespace
+{
+std::vector<std::string> split(const std::string& line)
+{
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream s(line);
+  while (std::getline(s, cell, ','))
+  {
+    const auto b = cell.find_first_not_of(" \t\r");
+    const auto e = cell.find_last_not_of(" \t\r");
+    out.push_back(b == std::string::npos ? "" : cell.substr(b, e - b + 1));
+  }
+  return out;
+}
+
+bool parse_double(const std::string& s, double& v)
+{
+  try
+  {
+    std::size_t used = 0;
+    v = std::stod(s, &used);
+    return used == s.size();
+  }
+  catch (...)
+  {
+    return false;
+  }
+}
+
+std::ofstream open_output(const std::string& path)
+{
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write " + path);
+  out << std::setprecision(9);
+  return out;
+}
+} // namespace
+
+template <int dim>
+std::size_t read_particles_csv(const std::string& path, Simulation<dim>& sim)
+{
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open particle file " + path);
+  const std::size_t n_cols = dim == 2 ? 6 : 10;
+  std::string line;
+  std::size_t line_no = 0, n = 0;
+  while (std::getline(in, line))
+  {
+    ++line_no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
+    const auto cells = split(line);
+    std::vector<double> val(cells.size());
+    bool numeric = true;
+    for (std::size_t k = 0; k < cells.size(); ++k) numeric = numeric && parse_double(cells[k], val[k]);
+    if (!numeric && n == 0 && line_no == 1) continue; // header
+    std::ostringstream where;
+    where << path << ", line " << line_no << ": ";
+    if (!numeric) throw std::runtime_error(where.str() + "a value is not a number");
+    if (cells.size() != n_cols)
+    {
+      std::ostringstream s;
+      s << where.str() << "expected " << n_cols << " columns ("
+        << (dim == 2 ? "x, y, r, vx, vy, w" : "x, y, z, r, vx, vy, vz, wx, wy, wz") << "), found "
+        << cells.size();
+      throw std::runtime_error(s.str());
+    }
+    Vec<dim> x, v;
+    Spin<dim> w{};
+    for (int d = 0; d < dim; ++d)
+    {
+      x[d] = val[d];
+      v[d] = val[dim + 1 + d];
+    }
+    if constexpr (dim == 2)
+      w = val[5];
+    else
+      w = Vec<3>{{val[7], val[8], val[9]}};
+    const double r = val[dim];
+    if (!(r > 0)) throw std::runtime_error(where.str() + "the radius must be positive");
+    sim.add_particle(x, r, v, w);
+    ++n;
+  }
+  if (n == 0) throw std::runtime_error("particle file " + path + " contains no particles");
+  return n;
+}
+
+template <int dim>
+void write_particles_csv(const std::string& path, const Simulation<dim>& sim)
+{
+  auto out = open_output(path);
+  out << (dim == 2 ? "x,y,r,vx,vy,w\n" : "x,y,z,r,vx,vy,vz,wx,wy,wz\n");
+  out << std::setprecision(17);
+  for (std::size_t i = 0; i < sim.n_particles(); ++i)
+  {
+    for (int d = 0; d < dim; ++d) out << sim.x[i][d] << ',';
+    out << sim.r[i];
+    for (int d = 0; d < dim; ++d) out << ',' << sim.v[i][d];
+    if constexpr (dim == 2)
+      out << ',' << sim.w[i];
+    else
+      out << ',' << sim.w[i][0] << ',' << sim.w[i][1] << ',' << sim.w[i][2];
+    out << '\n';
+  }
+}
+
+template <int dim>
+std::vector<unsigned int> coordination_numbers(const Simulation<dim>& sim)
+{
+  std::vector<unsigned int> c(sim.n_particles(), 0);
+  for (const auto& ct : sim.contacts())
+  {
+    ++c[ct.i];
+    if (ct.j >= 0) ++c[ct.j];
+  }
+  return c;
+}
+
+namespace
+{
+template <int dim>
+void write_point3(std::ostream& out, const Vec<dim>& p)
+{
+  out << p[0] << ' ' << p[1] << ' ' << (dim == 3 ? p[dim - 1] : 0.0) << '\n';
+}
+} // namespace
+
+template <int dim>
+void write_particles_vtu(const std::string& path, const Simulation<dim>& sim)
+{
+  auto out = open_output(path);
+  const std::size_t n = sim.n_particles();
+  const auto coord = coordination_numbers(sim);
+  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n"
+      << "<UnstructuredGrid><Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n"
+      << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) write_point3<dim>(out, sim.x[i]);
+  out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) out << i << '\n';
+  out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) out << i + 1 << '\n';
+  out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) out << "1\n";
+  out << "</DataArray>\n</Cells>\n<PointData Scalars=\"radius\">\n"
+      << "<DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) out << sim.r[i] << '\n';
+  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) write_point3<dim>(out, sim.v[i]);
+  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"spin\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i)
+    out << spin_component(sim.w[i], 0) << ' ' << spin_component(sim.w[i], 1) << ' '
+        << spin_component(sim.w[i], 2) << '\n';
+  out << "</DataArray>\n<DataArray type=\"Int32\" Name=\"coordination\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) out << coord[i] << '\n';
+  out << "</DataArray>\n</PointData>\n</Piece></UnstructuredGrid>\n</VTKFile>\n";
+  if (!out) throw std::runtime_error("failed writing " + path);
+}
+
+template <int dim>
+void write_contacts_vtu(const std::string& path, const Simulation<dim>& sim)
+{
+  auto out = open_output(path);
+  const auto cs = sim.contacts();
+  const std::size_t n = cs.size();
+  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n"
+      << "<UnstructuredGrid><Piece NumberOfPoints=\"" << 2 * n << "\" NumberOfCells=\"" << n << "\">\n"
+      << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (const auto& c : cs)
+  {
+    write_point3<dim>(out, sim.x[c.i]);
+    write_point3<dim>(out, c.j >= 0 ? sim.x[c.j] : c.point);
+  }
+  out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+  for (std::size_t k = 0; k < n; ++k) out << 2 * k << ' ' << 2 * k + 1 << '\n';
+  out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  for (std::size_t k = 0; k < n; ++k) out << 2 * k + 2 << '\n';
+  out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+  for (std::size_t k = 0; k < n; ++k) out << "3\n";
+  out << "</DataArray>\n</Cells>\n<CellData Scalars=\"normal_force\">\n"
+      << "<DataArray type=\"Float64\" Name=\"normal_force\" format=\"ascii\">\n";
+  for (const auto& c : cs) out << c.normal_force << '\n';
+  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"tangential_force\" format=\"ascii\">\n";
+  for (const auto& c : cs) out << norm(c.force - dot(c.force, c.normal) * c.normal) << '\n';
+  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"force\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (const auto& c : cs) write_point3<dim>(out, c.force);
+  out << "</DataArray>\n<DataArray type=\"Int32\" Name=\"wall_contact\" format=\"ascii\">\n";
+  for (const auto& c : cs) out << (c.j < 0 ? 1 : 0) << '\n';
+  out << "</DataArray>\n</CellData>\n</Piece></UnstructuredGrid>\n</VTKFile>\n";
+  if (!out) throw std::runtime_error("failed writing " + path);
+}
+
+void PvdSeries::add(double time, const std::string& file)
+{
+  entries.emplace_back(time, file);
+  auto out = open_output(path);
+  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
+  for (const auto& [t, f] : entries)
+    out << "<DataSet timestep=\"" << t << "\" group=\"\" part=\"0\" file=\"" << f << "\"/>\n";
+  out << "</Collection>\n</VTKFile>\n";
+}
+
+template std::size_t read_particles_csv(const std::string&, Simulation<2>&);
+template std::size_t read_particles_csv(const std::string&, Simulation<3>&);
+template void write_particles_csv(const std::string&, const Simulation<2>&);
+template void write_particles_csv(const std::string&, const Simulation<3>&);
+template std::vector<unsigned int> coordination_numbers(const Simulation<2>&);
+template std::vector<unsigned int> coordination_numbers(const Simulation<3>&);
+template void write_particles_vtu(const std::string&, const Simulation<2>&);
+template void write_particles_vtu(const std::string&, const Simulation<3>&);
+template void write_contacts_vtu(const std::string&, const Simulation<2>&);
+template void write_contacts_vtu(const std::string&, const Simulation<3>&);
+} // namespace cosserat::dem
