@@ -58,14 +58,17 @@ int calibrate_command(const std::vector<std::string>& args)
     const std::vector<std::string> names = {"--E", "--phi", "--psi", "--nu"};
     const auto it = std::find(names.begin(), names.end(), a);
     if (it == names.end())
-      throw InputError("unknown argument '" + a + "'; allowed: --E --phi --psi --nu --csv");
+      throw InputError("unknown argument '" + a +
+                       "'; allowed: --E --phi --psi --nu --csv");
     if (i + 1 >= args.size())
       throw InputError("argument " + a + " needs a value");
     const double x = number_argument(a, args[++i]);
     const auto k = it - names.begin();
     seen[k] = true;
-    (k == 0 ? q.stiffness_ratio
-            : k == 1 ? q.friction_angle : k == 2 ? q.dilatancy_angle : q.poisson_ratio) = x;
+    (k == 0   ? q.stiffness_ratio
+     : k == 1 ? q.friction_angle
+     : k == 2 ? q.dilatancy_angle
+              : q.poisson_ratio) = x;
   }
   const char* names[4] = {"--E", "--phi", "--psi", "--nu"};
   for (int k = 0; k < 4; ++k)
@@ -75,8 +78,8 @@ int calibrate_command(const std::vector<std::string>& args)
   if (!problem.empty())
   {
     // name the command-line argument that holds the bad value
-    const char* arg = problem.rfind("stiffness", 0) == 0  ? "--E"
-                      : problem.rfind("friction", 0) == 0 ? "--phi"
+    const char* arg = problem.rfind("stiffness", 0) == 0   ? "--E"
+                      : problem.rfind("friction", 0) == 0  ? "--phi"
                       : problem.rfind("dilatancy", 0) == 0 ? "--psi"
                                                            : "--nu";
     throw InputError(std::string("argument ") + arg + ": " + problem);
@@ -85,8 +88,8 @@ int calibrate_command(const std::vector<std::string>& args)
   if (csv)
   {
     std::cout << "C1,C2,C3,C4\n"
-              << std::setprecision(10) << c.C1 << ',' << c.C2 << ',' << c.C3 << ',' << c.C4
-              << '\n';
+              << std::setprecision(10) << c.C1 << ',' << c.C2 << ',' << c.C3 << ','
+              << c.C4 << '\n';
   }
   else
   {
@@ -95,13 +98,17 @@ int calibrate_command(const std::vector<std::string>& args)
               << " deg, nu_i = " << q.poisson_ratio << "\n"
               << "  R_f = sigma_1/sigma_3 at failure = "
               << material::failure_stress_ratio(q.friction_angle) << "\n"
-              << std::fixed << std::setprecision(4) << "  C1 = " << c.C1 << "\n  C2 = " << c.C2
-              << "\n  C3 = " << c.C3 << "\n  C4 = " << c.C4 << "\n";
+              << std::fixed << std::setprecision(4) << "  C1 = " << c.C1
+              << "\n  C2 = " << c.C2 << "\n  C3 = " << c.C3 << "\n  C4 = " << c.C4
+              << "\n";
   }
   return 0;
 }
 
-void declare(dealii::ParameterHandler& prm) { point::ElementTestParameters::declare_parameters(prm); }
+void declare(dealii::ParameterHandler& prm)
+{
+  point::ElementTestParameters::declare_parameters(prm);
+}
 
 int run_command(const std::vector<std::string>& args)
 {
@@ -143,7 +150,8 @@ int run_command(const std::vector<std::string>& args)
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec)
-    throw InputError("cannot create output directory '" + dir.string() + "': " + ec.message());
+    throw InputError("cannot create output directory '" + dir.string() +
+                     "': " + ec.message());
   write_used_parameters(prm, (dir / "used_parameters.prm").string());
 
   std::cout << "cosserat-point: " << par.test_type_name << " with law '"
@@ -152,18 +160,20 @@ int run_command(const std::vector<std::string>& args)
   unsigned int total = 0;
   for (const auto& s : programme.stages)
     total += std::max(1u, s.n_increments);
-  std::cout << "  " << programme.stages.size() << " stage(s), " << total << " increments\n";
+  std::cout << "  " << programme.stages.size() << " stage(s), " << total
+            << " increments\n";
 
   const auto t0 = std::chrono::steady_clock::now();
   unsigned int next_report = 0;
-  auto progress = [&](unsigned int done, unsigned int n) {
+  auto progress = [&](unsigned int done, unsigned int n)
+  {
     if (done * 10 >= next_report * n && n >= 100)
     {
       const double s =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double eta = done > 0 ? s * (n - done) / done : 0.0;
-      std::cout << "  " << std::setw(3) << (100 * done) / n << "%  increment " << done << "/"
-                << n << "  elapsed " << std::fixed << std::setprecision(2) << s
+      std::cout << "  " << std::setw(3) << (100 * done) / n << "%  increment " << done
+                << "/" << n << "  elapsed " << std::fixed << std::setprecision(2) << s
                 << " s  remaining ~" << eta << " s\n"
                 << std::defaultfloat << std::flush;
       ++next_report;
@@ -190,18 +200,19 @@ int run_command(const std::vector<std::string>& args)
   std::cout << std::setprecision(6) << "  done in " << seconds << " s\n"
             << "  final: eps_axial = " << last.eps_axial << ", eps_vol = " << last.eps_vol
             << ", sigma_1 = " << last.sigma_1 << " kPa, sigma_3 = " << last.sigma_3
-            << " kPa, sigma_1/sigma_3 = " << last.stress_ratio << " (peak " << peak << ")\n"
+            << " kPa, sigma_1/sigma_3 = " << last.stress_ratio << " (peak " << peak
+            << ")\n"
             << "  wrote " << csv << "\n";
   if (par.plot)
   {
     const std::string png = (dir / "response.png").string();
-    if (point::plot_stress_ratio_and_volume(csv, png, par.test_type_name,
-                                            !par.mixed &&
-                                                par.test_type == point::TestType::simple_shear))
+    if (point::plot_stress_ratio_and_volume(
+            csv, png, par.test_type_name,
+            !par.mixed && par.test_type == point::TestType::simple_shear))
       std::cout << "  wrote " << png << "\n";
     else
-      std::cout << "  gnuplot not found: wrote the script " << (dir / "response.gp").string()
-                << " but no PNG\n";
+      std::cout << "  gnuplot not found: wrote the script "
+                << (dir / "response.gp").string() << " but no PNG\n";
   }
   std::cout << "  parameters used: " << (dir / "used_parameters.prm").string() << "\n";
   return 0;

@@ -1,0 +1,8 @@
+find_package(benchmark QUIET)
+if(NOT benchmark_FOUND)
+  message(STATUS "Google Benchmark not found: benchmarks are not built")
+  return()
+endif()
+add_executable(material_point_benchmark material_point_benchmark.cc)
+target_link_libraries(material_point_benchmark PRIVATE cosserat_material_core benchmark::benchmark)
+target_compile_options(material_point_benchmark PRIVATE -O3)

@@ -51,7 +51,8 @@ void parse_parameter_file(dealii::ParameterHandler& prm, const std::string& file
   }
 }
 
-void apply_overrides(dealii::ParameterHandler& prm, const std::vector<std::string>& overrides)
+void apply_overrides(dealii::ParameterHandler& prm,
+                     const std::vector<std::string>& overrides)
 {
   for (const auto& o : overrides)
   {

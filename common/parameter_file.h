@@ -21,7 +21,8 @@ void parse_parameter_file(dealii::ParameterHandler& prm, const std::string& file
 
 /// Apply overrides of the form "Subsection/Sub/Entry=value"; a bad path or
 /// value raises an InputError naming the override.
-void apply_overrides(dealii::ParameterHandler& prm, const std::vector<std::string>& overrides);
+void apply_overrides(dealii::ParameterHandler& prm,
+                     const std::vector<std::string>& overrides);
 
 /// Write the parameters in @p prm to @p path in .prm format.
 void write_used_parameters(const dealii::ParameterHandler& prm, const std::string& path);

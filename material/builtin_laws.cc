@@ -17,22 +17,25 @@ namespace
 {
 void declare_hypoplastic_constants(ParameterHandler& prm)
 {
-  prm.declare_entry("Constants given as", "triaxial quantities",
-                    Patterns::Selection("triaxial quantities|C1 to C4"),
-                    "How the constants of eq. 3.27 are given: calibrated at start-up from "
-                    "the four triaxial quantities below (eq. 3.43), or directly as C1..C4.");
+  prm.declare_entry(
+      "Constants given as", "triaxial quantities",
+      Patterns::Selection("triaxial quantities|C1 to C4"),
+      "How the constants of eq. 3.27 are given: calibrated at start-up from "
+      "the four triaxial quantities below (eq. 3.43), or directly as C1..C4.");
   prm.declare_entry("Stiffness ratio", "200", Patterns::Double(),
                     "Initial Young's modulus over the cell pressure, E_i/|sigma_c| [-].");
   prm.declare_entry("Friction angle", "35", Patterns::Double(),
                     "Peak friction angle phi [degrees], in (0, 90).");
   prm.declare_entry("Dilatancy angle", "10", Patterns::Double(),
                     "Dilatancy angle psi at failure [degrees], in (-90, 90).");
-  prm.declare_entry("Initial Poisson ratio", "0.2", Patterns::Double(),
-                    "Initial Poisson ratio nu_i = -eps3_rate/eps1_rate [-], in [0, 0.5).");
+  prm.declare_entry(
+      "Initial Poisson ratio", "0.2", Patterns::Double(),
+      "Initial Poisson ratio nu_i = -eps3_rate/eps1_rate [-], in [0, 0.5).");
   for (const char* c : {"C1", "C2", "C3", "C4"})
-    prm.declare_entry(c, "0", Patterns::Double(),
-                      std::string("Constant ") + c +
-                          " of eq. 3.27 [-], used when 'Constants given as' is 'C1 to C4'.");
+    prm.declare_entry(
+        c, "0", Patterns::Double(),
+        std::string("Constant ") + c +
+            " of eq. 3.27 [-], used when 'Constants given as' is 'C1 to C4'.");
 }
 
 HypoplasticConstants parse_hypoplastic_constants(ParameterHandler& prm,
@@ -40,9 +43,10 @@ HypoplasticConstants parse_hypoplastic_constants(ParameterHandler& prm,
 {
   if (prm.get("Constants given as") == "C1 to C4")
   {
-    HypoplasticConstants c{prm.get_double("C1"), prm.get_double("C2"), prm.get_double("C3"),
-                           prm.get_double("C4")};
-    for (auto [name, v] : {std::pair{"C1", c.C1}, {"C2", c.C2}, {"C3", c.C3}, {"C4", c.C4}})
+    HypoplasticConstants c{prm.get_double("C1"), prm.get_double("C2"),
+                           prm.get_double("C3"), prm.get_double("C4")};
+    for (auto [name, v] :
+         {std::pair{"C1", c.C1}, {"C2", c.C2}, {"C3", c.C3}, {"C4", c.C4}})
       require_finite(where + "/" + name, v);
     if (!(c.C1 < 0))
       throw_bad_entry(where + "/C1", prm.get("C1"),
@@ -66,20 +70,21 @@ void declare_void_ratio_dependence(ParameterHandler& prm)
                     "Critical void ratio e_c of eqs. 4.30-4.31 [-].");
   prm.declare_entry("Minimum void ratio", "0.5", Patterns::Double(),
                     "Minimum void ratio e_min of eqs. 4.30-4.31 [-], below e_c.");
-  prm.declare_entry("a", "0.5", Patterns::Double(),
-                    "Value a of the factor (1-a)(e-e_min)/(e_c-e_min)+a at e = e_min [-].");
+  prm.declare_entry(
+      "a", "0.5", Patterns::Double(),
+      "Value a of the factor (1-a)(e-e_min)/(e_c-e_min)+a at e = e_min [-].");
 }
 
 std::unique_ptr<MaterialLaw> create_hypoplastic(ParameterHandler& prm,
                                                 const CommonLawParameters& common)
 {
   const std::string where = common.section + "/Micropolar hypoplastic";
-  return std::make_unique<MicropolarHypoplasticLaw>(parse_hypoplastic_constants(prm, where),
-                                                    common.internal_length, common.controls);
+  return std::make_unique<MicropolarHypoplasticLaw>(
+      parse_hypoplastic_constants(prm, where), common.internal_length, common.controls);
 }
 
-std::unique_ptr<MaterialLaw> create_void_ratio_hypoplastic(ParameterHandler& prm,
-                                                           const CommonLawParameters& common)
+std::unique_ptr<MaterialLaw>
+create_void_ratio_hypoplastic(ParameterHandler& prm, const CommonLawParameters& common)
 {
   const std::string where = common.section + "/Micropolar hypoplastic void ratio";
   const auto constants = parse_hypoplastic_constants(prm, where);
@@ -139,7 +144,8 @@ COSSERAT_REGISTER_LAW(hypoplastic_void_ratio,
                       {"micropolar hypoplastic void ratio",
                        "Micropolar hypoplastic law with void-ratio dependence, eqs. "
                        "4.30-4.32.",
-                       [](dealii::ParameterHandler& prm) {
+                       [](dealii::ParameterHandler& prm)
+                       {
                          cosserat::material::declare_hypoplastic_constants(prm);
                          cosserat::material::declare_void_ratio_dependence(prm);
                        },
@@ -147,4 +153,5 @@ COSSERAT_REGISTER_LAW(hypoplastic_void_ratio,
 COSSERAT_REGISTER_LAW(elastic,
                       {"micropolar elastic",
                        "Micropolar linear elasticity, eqs. 4.36-4.37 (verification law).",
-                       cosserat::material::declare_elastic, cosserat::material::create_elastic})
+                       cosserat::material::declare_elastic,
+                       cosserat::material::create_elastic})

@@ -9,10 +9,14 @@ namespace cosserat::material
 namespace
 {
 constexpr double pi = 3.14159265358979323846;
-double radians(double degrees) { return degrees * pi / 180.0; }
+double radians(double degrees)
+{
+  return degrees * pi / 180.0;
+}
 
 /// Solve a 4x4 system by Gaussian elimination with partial pivoting.
-std::array<double, 4> solve4(std::array<std::array<double, 4>, 4> A, std::array<double, 4> b)
+std::array<double, 4> solve4(std::array<std::array<double, 4>, 4> A,
+                             std::array<double, 4> b)
 {
   for (int k = 0; k < 4; ++k)
   {
@@ -45,7 +49,8 @@ std::array<double, 4> solve4(std::array<std::array<double, 4>, 4> A, std::array<
 }
 
 /// Rate of eq. 3.27 for principal (diagonal) T and D in 3D.
-std::array<double, 3> rate_327(const HypoplasticConstants& c, const std::array<double, 3>& T,
+std::array<double, 3> rate_327(const HypoplasticConstants& c,
+                               const std::array<double, 3>& T,
                                const std::array<double, 3>& D)
 {
   const double trT = T[0] + T[1] + T[2];
@@ -72,14 +77,16 @@ std::string check_triaxial_quantities(const TriaxialQuantities& q)
   if (!std::isfinite(q.stiffness_ratio) || !(q.stiffness_ratio > 0))
     msg << "stiffness ratio E/sigma_c = " << q.stiffness_ratio
         << " is not allowed: it must be a finite number > 0";
-  else if (!std::isfinite(q.friction_angle) || !(q.friction_angle > 0 && q.friction_angle < 90))
+  else if (!std::isfinite(q.friction_angle) ||
+           !(q.friction_angle > 0 && q.friction_angle < 90))
     msg << "friction angle phi = " << q.friction_angle
         << " is not allowed: it must lie in (0, 90) degrees";
   else if (!std::isfinite(q.dilatancy_angle) ||
            !(q.dilatancy_angle > -90 && q.dilatancy_angle < 90))
     msg << "dilatancy angle psi = " << q.dilatancy_angle
         << " is not allowed: it must lie in (-90, 90) degrees";
-  else if (!std::isfinite(q.poisson_ratio) || !(q.poisson_ratio >= 0 && q.poisson_ratio < 0.5))
+  else if (!std::isfinite(q.poisson_ratio) ||
+           !(q.poisson_ratio >= 0 && q.poisson_ratio < 0.5))
     msg << "Poisson ratio nu = " << q.poisson_ratio
         << " is not allowed: it must lie in [0, 0.5)";
   return msg.str();

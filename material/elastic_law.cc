@@ -4,7 +4,8 @@
 
 namespace cosserat::material
 {
-MicropolarElasticLaw::MicropolarElasticLaw(const ElasticConstants& c, double internal_length)
+MicropolarElasticLaw::MicropolarElasticLaw(const ElasticConstants& c,
+                                           double internal_length)
     : constants(c), l(internal_length)
 {
   for (int i = 0; i < 3; ++i)
@@ -24,7 +25,8 @@ MicropolarElasticLaw::MicropolarElasticLaw(const ElasticConstants& c, double int
 
 IntegrationResult MicropolarElasticLaw::integrate(const State& start,
                                                   const StrainIncrement& increment,
-                                                  State& end, Tangent* tangent) const noexcept
+                                                  State& end,
+                                                  Tangent* tangent) const noexcept
 {
   if (tangent)
     *tangent = D;

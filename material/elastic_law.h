@@ -11,9 +11,9 @@ namespace cosserat::material
 /// Elastic constants of eqs. 4.36-4.37.
 struct ElasticConstants
 {
-  double lambda = 5000.0;   ///< Lame's first parameter [kPa]
-  double mu = 10000.0;      ///< shear modulus [kPa]
-  double mu_c = 5000.0;     ///< Cosserat couple modulus [kPa]
+  double lambda = 5000.0; ///< Lame's first parameter [kPa]
+  double mu = 10000.0;    ///< shear modulus [kPa]
+  double mu_c = 5000.0;   ///< Cosserat couple modulus [kPa]
 };
 
 /**

@@ -1,7 +1,5 @@
 #include "material/hypoplastic_law.h"
 
-#include "material/dual_number.h"
-
 #include <algorithm>
 #include <cmath>
 
@@ -9,20 +7,11 @@ namespace cosserat::material
 {
 namespace
 {
-constexpr int n_y = n_generalized;
-constexpr double error_safety = 0.5; // (T11, T22, T33, T12, T21, M31, M32)
+constexpr int n_y = n_generalized; // (T11, T22, T33, T12, T21, M31, M32)
+constexpr double error_safety = 0.5;
 using Vector = std::array<double, n_y>;
-using Dual7 = Dual<n_y>;
-
-/// Everything the rate needs that is fixed over one increment.
-template <typename S>
-struct IncrementData
-{
-  std::array<S, n_y> dE; // (dE11, dE22, dE33, dE12, dE21, dk1, dk2)
-  S tr_dE;               // trace of the strain increment
-  S N;                   // sqrt(dE:dE + l^2 dk.dk)
-  double e0;             // void ratio at the start
-};
+/// Sensitivity d(Y)/d(increment), stored direction-major: S[j][i] = dY_i/d(dE_j).
+using Sensitivity = std::array<Vector, n_y>;
 
 struct LawData
 {
@@ -33,54 +22,141 @@ struct LawData
   double min_tr_T; // -3 * minimum pressure
 };
 
-/// Right-hand side of the local ODE dY/dt = F(Y, t), t in [0, 1], for the
-/// strain increment held fixed over the step. Returns false when the mean
-/// stress is not compressive enough for the rate to be defined.
-template <typename S>
-inline bool rhs(const LawData& law, const IncrementData<S>& inc, const std::array<S, n_y>& Y,
-                double t, std::array<S, n_y>& F)
+/// Everything the rate needs that is fixed over one increment.
+struct IncrementData
 {
-  const S trT = Y[0] + Y[1] + Y[2];
-  if (!(value(trT) < law.min_tr_T))
+  Vector dE;    // (dE11, dE22, dE33, dE12, dE21, dk1, dk2)
+  double tr_dE; // trace of the strain increment
+  double N;     // sqrt(dE:dE + l^2 dk.dk)
+  Vector dN;    // dN/d(dE_j); zero at N = 0, which is what a central
+                // difference of the even function N gives there
+  double e0;    // void ratio at the start
+};
+
+IncrementData make_increment(const Vector& dE, double l2, double e0)
+{
+  IncrementData inc;
+  inc.dE = dE;
+  inc.tr_dE = dE[0] + dE[1] + dE[2];
+  double sq = 0;
+  for (int i = 0; i < 5; ++i)
+    sq += dE[i] * dE[i];
+  sq += l2 * (dE[5] * dE[5] + dE[6] * dE[6]);
+  inc.N = std::sqrt(sq);
+  for (int j = 0; j < n_y; ++j)
+    inc.dN[j] = inc.N > 0 ? (j < 5 ? 1.0 : l2) * dE[j] / inc.N : 0.0;
+  inc.e0 = e0;
+  return inc;
+}
+
+/// Scalars of the rate at one stage.
+struct RateScalars
+{
+  double trT, inv_trT, P, a, b, c4, fe, dfe_dtr;
+};
+
+/// Returns false when the mean stress is not compressive enough for the
+/// rate to be defined.
+inline bool rate_scalars(const LawData& law, const IncrementData& inc, const Vector& Y,
+                         double t, RateScalars& r)
+{
+  r.trT = Y[0] + Y[1] + Y[2];
+  if (!(r.trT < law.min_tr_T))
     return false;
-
-  S P = Y[0] * inc.dE[0];
-  for (int i = 1; i < n_y; ++i)
-    P += Y[i] * inc.dE[i];
-
-  S c4 = law.C.C4 * inc.N;
+  r.inv_trT = 1.0 / r.trT;
+  r.P = 0;
+  for (int i = 0; i < n_y; ++i)
+    r.P += Y[i] * inc.dE[i];
+  r.fe = 1.0;
+  r.dfe_dtr = 0.0;
   if (law.with_void_ratio)
   {
     // eq. 4.32 integrated exactly along the increment
-    const S e = (1.0 + inc.e0) * exp(t * inc.tr_dE) - 1.0;
-    const double slope = (1.0 - law.vr.a) /
-                         (law.vr.critical_void_ratio - law.vr.minimum_void_ratio);
-    const S fe = slope * (e - law.vr.minimum_void_ratio) + law.vr.a;
-    c4 = c4 * fe;
+    const double ex = std::exp(t * inc.tr_dE);
+    const double e = (1.0 + inc.e0) * ex - 1.0;
+    const double slope =
+        (1.0 - law.vr.a) / (law.vr.critical_void_ratio - law.vr.minimum_void_ratio);
+    r.fe = slope * (e - law.vr.minimum_void_ratio) + law.vr.a;
+    r.dfe_dtr = slope * (1.0 + inc.e0) * t * ex;
   }
-  const S a = law.C.C1 * trT;
-  const S b = law.C.C2 * inc.tr_dE + law.C.C3 * (P / trT);
-  const S third_trT = trT * (1.0 / 3.0);
+  r.a = law.C.C1 * r.trT;
+  r.b = law.C.C2 * inc.tr_dE + law.C.C3 * r.P * r.inv_trT;
+  r.c4 = law.C.C4 * inc.N * r.fe;
+  return true;
+}
 
+/// Right-hand side of the local ODE dY/dt = F(Y), t in [0, 1], for the
+/// strain increment held fixed over the step.
+inline bool rhs(const LawData& law, const IncrementData& inc, const Vector& Y, double t,
+                Vector& F)
+{
+  RateScalars r;
+  if (!rate_scalars(law, inc, Y, t, r))
+    return false;
+  const double beta = r.b + 2.0 * r.c4;
+  const double iso = r.c4 * r.trT * (1.0 / 3.0);
+  for (int i = 0; i < 5; ++i)
+    F[i] = r.a * inc.dE[i] + beta * Y[i];
   for (int i = 0; i < 3; ++i)
-    F[i] = a * inc.dE[i] + b * Y[i] + c4 * (2.0 * Y[i] - third_trT);
-  for (int i = 3; i < 5; ++i)
-    F[i] = a * inc.dE[i] + (b + 2.0 * c4) * Y[i];
-  const S a_m = a * law.l2;
+    F[i] -= iso;
   for (int i = 5; i < 7; ++i)
-    F[i] = a_m * inc.dE[i] + (b + 2.0 * c4) * Y[i];
+    F[i] = r.a * law.l2 * inc.dE[i] + beta * Y[i];
+  return true;
+}
+
+/// The same right-hand side and its derivative along the sensitivity:
+/// dF_j = dF/dY S_j + dF/d(dE_j).
+inline bool rhs_with_sensitivity(const LawData& law, const IncrementData& inc,
+                                 const Vector& Y, const Sensitivity& S, double t,
+                                 Vector& F, Sensitivity& dF)
+{
+  RateScalars r;
+  if (!rate_scalars(law, inc, Y, t, r))
+    return false;
+  const double beta = r.b + 2.0 * r.c4;
+  const double iso = r.c4 * r.trT * (1.0 / 3.0);
+  const double al2 = r.a * law.l2;
+  for (int i = 0; i < 5; ++i)
+    F[i] = r.a * inc.dE[i] + beta * Y[i];
+  for (int i = 0; i < 3; ++i)
+    F[i] -= iso;
+  for (int i = 5; i < 7; ++i)
+    F[i] = al2 * inc.dE[i] + beta * Y[i];
+
+  const auto& C = law.C;
+  for (int j = 0; j < n_y; ++j)
+  {
+    const Vector& s = S[j];
+    Vector& d = dF[j];
+    const double dtr = s[0] + s[1] + s[2];
+    double dP = Y[j];
+    for (int k = 0; k < n_y; ++k)
+      dP += s[k] * inc.dE[k];
+    const double da = C.C1 * dtr;
+    const double db =
+        (j < 3 ? C.C2 : 0.0) + C.C3 * (dP - r.P * r.inv_trT * dtr) * r.inv_trT;
+    const double dc4 = C.C4 * (inc.dN[j] * r.fe + (j < 3 ? inc.N * r.dfe_dtr : 0.0));
+    const double dbeta = db + 2.0 * dc4;
+    const double diso = (dc4 * r.trT + r.c4 * dtr) * (1.0 / 3.0);
+    for (int i = 0; i < 5; ++i)
+      d[i] = da * inc.dE[i] + dbeta * Y[i] + beta * s[i];
+    for (int i = 0; i < 3; ++i)
+      d[i] -= diso;
+    for (int i = 5; i < 7; ++i)
+      d[i] = da * law.l2 * inc.dE[i] + dbeta * Y[i] + beta * s[i];
+    d[j] += j < 5 ? r.a : al2;
+  }
   return true;
 }
 
 /// n classical Runge-Kutta steps over t in [0, 1]. Returns false if the
 /// rate was undefined somewhere on the way.
-template <typename S>
-bool runge_kutta(const LawData& law, const IncrementData<S>& inc, const std::array<S, n_y>& Y0,
-                 unsigned int n, std::array<S, n_y>& Y)
+bool runge_kutta(const LawData& law, const IncrementData& inc, const Vector& Y0,
+                 unsigned int n, Vector& Y)
 {
   Y = Y0;
   const double h = 1.0 / n;
-  std::array<S, n_y> k1, k2, k3, k4, tmp;
+  Vector k1, k2, k3, k4, tmp;
   for (unsigned int s = 0; s < n; ++s)
   {
     const double t = s * h;
@@ -102,24 +178,53 @@ bool runge_kutta(const LawData& law, const IncrementData<S>& inc, const std::arr
       Y[i] += (h / 6.0) * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
   }
   for (int i = 0; i < n_y; ++i)
-    if (!std::isfinite(value(Y[i])))
+    if (!std::isfinite(Y[i]))
       return false;
   return true;
 }
 
-template <typename S>
-IncrementData<S> make_increment(const std::array<S, n_y>& dE, double l2, double e0)
+/// The same n steps, also propagating the exact derivative of the discrete
+/// update with respect to the increment (Y0 does not depend on it).
+bool runge_kutta_with_sensitivity(const LawData& law, const IncrementData& inc,
+                                  const Vector& Y0, unsigned int n, Vector& Y,
+                                  Sensitivity& S)
 {
-  IncrementData<S> inc;
-  inc.dE = dE;
-  inc.tr_dE = dE[0] + dE[1] + dE[2];
-  S sq = dE[0] * dE[0];
-  for (int i = 1; i < 5; ++i)
-    sq += dE[i] * dE[i];
-  sq += l2 * (dE[5] * dE[5] + dE[6] * dE[6]);
-  inc.N = norm_from_square(sq);
-  inc.e0 = e0;
-  return inc;
+  Y = Y0;
+  for (auto& s : S)
+    s.fill(0.0);
+  const double h = 1.0 / n;
+  Vector k1, k2, k3, k4, tmp;
+  Sensitivity d1, d2, d3, d4, dtmp;
+  auto stage_input = [&](double f, const Vector& k, const Sensitivity& dk)
+  {
+    for (int i = 0; i < n_y; ++i)
+      tmp[i] = Y[i] + f * k[i];
+    for (int j = 0; j < n_y; ++j)
+      for (int i = 0; i < n_y; ++i)
+        dtmp[j][i] = S[j][i] + f * dk[j][i];
+  };
+  for (unsigned int s = 0; s < n; ++s)
+  {
+    const double t = s * h;
+    if (!rhs_with_sensitivity(law, inc, Y, S, t, k1, d1))
+      return false;
+    stage_input(0.5 * h, k1, d1);
+    if (!rhs_with_sensitivity(law, inc, tmp, dtmp, t + 0.5 * h, k2, d2))
+      return false;
+    stage_input(0.5 * h, k2, d2);
+    if (!rhs_with_sensitivity(law, inc, tmp, dtmp, t + 0.5 * h, k3, d3))
+      return false;
+    stage_input(h, k3, d3);
+    if (!rhs_with_sensitivity(law, inc, tmp, dtmp, t + h, k4, d4))
+      return false;
+    const double w = h / 6.0;
+    for (int i = 0; i < n_y; ++i)
+      Y[i] += w * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    for (int j = 0; j < n_y; ++j)
+      for (int i = 0; i < n_y; ++i)
+        S[j][i] += w * (d1[j][i] + 2.0 * (d2[j][i] + d3[j][i]) + d4[j][i]);
+  }
+  return true;
 }
 
 /// Norm with couple stresses scaled by 1/l, so both parts are stresses.
@@ -134,8 +239,8 @@ double weighted_norm(const Vector& y, double inv_l)
 
 Vector to_vector(const State& s)
 {
-  return {s.stress[0],        s.stress[1],        s.stress[2], s.stress[3],
-          s.stress[4],        s.couple_stress[0], s.couple_stress[1]};
+  return {s.stress[0], s.stress[1],        s.stress[2],       s.stress[3],
+          s.stress[4], s.couple_stress[0], s.couple_stress[1]};
 }
 
 void from_vector(const Vector& y, State& s)
@@ -161,17 +266,13 @@ bool finite_input(const State& s, const StrainIncrement& inc)
 /// Used as the fallback tangent; finite whenever trT < 0.
 void linear_tangent(const LawData& law, const Vector& Y, double e0, Tangent& tangent)
 {
-  std::array<Dual7, n_y> dE;
-  for (int j = 0; j < n_y; ++j)
-    dE[j] = Dual7::variable(0.0, j);
-  const auto inc = make_increment(dE, law.l2, e0);
-  std::array<Dual7, n_y> Yd, F;
-  for (int i = 0; i < n_y; ++i)
-    Yd[i] = Dual7(Y[i]);
-  rhs(law, inc, Yd, 0.0, F);
+  const auto inc = make_increment(Vector{}, law.l2, e0);
+  Sensitivity zero{}, dF;
+  Vector F;
+  rhs_with_sensitivity(law, inc, Y, zero, 0.0, F, dF);
   for (int i = 0; i < n_y; ++i)
     for (int j = 0; j < n_y; ++j)
-      tangent(i, j) = F[i].d[j];
+      tangent(i, j) = dF[j][i];
 }
 
 IntegrationResult failure(const char* reason, double factor)
@@ -227,7 +328,8 @@ IntegrationResult MicropolarHypoplasticLaw::integrate(const State& start,
   const Vector Y0 = to_vector(start);
   end = start;
 
-  auto fail = [&](const char* reason, double factor) {
+  auto fail = [&](const char* reason, double factor)
+  {
     end = start;
     if (tangent)
     {
@@ -259,7 +361,8 @@ IntegrationResult MicropolarHypoplasticLaw::integrate(const State& start,
   const auto inc = make_increment(dE, law.l2, start.void_ratio);
 
   const double inv_l = 1.0 / l;
-  const double scale0 = std::max(weighted_norm(Y0, inv_l), 3.0 * controls.minimum_pressure);
+  const double scale0 =
+      std::max(weighted_norm(Y0, inv_l), 3.0 * controls.minimum_pressure);
 
   // First guess of the substep count from the relative rate at the start:
   // one RK4 step per relative stress change of about 0.1 keeps the local
@@ -267,8 +370,9 @@ IntegrationResult MicropolarHypoplasticLaw::integrate(const State& start,
   Vector F0;
   rhs(law, inc, Y0, 0.0, F0);
   const double relative_rate = weighted_norm(F0, inv_l) / scale0;
-  const double rho = 0.12 * std::pow(controls.tolerance / 1e-6, 0.2);
-  unsigned int n = std::max(1u, static_cast<unsigned int>(std::ceil(relative_rate / rho)));
+  const double rho = 0.2 * std::pow(controls.tolerance / 1e-6, 0.2);
+  unsigned int n =
+      std::max(1u, static_cast<unsigned int>(std::ceil(relative_rate / rho)));
   n = std::min(n, controls.max_substeps);
 
   // Step-doubling check: the RK4 error of Y_n is about 16/15 of its
@@ -300,26 +404,19 @@ IntegrationResult MicropolarHypoplasticLaw::integrate(const State& start,
   result.n_substeps = n;
   result.error_estimate = err;
   result.suggested_step_factor =
-      err > 0 ? std::min(2.0, 0.9 * std::pow(error_safety * controls.tolerance / err, 0.2)) : 2.0;
+      err > 0
+          ? std::min(2.0, 0.9 * std::pow(error_safety * controls.tolerance / err, 0.2))
+          : 2.0;
 
   if (tangent)
   {
-    // Same discrete update with duals: its derivative is the exact
-    // derivative of the returned stress with respect to the increment.
-    std::array<Dual7, n_y> dEd, Y0d, Yd;
-    for (int j = 0; j < n_y; ++j)
-    {
-      dEd[j] = Dual7::variable(dE[j], j);
-      Y0d[j] = Dual7(Y0[j]);
-    }
-    const auto incd = make_increment(dEd, law.l2, start.void_ratio);
-    runge_kutta(law, incd, Y0d, n, Yd);
+    // Same discrete update, now with its exact derivative with respect to
+    // the increment.
+    Sensitivity S;
+    runge_kutta_with_sensitivity(law, inc, Y0, n, Yn, S);
     for (int i = 0; i < n_y; ++i)
-    {
-      Yn[i] = Yd[i].v;
       for (int j = 0; j < n_y; ++j)
-        (*tangent)(i, j) = Yd[i].d[j];
-    }
+        (*tangent)(i, j) = S[j][i];
   }
 
   from_vector(Yn, end);

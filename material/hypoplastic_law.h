@@ -15,7 +15,7 @@ namespace cosserat::material
 struct IntegrationControls
 {
   /// Relative local error accepted for the returned stress [-].
-  double tolerance = 1e-6;
+  double tolerance = 1e-4;
   /// Largest number of substeps before the increment is refused.
   unsigned int max_substeps = 512;
   /// Mean pressure -tr(T)/3 below which the rate is not evaluated [kPa].

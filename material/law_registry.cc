@@ -13,7 +13,10 @@ std::vector<LawEntry>& registry()
 }
 } // namespace
 
-const std::vector<LawEntry>& registered_laws() { return registry(); }
+const std::vector<LawEntry>& registered_laws()
+{
+  return registry();
+}
 
 bool register_law(LawEntry entry)
 {

@@ -61,8 +61,8 @@ const LawEntry* find_law(const std::string& name);
 } // namespace cosserat::material
 
 /// Register a law at static-initialisation time.
-#define COSSERAT_REGISTER_LAW(identifier, ...)                                          \
-  namespace                                                                             \
-  {                                                                                     \
-  const bool registered_##identifier = ::cosserat::material::register_law(__VA_ARGS__); \
+#define COSSERAT_REGISTER_LAW(identifier, ...)                                           \
+  namespace                                                                              \
+  {                                                                                      \
+  const bool registered_##identifier = ::cosserat::material::register_law(__VA_ARGS__);  \
   }

@@ -20,15 +20,17 @@ void declare_material_section(ParameterHandler& prm)
     laws += " '" + e.name + "': " + e.description;
   prm.declare_entry("Law", "micropolar hypoplastic", Patterns::Selection(law_selection()),
                     laws);
-  prm.declare_entry("Internal length", "1.0", Patterns::Double(),
-                    "Internal (characteristic) length l of the micropolar law [mm], > 0.");
+  prm.declare_entry(
+      "Internal length", "1.0", Patterns::Double(),
+      "Internal (characteristic) length l of the micropolar law [mm], > 0.");
   prm.declare_entry("Initial void ratio", "0.6", Patterns::Double(),
                     "Void (pore) ratio e at the start [-], > 0.");
   prm.enter_subsection("Integration");
   {
-    prm.declare_entry("Tolerance", "1e-6", Patterns::Double(),
-                      "Relative local error accepted for the stress of one increment [-], "
-                      "in (0, 0.1].");
+    prm.declare_entry(
+        "Tolerance", "1e-4", Patterns::Double(),
+        "Relative local error accepted for the stress of one increment [-], "
+        "in (0, 0.1].");
     prm.declare_entry("Maximum substeps", "512", Patterns::Integer(1),
                       "Most Runge-Kutta substeps per increment before the increment is "
                       "refused [-].");
@@ -45,7 +47,8 @@ void declare_material_section(ParameterHandler& prm)
   }
 }
 
-MaterialSection parse_material_section(ParameterHandler& prm, const std::string& section_path)
+MaterialSection parse_material_section(ParameterHandler& prm,
+                                       const std::string& section_path)
 {
   MaterialSection m;
   m.law_name = prm.get("Law");
@@ -94,7 +97,8 @@ MaterialSection parse_material_section(ParameterHandler& prm, const std::string&
 
 std::string hypoplastic_material_section(const std::string& section_name,
                                          const HypoplasticConstants& c,
-                                         const TriaxialQuantities& q, double internal_length)
+                                         const TriaxialQuantities& q,
+                                         double internal_length)
 {
   std::ostringstream s;
   s << std::setprecision(10);

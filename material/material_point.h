@@ -142,8 +142,7 @@ public:
    * Never throws.
    */
   virtual IntegrationResult integrate(const State& start,
-                                      const StrainIncrement& increment,
-                                      State& end,
+                                      const StrainIncrement& increment, State& end,
                                       Tangent* tangent) const noexcept = 0;
 
   /// Registered name of the law.

@@ -100,7 +100,8 @@ IncrementOutcome try_increment(const material::MaterialLaw& law, const Point& fr
       dx[c] = target[c] - from.strain[c];
 
   IncrementOutcome out;
-  const double stress_scale = [&] {
+  const double stress_scale = [&]
+  {
     double s = 1.0;
     for (double t : from.state.stress)
       s = std::max(s, std::abs(t));
@@ -132,7 +133,8 @@ IncrementOutcome try_increment(const material::MaterialLaw& law, const Point& fr
       return out;
     }
     const Mat J = control_tangent(K);
-    std::vector<std::vector<double>> A(unknown.size(), std::vector<double>(unknown.size()));
+    std::vector<std::vector<double>> A(unknown.size(),
+                                       std::vector<double>(unknown.size()));
     for (std::size_t a = 0; a < unknown.size(); ++a)
       for (std::size_t b = 0; b < unknown.size(); ++b)
         A[a][b] = J[unknown[a]][unknown[b]];
@@ -147,7 +149,8 @@ IncrementOutcome try_increment(const material::MaterialLaw& law, const Point& fr
 /// Advance to the targets, halving the increment when it is refused.
 IncrementOutcome advance(const material::MaterialLaw& law, const Point& from,
                          const std::array<bool, n_controls>& stress_controlled,
-                         const Vec& target, const Vec& guess, Point& to, unsigned int depth)
+                         const Vec& target, const Vec& guess, Point& to,
+                         unsigned int depth)
 {
   auto out = try_increment(law, from, stress_controlled, target, guess, to);
   if (out.ok || depth >= 12)
@@ -165,7 +168,8 @@ IncrementOutcome advance(const material::MaterialLaw& law, const Point& from,
   auto first = advance(law, from, stress_controlled, mid, half_guess, middle, depth + 1);
   if (!first.ok)
     return first;
-  auto second = advance(law, middle, stress_controlled, target, half_guess, to, depth + 1);
+  auto second =
+      advance(law, middle, stress_controlled, target, half_guess, to, depth + 1);
   second.substeps += first.substeps;
   second.iterations += first.iterations;
   return second;
@@ -188,8 +192,13 @@ const std::array<std::string, n_controls>& stress_control_names()
 
 std::array<double, n_controls> to_control_strain(const StrainIncrement& e)
 {
-  return {e.strain[0], e.strain[1],    e.strain[2],   e.strain[3] + e.strain[4],
-          e.strain[3] - e.strain[4], e.curvature[0], e.curvature[1]};
+  return {e.strain[0],
+          e.strain[1],
+          e.strain[2],
+          e.strain[3] + e.strain[4],
+          e.strain[3] - e.strain[4],
+          e.curvature[0],
+          e.curvature[1]};
 }
 
 StrainIncrement from_control_strain(const std::array<double, n_controls>& x)
@@ -203,7 +212,12 @@ StrainIncrement from_control_strain(const std::array<double, n_controls>& x)
 std::array<double, n_controls> to_control_stress(const State& s)
 {
   const auto& T = s.stress;
-  return {T[0], T[1], T[2], 0.5 * (T[3] + T[4]), 0.5 * (T[3] - T[4]), s.couple_stress[0],
+  return {T[0],
+          T[1],
+          T[2],
+          0.5 * (T[3] + T[4]),
+          0.5 * (T[3] - T[4]),
+          s.couple_stress[0],
           s.couple_stress[1]};
 }
 
@@ -283,8 +297,8 @@ std::vector<ResponseRow> run_element_test(const material::MaterialLaw& law,
         guess[c] = next.strain[c] - current.strain[c];
       current = next;
       ++step;
-      rows.push_back({step, static_cast<unsigned int>(si + 1), current.strain, current.state,
-                      out.substeps, out.iterations});
+      rows.push_back({step, static_cast<unsigned int>(si + 1), current.strain,
+                      current.state, out.substeps, out.iterations});
       if (progress)
         progress(step, total);
     }
@@ -294,14 +308,16 @@ std::vector<ResponseRow> run_element_test(const material::MaterialLaw& law,
 
 LoadingProgramme standard_programme(TestType type, double confining_stress,
                                     double initial_void_ratio,
-                                    const std::vector<double>& targets, double max_increment)
+                                    const std::vector<double>& targets,
+                                    double max_increment)
 {
   if (!(confining_stress < 0))
     throw std::invalid_argument("the confining stress must be negative (compression)");
   if (!(max_increment > 0))
     throw std::invalid_argument("the maximum increment must be positive");
   LoadingProgramme p;
-  p.initial_state.stress = {confining_stress, confining_stress, confining_stress, 0.0, 0.0};
+  p.initial_state.stress = {confining_stress, confining_stress, confining_stress, 0.0,
+                            0.0};
   p.initial_state.void_ratio = initial_void_ratio;
 
   double previous = type == TestType::isotropic ? confining_stress : 0.0;
@@ -310,9 +326,11 @@ LoadingProgramme standard_programme(TestType type, double confining_stress,
     Stage s;
     s.target.fill(0.0);
     const double distance = std::abs(t - previous);
-    const double step =
-        type == TestType::isotropic ? max_increment * std::abs(confining_stress) : max_increment;
-    s.n_increments = std::max(1u, static_cast<unsigned int>(std::ceil(distance / step - 1e-9)));
+    const double step = type == TestType::isotropic
+                            ? max_increment * std::abs(confining_stress)
+                            : max_increment;
+    s.n_increments =
+        std::max(1u, static_cast<unsigned int>(std::ceil(distance / step - 1e-9)));
     switch (type)
     {
     case TestType::triaxial_compression:

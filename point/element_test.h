@@ -117,9 +117,9 @@ enum class TestType
 {
   triaxial_compression,
   triaxial_extension,
-  biaxial,    ///< plane strain (eps33 = 0), constant sig22
-  oedometric, ///< eps22 = eps33 = 0
-  isotropic,  ///< sig11 = sig22 = sig33 ramped to the targets
+  biaxial,     ///< plane strain (eps33 = 0), constant sig22
+  oedometric,  ///< eps22 = eps33 = 0
+  isotropic,   ///< sig11 = sig22 = sig33 ramped to the targets
   simple_shear ///< gamma12 controlled, eps11 = eps33 = 0, constant sig22, skew12 = 0
 };
 

@@ -32,21 +32,22 @@ void write_csv(const std::vector<ResponseRow>& rows, const std::string& path)
     for (double x : r.state.couple_stress)
       out << ',' << x;
     out << ',' << r.state.void_ratio << ',' << d.eps_axial << ',' << d.eps_vol << ','
-        << d.sigma_1 << ',' << d.sigma_3 << ',' << d.p << ',' << d.q << ',' << d.stress_ratio
-        << ',' << r.substeps << ',' << r.iterations << '\n';
+        << d.sigma_1 << ',' << d.sigma_3 << ',' << d.p << ',' << d.q << ','
+        << d.stress_ratio << ',' << r.substeps << ',' << r.iterations << '\n';
   }
 }
 
-bool plot_stress_ratio_and_volume(const std::string& csv_path, const std::string& png_path,
-                                  const std::string& title, bool shear_test)
+bool plot_stress_ratio_and_volume(const std::string& csv_path,
+                                  const std::string& png_path, const std::string& title,
+                                  bool shear_test)
 {
   const std::string script = png_path.substr(0, png_path.rfind('.')) + ".gp";
   {
     std::ofstream gp(script);
     // columns: 6 gamma12, 18 eps_axial, 19 eps_vol, 24 stress_ratio
     const std::string x = shear_test ? "(100*$6)" : "(-100*$18)";
-    const std::string xlabel =
-        shear_test ? "shear strain gamma_12 [%]" : "axial strain -eps_1 [%] (compression)";
+    const std::string xlabel = shear_test ? "shear strain gamma_12 [%]"
+                                          : "axial strain -eps_1 [%] (compression)";
     gp << "set datafile separator ','\n"
        << "set terminal pngcairo size 900,900 font ',11'\n"
        << "set output '" << png_path << "'\n"

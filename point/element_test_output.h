@@ -24,6 +24,7 @@ void write_csv(const std::vector<ResponseRow>& rows, const std::string& path);
  * (like the seed's Figs. 3.3/3.4). Returns false (and leaves the script)
  * when gnuplot is not available.
  */
-bool plot_stress_ratio_and_volume(const std::string& csv_path, const std::string& png_path,
-                                  const std::string& title, bool shear_test);
+bool plot_stress_ratio_and_volume(const std::string& csv_path,
+                                  const std::string& png_path, const std::string& title,
+                                  bool shear_test);
 } // namespace cosserat::point

@@ -31,37 +31,41 @@ void ElementTestParameters::declare_parameters(ParameterHandler& prm)
 {
   prm.enter_subsection("Element test");
   {
-    prm.declare_entry("Test type", "triaxial compression", Patterns::Selection(test_types),
-                      "Loading path of the material point. triaxial compression/extension: "
-                      "eps11 controlled, sig22 = sig33 = confining stress; biaxial: plane "
-                      "strain eps33 = 0, sig22 constant; oedometric: eps22 = eps33 = 0; "
-                      "isotropic: sig11 = sig22 = sig33 ramped; simple shear: gamma12 "
-                      "controlled, eps11 = eps33 = 0, sig22 constant, skew12 = 0; mixed: the "
-                      "stages of 'Mixed stages'.");
+    prm.declare_entry(
+        "Test type", "triaxial compression", Patterns::Selection(test_types),
+        "Loading path of the material point. triaxial compression/extension: "
+        "eps11 controlled, sig22 = sig33 = confining stress; biaxial: plane "
+        "strain eps33 = 0, sig22 constant; oedometric: eps22 = eps33 = 0; "
+        "isotropic: sig11 = sig22 = sig33 ramped; simple shear: gamma12 "
+        "controlled, eps11 = eps33 = 0, sig22 constant, skew12 = 0; mixed: the "
+        "stages of 'Mixed stages'.");
     prm.declare_entry("Confining stress", "-100", Patterns::Double(),
                       "Initial isotropic stress and cell pressure sigma_c [kPa], < 0 "
                       "(compression negative).");
-    prm.declare_entry("Targets", "-0.2", Patterns::List(Patterns::Double(), 1),
-                      "End values of the consecutive stages: axial strain eps11 [-] "
-                      "(negative = compression) for the axial tests, gamma12 [-] for simple "
-                      "shear, isotropic stress [kPa] for the isotropic test. Several values "
-                      "give loading-unloading, e.g. -0.05, -0.03, -0.1.");
+    prm.declare_entry(
+        "Targets", "-0.2", Patterns::List(Patterns::Double(), 1),
+        "End values of the consecutive stages: axial strain eps11 [-] "
+        "(negative = compression) for the axial tests, gamma12 [-] for simple "
+        "shear, isotropic stress [kPa] for the isotropic test. Several values "
+        "give loading-unloading, e.g. -0.05, -0.03, -0.1.");
     prm.declare_entry("Maximum increment", "1e-4", Patterns::Double(),
                       "Largest strain increment of one step [-] (for the isotropic test: "
                       "largest stress step as a fraction of |sigma_c|), in (0, 0.05].");
-    prm.declare_entry("Mixed stages", "", Patterns::Anything(),
-                      "For Test type = mixed: stages separated by ';', each a list of "
-                      "name=value, with strain names eps11 eps22 eps33 gamma12 rot12 kappa1 "
-                      "kappa2 [-, 1/mm] or stress names sig11 sig22 sig33 tau12 skew12 m31 "
-                      "m32 [kPa, kPa*mm] (absolute end values), and n=<increments>. Strains "
-                      "not named are held. Example: 'eps11=-0.05 sig22=-100 sig33=-100 "
-                      "n=500; eps11=-0.02 sig22=-100 sig33=-100 n=300'.");
+    prm.declare_entry(
+        "Mixed stages", "", Patterns::Anything(),
+        "For Test type = mixed: stages separated by ';', each a list of "
+        "name=value, with strain names eps11 eps22 eps33 gamma12 rot12 kappa1 "
+        "kappa2 [-, 1/mm] or stress names sig11 sig22 sig33 tau12 skew12 m31 "
+        "m32 [kPa, kPa*mm] (absolute end values), and n=<increments>. Strains "
+        "not named are held. Example: 'eps11=-0.05 sig22=-100 sig33=-100 "
+        "n=500; eps11=-0.02 sig22=-100 sig33=-100 n=300'.");
   }
   prm.leave_subsection();
   prm.enter_subsection("Output");
   {
-    prm.declare_entry("Directory", "results/element_test", Patterns::Anything(),
-                      "Directory for response.csv, response.png and used_parameters.prm.");
+    prm.declare_entry(
+        "Directory", "results/element_test", Patterns::Anything(),
+        "Directory for response.csv, response.png and used_parameters.prm.");
     prm.declare_entry("Plot", "true", Patterns::Bool(),
                       "Make response.png with gnuplot.");
   }
@@ -165,9 +169,11 @@ std::vector<Stage> parse_mixed_stages(const std::string& text)
     while (words >> w)
     {
       const auto eq = w.find('=');
-      const std::string where = "Element test/Mixed stages, stage " + std::to_string(index);
+      const std::string where =
+          "Element test/Mixed stages, stage " + std::to_string(index);
       if (eq == std::string::npos)
-        throw InputError("entry '" + where + "': '" + w + "' is not of the form name=value");
+        throw InputError("entry '" + where + "': '" + w +
+                         "' is not of the form name=value");
       const std::string name = w.substr(0, eq);
       const std::string v = w.substr(eq + 1);
       double x = 0;
@@ -199,17 +205,19 @@ std::vector<Stage> parse_mixed_stages(const std::string& text)
           if ((stress ? stress_control_names() : strain_control_names())[c] == name)
           {
             if (named[c])
-              throw InputError("entry '" + where + "': component " + std::to_string(c + 1) +
-                               " is given twice ('" + name + "')");
+              throw InputError("entry '" + where + "': component " +
+                               std::to_string(c + 1) + " is given twice ('" + name +
+                               "')");
             named[c] = true;
             s.stress_controlled[c] = stress;
             s.target[c] = x;
             found = true;
           }
       if (!found)
-        throw InputError("entry '" + where + "': unknown component '" + name +
-                         "'; allowed: eps11 eps22 eps33 gamma12 rot12 kappa1 kappa2, sig11 "
-                         "sig22 sig33 tau12 skew12 m31 m32, n");
+        throw InputError(
+            "entry '" + where + "': unknown component '" + name +
+            "'; allowed: eps11 eps22 eps33 gamma12 rot12 kappa1 kappa2, sig11 "
+            "sig22 sig33 tau12 skew12 m31 m32, n");
     }
     stages.push_back(s);
   }
@@ -227,7 +235,8 @@ LoadingProgramme ElementTestParameters::programme() const
     return p;
   }
   LoadingProgramme p;
-  p.initial_state.stress = {confining_stress, confining_stress, confining_stress, 0.0, 0.0};
+  p.initial_state.stress = {confining_stress, confining_stress, confining_stress, 0.0,
+                            0.0};
   p.initial_state.void_ratio = material.initial_void_ratio;
   p.stages = parse_mixed_stages(mixed_stages);
   return p;

@@ -47,7 +47,8 @@ TEST(Calibration, FailureStressRatio)
 
 TEST(Calibration, RefusesBadQuantitiesNamingThem)
 {
-  auto message = [](TriaxialQuantities q) {
+  auto message = [](TriaxialQuantities q)
+  {
     try
     {
       calibrate(q);

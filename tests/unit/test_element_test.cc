@@ -14,7 +14,8 @@ using namespace cosserat::point;
 
 namespace
 {
-const material::HypoplasticConstants normal = material::calibrate({200.0, 35.0, 10.0, 0.2});
+const material::HypoplasticConstants normal =
+    material::calibrate({200.0, 35.0, 10.0, 0.2});
 constexpr double pi = 3.14159265358979323846;
 } // namespace
 
@@ -28,7 +29,8 @@ TEST(ElementTest, TriaxialCompressionApproachesTheCalibratedFailureState)
   const auto before = derived_quantities(rows[rows.size() - 11]);
   EXPECT_NEAR(end.stress_ratio, material::failure_stress_ratio(35.0), 1e-3);
   // dilatancy: d eps_v / d eps_1 -> -tan(psi)
-  const double slope = (end.eps_vol - before.eps_vol) / (end.eps_axial - before.eps_axial);
+  const double slope =
+      (end.eps_vol - before.eps_vol) / (end.eps_axial - before.eps_axial);
   EXPECT_NEAR(slope, -std::tan(10.0 * pi / 180.0), 1e-3);
   // lateral stress held by the mixed control
   EXPECT_NEAR(rows.back().state.stress[1], -100.0, 1e-7);
@@ -36,10 +38,12 @@ TEST(ElementTest, TriaxialCompressionApproachesTheCalibratedFailureState)
   // initial stiffness and Poisson ratio are the calibrated ones
   const auto first = derived_quantities(rows[1]);
   EXPECT_NEAR((first.sigma_1 + 100.0) / first.eps_axial, 200.0 * 100.0, 0.02 * 20000.0);
-  const auto start = run_element_test(
-      law, standard_programme(TestType::triaxial_compression, -100.0, 0.6, {-1e-6}, 1e-7));
+  const auto start =
+      run_element_test(law, standard_programme(TestType::triaxial_compression, -100.0,
+                                               0.6, {-1e-6}, 1e-7));
   EXPECT_NEAR(-start.back().strain[1] / start.back().strain[0], 0.2, 1e-4);
-  EXPECT_NEAR((start.back().state.stress[0] + 100.0) / start.back().strain[0], 20000.0, 5.0);
+  EXPECT_NEAR((start.back().state.stress[0] + 100.0) / start.back().strain[0], 20000.0,
+              5.0);
 }
 
 TEST(ElementTest, TriaxialExtensionReachesTheLateralFailureRatio)
@@ -60,15 +64,17 @@ TEST(ElementTest, TriaxialExtensionReachesTheLateralFailureRatio)
 TEST(ElementTest, LoadingUnloadingIsStifferOnUnloading)
 {
   const material::MicropolarHypoplasticLaw law(normal, 1.0);
-  const auto rows = run_element_test(
-      law, standard_programme(TestType::biaxial, -100.0, 0.6, {-0.02, -0.015, -0.04}, 1e-4));
+  const auto rows =
+      run_element_test(law, standard_programme(TestType::biaxial, -100.0, 0.6,
+                                               {-0.02, -0.015, -0.04}, 1e-4));
   // find the unloading stage and compare secant stiffnesses
   std::size_t load_end = 0;
   for (std::size_t i = 0; i < rows.size(); ++i)
     if (rows[i].stage == 1)
       load_end = i;
-  const double load_stiffness = (rows[load_end].state.stress[0] - rows[load_end - 10].state.stress[0]) /
-                                (rows[load_end].strain[0] - rows[load_end - 10].strain[0]);
+  const double load_stiffness =
+      (rows[load_end].state.stress[0] - rows[load_end - 10].state.stress[0]) /
+      (rows[load_end].strain[0] - rows[load_end - 10].strain[0]);
   const double unload_stiffness =
       (rows[load_end + 10].state.stress[0] - rows[load_end].state.stress[0]) /
       (rows[load_end + 10].strain[0] - rows[load_end].strain[0]);

@@ -29,8 +29,8 @@ inline material::State random_state(std::mt19937& rng, double l)
 
 /// A random increment of generalized strain of size about @p magnitude
 /// (the curvature part scaled by 1/l).
-inline material::StrainIncrement random_increment(std::mt19937& rng, double magnitude, double l,
-                                                  bool plane_strain = false)
+inline material::StrainIncrement random_increment(std::mt19937& rng, double magnitude,
+                                                  double l, bool plane_strain = false)
 {
   std::normal_distribution<double> n(0.0, 1.0);
   material::StrainIncrement d;
@@ -53,7 +53,7 @@ inline material::StrainIncrement random_increment(std::mt19937& rng, double magn
 /// Generalized stress vector (T, m) of a state.
 inline std::array<double, 7> generalized_stress(const material::State& s)
 {
-  return {s.stress[0], s.stress[1], s.stress[2], s.stress[3],
+  return {s.stress[0], s.stress[1],        s.stress[2],       s.stress[3],
           s.stress[4], s.couple_stress[0], s.couple_stress[1]};
 }
 } // namespace cosserat::testing

@@ -22,7 +22,8 @@ using M3 = std::array<std::array<double, 3>, 3>;
 /// implementation independent of the law's.
 M3 classical_update(const HypoplasticConstants& c, M3 T, const M3& D, int n)
 {
-  auto rate = [&](const M3& S) {
+  auto rate = [&](const M3& S)
+  {
     double trT = 0, trD = 0, TD = 0, DD = 0;
     for (int i = 0; i < 3; ++i)
     {
@@ -39,13 +40,14 @@ M3 classical_update(const HypoplasticConstants& c, M3 T, const M3& D, int n)
       for (int j = 0; j < 3; ++j)
       {
         const double Tstar = S[i][j] - (i == j ? trT / 3 : 0.0);
-        R[i][j] = c.C1 * trT * D[i][j] + c.C2 * trD * S[i][j] + c.C3 * TD / trT * S[i][j] +
-                  c.C4 * std::sqrt(DD) * (S[i][j] + Tstar);
+        R[i][j] = c.C1 * trT * D[i][j] + c.C2 * trD * S[i][j] +
+                  c.C3 * TD / trT * S[i][j] + c.C4 * std::sqrt(DD) * (S[i][j] + Tstar);
       }
     return R;
   };
   const double h = 1.0 / n;
-  auto axpy = [](const M3& a, double s, const M3& b) {
+  auto axpy = [](const M3& a, double s, const M3& b)
+  {
     M3 r;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
@@ -99,10 +101,17 @@ double relative_difference(const State& a, const State& b, double l,
 }
 } // namespace
 
+IntegrationControls tight(double tolerance)
+{
+  IntegrationControls c;
+  c.tolerance = tolerance;
+  return c;
+}
+
 TEST(MicropolarHypoplastic, ReducesToClassicalLawWithoutCurvature)
 {
   std::mt19937 rng(5);
-  const MicropolarHypoplasticLaw law(normal, 1.0);
+  const MicropolarHypoplasticLaw law(normal, 1.0, tight(1e-9));
   for (int s = 0; s < 20; ++s)
   {
     State start = random_state(rng, 1.0);
@@ -152,7 +161,7 @@ TEST(MicropolarHypoplastic, RateIndependence)
   std::mt19937 rng(9);
   for (double l : {0.2, 1.0})
   {
-    const MicropolarHypoplasticLaw law(normal, l);
+    const MicropolarHypoplasticLaw law(normal, l, tight(1e-7));
     for (int s = 0; s < 5; ++s)
     {
       const State start = random_state(rng, l);
@@ -160,7 +169,8 @@ TEST(MicropolarHypoplastic, RateIndependence)
       StrainIncrement leg1;
       leg1.strain = {-0.01, 0.002, 0.002, 0, 0};
       const StrainIncrement leg2 = random_increment(rng, 0.01, l);
-      auto follow = [&](int n) {
+      auto follow = [&](int n)
+      {
         State st = start;
         for (const auto& leg : {leg1, leg2})
           for (int k = 0; k < n; ++k)
@@ -208,42 +218,45 @@ TEST(MicropolarHypoplastic, Objectivity)
 
 TEST(MicropolarHypoplastic, LargeIncrementsAreAccurateOrRefused)
 {
-  std::mt19937 rng(17);
-  const double l = 0.5;
-  IntegrationControls controls;
-  controls.tolerance = 1e-6;
-  const MicropolarHypoplasticLaw law(normal, l, controls);
-  unsigned int accepted = 0;
-  for (int s = 0; s < 100; ++s)
+  for (double tolerance : {1e-4, 1e-6})
   {
-    const State start = random_state(rng, l);
-    const StrainIncrement inc = random_increment(rng, 1e-2, l);
-    State end;
-    const auto r = law.integrate(start, inc, end, nullptr);
-    if (!r.ok())
+    std::mt19937 rng(17);
+    const double l = 0.5;
+    const IntegrationControls controls = tight(tolerance);
+    const MicropolarHypoplasticLaw law(normal, l, controls);
+    const MicropolarHypoplasticLaw reference_law(normal, l, tight(1e-10));
+    unsigned int accepted = 0;
+    for (int s = 0; s < 100; ++s)
     {
-      EXPECT_LT(r.suggested_step_factor, 1.0);
-      EXPECT_EQ(end.stress, start.stress);
-      continue;
+      const State start = random_state(rng, l);
+      const StrainIncrement inc = random_increment(rng, 1e-2, l);
+      State end;
+      const auto r = law.integrate(start, inc, end, nullptr);
+      if (!r.ok())
+      {
+        EXPECT_LT(r.suggested_step_factor, 1.0);
+        EXPECT_EQ(end.stress, start.stress);
+        continue;
+      }
+      ++accepted;
+      EXPECT_LE(r.error_estimate, controls.tolerance);
+      // reference: the same straight increment in 200 pieces
+      State ref = start;
+      bool ok = true;
+      for (int k = 0; k < 200 && ok; ++k)
+      {
+        StrainIncrement piece;
+        for (unsigned int j = 0; j < n_generalized; ++j)
+          piece[j] = inc[j] / 200;
+        State next;
+        ok = reference_law.integrate(ref, piece, next, nullptr).ok();
+        ref = next;
+      }
+      if (ok)
+        EXPECT_LT(relative_difference(end, ref, l, &start), 2 * controls.tolerance);
     }
-    ++accepted;
-    EXPECT_LE(r.error_estimate, controls.tolerance);
-    // reference: the same straight increment in 200 pieces
-    State ref = start;
-    bool ok = true;
-    for (int k = 0; k < 200 && ok; ++k)
-    {
-      StrainIncrement piece;
-      for (unsigned int j = 0; j < n_generalized; ++j)
-        piece[j] = inc[j] / 200;
-      State next;
-      ok = law.integrate(ref, piece, next, nullptr).ok();
-      ref = next;
-    }
-    if (ok)
-      EXPECT_LT(relative_difference(end, ref, l, &start), 2 * controls.tolerance);
+    EXPECT_GT(accepted, 50u);
   }
-  EXPECT_GT(accepted, 50u);
 }
 
 TEST(MicropolarHypoplastic, ZeroAndTensileMeanStressNeverGiveNaN)

@@ -55,8 +55,8 @@ FdCheck check_tangent(const MaterialLaw& law, std::mt19937& rng, double magnitud
       State ep, em;
       const auto rp = law.integrate(start, plus, ep, nullptr);
       const auto rm = law.integrate(start, minus, em, nullptr);
-      same_substeps = same_substeps && rp.n_substeps == r.n_substeps &&
-                      rm.n_substeps == r.n_substeps;
+      same_substeps =
+          same_substeps && rp.n_substeps == r.n_substeps && rm.n_substeps == r.n_substeps;
       const auto yp = generalized_stress(ep), ym = generalized_stress(em);
       for (unsigned int i = 0; i < n_generalized; ++i)
         Kfd(i, j) = (yp[i] - ym[i]) / (2 * h);

@@ -45,8 +45,9 @@ TEST(Registry, HoldsTheThreeLawsWithDescriptions)
   EXPECT_EQ(material::find_law("hypoplastic"), nullptr);
   for (const auto& e : material::registered_laws())
     EXPECT_GT(e.description.size(), 20u);
-  EXPECT_EQ(material::law_selection(),
-            "micropolar hypoplastic|micropolar hypoplastic void ratio|micropolar elastic");
+  EXPECT_EQ(
+      material::law_selection(),
+      "micropolar hypoplastic|micropolar hypoplastic void ratio|micropolar elastic");
 }
 
 TEST(MaterialSection, CalibratesFromTriaxialQuantitiesOrTakesConstants)
@@ -67,7 +68,8 @@ TEST(MaterialSection, CalibratesFromTriaxialQuantitiesOrTakesConstants)
     }
     prm.leave_subsection();
     const auto m = material::parse_material_section(prm, "Material");
-    const auto* law = dynamic_cast<const material::MicropolarHypoplasticLaw*>(m.law.get());
+    const auto* law =
+        dynamic_cast<const material::MicropolarHypoplasticLaw*>(m.law.get());
     ASSERT_NE(law, nullptr);
     EXPECT_NEAR(law->constants().C3, -523.6729712, 1e-6);
     EXPECT_EQ(law->internal_length(), 0.5);
@@ -86,31 +88,37 @@ TEST(MaterialSection, RefusesBadValuesNamingTheEntry)
   const auto typo = material_error("set Law = micropolar hypoplastik");
   EXPECT_NE(typo.find("micropolar hypoplastik"), std::string::npos) << typo;
   EXPECT_NE(typo.find("material_test.prm"), std::string::npos) << typo;
-  EXPECT_NE(material_error("subsection Micropolar hypoplastic\nset Friction angle = 95\nend")
-                .find("friction angle"),
+  EXPECT_NE(
+      material_error("subsection Micropolar hypoplastic\nset Friction angle = 95\nend")
+          .find("friction angle"),
+      std::string::npos);
+  EXPECT_NE(
+      material_error("subsection Micropolar hypoplastic\nset Constants given as = C1 to "
+                     "C4\nset C1 = 5\nend")
+          .find("Material/Micropolar hypoplastic/C1"),
+      std::string::npos);
+  EXPECT_NE(
+      material_error("set Law = micropolar elastic\nsubsection Micropolar elastic\nset "
+                     "Shear modulus = 0\nend")
+          .find("Shear modulus"),
+      std::string::npos);
+  EXPECT_NE(material_error("set Unknown entry = 3").find("Unknown entry"),
             std::string::npos);
-  EXPECT_NE(material_error("subsection Micropolar hypoplastic\nset Constants given as = C1 to "
-                           "C4\nset C1 = 5\nend")
-                .find("Material/Micropolar hypoplastic/C1"),
-            std::string::npos);
-  EXPECT_NE(material_error("set Law = micropolar elastic\nsubsection Micropolar elastic\nset "
-                           "Shear modulus = 0\nend")
-                .find("Shear modulus"),
-            std::string::npos);
-  EXPECT_NE(material_error("set Unknown entry = 3").find("Unknown entry"), std::string::npos);
   EXPECT_EQ(material_error("set Internal length = 0.3"), "");
 }
 
 TEST(MixedStages, ParsesAndRefuses)
 {
-  const auto stages = point::parse_mixed_stages("eps11=-0.05 sig22=-100 n=50; eps11=-0.01 n=10");
+  const auto stages =
+      point::parse_mixed_stages("eps11=-0.05 sig22=-100 n=50; eps11=-0.01 n=10");
   ASSERT_EQ(stages.size(), 2u);
   EXPECT_EQ(stages[0].n_increments, 50u);
   EXPECT_TRUE(stages[0].stress_controlled[1]);
   EXPECT_FALSE(stages[0].stress_controlled[0]);
   EXPECT_DOUBLE_EQ(stages[0].target[0], -0.05);
   EXPECT_TRUE(std::isnan(stages[1].target[2])); // held
-  auto error = [](const std::string& t) {
+  auto error = [](const std::string& t)
+  {
     try
     {
       point::parse_mixed_stages(t);
@@ -131,7 +139,8 @@ TEST(Overrides, SetEntriesAndRefuseUnknownOnes)
 {
   dealii::ParameterHandler prm;
   point::ElementTestParameters::declare_parameters(prm);
-  apply_overrides(prm, {"Material/Internal length=0.25", "Element test/Targets=-0.1, -0.05"});
+  apply_overrides(prm,
+                  {"Material/Internal length=0.25", "Element test/Targets=-0.1, -0.05"});
   prm.enter_subsection("Material");
   EXPECT_EQ(prm.get_double("Internal length"), 0.25);
   prm.leave_subsection();

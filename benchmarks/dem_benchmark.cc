@@ -1,0 +1,108 @@
+// Particle-steps per second of the DEM engine on dense packings generated
+// by radius expansion in a box of walls: linear contact with Coulomb
+// friction (2D disks, 3D spheres) and Hertz (3D).
+//
+//   dem_benchmark --benchmark_counters_tabular=true
+//
+// Arguments: number of particles, number of threads.
+#include "dem/engine/generation.h"
+#include "dem/engine/simulation.h"
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+
+using namespace cosserat::dem;
+
+namespace
+{
+template <int dim>
+std::unique_ptr<Simulation<dim>> dense_packing(unsigned int n, NormalLaw law)
+{
+  ContactParameters p;
+  p.normal_law = law;
+  p.normal_stiffness = 1e7;
+  p.youngs_modulus = 1e9;
+  p.friction = 0.5;
+  p.local_damping = 0.7;
+  auto sim = std::make_unique<Simulation<dim>>(p);
+  GenerationParameters g;
+  g.n_particles = n;
+  g.mean_radius = 0.5e-3;
+  // Dense: below the loosest jammed packing in both dimensions.
+  g.pore_ratio = dim == 2 ? 0.2 : 0.6;
+  g.expansion_stages = 10;
+  g.steps_per_stage = 100;
+  g.max_relaxation_steps = 2000;
+  g.seed = 1;
+  double solid = 0;
+  {
+    SeededRandom rng(g.seed);
+    const double rmin = 2 * g.mean_radius / (1 + g.radius_ratio);
+    for (unsigned int i = 0; i < n; ++i)
+      solid += ball_volume<dim>(rng.uniform(rmin, 1.5 * rmin));
+  }
+  Vec<dim> aspect;
+  for (int d = 0; d < dim; ++d)
+    aspect[d] = 1.0;
+  const Vec<dim> size = box_size_for<dim>(solid, g.pore_ratio, aspect);
+  add_box_walls<dim>(*sim, Vec<dim>{}, size);
+  generate_by_radius_expansion<dim>(*sim, Vec<dim>{}, size, g);
+  return sim;
+}
+
+template <int dim>
+void run(benchmark::State& state, NormalLaw law)
+{
+  const auto n = static_cast<unsigned int>(state.range(0));
+  const auto threads = static_cast<unsigned int>(state.range(1));
+  static std::map<std::pair<unsigned int, int>, std::unique_ptr<Simulation<dim>>> cache;
+  auto& sim = cache[{n, static_cast<int>(law)}];
+  if (!sim)
+    sim = dense_packing<dim>(n, law);
+  sim->set_threads(threads);
+  const unsigned int steps = 50;
+  std::uint64_t total = 0;
+  for (auto _ : state)
+  {
+    sim->step(steps);
+    total += steps;
+  }
+  const double contacts_per_particle = 2.0 * sim->n_contacts() / sim->n_particles();
+  state.counters["particle_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(total) * n, benchmark::Counter::kIsRate);
+  state.counters["particle_steps_per_s_per_thread"] = benchmark::Counter(
+      static_cast<double>(total) * n / threads, benchmark::Counter::kIsRate);
+  state.counters["coordination"] = contacts_per_particle;
+  state.counters["threads"] = threads;
+}
+
+void dense_2d_linear(benchmark::State& s)
+{
+  run<2>(s, NormalLaw::linear);
+}
+void dense_3d_linear(benchmark::State& s)
+{
+  run<3>(s, NormalLaw::linear);
+}
+void dense_3d_hertz(benchmark::State& s)
+{
+  run<3>(s, NormalLaw::hertz);
+}
+} // namespace
+
+BENCHMARK(dense_2d_linear)
+    ->Args({20000, 1})
+    ->Args({20000, 2})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(dense_3d_linear)
+    ->Args({20000, 1})
+    ->Args({20000, 2})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(dense_3d_hertz)->Args({20000, 1})->UseRealTime()->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
