@@ -1,0 +1,330 @@
+#include "dem/app/dem_parameters.h"
+
+#include <deal.II/base/exceptions.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace cosserat::dem
+{
+using dealii::ParameterHandler;
+using dealii::Patterns::Bool;
+using dealii::Patterns::Double;
+using dealii::Patterns::Integer;
+using dealii::Patterns::List;
+using dealii::Patterns::Selection;
+using dealii::Patterns::Anything;
+
+void declare_run_parameters(ParameterHandler& prm)
+{
+  prm.declare_entry("Dimension", "2", Integer(2, 3), "2: disks of unit thickness; 3: spheres [-]");
+  prm.declare_entry("Test", "biaxial",
+                    Selection("biaxial|biaxial stress boundary|simple shear|free motion"),
+                    "Test to run: biaxial (seed 2.2.1, servo walls), biaxial stress boundary "
+                    "(2.2.2, forces on boundary balls), simple shear (2.2.3, rotating side "
+                    "walls), free motion (particles from a CSV file, no loading)");
+  prm.declare_entry("Threads", "2", Integer(1, 256), "Threads of the force loop [-]");
+  prm.declare_entry("Time step safety factor", "0.2", Double(1e-4, 1.0),
+                    "Time step over the critical time step of eqs. 2.12-2.13 [-]");
+
+  prm.enter_subsection("Contact");
+  prm.declare_entry("Normal law", "linear", Selection("linear|hertz"),
+                    "linear spring-dashpot (eq. 2.5) or Hertz (eq. 2.6) normal contact");
+  prm.declare_entry("Normal stiffness", "1e9", Double(0),
+                    "Linear normal stiffness k_n [N/m] (2D: per metre of disk thickness)");
+  prm.declare_entry("Young's modulus", "70e9", Double(0), "Particle Young's modulus for Hertz [Pa]");
+  prm.declare_entry("Poisson's ratio", "0.25", Double(-0.99, 0.5), "Particle Poisson ratio for Hertz [-]");
+  prm.declare_entry("Restitution coefficient", "0.5", Double(1e-6, 1.0),
+                    "Normal coefficient of restitution setting the dashpot; 1 = undamped [-]");
+  prm.declare_entry("Tangential stiffness ratio", "0.5", Double(0),
+                    "Tangential over normal stiffness [-]");
+  prm.declare_entry("Friction coefficient", "0.577", Double(0), "Particle-particle Coulomb friction [-]");
+  prm.declare_entry("Wall friction coefficient", "0.0", Double(0), "Particle-wall Coulomb friction [-]");
+  prm.declare_entry("Rolling stiffness ratio", "0.0", Double(0),
+                    "Rolling over tangential stiffness (eqs. 2.9-2.10) [-]");
+  prm.declare_entry("Rolling friction coefficient", "0.0", Double(0),
+                    "Rolling resistance limit mu_r (quasi-force mu_r F_n) [-]; 0 = off");
+  prm.declare_entry("Torsion stiffness ratio", "0.0", Double(0),
+                    "Torsion over tangential stiffness (eq. 2.11, 3D) [-]");
+  prm.declare_entry("Torsion friction coefficient", "0.0", Double(0),
+                    "Torsion resistance limit mu_o [-]; 0 = off");
+  prm.declare_entry("Density", "2650", Double(0), "Particle density [kg/m^3]");
+  prm.declare_entry("Local damping", "0.7", Double(0, 1),
+                    "Cundall's local (non-viscous) damping coefficient [-]; 0 = off");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Sample");
+  prm.declare_entry("Number of particles", "2000", Integer(1), "Particles of the radius expansion [-]");
+  prm.declare_entry("Mean radius", "0.5e-3", Double(0), "Mean particle radius [m]");
+  prm.declare_entry("Radius ratio", "1.5", Double(1.0), "Largest over smallest radius, uniform (seed: 3:2) [-]");
+  prm.declare_entry("Pore ratio", "0.2", Double(0),
+                    "Pore ratio reached by the radius expansion (seed 3D: 0.67; disks jam near 0.2) [-]");
+  prm.declare_entry("Aspect ratio", "2.0", Double(0), "Sample height over width [-]");
+  prm.declare_entry("Depth in diameters", "5", Double(0),
+                    "3D: sample depth between the plane-strain walls in mean diameters [-]");
+  prm.declare_entry("Initial radius scale", "0.5", Double(0.01, 1.0),
+                    "Radii at insertion over the final radii [-]");
+  prm.declare_entry("Expansion stages", "20", Integer(1), "Stages of the radius expansion [-]");
+  prm.declare_entry("Steps per stage", "200", Integer(1), "Time steps per expansion stage [-]");
+  prm.declare_entry("Unbalanced force threshold", "0.01", Double(0),
+                    "Static state: mean unbalanced over mean contact force below this [-]");
+  prm.declare_entry("Kinetic energy threshold", "0.01", Double(0),
+                    "Static state: kinetic over elastic energy below this [-]");
+  prm.declare_entry("Maximum relaxation steps", "20000", Integer(0), "Relaxation step limit [-]");
+  prm.declare_entry("Generation friction", "0.0", Double(0),
+                    "Friction during expansion and isotropic loading; low values give dense samples [-]");
+  prm.declare_entry("Random seed", "12345", Integer(0), "Seed of the random generator [-]");
+  prm.declare_entry("Particle file", "", Anything(),
+                    "Free motion: CSV with x,y[,z],r,vx,vy[,vz],w (wx,wy,wz) in m, m/s, rad/s; "
+                    "a relative path is taken from the parameter file's directory");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Loading");
+  prm.declare_entry("Confining stress", "6000", Double(0),
+                    "Isotropic stress, lateral stress of the biaxial test and vertical stress of "
+                    "simple shear, magnitude [kPa]");
+  prm.declare_entry("Servo relaxation factor", "0.5", Double(1e-6, 1.0), "alpha of eq. 2.14 [-]");
+  prm.declare_entry("Maximum wall velocity", "1.0", Double(0), "Largest servo wall speed [m/s]");
+  prm.declare_entry("Stress tolerance", "0.01", Double(0),
+                    "Isotropic stage ends at this relative stress error [-]");
+  prm.declare_entry("Maximum isotropic steps", "200000", Integer(1), "Step limit of the isotropic stage [-]");
+  prm.declare_entry("Strain rate", "5", Double(0),
+                    "Axial strain rate (biaxial) or shear strain rate (simple shear) [1/s]");
+  prm.declare_entry("Final strain", "0.1", Double(0, 1), "Final axial or shear strain, magnitude [-]");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Free motion");
+  prm.declare_entry("End time", "1e-3", Double(0), "Simulated time [s]");
+  prm.declare_entry("Gravity", "0, 0, 0", List(Double(), 2, 3), "Gravity vector [m/s^2]");
+  prm.declare_entry("Box", "false", Bool(), "Put walls on the faces of [Lower corner, Upper corner]");
+  prm.declare_entry("Lower corner", "0, 0, 0", List(Double(), 2, 3), "Box lower corner [m]");
+  prm.declare_entry("Upper corner", "1, 1, 1", List(Double(), 2, 3), "Box upper corner [m]");
+  prm.declare_entry("Time step", "0", Double(0), "Time step [s]; 0 = safety factor times critical");
+  prm.declare_entry("Snapshots", "10", Integer(0), "VTU snapshots over the run [-]");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Output");
+  prm.declare_entry("Directory", "output/dem", Anything(), "Output directory (created)");
+  prm.declare_entry("Row strain interval", "0.001", Double(0), "Strain between CSV rows [-]");
+  prm.declare_entry("Snapshot strain interval", "0.02", Double(0),
+                    "Strain between particle/contact VTU files; 0 = start and end only [-]");
+  prm.declare_entry("Progress interval", "2", Double(0), "Seconds between progress lines [s]");
+  prm.declare_entry("Plots", "true", Bool(), "Write PNG plots with gnuplot (when installed)");
+  prm.declare_entry("VTU", "true", Bool(), "Write VTU/PVD files of particles and contacts");
+  prm.declare_entry("Averaging study", "true", Bool(),
+                    "Biaxial: stress asymmetry for averaging diameters 1.2, 2, 4 d50 in and "
+                    "outside the band (Table 2.1)");
+  prm.declare_entry("Grid spacing", "4", Double(0),
+                    "Spacing of the grid the averages are mapped on, in mean diameters; 0 = off [-]");
+  prm.declare_entry("Grid averaging diameter", "4", Double(0),
+                    "Averaging circle/sphere diameter at the grid points, in mean diameters [-]");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Calibration");
+  prm.declare_entry("Enabled", "true", Bool(),
+                    "Biaxial: extract Table 3.1 quantities, calibrate C1..C4 and compare (Fig. 3.2)");
+  prm.declare_entry("Initial fraction", "0.3", Double(0.01, 1.0),
+                    "E_i and nu_i from the curve up to this fraction of the peak deviator [-]");
+  prm.declare_entry("Dilatancy window", "0.005", Double(0),
+                    "Half width of the axial-strain window around the peak for psi [-]");
+  prm.declare_entry("Internal length", "1.0", Double(0), "Internal length of the material section [mm]");
+  prm.declare_entry("Void ratio", "-1", Double(),
+                    "Initial void ratio of the material-point prediction; < 0: the DEM pore ratio [-]");
+  prm.leave_subsection();
+}
+
+namespace
+{
+std::array<double, 3> vec3(const std::string& s)
+{
+  std::array<double, 3> v{};
+  std::istringstream in(s);
+  std::string item;
+  for (int k = 0; k < 3 && std::getline(in, item, ','); ++k) v[k] = std::stod(item);
+  return v;
+}
+} // namespace
+
+RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& file)
+{
+  RunParameters r;
+  auto bad = [&](const std::string& entry, const std::string& why) {
+    return InputError(file + ": entry '" + entry + "': " + why);
+  };
+  r.dimension = static_cast<int>(prm.get_integer("Dimension"));
+  r.test_name = prm.get("Test");
+  r.test = r.test_name == "biaxial"                   ? TestKind::biaxial
+           : r.test_name == "biaxial stress boundary" ? TestKind::biaxial_stress_boundary
+           : r.test_name == "simple shear"            ? TestKind::simple_shear
+                                                      : TestKind::free_motion;
+  r.threads = static_cast<unsigned int>(prm.get_integer("Threads"));
+  r.time_step_safety = prm.get_double("Time step safety factor");
+
+  prm.enter_subsection("Contact");
+  auto& c = r.contact;
+  c.normal_law = prm.get("Normal law") == "hertz" ? NormalLaw::hertz : NormalLaw::linear;
+  c.normal_stiffness = prm.get_double("Normal stiffness");
+  c.youngs_modulus = prm.get_double("Young's modulus");
+  c.poisson_ratio = prm.get_double("Poisson's ratio");
+  c.restitution = prm.get_double("Restitution coefficient");
+  c.tangential_stiffness_ratio = prm.get_double("Tangential stiffness ratio");
+  c.friction = prm.get_double("Friction coefficient");
+  c.wall_friction = prm.get_double("Wall friction coefficient");
+  c.rolling_stiffness_ratio = prm.get_double("Rolling stiffness ratio");
+  c.rolling_friction = prm.get_double("Rolling friction coefficient");
+  c.torsion_stiffness_ratio = prm.get_double("Torsion stiffness ratio");
+  c.torsion_friction = prm.get_double("Torsion friction coefficient");
+  c.density = prm.get_double("Density");
+  c.local_damping = prm.get_double("Local damping");
+  const bool linear = c.normal_law == NormalLaw::linear;
+  if (linear && !(c.normal_stiffness > 0))
+    throw bad("Contact/Normal stiffness", "must be positive for the linear law");
+  if (!linear && !(c.youngs_modulus > 0))
+    throw bad("Contact/Young's modulus", "must be positive for the Hertz law");
+  if (!(c.density > 0)) throw bad("Contact/Density", "must be positive");
+  if (c.rolling_friction > 0 && !(c.rolling_stiffness_ratio > 0))
+    throw bad("Contact/Rolling stiffness ratio", "must be positive when rolling friction is on");
+  if (c.torsion_friction > 0 && !(c.torsion_stiffness_ratio > 0))
+    throw bad("Contact/Torsion stiffness ratio", "must be positive when torsion friction is on");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Sample");
+  auto& g = r.experiment.generation;
+  g.n_particles = static_cast<unsigned int>(prm.get_integer("Number of particles"));
+  g.mean_radius = prm.get_double("Mean radius");
+  g.radius_ratio = prm.get_double("Radius ratio");
+  g.pore_ratio = prm.get_double("Pore ratio");
+  g.initial_scale = prm.get_double("Initial radius scale");
+  g.expansion_stages = static_cast<unsigned int>(prm.get_integer("Expansion stages"));
+  g.steps_per_stage = static_cast<unsigned int>(prm.get_integer("Steps per stage"));
+  g.unbalanced_force_threshold = prm.get_double("Unbalanced force threshold");
+  g.kinetic_energy_threshold = prm.get_double("Kinetic energy threshold");
+  g.max_relaxation_steps = static_cast<unsigned int>(prm.get_integer("Maximum relaxation steps"));
+  g.seed = static_cast<std::uint64_t>(prm.get_integer("Random seed"));
+  g.time_step_safety = r.time_step_safety;
+  r.experiment.aspect_ratio = prm.get_double("Aspect ratio");
+  r.experiment.depth_in_diameters = prm.get_double("Depth in diameters");
+  r.experiment.generation_friction = prm.get_double("Generation friction");
+  r.particle_file = prm.get("Particle file");
+  if (!(g.mean_radius > 0)) throw bad("Sample/Mean radius", "must be positive");
+  if (!(g.pore_ratio > 0)) throw bad("Sample/Pore ratio", "must be positive");
+  if (!(r.experiment.aspect_ratio > 0)) throw bad("Sample/Aspect ratio", "must be positive");
+  if (r.dimension == 3 && !(r.experiment.depth_in_diameters >= 1))
+    throw bad("Sample/Depth in diameters", "must be at least 1 in 3D");
+  if (r.test == TestKind::free_motion && r.particle_file.empty())
+    throw bad("Sample/Particle file", "is required for Test = free motion");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Loading");
+  auto& e = r.experiment;
+  e.confining_stress = 1e3 * prm.get_double("Confining stress");
+  e.servo_alpha = prm.get_double("Servo relaxation factor");
+  e.max_wall_velocity = prm.get_double("Maximum wall velocity");
+  e.stress_tolerance = prm.get_double("Stress tolerance");
+  e.max_isotropic_steps = static_cast<unsigned int>(prm.get_integer("Maximum isotropic steps"));
+  e.strain_rate = prm.get_double("Strain rate");
+  e.final_strain = prm.get_double("Final strain");
+  if (r.test != TestKind::free_motion)
+  {
+    if (!(e.confining_stress > 0)) throw bad("Loading/Confining stress", "must be positive");
+    if (!(e.strain_rate > 0)) throw bad("Loading/Strain rate", "must be positive");
+    if (!(e.final_strain > 0)) throw bad("Loading/Final strain", "must be positive");
+    if (!(e.max_wall_velocity > 0)) throw bad("Loading/Maximum wall velocity", "must be positive");
+  }
+  prm.leave_subsection();
+
+  prm.enter_subsection("Free motion");
+  auto& fm = r.free_motion;
+  fm.end_time = prm.get_double("End time");
+  fm.gravity = vec3(prm.get("Gravity"));
+  fm.box = prm.get_bool("Box");
+  fm.lower = vec3(prm.get("Lower corner"));
+  fm.upper = vec3(prm.get("Upper corner"));
+  fm.time_step = prm.get_double("Time step");
+  fm.snapshots = static_cast<unsigned int>(prm.get_integer("Snapshots"));
+  if (fm.box)
+    for (int d = 0; d < r.dimension; ++d)
+      if (!(fm.upper[d] > fm.lower[d]))
+        throw bad("Free motion/Upper corner", "must exceed the lower corner in every direction");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Output");
+  auto& o = r.output;
+  o.directory = prm.get("Directory");
+  e.output_strain_interval = prm.get_double("Row strain interval");
+  e.snapshot_strain_interval = prm.get_double("Snapshot strain interval");
+  e.progress_interval = prm.get_double("Progress interval");
+  o.plots = prm.get_bool("Plots");
+  o.vtu = prm.get_bool("VTU");
+  o.averaging_study = prm.get_bool("Averaging study");
+  o.grid_spacing = prm.get_double("Grid spacing");
+  o.grid_averaging_diameter = prm.get_double("Grid averaging diameter");
+  if (o.directory.empty()) throw bad("Output/Directory", "must not be empty");
+  if (!(e.output_strain_interval > 0)) throw bad("Output/Row strain interval", "must be positive");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Calibration");
+  auto& cal = r.calibration;
+  cal.enabled = prm.get_bool("Enabled");
+  cal.initial_fraction = prm.get_double("Initial fraction");
+  cal.dilatancy_window = prm.get_double("Dilatancy window");
+  cal.internal_length = prm.get_double("Internal length");
+  cal.void_ratio = prm.get_double("Void ratio");
+  prm.leave_subsection();
+  r.experiment.lateral_boundary = r.test == TestKind::biaxial_stress_boundary
+                                    ? LateralBoundary::boundary_balls
+                                    : LateralBoundary::servo_walls;
+  return r;
+}
+
+namespace
+{
+/// The useful part of a deal.II exception text (no source location).
+std::string deal_ii_message(const std::string& what)
+{
+  const std::string key = "Additional information:";
+  auto p = what.find(key);
+  std::string s = p == std::string::npos ? what : what.substr(p + key.size());
+  const auto end = s.find("\n\nStacktrace");
+  if (end != std::string::npos) s = s.substr(0, end);
+  std::string out;
+  bool space = false;
+  for (char ch : s)
+  {
+    if (ch == '\n' || ch == ' ' || ch == '\t')
+    {
+      space = !out.empty();
+      continue;
+    }
+    if (space) out += ' ';
+    space = false;
+    out += ch;
+  }
+  while (!out.empty() && (out.back() == '-')) out.pop_back();
+  return out;
+}
+} // namespace
+
+RunParameters read_run_parameters(const std::string& file, ParameterHandler& prm)
+{
+  declare_run_parameters(prm);
+  {
+    std::ifstream in(file);
+    if (!in) throw InputError("cannot open parameter file " + file);
+  }
+  try
+  {
+    prm.parse_input(file, "", true);
+  }
+  catch (const dealii::ExceptionBase& e)
+  {
+    throw InputError(file + ": " + deal_ii_message(e.what()));
+  }
+  catch (const std::exception& e)
+  {
+    throw InputError(file + ": " + e.what());
+  }
+  return parse_run_parameters(prm, file);
+}
+} // namespace cosserat::dem

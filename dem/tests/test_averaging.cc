@@ -1,0 +1,192 @@
+// Averaging of seed §2.3: the five-particle rotation example (Figs. 2.20-2.21),
+// stress of eq. 2.16, and strain rates by best fit and Delaunay.
+#include "dem/engine/averaging.h"
+#include "dem/engine/generation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace cosserat::dem;
+
+namespace
+{
+/// Centre particle spinning counter-clockwise at +w, four touching
+/// neighbours spinning clockwise at -w, no translation.
+template <int dim>
+Simulation<dim> five_particles(double r, double w)
+{
+  Simulation<dim> sim;
+  auto spin = [](double s) {
+    if constexpr (dim == 2)
+      return s;
+    else
+      return Vec<3>{{0, 0, s}};
+  };
+  Vec<dim> o{};
+  sim.add_particle(o, r, {}, spin(w));
+  for (int k = 0; k < 4; ++k)
+  {
+    Vec<dim> x{};
+    x[0] = 2 * r * std::cos(k * M_PI / 2);
+    x[1] = 2 * r * std::sin(k * M_PI / 2);
+    sim.add_particle(x, r, {}, spin(-w));
+  }
+  return sim;
+}
+
+double z_of(double w) { return w; }
+double z_of(const Vec<3>& w) { return w[2]; }
+} // namespace
+
+template <int dim>
+void check_five_particle_example()
+{
+  const double r = 1e-3, w = 2.0;
+  const auto sim = five_particles<dim>(r, w);
+  const Vec<dim> o{};
+  // R <= r: the circle lies in the centre particle.
+  EXPECT_NEAR(z_of(average_rotation<dim>(sim, o, 0.5 * r)), w, 1e-12);
+  EXPECT_NEAR(z_of(average_rotation<dim>(sim, o, r)), w, 1e-12);
+  // Each neighbour contributes -w (R - 2r)/R at the point nearest its centre
+  // (times 3/2 in 3D, see average_rotation).
+  const double f = dim == 2 ? 1.0 : 1.5;
+  // r < R < 2r: counter-clockwise.
+  EXPECT_NEAR(z_of(average_rotation<dim>(sim, o, 1.5 * r)), f * w / 3, 1e-12);
+  // R = 2r: the intersect velocities vanish.
+  EXPECT_NEAR(z_of(average_rotation<dim>(sim, o, 2 * r)), 0.0, 1e-12);
+  // R > 2r: clockwise.
+  EXPECT_NEAR(z_of(average_rotation<dim>(sim, o, 2.5 * r)), -f * w / 5, 1e-12);
+}
+
+TEST(DemAveraging, FiveParticleRotationExampleInTwoDimensions) { check_five_particle_example<2>(); }
+TEST(DemAveraging, FiveParticleRotationExampleInThreeDimensions) { check_five_particle_example<3>(); }
+
+TEST(DemAveraging, RigidRotationOfAPackingIsRecovered)
+{
+  Simulation<2> sim;
+  SeededRandom rng(5);
+  const double omega = 3.0;
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j)
+    {
+      const Vec<2> x{{i * 1e-3 + rng.uniform(-1e-4, 1e-4), j * 1e-3 + rng.uniform(-1e-4, 1e-4)}};
+      const Vec<2> c{{9.5e-3, 9.5e-3}};
+      sim.add_particle(x, 0.45e-3, cross(omega, x - c), omega);
+    }
+  const Vec<2> c{{9.5e-3, 9.5e-3}};
+  for (double R : {1e-3, 2.5e-3, 4e-3})
+    EXPECT_NEAR(average_rotation<2>(sim, c, R), omega, 1e-12 * omega);
+  // The best fit and the Delaunay tessellation give the same spin.
+  const auto L = best_fit_velocity_gradient<2>(sim, c, 8e-3);
+  EXPECT_NEAR(0.5 * (L[1][0] - L[0][1]), omega, 1e-9);
+  const auto Ld = delaunay_velocity_gradient<2>(sim, c, 8e-3);
+  EXPECT_NEAR(0.5 * (Ld[1][0] - Ld[0][1]), omega, 1e-9);
+}
+
+template <int dim>
+void check_affine_field()
+{
+  SeededRandom rng(11);
+  Tensor<dim> L;
+  for (auto& row : L)
+    for (auto& v : row) v = rng.uniform(-1, 1);
+  Vec<dim> v0;
+  for (int d = 0; d < dim; ++d) v0[d] = rng.uniform(-1, 1);
+  std::vector<Vec<dim>> x, v;
+  for (int k = 0; k < 60; ++k)
+  {
+    Vec<dim> p, u = v0;
+    for (int d = 0; d < dim; ++d) p[d] = rng.uniform(0, 0.01);
+    for (int i = 0; i < dim; ++i)
+      for (int j = 0; j < dim; ++j) u[i] += L[i][j] * p[j];
+    x.push_back(p);
+    v.push_back(u);
+  }
+  const auto Lb = best_fit_velocity_gradient<dim>(x, v);
+  std::size_t n_simplices = 0;
+  const auto Ld = delaunay_velocity_gradient<dim>(x, v, &n_simplices);
+  EXPECT_GT(n_simplices, 60u);
+  for (int i = 0; i < dim; ++i)
+    for (int j = 0; j < dim; ++j)
+    {
+      EXPECT_NEAR(Lb[i][j], L[i][j], 1e-10);
+      EXPECT_NEAR(Ld[i][j], L[i][j], 1e-9);
+    }
+}
+
+TEST(DemAveraging, BestFitAndDelaunayRecoverAnAffineVelocityField2D) { check_affine_field<2>(); }
+TEST(DemAveraging, BestFitAndDelaunayRecoverAnAffineVelocityField3D) { check_affine_field<3>(); }
+
+// One interior particle moves against a simple shear: the tessellation
+// average depends on the hull's velocities only, the best fit sees it.
+TEST(DemAveraging, InteriorParticleChangesTheBestFitNotTheDelaunayAverage)
+{
+  std::vector<Vec<2>> x, v;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j)
+    {
+      x.push_back({{i * 1.0 + 0.01 * j, j * 1.0}});
+      v.push_back({{0.1 * j, 0.0}}); // simple shear dv_x/dy = 0.1
+    }
+  v[6] = {{-1.0, 0.0}}; // interior, off the centroid
+  const auto Lb = best_fit_velocity_gradient<2>(x, v);
+  const auto Ld = delaunay_velocity_gradient<2>(x, v);
+  EXPECT_NEAR(Ld[0][1], 0.1, 1e-9);
+  EXPECT_NEAR(Ld[0][0], 0.0, 1e-9);
+  EXPECT_GT(std::abs(Lb[0][1] - 0.1) + std::abs(Lb[0][0]), 0.01);
+}
+
+TEST(DemAveraging, BallIntersectionVolumes)
+{
+  EXPECT_NEAR(ball_intersection_volume<2>(1, 1, 1), 2 * M_PI / 3 - std::sqrt(3.0) / 2, 1e-12);
+  EXPECT_NEAR(ball_intersection_volume<3>(1, 1, 1), 5 * M_PI / 12, 1e-12);
+  EXPECT_NEAR(ball_intersection_volume<2>(3, 1, 1), M_PI, 1e-12);
+  EXPECT_EQ(ball_intersection_volume<3>(1, 1, 2.5), 0.0);
+}
+
+// Stress of eq. 2.16 for a compressed pair and a loaded tangential spring:
+// sigma_ij = -(1/V) l_i f_j, V the solid volume, skew part from the friction.
+TEST(DemAveraging, StressOfAPairFollowsEq216)
+{
+  ContactParameters p;
+  p.normal_stiffness = 1e6;
+  p.restitution = 1.0;
+  p.friction = 10.0;
+  p.tangential_damping = false;
+  Simulation<2> sim(p);
+  sim.set_threads(1);
+  const double r = 1e-3, delta = 2e-5;
+  sim.add_particle({{0, 0}}, r);
+  sim.add_particle({{2 * r - delta, 0}}, r);
+  sim.fixed[0] = sim.fixed[1] = 1;
+  sim.set_time_step(1e-7);
+  sim.v[1] = {{0, 1e-6 / (100 * 1e-7)}};
+  sim.step(100);
+  sim.v[1] = {{0, 0}};
+  sim.step();
+  const auto a = average_stress<2>(sim, {{r, 0}}, 10 * r);
+  const double V = 2 * M_PI * r * r;
+  EXPECT_NEAR(a.volume, V, 1e-12 * V);
+  ASSERT_EQ(a.n_contacts, 1u);
+  const Vec<2> l = sim.x[0] - sim.x[1]; // from 1 to 0
+  const Vec<2> f0 = sim.f[0];
+  EXPECT_NEAR(a.sigma[0][0], -l[0] * f0[0] / V, 1e-9 * std::abs(l[0] * f0[0] / V));
+  EXPECT_NEAR(a.sigma[0][1], -l[0] * f0[1] / V, 1e-9 * std::abs(l[0] * f0[1] / V));
+  EXPECT_NEAR(a.sigma[1][0], -l[1] * f0[0] / V, 1e-6 * std::abs(l[0] * f0[0] / V));
+  EXPECT_LT(a.sigma[0][0], 0); // compression negative
+  EXPECT_NEAR(a.skew, 0.5 * std::abs(a.sigma[0][1] - a.sigma[1][0]), 1e-12 * std::abs(a.sigma[0][0]));
+  EXPECT_GT(a.skew, 0.01 * std::abs(a.sigma[0][0]));
+}
+
+TEST(DemAveraging, SymmetricEigenvalues)
+{
+  const Tensor<3> t{{{2, 1, 0}, {1, 2, 0}, {0, 0, 5}}};
+  const auto e = symmetric_eigenvalues<3>(t);
+  EXPECT_NEAR(e[0], 1, 1e-12);
+  EXPECT_NEAR(e[1], 3, 1e-12);
+  EXPECT_NEAR(e[2], 5, 1e-12);
+  const auto e2 = symmetric_eigenvalues<2>(Tensor<2>{{{-3, 1}, {1, -3}}});
+  EXPECT_NEAR(e2[0], -4, 1e-12);
+  EXPECT_NEAR(e2[1], -2, 1e-12);
+}
