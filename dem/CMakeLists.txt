@@ -1,0 +1,67 @@
+# Discrete-element module: the engine library (no FE dependency), the
+# parameter/output layer, the calibration link and the cosserat-dem program.
+cmake_minimum_required(VERSION 3.13)
+if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
+  # Stand-alone configuration of the module (the project's root includes it otherwise).
+  find_package(deal.II 9.4 REQUIRED HINTS /usr/share/cmake/deal.II)
+  deal_ii_initialize_cached_variables()
+  project(cosserat_dem LANGUAGES CXX)
+  set(CMAKE_CXX_STANDARD 17)
+  enable_testing()
+  option(COSSERAT_BUILD_TESTS "Build the tests" ON)
+  option(COSSERAT_BUILD_BENCHMARKS "Build the benchmarks" ON)
+  set(COSSERAT_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/..)
+else()
+  set(COSSERAT_ROOT ${PROJECT_SOURCE_DIR})
+endif()
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(CGAL REQUIRED)
+
+add_library(cosserat_dem_engine STATIC
+  engine/simulation.cc
+  engine/generation.cc
+  engine/particle_io.cc
+  engine/averaging.cc
+  engine/experiments.cc)
+target_include_directories(cosserat_dem_engine PUBLIC ${COSSERAT_ROOT})
+target_link_libraries(cosserat_dem_engine PUBLIC OpenMP::OpenMP_CXX PRIVATE CGAL::CGAL)
+target_compile_options(cosserat_dem_engine PRIVATE -O3)
+
+# Parameter files (deal.II ParameterHandler) and the programme's run logic.
+add_library(cosserat_dem_app STATIC app/dem_parameters.cc app/run.cc app/calibration_link.cc)
+target_link_libraries(cosserat_dem_app cosserat_dem_engine)
+if(TARGET cosserat_material AND TARGET cosserat_point)
+  target_link_libraries(cosserat_dem_app cosserat_material cosserat_point)
+  target_compile_definitions(cosserat_dem_app PUBLIC COSSERAT_DEM_WITH_MATERIAL=1)
+endif()
+deal_ii_setup_target(cosserat_dem_app)
+
+add_executable(cosserat-dem app/cosserat_dem.cc)
+target_link_libraries(cosserat-dem cosserat_dem_app)
+deal_ii_setup_target(cosserat-dem)
+
+if(COSSERAT_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_executable(dem_tests
+    tests/test_contact.cc
+    tests/test_motion.cc
+    tests/test_averaging.cc
+    tests/test_experiments.cc
+    tests/test_parameters.cc)
+  target_link_libraries(dem_tests cosserat_dem_app GTest::gtest_main)
+  deal_ii_setup_target(dem_tests)
+  target_compile_definitions(dem_tests PRIVATE
+    COSSERAT_DEM_PARAMETER_DIR="${COSSERAT_ROOT}/parameters"
+    COSSERAT_DEM_EXECUTABLE="$<TARGET_FILE:cosserat-dem>")
+  add_dependencies(dem_tests cosserat-dem)
+  gtest_discover_tests(dem_tests TEST_PREFIX "dem." DISCOVERY_TIMEOUT 60)
+endif()
+
+if(COSSERAT_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(dem_benchmark ${COSSERAT_ROOT}/benchmarks/dem_benchmark.cc)
+  target_link_libraries(dem_benchmark PRIVATE cosserat_dem_engine benchmark::benchmark)
+  target_compile_options(dem_benchmark PRIVATE -O3)
+endif()

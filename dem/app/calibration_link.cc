@@ -1,0 +1,303 @@
+#include "dem/app/calibration_link.h"
+
+#ifdef COSSERAT_DEM_WITH_MATERIAL
+#include "material/calibration.h"
+#include "material/hypoplastic_law.h"
+#include "material/material_parameters.h"
+#include "point/element_test.h"
+#endif
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace cosserat::dem
+{
+namespace
+{
+std::vector<std::string> split_csv(const std::string& line)
+{
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream s(line);
+  while (std::getline(s, cell, ','))
+  {
+    const auto b = cell.find_first_not_of(" \t\r");
+    const auto e = cell.find_last_not_of(" \t\r");
+    out.push_back(b == std::string::npos ? "" : cell.substr(b, e - b + 1));
+  }
+  return out;
+}
+
+/// Least-squares slope of y over x through (x0, y0).
+double slope_through(const std::vector<double>& x, const std::vector<double>& y, double x0, double y0)
+{
+  double sxy = 0, sxx = 0;
+  for (std::size_t k = 0; k < x.size(); ++k)
+  {
+    sxy += (x[k] - x0) * (y[k] - y0);
+    sxx += (x[k] - x0) * (x[k] - x0);
+  }
+  return sxx > 0 ? sxy / sxx : 0.0;
+}
+
+/// Least-squares slope with intercept.
+double slope(const std::vector<double>& x, const std::vector<double>& y)
+{
+  double xm = 0, ym = 0;
+  for (std::size_t k = 0; k < x.size(); ++k)
+  {
+    xm += x[k];
+    ym += y[k];
+  }
+  xm /= x.size();
+  ym /= y.size();
+  return slope_through(x, y, xm, ym);
+}
+
+constexpr double deg = 180.0 / M_PI;
+} // namespace
+
+bool calibration_available()
+{
+#ifdef COSSERAT_DEM_WITH_MATERIAL
+  return true;
+#else
+  return false;
+#endif
+}
+
+bool run_gnuplot(const std::string& directory, const std::string& script)
+{
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) return false;
+  const std::string cmd = "cd '" + directory + "' && gnuplot '" + script + "' > /dev/null 2>&1";
+  return std::system(cmd.c_str()) == 0;
+}
+
+std::vector<CurvePoint> read_biaxial_curve(const std::string& path)
+{
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open " + path);
+  std::string line;
+  std::map<std::string, std::size_t> col;
+  std::vector<CurvePoint> curve;
+  std::size_t line_no = 0;
+  const char* needed[] = {"eps_axial", "eps_lateral", "eps_vol", "sigma_axial_kPa", "sigma_lateral_kPa"};
+  while (std::getline(in, line))
+  {
+    ++line_no;
+    if (line.empty() || line[0] == '#') continue;
+    const auto cells = split_csv(line);
+    if (col.empty())
+    {
+      for (std::size_t k = 0; k < cells.size(); ++k) col[cells[k]] = k;
+      for (const char* n : needed)
+        if (!col.count(n))
+          throw std::runtime_error(path + ": the header has no column '" + n +
+                                   "' (expected a cosserat-dem biaxial result)");
+      continue;
+    }
+    auto get = [&](const char* name) {
+      const std::size_t k = col.at(name);
+      if (k >= cells.size())
+        throw std::runtime_error(path + ", line " + std::to_string(line_no) + ": missing column " + name);
+      try
+      {
+        return std::stod(cells[k]);
+      }
+      catch (...)
+      {
+        throw std::runtime_error(path + ", line " + std::to_string(line_no) + ": '" + cells[k] +
+                                 "' in column " + name + " is not a number");
+      }
+    };
+    CurvePoint p{get("eps_axial"), get("eps_lateral"), get("eps_vol"), get("sigma_axial_kPa"),
+                 get("sigma_lateral_kPa")};
+    if (col.count("pore_ratio")) p.pore_ratio = get("pore_ratio");
+    curve.push_back(p);
+  }
+  if (curve.size() < 5) throw std::runtime_error(path + ": fewer than 5 data rows");
+  return curve;
+}
+
+ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& c, double initial_fraction,
+                                       double window)
+{
+  if (c.size() < 5) throw std::runtime_error("the curve has fewer than 5 points");
+  ExtractedQuantities q{};
+  q.confining_stress = c.front().sigma_lateral;
+  q.initial_pore_ratio = c.front().pore_ratio;
+  if (!(q.confining_stress < 0))
+    throw std::runtime_error("the curve starts without lateral compression (sigma_lateral_kPa >= 0)");
+  // Compression-positive magnitudes for the fits.
+  std::size_t peak = 0;
+  double best = 0, q_peak = 0;
+  for (std::size_t k = 0; k < c.size(); ++k)
+  {
+    if (!(c[k].sigma_lateral < 0)) continue;
+    const double ratio = c[k].sigma_axial / c[k].sigma_lateral;
+    if (ratio > best)
+    {
+      best = ratio;
+      peak = k;
+    }
+    q_peak = std::max(q_peak, c[k].sigma_lateral - c[k].sigma_axial);
+  }
+  if (peak == 0 || best <= 1.0) throw std::runtime_error("the curve has no peak of the stress ratio above 1");
+  q.peak_stress_ratio = best;
+  q.peak_axial_strain = c[peak].eps_axial;
+  q.friction_angle = std::asin((best - 1) / (best + 1)) * deg; // eq. 3.36
+  // Initial part: deviator below the fraction of its peak.
+  std::vector<double> e1, dev, el;
+  const double q0 = c.front().sigma_lateral - c.front().sigma_axial;
+  for (std::size_t k = 0; k <= peak; ++k)
+  {
+    const double d = c[k].sigma_lateral - c[k].sigma_axial;
+    if (k > 0 && d - q0 > initial_fraction * (q_peak - q0)) break;
+    e1.push_back(-c[k].eps_axial);
+    dev.push_back(d);
+    el.push_back(-c[k].eps_lateral);
+  }
+  if (e1.size() < 2)
+  {
+    // The first interval already exceeds the fraction: use the first two points.
+    e1 = {-c[0].eps_axial, -c[1].eps_axial};
+    dev = {c[0].sigma_lateral - c[0].sigma_axial, c[1].sigma_lateral - c[1].sigma_axial};
+    el = {-c[0].eps_lateral, -c[1].eps_lateral};
+  }
+  q.n_initial_points = e1.size();
+  q.initial_modulus = slope_through(e1, dev, e1.front(), dev.front()); // eq. 3.34
+  q.stiffness_ratio = q.initial_modulus / std::abs(q.confining_stress);
+  // nu_i = -eps3_rate/eps1_rate (eq. 3.35 with compression positive magnitudes).
+  q.poisson_ratio = -slope_through(e1, el, e1.front(), el.front());
+  q.poisson_ratio = std::clamp(q.poisson_ratio, 0.0, 0.49);
+  // Dilation rate at the peak.
+  std::vector<double> xw, yw;
+  for (const auto& p : c)
+    if (std::abs(p.eps_axial - q.peak_axial_strain) <= window + 1e-12)
+    {
+      xw.push_back(p.eps_axial);
+      yw.push_back(p.eps_vol);
+    }
+  if (xw.size() < 2)
+  {
+    const std::size_t a = peak > 0 ? peak - 1 : 0, b = std::min(peak + 1, c.size() - 1);
+    xw = {c[a].eps_axial, c[b].eps_axial};
+    yw = {c[a].eps_vol, c[b].eps_vol};
+  }
+  q.n_window_points = xw.size();
+  q.dilation_rate = -slope(xw, yw);
+  q.dilatancy_angle = std::atan(q.dilation_rate) * deg;
+  return q;
+}
+
+std::string run_calibration_link(const std::vector<CurvePoint>& curve, const LinkOptions& o,
+                                 const std::string& dir)
+{
+  const auto q = extract_quantities(curve, o.initial_fraction, o.window);
+  std::ostringstream report;
+  report << std::setprecision(5);
+  report << "Table 3.1 quantities from the DEM biaxial curve\n"
+         << "  confining stress sigma_c = " << q.confining_stress << " kPa\n"
+         << "  E_i = " << q.initial_modulus << " kPa from " << q.n_initial_points
+         << " points; E_i/|sigma_c| = " << q.stiffness_ratio << "\n"
+         << "  nu_i = " << q.poisson_ratio << "\n"
+         << "  peak stress ratio R_f = " << q.peak_stress_ratio << " at eps_axial = "
+         << q.peak_axial_strain << "; phi = " << q.friction_angle << " deg\n"
+         << "  dilation rate -d eps_vol/d eps_axial at the peak = " << q.dilation_rate << " ("
+         << q.n_window_points << " points); psi = " << q.dilatancy_angle << " deg\n";
+#ifdef COSSERAT_DEM_WITH_MATERIAL
+  material::TriaxialQuantities tq;
+  tq.stiffness_ratio = q.stiffness_ratio;
+  tq.friction_angle = q.friction_angle;
+  tq.dilatancy_angle = q.dilatancy_angle;
+  tq.poisson_ratio = q.poisson_ratio;
+  const auto C = material::calibrate(tq); // throws std::invalid_argument naming the quantity
+  report << "Table 3.2 constants (eq. 3.43)\n"
+         << "  C1 = " << C.C1 << "\n  C2 = " << C.C2 << "\n  C3 = " << C.C3 << "\n  C4 = " << C.C4
+         << "\n";
+  {
+    std::ofstream m(dir + "/calibrated_material.prm");
+    if (!m) throw std::runtime_error("cannot write " + dir + "/calibrated_material.prm");
+    m << "# Material section calibrated from a DEM biaxial test by cosserat-dem.\n"
+      << "# Include it in an FE parameter file or copy it there.\n"
+      << material::hypoplastic_material_section("Material", C, tq, o.internal_length);
+  }
+  // Material-point prediction of the same biaxial test (Fig. 3.2).
+  const double e0 = o.void_ratio >= 0 ? o.void_ratio : (q.initial_pore_ratio > 0 ? q.initial_pore_ratio : 0.6);
+  const double final_strain = curve.back().eps_axial;
+  material::MicropolarHypoplasticLaw law(C, o.internal_length);
+  const auto programme = point::standard_programme(point::TestType::biaxial, q.confining_stress, e0,
+                                                   {final_strain}, std::abs(final_strain) / 400);
+  std::vector<point::ResponseRow> rows;
+  std::string failure;
+  try
+  {
+    rows = point::run_element_test(law, programme);
+  }
+  catch (const std::exception& e)
+  {
+    failure = e.what();
+  }
+  {
+    std::ofstream out(dir + "/material_point_prediction.csv");
+    out << "# material-point biaxial test with the calibrated constants; compression negative, kPa\n"
+        << "eps_axial,eps_lateral,eps_vol,sigma_axial_kPa,sigma_lateral_kPa,stress_ratio\n"
+        << std::setprecision(8);
+    for (const auto& r : rows)
+    {
+      const double sa = r.state.stress[0], sl = r.state.stress[1];
+      out << r.strain[0] << ',' << r.strain[1] << ',' << r.strain[0] + r.strain[1] + r.strain[2] << ','
+          << sa << ',' << sl << ',' << (sl != 0 ? sa / sl : 0) << '\n';
+    }
+  }
+  if (!failure.empty())
+    report << "material-point prediction stopped early: " << failure << "\n";
+  else
+    report << "material-point prediction: " << rows.size() << " rows to eps_axial = " << final_strain
+           << " (initial void ratio " << e0 << ")\n";
+  report << "wrote calibrated_material.prm and material_point_prediction.csv\n";
+#else
+  report << "the calibration of C1..C4 needs the material library (cosserat_material); "
+            "this build has the extraction only\n";
+#endif
+  {
+    std::ofstream out(dir + "/calibration.txt");
+    out << report.str();
+  }
+  if (o.plots)
+  {
+    std::ofstream gp(dir + "/dem_vs_hypoplastic.gp");
+    gp << "set terminal pngcairo size 1200,500 noenhanced\n"
+       << "set output 'dem_vs_hypoplastic.png'\n"
+       << "set datafile separator ','\nset datafile commentschars '#'\nset key autotitle columnhead\n"
+       << "set multiplot layout 1,2 title 'DEM biaxial test and calibrated hypoplastic material point (Fig. 3.2)'\n"
+       << "set xlabel 'axial strain -eps_1'\nset ylabel 'stress ratio sigma_1/sigma_3'\nset grid\n"
+       << "plot 'curve_for_calibration.csv' using (-$1):($4/$5) with lines lw 2 title 'DEM'";
+    if (calibration_available())
+      gp << ", 'material_point_prediction.csv' using (-$1):6 with lines lw 2 dt 2 title 'hypoplastic'";
+    gp << "\nset ylabel 'volumetric strain eps_v (dilation positive)'\n"
+       << "plot 'curve_for_calibration.csv' using (-$1):3 with lines lw 2 title 'DEM'";
+    if (calibration_available())
+      gp << ", 'material_point_prediction.csv' using (-$1):3 with lines lw 2 dt 2 title 'hypoplastic'";
+    gp << "\nunset multiplot\n";
+    std::ofstream cc(dir + "/curve_for_calibration.csv");
+    cc << "eps_axial,eps_lateral,eps_vol,sigma_axial_kPa,sigma_lateral_kPa\n" << std::setprecision(8);
+    for (const auto& p : curve)
+      cc << p.eps_axial << ',' << p.eps_lateral << ',' << p.eps_vol << ',' << p.sigma_axial << ','
+         << p.sigma_lateral << '\n';
+    cc.close();
+    gp.close();
+    if (run_gnuplot(dir, "dem_vs_hypoplastic.gp"))
+      report << "wrote dem_vs_hypoplastic.png\n";
+    else
+      report << "gnuplot not available: dem_vs_hypoplastic.gp written, no PNG\n";
+  }
+  return report.str();
+}
+} // namespace cosserat::dem

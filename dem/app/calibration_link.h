@@ -1,0 +1,86 @@
+#pragma once
+/**
+ * @file
+ * The DEM -> continuum link (seed §3.3.1): from a DEM biaxial curve extract
+ * E_i/sigma_c, nu_i, phi (peak) and psi (dilation rate at the peak) as in
+ * Table 3.1, calibrate C1..C4 (Table 3.2, eq. 3.43, material/calibration.h),
+ * write a material section for the FE parameter files and compare the DEM
+ * curve with the material-point prediction (Fig. 3.2).
+ *
+ * Curves are in the continuum convention: compression negative, kPa.
+ */
+
+#include <string>
+#include <vector>
+
+namespace cosserat::dem
+{
+/// One point of a biaxial curve.
+struct CurvePoint
+{
+  double eps_axial;     ///< [-], compression negative
+  double eps_lateral;   ///< [-]
+  double eps_vol;       ///< [-], compression negative
+  double sigma_axial;   ///< [kPa], compression negative
+  double sigma_lateral; ///< [kPa]
+  double pore_ratio = -1;
+};
+
+/// Read the columns eps_axial, eps_lateral, eps_vol, sigma_axial_kPa,
+/// sigma_lateral_kPa (and pore_ratio if present) of a cosserat-dem biaxial
+/// CSV. Throws std::runtime_error naming the file and the problem.
+std::vector<CurvePoint> read_biaxial_curve(const std::string& path);
+
+/// Table 3.1 quantities of a curve.
+struct ExtractedQuantities
+{
+  double confining_stress;  ///< sigma_c [kPa], negative
+  double initial_modulus;   ///< E_i [kPa]
+  double stiffness_ratio;   ///< E_i/|sigma_c| [-]
+  double poisson_ratio;     ///< nu_i = -d eps_lateral / d eps_axial at the start [-]
+  double peak_stress_ratio; ///< R_f = sigma_1/sigma_3 at the peak [-]
+  double friction_angle;    ///< phi = asin((R_f - 1)/(R_f + 1)) [deg]
+  double dilation_rate;     ///< -d eps_vol / d eps_axial at the peak [-]
+  double dilatancy_angle;   ///< psi = atan(dilation rate) [deg] (nu_f = (1 + tan psi)/2, eq. 3.37)
+  double peak_axial_strain; ///< [-]
+  double initial_pore_ratio;
+  std::size_t n_initial_points;
+  std::size_t n_window_points;
+};
+
+/**
+ * E_i and nu_i: least-squares slopes through the first point over the
+ * points whose deviator is below @p initial_fraction of the peak deviator;
+ * phi at the largest stress ratio; the dilation rate: least-squares slope
+ * of eps_vol over eps_axial within +-@p window of the peak strain.
+ * Throws std::runtime_error when the curve has no usable peak.
+ */
+ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& curve,
+                                       double initial_fraction = 0.3, double window = 0.005);
+
+/// Options of the link.
+struct LinkOptions
+{
+  double initial_fraction = 0.3;
+  double window = 0.005;
+  double internal_length = 1.0; ///< [mm]
+  double void_ratio = -1;       ///< < 0: the curve's initial pore ratio (or 0.6)
+  bool plots = true;
+};
+
+/**
+ * Run the link on @p curve and write into @p directory: calibration.txt
+ * (Tables 3.1 and 3.2), calibrated_material.prm (a material section),
+ * material_point_prediction.csv and dem_vs_hypoplastic.png (Fig. 3.2, with
+ * gnuplot). Returns a short report. Without the material library only the
+ * extraction is done.
+ */
+std::string run_calibration_link(const std::vector<CurvePoint>& curve, const LinkOptions& options,
+                                 const std::string& directory);
+
+/// Whether the material library (calibration, material point) is linked in.
+bool calibration_available();
+
+/// Run gnuplot on @p script in @p directory if gnuplot is installed; returns success.
+bool run_gnuplot(const std::string& directory, const std::string& script);
+} // namespace cosserat::dem

@@ -1,0 +1,204 @@
+// Small biaxial and simple shear runs: the servo reaches the confining
+// stress, the averaged stress matches the wall stresses, the stress-boundary
+// balls carry the lateral load, and the extraction of Table 3.1 works.
+#include "dem/app/calibration_link.h"
+#include "dem/engine/averaging.h"
+#include "dem/engine/experiments.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace cosserat::dem;
+
+namespace
+{
+ExperimentParameters small_test(unsigned int n)
+{
+  ExperimentParameters p;
+  p.generation.n_particles = n;
+  p.generation.pore_ratio = 0.2;
+  p.generation.expansion_stages = 10;
+  p.generation.steps_per_stage = 100;
+  p.generation.max_relaxation_steps = 5000;
+  p.generation_friction = 0.0;
+  p.confining_stress = 1e6;
+  p.strain_rate = 10.0;
+  p.final_strain = 0.03;
+  p.output_strain_interval = 0.001;
+  p.snapshot_strain_interval = 0;
+  p.progress_interval = 1e9;
+  return p;
+}
+
+ContactParameters stiff_contacts()
+{
+  ContactParameters c;
+  c.normal_stiffness = 2e8;
+  c.local_damping = 0.7;
+  c.friction = 0.5;
+  return c;
+}
+} // namespace
+
+TEST(DemExperiments, BiaxialTestWithServoWallsIn2D)
+{
+  Simulation<2> sim(stiff_contacts());
+  sim.set_threads(1);
+  std::vector<TestRow> rows;
+  ExperimentObserver<2> obs;
+  obs.row = [&](const TestRow& r) { rows.push_back(r); };
+  const auto p = small_test(300);
+  const auto s = run_biaxial_test<2>(sim, p, obs);
+  EXPECT_TRUE(s.isotropic_converged);
+  ASSERT_GE(rows.size(), 25u);
+  // Isotropic start: both wall stresses at the confining stress.
+  EXPECT_NEAR(rows.front().sigma_axial / -1e6, 1.0, 0.02);
+  EXPECT_NEAR(rows.front().sigma_lateral / -1e6, 1.0, 0.02);
+  // The servo keeps the lateral stress while the axial stress rises.
+  double peak_ratio = 0;
+  for (const auto& r : rows)
+  {
+    EXPECT_NEAR(r.sigma_lateral / -1e6, 1.0, 0.1) << "eps_axial " << r.eps_axial;
+    peak_ratio = std::max(peak_ratio, r.sigma_axial / r.sigma_lateral);
+  }
+  EXPECT_GT(peak_ratio, 1.5);
+  EXPECT_NEAR(rows.back().eps_axial, -0.03, 0.002);
+  EXPECT_GT(rows.back().eps_lateral, 0.0);
+
+  // Averaged stress (eq. 2.16) in the middle against the wall stresses.
+  Vec<2> lo{{1e300, 1e300}}, hi{{-1e300, -1e300}};
+  for (std::size_t i = 0; i < sim.n_particles(); ++i)
+    for (int d = 0; d < 2; ++d)
+    {
+      lo[d] = std::min(lo[d], sim.x[i][d]);
+      hi[d] = std::max(hi[d], sim.x[i][d]);
+    }
+  const Vec<2> c = 0.5 * (lo + hi);
+  const double width = hi[0] - lo[0];
+  const auto a = average_stress<2>(sim, c, 0.8 * width);
+  EXPECT_NEAR(a.sigma[0][0] / rows.back().sigma_lateral, 1.0, 0.25);
+  EXPECT_NEAR(a.sigma[1][1] / rows.back().sigma_axial, 1.0, 0.25);
+  EXPECT_LT(a.skew, 0.1 * std::abs(a.sigma_1));
+
+  // Table 2.1 study: the stress is less symmetric for smaller averaging diameters.
+  const auto study = stress_asymmetry_study<2>(sim, lo, hi);
+  ASSERT_EQ(study.size(), 3u);
+  EXPECT_GT(study[2].inside_s_sigma1, study[0].inside_s_sigma1); // 1.2 d50 vs 4 d50
+  EXPECT_GT(study[2].outside_s_sigma1, study[0].outside_s_sigma1);
+  EXPECT_GT(study[0].n_inside, 0u);
+}
+
+TEST(DemExperiments, StressBoundaryBallsCarryTheLateralLoad)
+{
+  Simulation<2> sim(stiff_contacts());
+  sim.set_threads(1);
+  std::vector<TestRow> rows;
+  ExperimentObserver<2> obs;
+  obs.row = [&](const TestRow& r) { rows.push_back(r); };
+  auto p = small_test(300);
+  p.lateral_boundary = LateralBoundary::boundary_balls;
+  p.final_strain = 0.02;
+  run_biaxial_test<2>(sim, p, obs);
+  ASSERT_GE(rows.size(), 15u);
+  EXPECT_FALSE(sim.walls[0].active);
+  // Equilibrium of the sample: the boundary forces sum to P times the height.
+  const auto side = find_boundary_balls<2>(sim);
+  double right = 0, left = 0;
+  int n_right = 0, n_left = 0;
+  for (std::size_t i = 0; i < sim.n_particles(); ++i)
+  {
+    if (side[i] > 0)
+    {
+      right += 2 * sim.r[i] * p.confining_stress;
+      ++n_right;
+    }
+    if (side[i] < 0)
+    {
+      left += 2 * sim.r[i] * p.confining_stress;
+      ++n_left;
+    }
+  }
+  const double height = sim.walls[3].point[1] - sim.walls[2].point[1];
+  EXPECT_GT(n_right, 5);
+  EXPECT_GT(n_left, 5);
+  // The boundary balls cover the sides: their diameters add up to about the height.
+  EXPECT_NEAR(right / (p.confining_stress * height), 1.0, 0.35);
+  EXPECT_NEAR(left / (p.confining_stress * height), 1.0, 0.35);
+  // The axial stress rises above the confining pressure.
+  EXPECT_LT(rows.back().sigma_axial, -1.2e6);
+}
+
+TEST(DemExperiments, SimpleShearWithRotatingWalls)
+{
+  auto c = stiff_contacts();
+  c.wall_friction = 0.5;
+  Simulation<2> sim(c);
+  sim.set_threads(1);
+  std::vector<TestRow> rows;
+  ExperimentObserver<2> obs;
+  obs.row = [&](const TestRow& r) { rows.push_back(r); };
+  auto p = small_test(300);
+  p.aspect_ratio = 0.5;
+  p.final_strain = 0.05;
+  run_simple_shear_test<2>(sim, p, obs);
+  ASSERT_GE(rows.size(), 40u);
+  EXPECT_NEAR(rows.back().gamma, 0.05, 0.002);
+  // The side walls turned by atan(gamma).
+  EXPECT_NEAR(std::atan2(sim.walls[0].normal[1], sim.walls[0].normal[0]), -std::atan(0.05), 1e-3);
+  // The vertical stress is kept; the shear stress builds up.
+  EXPECT_NEAR(rows.back().sigma_axial / -1e6, 1.0, 0.15);
+  EXPECT_GT(rows.back().tau / 1e6, 0.1);
+}
+
+TEST(DemExperiments, BiaxialTestIn3DWithPlaneStrainWalls)
+{
+  auto c = stiff_contacts();
+  c.normal_stiffness = 5e5; // 3D contacts in N/m
+  Simulation<3> sim(c);
+  sim.set_threads(2);
+  std::vector<TestRow> rows;
+  ExperimentObserver<3> obs;
+  obs.row = [&](const TestRow& r) { rows.push_back(r); };
+  auto p = small_test(400);
+  p.generation.pore_ratio = 0.67;
+  p.depth_in_diameters = 3;
+  p.confining_stress = 1e5;
+  p.final_strain = 0.01;
+  const auto s = run_biaxial_test<3>(sim, p, obs);
+  EXPECT_TRUE(s.isotropic_converged);
+  ASSERT_GE(rows.size(), 8u);
+  EXPECT_NEAR(rows.front().sigma_lateral / -1e5, 1.0, 0.02);
+  // Plane strain: the y walls did not move, yet carry stress.
+  EXPECT_LT(rows.back().sigma_plane, -0.3e5);
+  EXPECT_LT(rows.back().sigma_axial, rows.back().sigma_lateral);
+}
+
+TEST(DemCalibrationLink, ExtractsTable31QuantitiesFromACurve)
+{
+  // Piecewise-linear curve: deviator E e up to 0.5 %, hardening to the peak
+  // ratio 4.25 at 2 %, softening after; lateral strain 0.2 e before the peak,
+  // slope 2.5 after (dilation rate 1.5).
+  const double sc = -6000, E = 90 * 6000, qy = E * 0.005, qf = 3.25 * 6000;
+  std::vector<CurvePoint> c;
+  for (int k = 0; k <= 60; ++k)
+  {
+    const double e = 0.001 * k; // compression positive magnitude
+    const double q = e <= 0.005 ? E * e
+                     : e <= 0.02 ? qy + (qf - qy) * (e - 0.005) / 0.015
+                                 : qf * (1 - 0.5 * (e - 0.02));
+    const double el = e <= 0.02 ? 0.2 * e : 0.2 * 0.02 + 2.5 * (e - 0.02);
+    c.push_back({-e, el, -e + el, sc - q, sc, 0.6});
+  }
+  const auto q = extract_quantities(c, 0.2, 0.0015);
+  EXPECT_NEAR(q.stiffness_ratio, 90, 1e-9);
+  EXPECT_EQ(q.n_initial_points, 6u); // 0 .. 0.5 %
+  EXPECT_NEAR(q.poisson_ratio, 0.2, 1e-9);
+  EXPECT_NEAR(q.peak_stress_ratio, 4.25, 1e-9);
+  EXPECT_NEAR(q.friction_angle, std::asin(3.25 / 5.25) * 180 / M_PI, 1e-9);
+  EXPECT_NEAR(q.peak_axial_strain, -0.02, 1e-12);
+  // Window 1.9 .. 2.1 %: the mean of the rates -0.8 (before) and 1.5 (after).
+  EXPECT_EQ(q.n_window_points, 3u);
+  EXPECT_NEAR(q.dilation_rate, 0.35, 1e-9);
+  EXPECT_NEAR(q.dilatancy_angle, std::atan(0.35) * 180 / M_PI, 1e-9);
+}
