@@ -22,6 +22,7 @@ enable_testing()
 
 add_subdirectory(material)
 add_subdirectory(point)
+add_subdirectory(solver)
 add_subdirectory(apps)
 if(COSSERAT_BUILD_DEM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dem/CMakeLists.txt)
   add_subdirectory(dem)

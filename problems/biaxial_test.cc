@@ -1,0 +1,220 @@
+// The biaxial test of seed §6.2 and Fig. 6.3: a 25 x 100 mm specimen with a
+// zone of soft elements, isotropic stress 100 kPa, the top moved down at a
+// constant rate, the sides under constant pressure.
+#include "common/input_error.h"
+#include "problems/problem.h"
+
+#include <deal.II/base/patterns.h>
+#include <deal.II/grid/grid_generator.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace cosserat::problems
+{
+namespace
+{
+using dealii::ParameterHandler;
+namespace Patterns = dealii::Patterns;
+
+enum Boundary : dealii::types::boundary_id
+{
+  left = 0,
+  right = 1,
+  bottom = 2,
+  top = 3
+};
+
+class BiaxialTest : public Problem
+{
+public:
+  void declare_parameters(ParameterHandler& prm) const override
+  {
+    prm.declare_entry("Width", "25", Patterns::Double(), "Specimen width [mm], > 0.");
+    prm.declare_entry("Height", "100", Patterns::Double(), "Specimen height [mm], > 0.");
+    prm.declare_entry("Mesh size", "0.5", Patterns::Double(),
+                      "Edge length h of the square cells [mm], > 0; width, height and the "
+                      "soft zone must be multiples of it.");
+    prm.declare_entry("Soft zone size", "12.5", Patterns::Double(),
+                      "Edge of the square zone of soft elements [mm], >= 0 (0: none).");
+    prm.declare_entry("Soft zone x", "0", Patterns::Double(),
+                      "x of the lower-left corner of the soft zone [mm] (0: at the left edge).");
+    prm.declare_entry("Soft zone y", "10", Patterns::Double(),
+                      "y of the lower-left corner of the soft zone [mm].");
+    prm.declare_entry("Confining pressure", "100", Patterns::Double(),
+                      "Initial isotropic pressure and lateral pressure [kPa], > 0 "
+                      "(compression positive here, as a pressure).");
+    prm.declare_entry("Axial strain", "-0.05", Patterns::Double(),
+                      "Target axial strain of the top displacement over the height [-], < 0 "
+                      "(compression negative).");
+    prm.declare_entry("Platens", "smooth", Patterns::Selection("smooth|rough"),
+                      "smooth: top and bottom free to slide (u1 free, one bottom node fixed); "
+                      "rough: u1 = 0 on top and bottom.");
+  }
+
+  void parse_parameters(ParameterHandler& prm) override
+  {
+    W = prm.get_double("Width");
+    H = prm.get_double("Height");
+    h = prm.get_double("Mesh size");
+    soft_size = prm.get_double("Soft zone size");
+    soft_x = prm.get_double("Soft zone x");
+    soft_y = prm.get_double("Soft zone y");
+    p = prm.get_double("Confining pressure");
+    eps = prm.get_double("Axial strain");
+    rough = prm.get("Platens") == "rough";
+    const std::string s = "Biaxial test/";
+    require_positive(s + "Width", W);
+    require_positive(s + "Height", H);
+    require_positive(s + "Mesh size", h);
+    require_positive(s + "Confining pressure", p);
+    require_finite(s + "Axial strain", eps);
+    if (!(eps < 0))
+      throw_bad_entry(s + "Axial strain", prm.get("Axial strain"),
+                      "negative (compression is negative)");
+    if (eps <= -0.5)
+      throw_bad_entry(s + "Axial strain", prm.get("Axial strain"), "> -0.5");
+    auto multiple = [&](const std::string& name, double x) {
+      const double n = x / h;
+      if (std::abs(n - std::round(n)) > 1e-8 * std::max(1.0, n))
+        throw_bad_entry(s + name, prm.get(name),
+                        "a multiple of the mesh size h = " + prm.get("Mesh size"));
+    };
+    multiple("Width", W);
+    multiple("Height", H);
+    require_finite(s + "Soft zone size", soft_size);
+    if (soft_size < 0)
+      throw_bad_entry(s + "Soft zone size", prm.get("Soft zone size"), ">= 0");
+    multiple("Soft zone size", soft_size);
+    multiple("Soft zone x", soft_x);
+    multiple("Soft zone y", soft_y);
+    if (soft_size > 0 && (soft_x < 0 || soft_y < 0 || soft_x + soft_size > W + 1e-12 ||
+                          soft_y + soft_size > H + 1e-12))
+      throw_bad_entry(s + "Soft zone x", prm.get("Soft zone x"),
+                      "such that the soft zone lies inside the specimen");
+    const double nx = std::round(W / h);
+    if (std::fmod(nx, 2.0) != 0.0)
+      throw_bad_entry(s + "Mesh size", prm.get("Mesh size"),
+                      "such that width/h is even (the middle bottom node is fixed)");
+  }
+
+  void make_grid(dealii::parallel::distributed::Triangulation<2>& tria) const override
+  {
+    unsigned int nx = static_cast<unsigned int>(std::lround(W / h));
+    unsigned int ny = static_cast<unsigned int>(std::lround(H / h));
+    // coarse mesh plus global refinement keeps the number of p4est trees
+    // small; material ids are set on the fine cells
+    unsigned int refinements = 0;
+    while (refinements < 4 && nx % 2 == 0 && ny % 2 == 0)
+    {
+      nx /= 2;
+      ny /= 2;
+      ++refinements;
+    }
+    dealii::GridGenerator::subdivided_hyper_rectangle(tria, {nx, ny}, dealii::Point<2>(0, 0),
+                                                      dealii::Point<2>(W, H), true);
+    tria.refine_global(refinements);
+    for (const auto& cell : tria.active_cell_iterators())
+    {
+      const auto c = cell->center();
+      const bool soft = soft_size > 0 && c[0] > soft_x && c[0] < soft_x + soft_size &&
+                        c[1] > soft_y && c[1] < soft_y + soft_size;
+      cell->set_material_id(soft ? 1 : 0);
+    }
+  }
+
+  std::vector<std::string> material_sections() const override
+  {
+    return {"Material normal", "Material soft"};
+  }
+
+  material::State initial_state(const dealii::Point<2>&, unsigned int) const override
+  {
+    material::State s;
+    s.stress = {-p, -p, -p, 0.0, 0.0};
+    return s;
+  }
+
+  std::vector<DirichletCondition> dirichlet_conditions() const override
+  {
+    std::vector<DirichletCondition> d;
+    auto zero = [](const dealii::Point<2>&, double) { return 0.0; };
+    d.push_back({false, bottom, {}, u2, zero});
+    const double target = eps * H;
+    d.push_back({false, top, {}, u2, [target](const dealii::Point<2>&, double lambda) {
+                   return lambda * target;
+                 }});
+    if (rough)
+    {
+      d.push_back({false, bottom, {}, u1, zero});
+      d.push_back({false, top, {}, u1, zero});
+    }
+    else
+      d.push_back({true, 0, dealii::Point<2>(0.5 * W, 0.0), u1, zero});
+    return d;
+  }
+
+  std::vector<PressureCondition> pressure_conditions() const override
+  {
+    const double pressure = p;
+    auto constant = [pressure](double) { return pressure; };
+    return {{left, constant}, {right, constant}};
+  }
+
+  std::string response_header() const override
+  {
+    return "step,eps_axial,sigma_1,sigma_3,eps_vol,force_top,stress_ratio,lambda";
+  }
+
+  std::vector<double> response_row(const ResponseData& r) const override
+  {
+    const double eps_axial = r.lambda * eps;
+    const double force = r.reactions.count({top, u2}) ? r.reactions.at({top, u2}) : 0.0;
+    const double current_height = H * (1.0 + eps_axial);
+    const double mean_width = r.area / current_height;
+    const double sigma_1 = force / mean_width;
+    const double sigma_3 = -p;
+    const double eps_vol = (r.area - r.initial_area) / r.initial_area;
+    return {static_cast<double>(r.step), eps_axial, sigma_1, sigma_3, eps_vol, force,
+            sigma_1 / sigma_3, r.lambda};
+  }
+
+  std::string progress_text(double lambda) const override
+  {
+    std::ostringstream s;
+    s.setf(std::ios::fixed);
+    s.precision(5);
+    s << "eps1 = " << lambda * eps;
+    return s.str();
+  }
+
+  std::string plot_script(const std::string& csv, const std::string& png) const override
+  {
+    std::ostringstream gp;
+    gp << "set datafile separator ','\n"
+       << "set terminal pngcairo size 900,900 font ',11'\n"
+       << "set output '" << png << "'\n"
+       << "set multiplot layout 2,1 title 'biaxial test'\n"
+       << "set grid\nset key off\n"
+       << "set xlabel 'axial strain -eps_1 [%]'\n"
+       << "set ylabel 'stress ratio sigma_1/sigma_3 [-]'\n"
+       << "plot '" << csv << "' every ::1 using (-100*$2):7 with linespoints lw 2 pt 7 ps 0.4\n"
+       << "set ylabel 'volumetric strain eps_v [%] (dilation positive)'\n"
+       << "plot '" << csv << "' every ::1 using (-100*$2):(100*$5) with linespoints lw 2 pt 7 "
+          "ps 0.4 lc rgb '#c0392b'\n"
+       << "unset multiplot\n";
+    return gp.str();
+  }
+
+private:
+  double W = 25, H = 100, h = 0.5, soft_size = 12.5, soft_x = 0, soft_y = 10, p = 100;
+  double eps = -0.05;
+  bool rough = false;
+};
+} // namespace
+} // namespace cosserat::problems
+
+COSSERAT_REGISTER_PROBLEM(biaxial,
+                          {"biaxial", "Biaxial test of seed section 6.2 (Fig. 6.3)",
+                           "Biaxial test",
+                           [] { return std::make_unique<cosserat::problems::BiaxialTest>(); }})

@@ -1,0 +1,113 @@
+#pragma once
+/**
+ * @file
+ * A boundary-value problem: geometry, materials, boundary conditions and
+ * loading programme. A new test (periodic shear, simple shear, ...) is one
+ * new class registered with COSSERAT_REGISTER_PROBLEM; the solver is not
+ * touched.
+ *
+ * Loading is parametrised by the load factor lambda in [0, 1]; the solver
+ * steps lambda with automatic step control.
+ */
+
+#include "material/material_point.h"
+
+#include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/point.h>
+#include <deal.II/distributed/tria.h>
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cosserat::problems
+{
+/// Field components of the FE system.
+enum FieldComponent : unsigned int
+{
+  u1 = 0,
+  u2 = 1,
+  omega = 2
+};
+
+/// A prescribed value of one component, on a boundary or at one vertex.
+/// The value may vary with position and load (total value, not increment).
+struct DirichletCondition
+{
+  bool at_vertex = false;
+  dealii::types::boundary_id boundary_id = 0; ///< used when !at_vertex
+  dealii::Point<2> vertex;                    ///< used when at_vertex
+  unsigned int component = u1;
+  std::function<double(const dealii::Point<2>&, double lambda)> value;
+};
+
+/// A normal pressure (positive = compression) on a boundary [kPa].
+struct PressureCondition
+{
+  dealii::types::boundary_id boundary_id = 0;
+  std::function<double(double lambda)> pressure;
+};
+
+/// What the solver measures after each converged step.
+struct ResponseData
+{
+  double lambda = 0;
+  unsigned int step = 0;
+  /// Sum of the internal nodal forces (reactions) per boundary and
+  /// component [kPa*mm = N/m per unit thickness; kPa*mm^2 for omega].
+  std::map<std::pair<dealii::types::boundary_id, unsigned int>, double> reactions;
+  double area = 0;         ///< current area [mm^2]
+  double initial_area = 0; ///< [mm^2]
+};
+
+/// Abstract problem.
+class Problem
+{
+public:
+  virtual ~Problem() = default;
+
+  /// Declare the problem's own entries (in its own subsection).
+  virtual void declare_parameters(dealii::ParameterHandler& prm) const = 0;
+  /// Parse them; throw InputError naming the entry on bad values.
+  virtual void parse_parameters(dealii::ParameterHandler& prm) = 0;
+
+  /// Mesh with boundary ids and material ids (index into material_sections()).
+  virtual void make_grid(dealii::parallel::distributed::Triangulation<2>& tria) const = 0;
+  /// Names of the parameter-file material sections, by material id.
+  virtual std::vector<std::string> material_sections() const = 0;
+  /// Stress state at the start, before any load (eq. 5.14 needs one).
+  virtual material::State initial_state(const dealii::Point<2>& x,
+                                        unsigned int material_id) const = 0;
+
+  virtual std::vector<DirichletCondition> dirichlet_conditions() const = 0;
+  virtual std::vector<PressureCondition> pressure_conditions() const = 0;
+
+  /// Header and one row of the global-response CSV.
+  virtual std::string response_header() const = 0;
+  virtual std::vector<double> response_row(const ResponseData& data) const = 0;
+  /// Short text for the progress line, e.g. "eps1 = -0.0123".
+  virtual std::string progress_text(double lambda) const = 0;
+  /// Columns (1-based) of the response CSV for the plot: x, y1, y2, labels.
+  virtual std::string plot_script(const std::string& csv, const std::string& png) const = 0;
+};
+
+/// Registered problems.
+struct ProblemEntry
+{
+  std::string name;
+  std::string description;
+  std::string subsection;
+  std::function<std::unique_ptr<Problem>()> create;
+};
+const std::vector<ProblemEntry>& registered_problems();
+bool register_problem(ProblemEntry entry);
+std::string problem_selection();
+} // namespace cosserat::problems
+
+#define COSSERAT_REGISTER_PROBLEM(identifier, ...)                                           \
+  namespace                                                                                  \
+  {                                                                                          \
+  const bool registered_problem_##identifier = ::cosserat::problems::register_problem(__VA_ARGS__); \
+  }

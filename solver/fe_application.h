@@ -1,0 +1,34 @@
+#pragma once
+/**
+ * @file
+ * The `cosserat` program: command line, parameter file, validation, run.
+ */
+
+#include "solver/cosserat_solver.h"
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cosserat::solver
+{
+/// Declare every entry of a `cosserat` parameter file.
+void declare_application_parameters(dealii::ParameterHandler& prm);
+
+/// A parsed and validated input: settings and the problem.
+struct Application
+{
+  SolverSettings settings;
+  std::unique_ptr<problems::Problem> problem;
+};
+
+/// Parse @p file with @p overrides; throws InputError naming the entry and
+/// the file on bad input. Nothing is written.
+Application read_application(dealii::ParameterHandler& prm, const std::string& file,
+                             const std::vector<std::string>& overrides);
+
+/// main() of `cosserat`: returns the exit status.
+int run_application(MPI_Comm comm, const std::vector<std::string>& args);
+} // namespace cosserat::solver

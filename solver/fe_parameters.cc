@@ -1,0 +1,169 @@
+#include "solver/fe_parameters.h"
+
+#include "common/input_error.h"
+
+#include <deal.II/base/patterns.h>
+
+namespace cosserat::solver
+{
+using dealii::ParameterHandler;
+namespace Patterns = dealii::Patterns;
+
+void DiscretizationParameters::declare_parameters(ParameterHandler& prm)
+{
+  prm.enter_subsection("Discretization");
+  prm.declare_entry("Displacement degree", "1", Patterns::Integer(1, 4),
+                    "Polynomial degree of the FE_Q elements of u1, u2 [-].");
+  prm.declare_entry("Rotation degree", "1", Patterns::Integer(1, 4),
+                    "Polynomial degree of the FE_Q element of the Cosserat rotation [-].");
+  prm.declare_entry("B-bar", "true", Patterns::Bool(),
+                    "Selective reduced integration of the volumetric strain, eq. 5.6.");
+  prm.leave_subsection();
+}
+
+void DiscretizationParameters::parse_parameters(ParameterHandler& prm)
+{
+  prm.enter_subsection("Discretization");
+  displacement_degree = prm.get_integer("Displacement degree");
+  rotation_degree = prm.get_integer("Rotation degree");
+  bbar = prm.get_bool("B-bar");
+  prm.leave_subsection();
+}
+
+void NewtonParameters::declare_parameters(ParameterHandler& prm)
+{
+  prm.enter_subsection("Newton");
+  prm.declare_entry("Maximum iterations", "10", Patterns::Integer(1, 100),
+                    "Newton iterations before the increment is cut [-].");
+  prm.declare_entry("Force tolerance", "1e-8", Patterns::Double(),
+                    "Force residual relative to the norm of the internal forces "
+                    "(reactions included) [-], in (0, 1).");
+  prm.declare_entry("Moment tolerance", "1e-8", Patterns::Double(),
+                    "Moment residual relative to the internal moments plus l times the "
+                    "force scale [-], in (0, 1).");
+  prm.declare_entry("Correction tolerance", "1e-8", Patterns::Double(),
+                    "Size of the last correction relative to the step's displacement "
+                    "increment [-], in (0, 1).");
+  prm.leave_subsection();
+}
+
+void NewtonParameters::parse_parameters(ParameterHandler& prm)
+{
+  prm.enter_subsection("Newton");
+  max_iterations = prm.get_integer("Maximum iterations");
+  force_tolerance = prm.get_double("Force tolerance");
+  moment_tolerance = prm.get_double("Moment tolerance");
+  correction_tolerance = prm.get_double("Correction tolerance");
+  prm.leave_subsection();
+  for (auto [name, v] : {std::pair{"Force tolerance", force_tolerance},
+                         {"Moment tolerance", moment_tolerance},
+                         {"Correction tolerance", correction_tolerance}})
+    if (!(v > 0 && v < 1))
+      throw_bad_entry(std::string("Newton/") + name, std::to_string(v), "in (0, 1)");
+}
+
+void LinearSolverParameters::declare_parameters(ParameterHandler& prm)
+{
+  prm.enter_subsection("Linear solver");
+  prm.declare_entry("Type", "direct", Patterns::Selection("direct|amg"),
+                    "direct: a sparse direct solver through Trilinos Amesos; amg: GMRES "
+                    "preconditioned by Trilinos ML algebraic multigrid with the rigid-body "
+                    "modes (two translations, rigid rotation) as near-null space.");
+  prm.declare_entry("Direct solver", "Amesos_Mumps",
+                    Patterns::Selection("Amesos_Mumps|Amesos_Klu|Amesos_Superludist"),
+                    "Amesos solver used by Type = direct.");
+  prm.declare_entry("Relative tolerance", "1e-8", Patterns::Double(),
+                    "GMRES tolerance relative to the right-hand side [-], in (0, 1).");
+  prm.declare_entry("Maximum iterations", "1000", Patterns::Integer(1),
+                    "GMRES iterations [-].");
+  prm.declare_entry("Reuse preconditioner", "true", Patterns::Bool(),
+                    "Keep the multigrid hierarchy of a load step's first Newton iteration for "
+                    "the later ones (rebuilt if GMRES then fails).");
+  prm.leave_subsection();
+}
+
+void LinearSolverParameters::parse_parameters(ParameterHandler& prm)
+{
+  prm.enter_subsection("Linear solver");
+  type = prm.get("Type");
+  direct_solver = prm.get("Direct solver");
+  relative_tolerance = prm.get_double("Relative tolerance");
+  max_iterations = prm.get_integer("Maximum iterations");
+  reuse_preconditioner = prm.get_bool("Reuse preconditioner");
+  prm.leave_subsection();
+  if (!(relative_tolerance > 0 && relative_tolerance < 1))
+    throw_bad_entry("Linear solver/Relative tolerance", std::to_string(relative_tolerance),
+                    "in (0, 1)");
+}
+
+void StepControlParameters::declare_parameters(ParameterHandler& prm)
+{
+  prm.enter_subsection("Step control");
+  prm.declare_entry("Initial increment", "0.01", Patterns::Double(),
+                    "First load increment as a fraction of the whole loading [-], in (0, 1].");
+  prm.declare_entry("Minimum increment", "1e-5", Patterns::Double(),
+                    "Smallest increment; reaching it stops the run [-], > 0.");
+  prm.declare_entry("Maximum increment", "0.02", Patterns::Double(),
+                    "Largest increment [-], in [Initial increment, 1].");
+  prm.declare_entry("Cutback factor", "0.25", Patterns::Double(),
+                    "Factor applied to the increment after a failed step [-], in (0, 1).");
+  prm.declare_entry("Growth factor", "1.5", Patterns::Double(),
+                    "Factor applied to the increment after a quick step [-], >= 1.");
+  prm.declare_entry("Iterations for growth", "4", Patterns::Integer(1),
+                    "A step that converges in at most this many Newton iterations grows the "
+                    "next increment [-].");
+  prm.declare_entry("Maximum cutbacks", "5", Patterns::Integer(0),
+                    "Cutbacks in a row before the run stops [-].");
+  prm.leave_subsection();
+}
+
+void StepControlParameters::parse_parameters(ParameterHandler& prm)
+{
+  prm.enter_subsection("Step control");
+  initial_increment = prm.get_double("Initial increment");
+  minimum_increment = prm.get_double("Minimum increment");
+  maximum_increment = prm.get_double("Maximum increment");
+  cutback_factor = prm.get_double("Cutback factor");
+  growth_factor = prm.get_double("Growth factor");
+  growth_iterations = prm.get_integer("Iterations for growth");
+  max_cutbacks = prm.get_integer("Maximum cutbacks");
+  prm.leave_subsection();
+  const std::string s = "Step control/";
+  if (!(initial_increment > 0 && initial_increment <= 1))
+    throw_bad_entry(s + "Initial increment", std::to_string(initial_increment), "in (0, 1]");
+  if (!(minimum_increment > 0 && minimum_increment <= initial_increment))
+    throw_bad_entry(s + "Minimum increment", std::to_string(minimum_increment),
+                    "in (0, Initial increment]");
+  if (!(maximum_increment >= initial_increment && maximum_increment <= 1))
+    throw_bad_entry(s + "Maximum increment", std::to_string(maximum_increment),
+                    "in [Initial increment, 1]");
+  if (!(cutback_factor > 0 && cutback_factor < 1))
+    throw_bad_entry(s + "Cutback factor", std::to_string(cutback_factor), "in (0, 1)");
+  if (!(growth_factor >= 1 && growth_factor < 100))
+    throw_bad_entry(s + "Growth factor", std::to_string(growth_factor), "in [1, 100)");
+}
+
+void OutputParameters::declare_parameters(ParameterHandler& prm)
+{
+  prm.enter_subsection("Output");
+  prm.declare_entry("Directory", "results/biaxial", Patterns::Anything(),
+                    "Directory for fields (solution.pvd), response.csv/png, steps.csv and "
+                    "used_parameters.prm.");
+  prm.declare_entry("Every", "5", Patterns::Integer(0),
+                    "Write the fields every this many converged steps, and always the last "
+                    "one (0: only the first and the last) [-].");
+  prm.declare_entry("Plot", "true", Patterns::Bool(), "Make response.png with gnuplot.");
+  prm.leave_subsection();
+}
+
+void OutputParameters::parse_parameters(ParameterHandler& prm)
+{
+  prm.enter_subsection("Output");
+  directory = prm.get("Directory");
+  every = prm.get_integer("Every");
+  plot = prm.get_bool("Plot");
+  prm.leave_subsection();
+  if (directory.find_first_not_of(" \t") == std::string::npos)
+    throw_bad_entry("Output/Directory", "''", "a non-empty path");
+}
+} // namespace cosserat::solver

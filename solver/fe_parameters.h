@@ -1,0 +1,70 @@
+#pragma once
+/**
+ * @file
+ * Parameters of the finite-element application `cosserat`: one struct per
+ * subsection, each with declare_parameters/parse_parameters.
+ */
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <string>
+
+namespace cosserat::solver
+{
+/// subsection Discretization
+struct DiscretizationParameters
+{
+  unsigned int displacement_degree = 1;
+  unsigned int rotation_degree = 1;
+  bool bbar = true;
+  static void declare_parameters(dealii::ParameterHandler& prm);
+  void parse_parameters(dealii::ParameterHandler& prm);
+};
+
+/// subsection Newton
+struct NewtonParameters
+{
+  unsigned int max_iterations = 10;
+  double force_tolerance = 1e-8;
+  double moment_tolerance = 1e-8;
+  double correction_tolerance = 1e-8;
+  static void declare_parameters(dealii::ParameterHandler& prm);
+  void parse_parameters(dealii::ParameterHandler& prm);
+};
+
+/// subsection Linear solver
+struct LinearSolverParameters
+{
+  std::string type = "direct";              ///< direct | amg
+  std::string direct_solver = "Amesos_Mumps";
+  double relative_tolerance = 1e-8;
+  unsigned int max_iterations = 1000;
+  bool reuse_preconditioner = true;
+  static void declare_parameters(dealii::ParameterHandler& prm);
+  void parse_parameters(dealii::ParameterHandler& prm);
+};
+
+/// subsection Step control
+struct StepControlParameters
+{
+  double initial_increment = 0.01;
+  double minimum_increment = 1e-5;
+  double maximum_increment = 0.02;
+  double cutback_factor = 0.25;
+  double growth_factor = 1.5;
+  unsigned int growth_iterations = 4;
+  unsigned int max_cutbacks = 5;
+  static void declare_parameters(dealii::ParameterHandler& prm);
+  void parse_parameters(dealii::ParameterHandler& prm);
+};
+
+/// subsection Output
+struct OutputParameters
+{
+  std::string directory = "results/biaxial";
+  unsigned int every = 5;
+  bool plot = true;
+  static void declare_parameters(dealii::ParameterHandler& prm);
+  void parse_parameters(dealii::ParameterHandler& prm);
+};
+} // namespace cosserat::solver
