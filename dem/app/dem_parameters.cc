@@ -84,7 +84,9 @@ void declare_run_parameters(ParameterHandler& prm)
   prm.declare_entry("Confining stress", "6000", Double(0),
                     "Isotropic stress, lateral stress of the biaxial test and vertical stress of "
                     "simple shear, magnitude [kPa]");
-  prm.declare_entry("Servo relaxation factor", "0.5", Double(1e-6, 1.0), "alpha of eq. 2.14 [-]");
+  prm.declare_entry("Servo relaxation factor", "0.3", Double(1e-6, 1.0),
+                    "alpha of eq. 2.14 [-]; the wall corrects this fraction of its stress error per "
+                    "step, larger values oscillate in loose 3D samples");
   prm.declare_entry("Maximum wall velocity", "1.0", Double(0), "Largest servo wall speed [m/s]");
   prm.declare_entry("Stress tolerance", "0.01", Double(0),
                     "Isotropic stage ends at this relative stress error [-]");

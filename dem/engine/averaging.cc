@@ -88,9 +88,9 @@ StressAverage<dim> average_stress(const Simulation<dim>& sim, const Vec<dim>& ce
       for (int j = 0; j < dim; ++j) a.sigma[i][j] += l[i] * c.force[j];
     ++a.n_contacts;
   }
-  if (a.volume > 0)
-    for (auto& row : a.sigma)
-      for (auto& s : row) s /= a.volume;
+  a.region_volume = ball_volume<dim>(R);
+  for (auto& row : a.sigma)
+    for (auto& s : row) s /= a.region_volume;
   Tensor<dim> sym;
   double skew2 = 0;
   for (int i = 0; i < dim; ++i)

@@ -25,10 +25,15 @@ using Tensor = std::array<std::array<double, dim>, dim>;
 template <int dim>
 struct StressAverage
 {
-  /// sigma_ij = 1/V sum_c x_i^c f_j^c (compression negative) [Pa].
+  /// sigma_ij = 1/V sum_c x_i^c f_j^c (compression negative) [Pa], V the
+  /// averaging volume: the continuum stress, comparable with wall stresses.
   Tensor<dim> sigma{};
-  /// Solid volume of the particles inside the averaging volume [m^3].
+  /// Solid volume of the particles inside the averaging volume [m^3]. The
+  /// seed's V (§2.3.1) is this volume: its stress is sigma times
+  /// region_volume/volume = sigma/(1 - n); the ratios s/sigma are the same.
   double volume = 0;
+  /// Volume of the averaging circle (per unit thickness) or sphere [m^3].
+  double region_volume = 0;
   std::size_t n_contacts = 0;
   /// Largest skew-symmetric component |(sigma - sigma^T)/2| [Pa].
   double skew = 0;

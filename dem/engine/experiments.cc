@@ -70,11 +70,11 @@ public:
   {
   }
   void report(const std::string& stage, unsigned long long steps, double strain, double target,
-              const std::string& extra = "")
+              const std::string& extra = "", bool force = false)
   {
     if (!out) return;
     const auto now = Clock::now();
-    if (std::chrono::duration<double>(now - last).count() < interval) return;
+    if (!force && std::chrono::duration<double>(now - last).count() < interval) return;
     const double dt_wall = std::chrono::duration<double>(now - last).count();
     const double rate = (steps - last_steps) / std::max(dt_wall, 1e-9);
     std::ostringstream s;
@@ -283,8 +283,16 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
       row.sigma_plane = -0.5 * (box.wall_stress(2, ww * hh) + box.wall_stress(3, ww * hh));
     }
     row.sigma_axial = -0.5 * (box.wall_stress(2 * a, area_axial) + box.wall_stress(2 * a + 1, area_axial));
-    row.sigma_lateral = balls ? -p.confining_stress
-                              : -0.5 * (box.wall_stress(0, area_lateral) + box.wall_stress(1, area_lateral));
+    if (balls)
+    {
+      // The load the boundary balls actually carry, over the side area: less
+      // than P where the boundary balls leave gaps along the side.
+      double push = 0;
+      for (const auto& fe : sim.external_force) push += std::abs(fe[0]);
+      row.sigma_lateral = -0.5 * push / area_lateral;
+    }
+    else
+      row.sigma_lateral = -0.5 * (box.wall_stress(0, area_lateral) + box.wall_stress(1, area_lateral));
     row.pore_ratio = volume / solid - 1.0;
     if (obs.row) obs.row(row);
   };
@@ -327,7 +335,12 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
       obs.snapshot(sim, "axial", snap++);
       next_snap += p.snapshot_strain_interval;
     }
-    if (strain >= p.final_strain) break;
+    if (strain >= p.final_strain)
+    {
+      prog.report(balls ? "axial (stress boundary)" : "axial", sim.step_count, strain, p.final_strain,
+                  "done", true);
+      break;
+    }
   }
   if (obs.snapshot) obs.snapshot(sim, "final", snap);
   summary.loading_steps = sim.step_count - start;
@@ -406,7 +419,11 @@ ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentPa
       obs.snapshot(sim, "shear", snap++);
       next_snap += p.snapshot_strain_interval;
     }
-    if (gamma >= p.final_strain) break;
+    if (gamma >= p.final_strain)
+    {
+      prog.report("simple shear", sim.step_count, gamma, p.final_strain, "done", true);
+      break;
+    }
   }
   if (obs.snapshot) obs.snapshot(sim, "final", snap);
   summary.loading_steps = sim.step_count - start;

@@ -37,9 +37,9 @@ struct ExperimentParameters
   /// Isotropic confining stress, magnitude [Pa] (the seed used 6000 kPa).
   double confining_stress = 6e6;
   /// Relaxation factor alpha of the servo (eq. 2.14), in (0, 1] [-].
-  double servo_alpha = 0.5;
+  double servo_alpha = 0.3;
   /// Largest servo wall speed [m/s].
-  double max_wall_velocity = 0.05;
+  double max_wall_velocity = 1.0;
   /// Isotropic stage ends when every servo stress is within this relative
   /// error and the unbalanced force ratio is below the generation threshold [-].
   double stress_tolerance = 0.01;

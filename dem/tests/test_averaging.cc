@@ -166,8 +166,9 @@ TEST(DemAveraging, StressOfAPairFollowsEq216)
   sim.v[1] = {{0, 0}};
   sim.step();
   const auto a = average_stress<2>(sim, {{r, 0}}, 10 * r);
-  const double V = 2 * M_PI * r * r;
-  EXPECT_NEAR(a.volume, V, 1e-12 * V);
+  const double V = M_PI * 25 * r * r; // the averaging circle
+  EXPECT_NEAR(a.volume, 2 * M_PI * r * r, 1e-12 * V); // solid volume inside
+  EXPECT_NEAR(a.region_volume, V, 1e-12 * V);
   ASSERT_EQ(a.n_contacts, 1u);
   const Vec<2> l = sim.x[0] - sim.x[1]; // from 1 to 0
   const Vec<2> f0 = sim.f[0];

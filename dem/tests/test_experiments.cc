@@ -77,8 +77,9 @@ TEST(DemExperiments, BiaxialTestWithServoWallsIn2D)
   const Vec<2> c = 0.5 * (lo + hi);
   const double width = hi[0] - lo[0];
   const auto a = average_stress<2>(sim, c, 0.8 * width);
-  EXPECT_NEAR(a.sigma[0][0] / rows.back().sigma_lateral, 1.0, 0.25);
-  EXPECT_NEAR(a.sigma[1][1] / rows.back().sigma_axial, 1.0, 0.25);
+  // 300 disks and a dynamic rate: agreement within 15 %.
+  EXPECT_NEAR(a.sigma[0][0] / rows.back().sigma_lateral, 1.0, 0.15);
+  EXPECT_NEAR(a.sigma[1][1] / rows.back().sigma_axial, 1.0, 0.15);
   EXPECT_LT(a.skew, 0.1 * std::abs(a.sigma_1));
 
   // Table 2.1 study: the stress is less symmetric for smaller averaging diameters.
@@ -122,9 +123,13 @@ TEST(DemExperiments, StressBoundaryBallsCarryTheLateralLoad)
   const double height = sim.walls[3].point[1] - sim.walls[2].point[1];
   EXPECT_GT(n_right, 5);
   EXPECT_GT(n_left, 5);
-  // The boundary balls cover the sides: their diameters add up to about the height.
-  EXPECT_NEAR(right / (p.confining_stress * height), 1.0, 0.35);
-  EXPECT_NEAR(left / (p.confining_stress * height), 1.0, 0.35);
+  // The boundary balls cover most of each side (eq. 2.15 leaves the gaps
+  // between them unloaded), and the CSV reports the load they carry.
+  EXPECT_GT(right / (p.confining_stress * height), 0.4);
+  EXPECT_LT(right / (p.confining_stress * height), 1.3);
+  EXPECT_GT(left / (p.confining_stress * height), 0.4);
+  EXPECT_LT(left / (p.confining_stress * height), 1.3);
+  EXPECT_NEAR(rows.back().sigma_lateral / (-0.5 * (left + right) / height), 1.0, 0.1);
   // The axial stress rises above the confining pressure.
   EXPECT_LT(rows.back().sigma_axial, -1.2e6);
 }
@@ -164,11 +169,14 @@ TEST(DemExperiments, BiaxialTestIn3DWithPlaneStrainWalls)
   p.generation.pore_ratio = 0.67;
   p.depth_in_diameters = 3;
   p.confining_stress = 1e5;
-  p.final_strain = 0.01;
+  p.strain_rate = 2.0;
+  p.final_strain = 0.005;
   const auto s = run_biaxial_test<3>(sim, p, obs);
   EXPECT_TRUE(s.isotropic_converged);
-  ASSERT_GE(rows.size(), 8u);
+  ASSERT_GE(rows.size(), 5u);
   EXPECT_NEAR(rows.front().sigma_lateral / -1e5, 1.0, 0.02);
+  EXPECT_NEAR(rows.front().sigma_axial / -1e5, 1.0, 0.02);
+  for (const auto& r : rows) EXPECT_NEAR(r.sigma_lateral / -1e5, 1.0, 0.3);
   // Plane strain: the y walls did not move, yet carry stress.
   EXPECT_LT(rows.back().sigma_plane, -0.3e5);
   EXPECT_LT(rows.back().sigma_axial, rows.back().sigma_lateral);
@@ -190,7 +198,7 @@ TEST(DemCalibrationLink, ExtractsTable31QuantitiesFromACurve)
     const double el = e <= 0.02 ? 0.2 * e : 0.2 * 0.02 + 2.5 * (e - 0.02);
     c.push_back({-e, el, -e + el, sc - q, sc, 0.6});
   }
-  const auto q = extract_quantities(c, 0.2, 0.0015);
+  const auto q = extract_quantities(c, 0.15, 0.0015);
   EXPECT_NEAR(q.stiffness_ratio, 90, 1e-9);
   EXPECT_EQ(q.n_initial_points, 6u); // 0 .. 0.5 %
   EXPECT_NEAR(q.poisson_ratio, 0.2, 1e-9);

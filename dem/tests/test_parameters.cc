@@ -107,8 +107,10 @@ TEST(DemCommandLine, FreeMotionOfTwoDisksConservesEnergy)
 {
   const auto d = scratch("free");
   write(d / "p.csv", "x,y,r,vx,vy,w\n0,0,0.001,0.1,0,0\n0.0025,0,0.001,-0.1,0,0\n");
-  write(d / "run.prm", "set Test = free motion\nsubsection Sample\n set Particle file = p.csv\nend\n"
-                       "subsection Contact\n set Restitution coefficient = 1\n set Normal stiffness = 1e5\nend\n"
+  write(d / "run.prm", "set Test = free motion\nset Time step safety factor = 0.02\n"
+                       "subsection Sample\n set Particle file = p.csv\nend\n"
+                       "subsection Contact\n set Restitution coefficient = 1\n set Normal stiffness = 1e5\n"
+                       " set Local damping = 0\nend\n"
                        "subsection Free motion\n set End time = 2e-2\n set Snapshots = 2\nend\n"
                        "subsection Output\n set Directory = " + (d / "out").string() + "\nend\n");
   ASSERT_EQ(run((d / "run.prm").string(), d / "log"), 0) << slurp(d / "log");
