@@ -114,6 +114,10 @@ void CosseratSolver::setup()
   for (const auto& cell : dof_handler.active_cell_iterators())
     if (cell->is_locally_owned())
     {
+      AssertThrow(cell->material_id() < settings.laws.size(),
+                  ExcMessage("the mesh has material id " +
+                             std::to_string(cell->material_id()) + " but only " +
+                             std::to_string(settings.laws.size()) + " material(s)"));
       history.initialize(cell, quadrature.size());
       auto data = history.get_data(cell);
       fe_values.reinit(cell);

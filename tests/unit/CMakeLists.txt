@@ -12,3 +12,11 @@ add_executable(point_tests test_element_test.cc test_parameters.cc)
 target_link_libraries(point_tests cosserat_point GTest::gtest_main)
 cosserat_setup_target(point_tests)
 gtest_discover_tests(point_tests DISCOVERY_TIMEOUT 60)
+
+# Finite-element tests on small meshes (one MPI rank).
+find_package(GTest REQUIRED)
+add_executable(fe_tests test_fe.cc)
+target_link_libraries(fe_tests cosserat_fe cosserat_point GTest::gtest)
+cosserat_setup_target(fe_tests)
+gtest_discover_tests(fe_tests DISCOVERY_TIMEOUT 120
+  PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")

@@ -1,0 +1,303 @@
+// Finite-element tests on small meshes: a single element against the
+// material-point driver, the patch test with B-bar, a rigid rotation, and
+// quadratic convergence of Newton.
+#include "common/input_error.h"
+#include "material/calibration.h"
+#include "material/elastic_law.h"
+#include "material/hypoplastic_law.h"
+#include "point/element_test.h"
+#include "problems/problem.h"
+#include "solver/cosserat_solver.h"
+#include "solver/fe_application.h"
+
+#include <deal.II/base/mpi.h>
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/grid_tools.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+using namespace cosserat;
+using namespace dealii;
+
+namespace
+{
+const material::HypoplasticConstants normal = material::calibrate({200.0, 35.0, 10.0, 0.2});
+
+/// A unit square, one element, loaded like a biaxial test: bottom u2 = 0,
+/// left u1 = 0, top u2 follows a load-unload path, right side under
+/// the confining pressure.
+class SingleElement : public problems::Problem
+{
+public:
+  void declare_parameters(ParameterHandler&) const override {}
+  void parse_parameters(ParameterHandler&) override {}
+  void make_grid(parallel::distributed::Triangulation<2>& tria) const override
+  {
+    GridGenerator::hyper_cube(tria, 0.0, 1.0, true);
+    for (const auto& cell : tria.active_cell_iterators())
+      cell->set_material_id(0);
+  }
+  std::vector<std::string> material_sections() const override { return {"Material"}; }
+  material::State initial_state(const Point<2>&, unsigned int) const override
+  {
+    material::State s;
+    s.stress = {-100, -100, -100, 0, 0};
+    return s;
+  }
+  /// top displacement: to -0.02 at lambda = 0.5, back to -0.015 at 1
+  static double top(double lambda)
+  {
+    return lambda <= 0.5 ? -0.04 * lambda : -0.02 + 0.01 * (lambda - 0.5);
+  }
+  std::vector<problems::DirichletCondition> dirichlet_conditions() const override
+  {
+    auto zero = [](const Point<2>&, double) { return 0.0; };
+    return {{false, 2, {}, problems::u2, zero},
+            {false, 0, {}, problems::u1, zero}, // symmetry: left side u1 = 0
+            {false, 3, {}, problems::u2, [](const Point<2>&, double l) { return top(l); }}};
+  }
+  std::vector<problems::PressureCondition> pressure_conditions() const override
+  {
+    return {{1, [](double) { return 100.0; }}};
+  }
+  std::string response_header() const override { return "step"; }
+  std::vector<double> response_row(const problems::ResponseData& r) const override
+  {
+    return {double(r.step)};
+  }
+  std::string progress_text(double) const override { return ""; }
+  std::string plot_script(const std::string&, const std::string&) const override { return ""; }
+};
+
+/// A distorted 4x4 mesh of the unit square with every boundary DoF
+/// prescribed from the field u = lambda*(A x), omega = lambda*w0.
+class PatchTest : public problems::Problem
+{
+public:
+  PatchTest(const Tensor<2, 2>& A, double w0) : A(A), w0(w0) {}
+  void declare_parameters(ParameterHandler&) const override {}
+  void parse_parameters(ParameterHandler&) override {}
+  void make_grid(parallel::distributed::Triangulation<2>& tria) const override
+  {
+    GridGenerator::subdivided_hyper_cube(tria, 4, 0.0, 1.0, true);
+    // a smooth, non-affine distortion of the interior
+    GridTools::transform(
+        [](const Point<2>& p) {
+          return Point<2>(p[0] + 0.08 * std::sin(numbers::PI * p[0]) * std::sin(2 * numbers::PI * p[1]),
+                          p[1] + 0.06 * std::sin(2 * numbers::PI * p[0]) * std::sin(numbers::PI * p[1]));
+        },
+        tria);
+    for (const auto& cell : tria.active_cell_iterators())
+      cell->set_material_id(0);
+  }
+  std::vector<std::string> material_sections() const override { return {"Material"}; }
+  material::State initial_state(const Point<2>&, unsigned int) const override
+  {
+    material::State s;
+    s.stress = {-100, -100, -100, 0, 0};
+    return s;
+  }
+  std::vector<problems::DirichletCondition> dirichlet_conditions() const override
+  {
+    std::vector<problems::DirichletCondition> d;
+    const Tensor<2, 2> a = A;
+    const double w = w0;
+    for (types::boundary_id b = 0; b < 4; ++b)
+    {
+      d.push_back({false, b, {}, problems::u1,
+                   [a](const Point<2>& x, double l) { return l * (a[0][0] * x[0] + a[0][1] * x[1]); }});
+      d.push_back({false, b, {}, problems::u2,
+                   [a](const Point<2>& x, double l) { return l * (a[1][0] * x[0] + a[1][1] * x[1]); }});
+      d.push_back({false, b, {}, problems::omega, [w](const Point<2>&, double l) { return l * w; }});
+    }
+    return d;
+  }
+  std::vector<problems::PressureCondition> pressure_conditions() const override { return {}; }
+  std::string response_header() const override { return "step"; }
+  std::vector<double> response_row(const problems::ResponseData& r) const override
+  {
+    return {double(r.step)};
+  }
+  std::string progress_text(double) const override { return ""; }
+  std::string plot_script(const std::string&, const std::string&) const override { return ""; }
+
+private:
+  Tensor<2, 2> A;
+  double w0;
+};
+
+solver::SolverSettings settings(std::shared_ptr<const material::MaterialLaw> law)
+{
+  solver::SolverSettings s;
+  s.laws = {law};
+  s.initial_void_ratio = {0.6};
+  s.newton.force_tolerance = 1e-11;
+  s.newton.moment_tolerance = 1e-11;
+  s.newton.correction_tolerance = 1e-11;
+  s.newton.max_iterations = 15;
+  s.linear.direct_solver = "Amesos_Klu";
+  return s;
+}
+} // namespace
+
+TEST(FiniteElement, SingleElementEqualsTheMaterialPointDriver)
+{
+  auto law = std::make_shared<material::MicropolarHypoplasticLaw>(normal, 1.0);
+  SingleElement problem;
+  solver::CosseratSolver fe(MPI_COMM_WORLD, settings(law), problem);
+  fe.setup();
+
+  // the same path on one material point; FE direction 2 is the point's 1
+  point::LoadingProgramme p;
+  p.initial_state = problem.initial_state({}, 0);
+  point::Stage load, unload;
+  load.stress_controlled[1] = unload.stress_controlled[1] = true;
+  load.target = {-0.02, -100, 0, 0, 0, 0, 0};
+  unload.target = {-0.015, -100, 0, 0, 0, 0, 0};
+  load.n_increments = unload.n_increments = 50;
+  p.stages = {load, unload};
+  const auto rows = point::run_element_test(*law, p);
+
+  double max_difference = 0;
+  for (unsigned int step = 1; step <= 100; ++step)
+  {
+    const auto out = fe.solve_step((step - 1) * 0.01, step * 0.01);
+    ASSERT_TRUE(out.converged) << out.reason;
+    fe.commit();
+    const auto& point_state = rows[step].state;
+    for (const auto& s : fe.local_states())
+    {
+      max_difference = std::max({max_difference, std::abs(s.stress[1] - point_state.stress[0]),
+                                 std::abs(s.stress[0] - point_state.stress[1]),
+                                 std::abs(s.stress[2] - point_state.stress[2]),
+                                 std::abs(s.stress[3]), std::abs(s.stress[4]),
+                                 std::abs(s.void_ratio - point_state.void_ratio) * 1e3});
+    }
+  }
+  // relative to the axial stress (several hundred kPa)
+  EXPECT_LT(max_difference / std::abs(rows[50].state.stress[0]), 1e-8);
+  EXPECT_LT(rows[50].state.stress[0], -300.0); // the path did load the point
+}
+
+TEST(FiniteElement, PatchTestWithBbar)
+{
+  Tensor<2, 2> A;
+  A[0][0] = -1e-3, A[0][1] = 4e-4, A[1][0] = -2e-4, A[1][1] = 6e-4;
+  // omega equal to the continuum rotation: with a uniform stress, moment
+  // balance needs T12 = T21, so the homogeneous field has no relative rotation
+  const double w0 = 0.5 * (A[1][0] - A[0][1]);
+  const material::ElasticConstants c{4000, 6000, 1500};
+  auto law = std::make_shared<material::MicropolarElasticLaw>(c, 0.5);
+  for (bool bbar : {true, false})
+  {
+    PatchTest problem(A, w0);
+    auto s = settings(law);
+    s.discretization.bbar = bbar;
+    solver::CosseratSolver fe(MPI_COMM_WORLD, s, problem);
+    fe.setup();
+    ASSERT_TRUE(fe.solve_step(0.0, 1.0).converged);
+    fe.commit();
+    // exact generalized strain and stress of the homogeneous field
+    material::StrainIncrement e;
+    e.strain = {A[0][0], A[1][1], 0.0, A[0][1] + w0, A[1][0] - w0};
+    material::State expected, start;
+    start.stress = {-100, -100, -100, 0, 0};
+    law->integrate(start, e, expected, nullptr);
+    for (const auto& st : fe.local_states())
+    {
+      for (int i = 0; i < 5; ++i)
+        EXPECT_NEAR(st.stress[i], expected.stress[i], 1e-9) << "bbar " << bbar << " i " << i;
+      EXPECT_NEAR(st.couple_stress[0], 0.0, 1e-9);
+      EXPECT_NEAR(st.couple_stress[1], 0.0, 1e-9);
+    }
+  }
+}
+
+TEST(FiniteElement, RigidRotationLeavesTheStressUnchanged)
+{
+  const double theta = 2e-3;
+  Tensor<2, 2> A; // u = theta (-y, x)
+  A[0][1] = -theta, A[1][0] = theta;
+  auto law = std::make_shared<material::MicropolarHypoplasticLaw>(normal, 1.0);
+  PatchTest problem(A, theta);
+  solver::CosseratSolver fe(MPI_COMM_WORLD, settings(law), problem);
+  fe.setup();
+  ASSERT_TRUE(fe.solve_step(0.0, 1.0).converged);
+  fe.commit();
+  for (const auto& st : fe.local_states())
+  {
+    for (int i = 0; i < 3; ++i)
+      EXPECT_NEAR(st.stress[i], -100.0, 1e-9);
+    EXPECT_NEAR(st.stress[3], 0.0, 1e-9);
+    EXPECT_NEAR(st.stress[4], 0.0, 1e-9);
+    EXPECT_NEAR(st.couple_stress[0], 0.0, 1e-9);
+  }
+}
+
+TEST(FiniteElement, NewtonConvergesQuadraticallyOnASmallBiaxialMesh)
+{
+  ParameterHandler prm;
+  solver::declare_application_parameters(prm);
+  const std::string file = ::testing::TempDir() + "/small_biaxial.prm";
+  std::ofstream(file) << "set Problem = biaxial\n";
+  auto app = solver::read_application(
+      prm, file, {"Biaxial test/Mesh size=2.5", "Linear solver/Direct solver=Amesos_Klu"});
+  solver::CosseratSolver fe(MPI_COMM_WORLD, app.settings, *app.problem);
+  fe.setup();
+  double lambda = 0;
+  unsigned int checked = 0;
+  for (unsigned int step = 0; step < 10; ++step, lambda += 0.02)
+  {
+    const auto out = fe.solve_step(lambda, lambda + 0.02);
+    ASSERT_TRUE(out.converged) << out.reason;
+    fe.commit();
+    EXPECT_LE(out.iterations, 6u);
+    const auto& r = out.force_history;
+    // once in the quadratic regime: r_{k+1} <= C r_k^2
+    for (std::size_t k = 1; k + 1 < r.size(); ++k)
+      if (r[k] < 1e-2 && r[k + 1] > 1e-13)
+      {
+        EXPECT_LT(r[k + 1], 50.0 * r[k] * r[k]) << "step " << step << " iteration " << k;
+        ++checked;
+      }
+  }
+  EXPECT_GE(checked, 10u);
+}
+
+TEST(FiniteElement, BadInputNamesTheEntryAndTheFile)
+{
+  ParameterHandler prm;
+  solver::declare_application_parameters(prm);
+  const std::string file = ::testing::TempDir() + "/bad_biaxial.prm";
+  std::ofstream(file) << "set Problem = biaxial\n";
+  auto message = [&](const std::string& o) {
+    ParameterHandler p;
+    solver::declare_application_parameters(p);
+    try
+    {
+      solver::read_application(p, file, {o});
+    }
+    catch (const InputError& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message("Biaxial test/Mesh size=0").find("Biaxial test/Mesh size"), std::string::npos);
+  EXPECT_NE(message("Biaxial test/Mesh size=0.3").find("multiple of the mesh size"), std::string::npos);
+  EXPECT_NE(message("Biaxial test/Axial strain=0.05").find("Axial strain"), std::string::npos);
+  EXPECT_NE(message("Material soft/Internal length=0").find("Material soft/Internal length"),
+            std::string::npos);
+  EXPECT_NE(message("Step control/Cutback factor=1.5").find("Cutback factor"), std::string::npos);
+  EXPECT_NE(message("Biaxial test/Axial strain=0.05").find("bad_biaxial.prm"), std::string::npos);
+}
+
+int main(int argc, char** argv)
+{
+  Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
