@@ -137,7 +137,7 @@ void post_process(const RunParameters& rp, Simulation<dim>& sim, const std::stri
     }
     const auto rows = stress_asymmetry_study<dim>(sim, alo, ahi);
     std::ofstream out(dir + "/stress_asymmetry.csv");
-    out << "# Table 2.1: mean skew stress over principal stresses, inside and outside the band "
+    out << "# Table 2.1: median skew stress over principal stresses, inside and outside the band "
            "(band = highest fifth of the local spin magnitude)\n"
         << "d_a_over_d50,inside_s_over_sigma1,inside_s_over_sigma3,outside_s_over_sigma1,"
            "outside_s_over_sigma3,n_inside,n_outside\n";

@@ -455,30 +455,31 @@ std::vector<AsymmetryRow> stress_asymmetry_study(const Simulation<dim>& sim, con
   const std::size_t n_in = std::max<std::size_t>(1, order.size() / 5);
   const std::size_t n_out = std::max<std::size_t>(1, 2 * order.size() / 5);
   std::vector<AsymmetryRow> rows;
+  // Medians: in small circles sigma_3 can come close to zero, and a mean of
+  // the ratios would be dominated by those few circles.
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
   for (double ratio : ratios)
   {
     AsymmetryRow row{ratio, 0, 0, 0, 0, 0, 0};
-    auto accumulate = [&](std::size_t idx, double& s1, double& s3, std::size_t& cnt) {
+    auto collect = [&](std::size_t idx, std::vector<double>& s1, std::vector<double>& s3) {
       const auto a = average_stress<dim>(sim, centres[idx], ratio * d50);
       if (a.n_contacts == 0 || a.sigma_1 == 0 || a.sigma_3 == 0) return;
-      s1 += a.skew / std::abs(a.sigma_1);
-      s3 += a.skew / std::abs(a.sigma_3);
-      ++cnt;
+      s1.push_back(a.skew / std::abs(a.sigma_1));
+      s3.push_back(a.skew / std::abs(a.sigma_3));
     };
-    for (std::size_t k = 0; k < n_in && k < order.size(); ++k)
-      accumulate(order[k], row.inside_s_sigma1, row.inside_s_sigma3, row.n_inside);
-    for (std::size_t k = 0; k < n_out && k < order.size(); ++k)
-      accumulate(order[order.size() - 1 - k], row.outside_s_sigma1, row.outside_s_sigma3, row.n_outside);
-    if (row.n_inside)
-    {
-      row.inside_s_sigma1 /= row.n_inside;
-      row.inside_s_sigma3 /= row.n_inside;
-    }
-    if (row.n_outside)
-    {
-      row.outside_s_sigma1 /= row.n_outside;
-      row.outside_s_sigma3 /= row.n_outside;
-    }
+    std::vector<double> i1, i3, o1, o3;
+    for (std::size_t k = 0; k < n_in && k < order.size(); ++k) collect(order[k], i1, i3);
+    for (std::size_t k = 0; k < n_out && k < order.size(); ++k) collect(order[order.size() - 1 - k], o1, o3);
+    row.inside_s_sigma1 = median(i1);
+    row.inside_s_sigma3 = median(i3);
+    row.outside_s_sigma1 = median(o1);
+    row.outside_s_sigma3 = median(o3);
+    row.n_inside = i1.size();
+    row.n_outside = o1.size();
     rows.push_back(row);
   }
   return rows;

@@ -119,7 +119,7 @@ struct AsymmetryRow
 };
 
 /**
- * Table 2.1: mean s/|sigma_1| and s/|sigma_3| over averaging centres inside
+ * Table 2.1: median s/|sigma_1| and s/|sigma_3| over averaging centres inside
  * and outside the shear band for averaging diameters @p ratios times d50.
  * Candidate centres lie on a grid of spacing d50 at least 2.5 d50 inside
  * [lo, hi]; the band is where the mean particle spin magnitude within 2 d50
