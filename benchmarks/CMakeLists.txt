@@ -6,3 +6,7 @@ endif()
 add_executable(material_point_benchmark material_point_benchmark.cc)
 target_link_libraries(material_point_benchmark PRIVATE cosserat_material_core benchmark::benchmark)
 target_compile_options(material_point_benchmark PRIVATE -O3)
+
+add_executable(fe_benchmark fe_benchmark.cc)
+target_link_libraries(fe_benchmark cosserat_fe)
+cosserat_setup_target(fe_benchmark)

@@ -59,6 +59,14 @@ private:
   double lambda;
 };
 
+std::string deal_ii_message_of(const std::exception& e)
+{
+  if (dynamic_cast<const SolverControl::NoConvergence*>(&e))
+    return "no convergence";
+  const std::string w = e.what();
+  return w.substr(0, std::min<std::size_t>(w.size(), 200));
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t0)
 {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -95,6 +103,7 @@ void CosseratSolver::setup()
   rhs.reinit(locally_owned, comm);
   update.reinit(locally_owned, comm);
   f_int.reinit(locally_owned, comm);
+  previous_increment.reinit(locally_owned, comm);
 
   // which owned DoFs are forces (u1, u2) and which moments (omega)
   const std::vector<IndexSet> by_component =
@@ -412,10 +421,21 @@ unsigned int CosseratSolver::solve_linear(bool new_preconditioner)
 
 NewtonOutcome CosseratSolver::solve_step(double lambda_old, double lambda_new)
 {
-  (void)lambda_old;
+  last_lambda_old = lambda_old;
+  last_lambda_new = lambda_new;
   NewtonOutcome out;
   const auto& np = settings.newton;
   double step_increment_norm = 0;
+  // predictor: extrapolate the last converged step; the first iteration
+  // then only corrects (for loads linear in lambda the prescribed values
+  // are already met)
+  if (previous_increment_lambda > 0)
+  {
+    TrilinosWrappers::MPI::Vector predicted(locally_owned, comm);
+    predicted = committed;
+    predicted.add((lambda_new - lambda_old) / previous_increment_lambda, previous_increment);
+    solution = predicted;
+  }
   double previous_force = 1e300;
   for (unsigned int it = 0; it <= np.max_iterations; ++it)
   {
@@ -466,7 +486,17 @@ NewtonOutcome CosseratSolver::solve_step(double lambda_old, double lambda_new)
     if (it == np.max_iterations)
       break;
     previous_force = it > 0 ? force : previous_force;
-    solve_linear(it == 0);
+    try
+    {
+      const unsigned int linear_iterations = solve_linear(it == 0);
+      if (settings.linear.type == "amg")
+        pcout << "      (GMRES: " << linear_iterations << " iterations)\n";
+    }
+    catch (const std::exception& e)
+    {
+      out.reason = "the linear solver failed (" + deal_ii_message_of(e) + ")";
+      return out;
+    }
     TrilinosWrappers::MPI::Vector owned(locally_owned, comm);
     owned = solution;
     owned += update;
@@ -485,6 +515,11 @@ NewtonOutcome CosseratSolver::solve_step(double lambda_old, double lambda_new)
 
 void CosseratSolver::commit()
 {
+  TrilinosWrappers::MPI::Vector c(locally_owned, comm);
+  c = committed;
+  previous_increment = solution;
+  previous_increment -= c;
+  previous_increment_lambda = last_lambda_new - last_lambda_old;
   committed = solution;
   for (const auto& cell : triangulation.active_cell_iterators())
     if (cell->is_locally_owned())

@@ -138,6 +138,9 @@ private:
       history;
   std::vector<NewtonOutcome> log;
   std::vector<std::pair<double, std::string>> pvd_records;
+  dealii::TrilinosWrappers::MPI::Vector previous_increment; // of the last converged step
+  double previous_increment_lambda = 0; // its load increment (0: none yet)
+  double last_lambda_old = 0, last_lambda_new = 0;
   double initial_area = 0;
   double moment_scale_length = 1.0;
   bool is_setup = false;

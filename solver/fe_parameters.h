@@ -24,10 +24,10 @@ struct DiscretizationParameters
 /// subsection Newton
 struct NewtonParameters
 {
-  unsigned int max_iterations = 10;
+  unsigned int max_iterations = 15;
   double force_tolerance = 1e-8;
   double moment_tolerance = 1e-8;
-  double correction_tolerance = 1e-8;
+  double correction_tolerance = 1e-4;
   static void declare_parameters(dealii::ParameterHandler& prm);
   void parse_parameters(dealii::ParameterHandler& prm);
 };

@@ -1,3 +1,10 @@
 add_test(NAME cosserat_point_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_point_cli.sh
           $<TARGET_FILE:cosserat-point> ${PROJECT_SOURCE_DIR})
+add_test(NAME cosserat_cli
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_cli.sh
+          $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR})
+add_test(NAME cosserat_mpi_1_vs_2_ranks
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_mpi.sh
+          $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cosserat_mpi_1_vs_2_ranks PROPERTIES PROCESSORS 2)
