@@ -11,6 +11,8 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <unistd.h>
 #include <map>
 #include <memory>
 
@@ -105,4 +107,16 @@ BENCHMARK(dense_3d_linear)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(dense_3d_hertz)->Args({20000, 1})->UseRealTime()->Unit(benchmark::kMillisecond);
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv)
+{
+  // Sleeping (not spinning) OpenMP waits, as in cosserat-dem: see app/cosserat_dem.cc.
+  if (std::getenv("OMP_WAIT_POLICY") == nullptr)
+  {
+    setenv("OMP_WAIT_POLICY", "passive", 1);
+    execv("/proc/self/exe", argv);
+  }
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -56,7 +56,9 @@ if(COSSERAT_BUILD_TESTS)
     COSSERAT_DEM_PARAMETER_DIR="${COSSERAT_ROOT}/parameters"
     COSSERAT_DEM_EXECUTABLE="$<TARGET_FILE:cosserat-dem>")
   add_dependencies(dem_tests cosserat-dem)
-  gtest_discover_tests(dem_tests TEST_PREFIX "dem." DISCOVERY_TIMEOUT 60)
+  # Sleeping OpenMP waits keep the tests fast on a loaded machine.
+  gtest_discover_tests(dem_tests TEST_PREFIX "dem." DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
 endif()
 
 if(COSSERAT_BUILD_BENCHMARKS)

@@ -228,40 +228,51 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve, const Lin
       << "# Include it in an FE parameter file or copy it there.\n"
       << material::hypoplastic_material_section("Material", C, tq, o.internal_length);
   }
-  // Material-point prediction of the same biaxial test (Fig. 3.2).
+  // Material-point predictions (Fig. 3.2): the triaxial compression test the
+  // constants are calibrated for (eq. 3.43 holds its start and its failure
+  // point), and the plane-strain biaxial test of the DEM.
   const double e0 = o.void_ratio >= 0 ? o.void_ratio : (q.initial_pore_ratio > 0 ? q.initial_pore_ratio : 0.6);
   const double final_strain = curve.back().eps_axial;
   material::MicropolarHypoplasticLaw law(C, o.internal_length);
-  const auto programme = point::standard_programme(point::TestType::biaxial, q.confining_stress, e0,
-                                                   {final_strain}, std::abs(final_strain) / 400);
-  std::vector<point::ResponseRow> rows;
-  std::string failure;
-  try
+  for (const auto& [type, name] :
+       {std::pair{point::TestType::triaxial_compression, std::string("triaxial")},
+        std::pair{point::TestType::biaxial, std::string("biaxial")}})
   {
-    rows = point::run_element_test(law, programme);
-  }
-  catch (const std::exception& e)
-  {
-    failure = e.what();
-  }
-  {
-    std::ofstream out(dir + "/material_point_prediction.csv");
-    out << "# material-point biaxial test with the calibrated constants; compression negative, kPa\n"
+    const auto programme = point::standard_programme(type, q.confining_stress, e0, {final_strain},
+                                                     std::abs(final_strain) / 400);
+    std::vector<point::ResponseRow> rows;
+    std::string failure;
+    try
+    {
+      rows = point::run_element_test(law, programme);
+    }
+    catch (const std::exception& e)
+    {
+      failure = e.what();
+    }
+    const std::string file = "material_point_" + name + ".csv";
+    std::ofstream out(dir + "/" + file);
+    out << "# material-point " << name << " test with the calibrated constants; compression negative, kPa; "
+        << "eps_lateral = eps22, eps_vol = eps11 + eps22 + eps33\n"
         << "eps_axial,eps_lateral,eps_vol,sigma_axial_kPa,sigma_lateral_kPa,stress_ratio\n"
         << std::setprecision(8);
+    double peak = 0;
     for (const auto& r : rows)
     {
       const double sa = r.state.stress[0], sl = r.state.stress[1];
+      const double ratio = sl != 0 ? sa / sl : 0;
+      peak = std::max(peak, ratio);
       out << r.strain[0] << ',' << r.strain[1] << ',' << r.strain[0] + r.strain[1] + r.strain[2] << ','
-          << sa << ',' << sl << ',' << (sl != 0 ? sa / sl : 0) << '\n';
+          << sa << ',' << sl << ',' << ratio << '\n';
     }
+    if (!failure.empty())
+      report << "material-point " << name << " test stopped early: " << failure << "\n";
+    else
+      report << "material-point " << name << " test: " << rows.size() << " rows to eps_axial = "
+             << final_strain << ", largest stress ratio " << peak << " (DEM: " << q.peak_stress_ratio
+             << "), initial void ratio " << e0 << "\n";
   }
-  if (!failure.empty())
-    report << "material-point prediction stopped early: " << failure << "\n";
-  else
-    report << "material-point prediction: " << rows.size() << " rows to eps_axial = " << final_strain
-           << " (initial void ratio " << e0 << ")\n";
-  report << "wrote calibrated_material.prm and material_point_prediction.csv\n";
+  report << "wrote calibrated_material.prm, material_point_triaxial.csv and material_point_biaxial.csv\n";
 #else
   report << "the calibration of C1..C4 needs the material library (cosserat_material); "
             "this build has the extraction only\n";
@@ -280,11 +291,13 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve, const Lin
        << "set xlabel 'axial strain -eps_1'\nset ylabel 'stress ratio sigma_1/sigma_3'\nset grid\n"
        << "plot 'curve_for_calibration.csv' using (-$1):($4/$5) with lines lw 2 title 'DEM'";
     if (calibration_available())
-      gp << ", 'material_point_prediction.csv' using (-$1):6 with lines lw 2 dt 2 title 'hypoplastic'";
+      gp << ", 'material_point_triaxial.csv' using (-$1):6 with lines lw 2 dt 2 title 'hypoplastic, triaxial', "
+            "'material_point_biaxial.csv' using (-$1):6 with lines lw 2 dt 3 title 'hypoplastic, plane strain'";
     gp << "\nset ylabel 'volumetric strain eps_v (dilation positive)'\n"
        << "plot 'curve_for_calibration.csv' using (-$1):3 with lines lw 2 title 'DEM'";
     if (calibration_available())
-      gp << ", 'material_point_prediction.csv' using (-$1):3 with lines lw 2 dt 2 title 'hypoplastic'";
+      gp << ", 'material_point_triaxial.csv' using (-$1):3 with lines lw 2 dt 2 title 'hypoplastic, triaxial', "
+            "'material_point_biaxial.csv' using (-$1):3 with lines lw 2 dt 3 title 'hypoplastic, plane strain'";
     gp << "\nunset multiplot\n";
     std::ofstream cc(dir + "/curve_for_calibration.csv");
     cc << "eps_axial,eps_lateral,eps_vol,sigma_axial_kPa,sigma_lateral_kPa\n" << std::setprecision(8);

@@ -71,8 +71,9 @@ struct LinkOptions
 /**
  * Run the link on @p curve and write into @p directory: calibration.txt
  * (Tables 3.1 and 3.2), calibrated_material.prm (a material section),
- * material_point_prediction.csv and dem_vs_hypoplastic.png (Fig. 3.2, with
- * gnuplot). Returns a short report. Without the material library only the
+ * material_point_triaxial.csv (the test eq. 3.43 is calibrated for: it
+ * reproduces R_f), material_point_biaxial.csv (plane strain, as the DEM) and
+ * dem_vs_hypoplastic.png (Fig. 3.2, with gnuplot). Returns a short report. Without the material library only the
  * extraction is done.
  */
 std::string run_calibration_link(const std::vector<CurvePoint>& curve, const LinkOptions& options,

@@ -1,5 +1,7 @@
 #include "dem/engine/generation.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 
@@ -82,11 +84,50 @@ GenerationResult generate_by_radius_expansion(Simulation<dim>& sim, const Vec<di
   // Radii scaled so that the solid volume gives the pore ratio.
   const double s_final = std::pow(box_volume / (1.0 + g.pore_ratio) / solid, 1.0 / dim);
   const double s0 = g.initial_scale * s_final;
+  // Random sequential insertion at the small radii, rejecting overlaps (a
+  // deep initial overlap would throw particles out at the first step). A
+  // hash grid keeps the check local; after many failed tries a position is
+  // accepted anyway.
+  const double cell = 2 * r_max * s0;
+  std::array<long, 3> nc{1, 1, 1};
+  for (int d = 0; d < dim; ++d) nc[d] = std::max(1L, static_cast<long>((hi[d] - lo[d]) / cell));
+  std::vector<std::vector<std::uint32_t>> grid(nc[0] * nc[1] * nc[2]);
+  auto cell_index = [&](const Vec<dim>& p, std::array<long, 3>& c) {
+    for (int d = 0; d < dim; ++d)
+      c[d] = std::clamp(static_cast<long>((p[d] - lo[d]) / cell), 0L, nc[d] - 1);
+    return (c[2] * nc[1] + c[1]) * nc[0] + c[0];
+  };
+  std::vector<Vec<dim>> placed;
+  std::vector<double> placed_r;
   for (auto rr : radii)
   {
     const double ri = rr * s0;
     Vec<dim> p;
-    for (int d = 0; d < dim; ++d) p[d] = rng.uniform(lo[d] + ri, hi[d] - ri);
+    for (int attempt = 0; attempt < 1000; ++attempt)
+    {
+      for (int d = 0; d < dim; ++d) p[d] = rng.uniform(lo[d] + ri, hi[d] - ri);
+      std::array<long, 3> c{0, 0, 0};
+      cell_index(p, c);
+      bool free = true;
+      for (long dz = (dim == 3 ? -1 : 0); dz <= (dim == 3 ? 1 : 0) && free; ++dz)
+        for (long dy = -1; dy <= 1 && free; ++dy)
+          for (long dx = -1; dx <= 1 && free; ++dx)
+          {
+            const long x = c[0] + dx, y = c[1] + dy, z = c[2] + dz;
+            if (x < 0 || y < 0 || z < 0 || x >= nc[0] || y >= nc[1] || z >= nc[2]) continue;
+            for (std::uint32_t k : grid[(z * nc[1] + y) * nc[0] + x])
+              if (norm(placed[k] - p) < placed_r[k] + ri)
+              {
+                free = false;
+                break;
+              }
+          }
+      if (free) break;
+    }
+    std::array<long, 3> c{0, 0, 0};
+    grid[cell_index(p, c)].push_back(static_cast<std::uint32_t>(placed.size()));
+    placed.push_back(p);
+    placed_r.push_back(ri);
     sim.add_particle(p, ri);
   }
   sim.sort_spatially();

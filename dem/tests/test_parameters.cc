@@ -165,7 +165,8 @@ TEST(DemCommandLine, SmallBiaxialRunWritesResultsAndCalibrates)
   {
     const auto m = slurp(out / "calibrated_material.prm");
     EXPECT_NE(m.find("C1"), std::string::npos) << m;
-    EXPECT_TRUE(fs::exists(out / "material_point_prediction.csv"));
+    EXPECT_TRUE(fs::exists(out / "material_point_triaxial.csv"));
+    EXPECT_TRUE(fs::exists(out / "material_point_biaxial.csv"));
     // The stand-alone command on the same CSV.
     ASSERT_EQ(run("calibrate '" + (out / "dem_biaxial.csv").string() + "' '" + (d / "cal").string() + "'",
                   d / "log2"),
