@@ -289,11 +289,12 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve, const Lin
        << "set datafile separator ','\nset datafile commentschars '#'\nset key autotitle columnhead\n"
        << "set multiplot layout 1,2 title 'DEM biaxial test and calibrated hypoplastic material point (Fig. 3.2)'\n"
        << "set xlabel 'axial strain -eps_1'\nset ylabel 'stress ratio sigma_1/sigma_3'\nset grid\n"
+       << "set yrange [0:" << 2.0 * q.peak_stress_ratio + 1.0 << "]\n"
        << "plot 'curve_for_calibration.csv' using (-$1):($4/$5) with lines lw 2 title 'DEM'";
     if (calibration_available())
       gp << ", 'material_point_triaxial.csv' using (-$1):6 with lines lw 2 dt 2 title 'hypoplastic, triaxial', "
             "'material_point_biaxial.csv' using (-$1):6 with lines lw 2 dt 3 title 'hypoplastic, plane strain'";
-    gp << "\nset ylabel 'volumetric strain eps_v (dilation positive)'\n"
+    gp << "\nset autoscale y\nset ylabel 'volumetric strain eps_v (dilation positive)'\n"
        << "plot 'curve_for_calibration.csv' using (-$1):3 with lines lw 2 title 'DEM'";
     if (calibration_available())
       gp << ", 'material_point_triaxial.csv' using (-$1):3 with lines lw 2 dt 2 title 'hypoplastic, triaxial', "

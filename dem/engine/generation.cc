@@ -135,7 +135,9 @@ GenerationResult generate_by_radius_expansion(Simulation<dim>& sim, const Vec<di
   // hold it (the expansion only makes particles heavier). A larger radius
   // gives a larger mass and a longer critical step.
   sim.scale_radii(s_final / s0);
-  sim.set_time_step(g.time_step_safety * sim.critical_time_step(1e-3 * r_min * s_final));
+  // Hertz: the stiffness grows with the overlap; the expansion stages make
+  // overlaps of a few per cent of the radius, so take the step there.
+  sim.set_time_step(g.time_step_safety * sim.critical_time_step(0.05 * r_min * s_final));
   sim.scale_radii(s0 / s_final);
   // Expansion: the radii grow geometrically from s0 to s_final.
   const double growth = std::pow(s_final / s0, 1.0 / g.expansion_stages);
