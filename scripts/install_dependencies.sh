@@ -10,6 +10,7 @@ packages=(
   libcgal-dev             # Delaunay tessellation of the DEM averaging
   gnuplot-nox             # PNG plots
   numdiff ccache
+  python3-matplotlib      # scripts/plot_field.py
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,10 +1,14 @@
 #!/usr/bin/env bash
 # README command 1: install what is missing, build, and run the default job
-# (the element test: triaxial compression with the Table 6.1 parameters).
+# (the biaxial test of section 6.2 on 2 MPI ranks).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/scripts/install_dependencies.sh"
 bash "$root/scripts/build.sh"
 cd "$root"
-./build/apps/cosserat-point run parameters/triaxial_compression.prm
-echo "Results: $root/results/triaxial_compression/ (response.csv, response.png, used_parameters.prm)"
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+ranks=$(( $(nproc) >= 2 ? 2 : 1 ))
+mpirun -np "$ranks" ./build/apps/cosserat parameters/biaxial.prm
+/usr/bin/python3 scripts/plot_field.py results/biaxial/solution.pvd --field omega \
+  -o results/biaxial/omega.png || echo "(no omega.png: python3-matplotlib missing)"
+echo "Results: $root/results/biaxial/ — open solution.pvd in ParaView; response.png shows the curves"

@@ -63,8 +63,17 @@ std::string deal_ii_message_of(const std::exception& e)
 {
   if (dynamic_cast<const SolverControl::NoConvergence*>(&e))
     return "no convergence";
-  const std::string w = e.what();
-  return w.substr(0, std::min<std::size_t>(w.size(), 200));
+  if (const auto* d = dynamic_cast<const ExceptionBase*>(&e))
+  {
+    std::ostringstream s;
+    d->print_info(s);
+    std::string text = s.str();
+    for (char& c : text)
+      if (c == '\n')
+        c = ' ';
+    return text.substr(0, std::min<std::size_t>(text.size(), 160));
+  }
+  return e.what();
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0)
@@ -241,7 +250,8 @@ CosseratSolver::AssemblyStatus CosseratSolver::assemble(bool with_matrix)
       element::strain_matrix(fe_values, q, mean_grad, settings.discretization.bbar, B);
       const material::StrainIncrement dE = element::strain_increment(B, du);
       material::Tangent K;
-      const auto result = law.integrate(data[q]->committed, dE, data[q]->trial, &K);
+      const auto result =
+          law.integrate(data[q]->committed, dE, data[q]->trial, with_matrix ? &K : nullptr);
       if (!result.ok())
       {
         if (status.material_ok || result.suggested_step_factor < status.material_factor)
@@ -436,36 +446,59 @@ NewtonOutcome CosseratSolver::solve_step(double lambda_old, double lambda_new)
     predicted.add((lambda_new - lambda_old) / previous_increment_lambda, previous_increment);
     solution = predicted;
   }
-  double previous_force = 1e300;
-  for (unsigned int it = 0; it <= np.max_iterations; ++it)
+  // Newton with backtracking: when a full correction (after the first
+  // iteration) increases the residual, the correction is halved, up to
+  // four times, before the next linear solve.
+  TrilinosWrappers::MPI::Vector base(locally_owned, comm), correction_vector(locally_owned, comm);
+  double previous_measure = 1e300, alpha = 1.0;
+  unsigned int backtracks = 0, solves = 0;
+  for (unsigned int it = 0; it <= np.max_iterations + 4; ++it)
   {
-    make_constraints(lambda_new, it == 0);
+    make_constraints(lambda_new, solves == 0);
     const AssemblyStatus status = assemble(true);
+    double force = 1e300, moment = 1e300;
+    if (status.material_ok)
+      residual_norms(force, moment);
+    const double measure = force + moment;
+    const bool finite = status.material_ok && std::isfinite(measure);
+    // backtrack when the last correction made things worse
+    if (solves > 1 && (!finite || measure > previous_measure) && backtracks < 4)
+    {
+      ++backtracks;
+      alpha *= 0.5;
+      pcout << "      line search: residual " << std::scientific << std::setprecision(3)
+            << (finite ? measure : NAN) << " > " << previous_measure << ", step "
+            << std::defaultfloat << alpha << "\n";
+      TrilinosWrappers::MPI::Vector trial(locally_owned, comm);
+      trial = base;
+      trial.add(alpha, correction_vector);
+      solution = trial;
+      continue;
+    }
     if (!status.material_ok)
     {
       out.material_factor = status.material_factor;
       out.reason = std::string("material point failed: ") + status.reason;
-      out.iterations = it;
+      out.iterations = solves;
       return out;
     }
-    double force = 0, moment = 0;
-    residual_norms(force, moment);
     out.force_residual = force;
     out.moment_residual = moment;
     out.force_history.push_back(force);
-    out.iterations = it;
-    pcout << "      iteration " << std::setw(2) << it << "  force residual "
+    out.iterations = solves;
+    pcout << "      iteration " << std::setw(2) << solves << "  force residual "
           << std::scientific << std::setprecision(3) << force << "  moment residual " << moment
           << std::defaultfloat << std::flush;
-    if (!std::isfinite(force) || !std::isfinite(moment))
+    if (!finite)
     {
       pcout << "\n";
       out.reason = "the residual is not finite";
       return out;
     }
-    if (it > 0)
+    if (solves > 0)
     {
-      const double correction = update.l2_norm() / std::max(step_increment_norm, 1e-300);
+      const double correction =
+          alpha * update.l2_norm() / std::max(step_increment_norm, 1e-300);
       pcout << "  correction " << std::scientific << std::setprecision(3) << correction
             << std::defaultfloat;
       if (force <= np.force_tolerance && moment <= np.moment_tolerance &&
@@ -475,20 +508,20 @@ NewtonOutcome CosseratSolver::solve_step(double lambda_old, double lambda_new)
         out.converged = true;
         return out;
       }
-      if (it >= 3 && force > 10.0 * previous_force && force > 1e-3)
+      if (backtracks >= 4 && measure > previous_measure)
       {
         pcout << "\n";
-        out.reason = "Newton diverges";
+        out.reason = "Newton diverges (the line search found no decrease)";
         return out;
       }
     }
     pcout << "\n";
-    if (it == np.max_iterations)
+    if (solves == np.max_iterations)
       break;
-    previous_force = it > 0 ? force : previous_force;
+    previous_measure = measure;
     try
     {
-      const unsigned int linear_iterations = solve_linear(it == 0);
+      const unsigned int linear_iterations = solve_linear(solves == 0);
       if (settings.linear.type == "amg")
         pcout << "      (GMRES: " << linear_iterations << " iterations)\n";
     }
@@ -497,8 +530,13 @@ NewtonOutcome CosseratSolver::solve_step(double lambda_old, double lambda_new)
       out.reason = "the linear solver failed (" + deal_ii_message_of(e) + ")";
       return out;
     }
+    ++solves;
+    alpha = 1.0;
+    backtracks = 0;
+    base = solution;
+    correction_vector = update;
     TrilinosWrappers::MPI::Vector owned(locally_owned, comm);
-    owned = solution;
+    owned = base;
     owned += update;
     solution = owned;
     TrilinosWrappers::MPI::Vector increment(locally_owned, comm);
@@ -595,22 +633,29 @@ std::vector<material::State> CosseratSolver::local_states() const
   return states;
 }
 
-std::pair<double, double>
-CosseratSolver::max_rotation_inside_outside(const Point<2>& lower, const Point<2>& upper) const
+std::vector<CosseratSolver::CellSummary> CosseratSolver::cell_summaries() const
 {
-  double in = 0, out = 0;
+  std::vector<CellSummary> out;
   std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
   for (const auto& cell : dof_handler.active_cell_iterators())
     if (cell->is_locally_owned())
     {
-      const auto c = cell->center();
-      const bool inside = c[0] > lower[0] && c[0] < upper[0] && c[1] > lower[1] && c[1] < upper[1];
+      CellSummary c{cell->center(), cell->material_id(), 0.0, 0.0};
+      const auto data = history.get_data(cell);
+      for (const auto& p : data)
+        c.deviatoric_strain += p->committed.accumulated_deviatoric_strain / data.size();
       cell->get_dof_indices(dofs);
+      unsigned int n = 0;
       for (unsigned int k = 0; k < dofs.size(); ++k)
         if (fe.system_to_component_index(k).first == 2)
-          (inside ? in : out) = std::max(inside ? in : out, std::abs(committed[dofs[k]]));
+        {
+          c.abs_omega += std::abs(committed[dofs[k]]);
+          ++n;
+        }
+      c.abs_omega /= n;
+      out.push_back(c);
     }
-  return {Utilities::MPI::max(in, comm), Utilities::MPI::max(out, comm)};
+  return out;
 }
 
 void CosseratSolver::write_fields(unsigned int step, double lambda)

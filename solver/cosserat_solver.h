@@ -96,9 +96,16 @@ public:
   dealii::types::global_dof_index n_dofs() const;
   unsigned int n_cells() const;
 
-  /// Maximum over the cells in / outside a box of |omega| (for tests).
-  std::pair<double, double> max_rotation_inside_outside(const dealii::Point<2>& lower,
-                                                        const dealii::Point<2>& upper) const;
+  /// Per locally owned cell: centre, material id, mean accumulated
+  /// deviatoric strain and mean |omega| of the committed state.
+  struct CellSummary
+  {
+    dealii::Point<2> center;
+    unsigned int material_id;
+    double deviatoric_strain;
+    double abs_omega;
+  };
+  std::vector<CellSummary> cell_summaries() const;
 
 private:
   struct AssemblyStatus

@@ -35,10 +35,10 @@ void NewtonParameters::declare_parameters(ParameterHandler& prm)
   prm.enter_subsection("Newton");
   prm.declare_entry("Maximum iterations", "15", Patterns::Integer(1, 100),
                     "Newton iterations before the increment is cut [-].");
-  prm.declare_entry("Force tolerance", "1e-8", Patterns::Double(),
+  prm.declare_entry("Force tolerance", "1e-6", Patterns::Double(),
                     "Force residual relative to the norm of the internal forces "
                     "(reactions included) [-], in (0, 1).");
-  prm.declare_entry("Moment tolerance", "1e-8", Patterns::Double(),
+  prm.declare_entry("Moment tolerance", "1e-6", Patterns::Double(),
                     "Moment residual relative to the internal moments plus l times the "
                     "force scale [-], in (0, 1).");
   prm.declare_entry("Correction tolerance", "1e-4", Patterns::Double(),

@@ -25,8 +25,8 @@ struct DiscretizationParameters
 struct NewtonParameters
 {
   unsigned int max_iterations = 15;
-  double force_tolerance = 1e-8;
-  double moment_tolerance = 1e-8;
+  double force_tolerance = 1e-6;
+  double moment_tolerance = 1e-6;
   double correction_tolerance = 1e-4;
   static void declare_parameters(dealii::ParameterHandler& prm);
   void parse_parameters(dealii::ParameterHandler& prm);

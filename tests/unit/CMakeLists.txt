@@ -17,6 +17,7 @@ gtest_discover_tests(point_tests DISCOVERY_TIMEOUT 60)
 find_package(GTest REQUIRED)
 add_executable(fe_tests test_fe.cc)
 target_link_libraries(fe_tests cosserat_fe cosserat_point GTest::gtest)
+target_compile_definitions(fe_tests PRIVATE COSSERAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 cosserat_setup_target(fe_tests)
 gtest_discover_tests(fe_tests DISCOVERY_TIMEOUT 120
   PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")

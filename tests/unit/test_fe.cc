@@ -241,10 +241,12 @@ TEST(FiniteElement, NewtonConvergesQuadraticallyOnASmallBiaxialMesh)
 {
   ParameterHandler prm;
   solver::declare_application_parameters(prm);
-  const std::string file = ::testing::TempDir() + "/small_biaxial.prm";
-  std::ofstream(file) << "set Problem = biaxial\n";
-  auto app = solver::read_application(
-      prm, file, {"Biaxial test/Mesh size=2.5", "Linear solver/Direct solver=Amesos_Klu"});
+  const std::string file = std::string(COSSERAT_SOURCE_DIR) + "/parameters/biaxial.prm";
+  auto app = solver::read_application(prm, file,
+                                      {"Biaxial test/Mesh size=2.5", "Linear solver/Type=direct",
+                                       "Linear solver/Direct solver=Amesos_Klu",
+                                       "Newton/Force tolerance=1e-10",
+                                       "Newton/Moment tolerance=1e-10"});
   solver::CosseratSolver fe(MPI_COMM_WORLD, app.settings, *app.problem);
   fe.setup();
   double lambda = 0;
@@ -265,6 +267,69 @@ TEST(FiniteElement, NewtonConvergesQuadraticallyOnASmallBiaxialMesh)
       }
   }
   EXPECT_GE(checked, 10u);
+}
+
+TEST(FiniteElement, BiaxialTestLocalizesInABandFromTheSoftZone)
+{
+  ParameterHandler prm;
+  solver::declare_application_parameters(prm);
+  // the shipped input (Table 6.1 materials, l = 1 mm) on a coarser mesh
+  const std::string file = std::string(COSSERAT_SOURCE_DIR) + "/parameters/biaxial.prm";
+  auto app = solver::read_application(prm, file,
+                                      {"Biaxial test/Mesh size=1.25", "Linear solver/Type=amg",
+                                       "Biaxial test/Axial strain=-0.1"});
+  solver::CosseratSolver fe(MPI_COMM_WORLD, app.settings, *app.problem);
+  fe.setup();
+  double lambda = 0, increment = 0.01;
+  while (lambda < 1.0 - 1e-12)
+  {
+    increment = std::min(increment, 1.0 - lambda);
+    const auto out = fe.solve_step(lambda, lambda + increment);
+    if (!out.converged)
+    {
+      fe.revert();
+      increment *= 0.25;
+      ASSERT_GT(increment, 1e-4) << out.reason;
+      continue;
+    }
+    fe.commit();
+    lambda += increment;
+  }
+  // past the peak (about 4.5 %): the band is the set of cells whose
+  // accumulated deviatoric strain is 1.5 times the median
+  const auto cells = fe.cell_summaries();
+  std::vector<double> strains;
+  for (const auto& c : cells)
+    strains.push_back(c.deviatoric_strain);
+  std::nth_element(strains.begin(), strains.begin() + strains.size() / 2, strains.end());
+  const double mean = strains[strains.size() / 2]; // the median
+  double max_dev = 0;
+  for (const auto& c : cells)
+    max_dev = std::max(max_dev, c.deviatoric_strain);
+  std::cout << "accumulated deviatoric strain: median " << mean << ", max " << max_dev << "\n";
+  double omega_in = 0, omega_out = 0, near_soft_zone = 0;
+  unsigned int in = 0;
+  for (const auto& c : cells)
+    if (c.deviatoric_strain > 1.5 * mean)
+    {
+      ++in;
+      omega_in += c.abs_omega;
+      // next to the soft zone (0..12.5 x 10..22.5 mm)
+      if (c.center[0] < 12.5 + 2.5 && c.center[1] > 10 - 2.5 && c.center[1] < 22.5 + 2.5)
+        ++near_soft_zone;
+    }
+    else
+      omega_out += c.abs_omega;
+  ASSERT_GT(in, 0u);
+  omega_in /= in;
+  omega_out /= (cells.size() - in);
+  const double fraction = double(in) / cells.size();
+  EXPECT_GT(fraction, 0.02);
+  EXPECT_LT(fraction, 0.45);      // a band, not the whole specimen
+  EXPECT_GT(omega_in, 3.0 * omega_out);
+  EXPECT_GT(near_soft_zone, 0.0); // the band starts at the soft zone
+  std::cout << "band: " << in << " of " << cells.size() << " cells, mean |omega| " << omega_in
+            << " inside, " << omega_out << " outside\n";
 }
 
 TEST(FiniteElement, BadInputNamesTheEntryAndTheFile)
