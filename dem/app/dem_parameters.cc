@@ -91,6 +91,10 @@ void declare_run_parameters(ParameterHandler& prm)
   prm.declare_entry("Stress tolerance", "0.01", Double(0),
                     "Isotropic stage ends at this relative stress error [-]");
   prm.declare_entry("Maximum isotropic steps", "200000", Integer(1), "Step limit of the isotropic stage [-]");
+  prm.declare_entry("Boundary ball force", "seed", Selection("seed|tributary area"),
+                    "Stress boundary: seed = F = P pi r^2 (3D), P 2r (2D) on the balls whose contacts "
+                    "all lie in their inner half (eq. 2.15); tributary area = the outermost ball over "
+                    "each half-diameter tile of the side carries P times the tile area");
   prm.declare_entry("Strain rate", "5", Double(0),
                     "Axial strain rate (biaxial) or shear strain rate (simple shear) [1/s]");
   prm.declare_entry("Final strain", "0.1", Double(0, 1), "Final axial or shear strain, magnitude [-]");
@@ -226,6 +230,7 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   e.stress_tolerance = prm.get_double("Stress tolerance");
   e.max_isotropic_steps = static_cast<unsigned int>(prm.get_integer("Maximum isotropic steps"));
   e.strain_rate = prm.get_double("Strain rate");
+  e.boundary_force = prm.get("Boundary ball force") == "seed" ? BoundaryForce::seed : BoundaryForce::tributary_area;
   e.final_strain = prm.get_double("Final strain");
   if (r.test != TestKind::free_motion)
   {

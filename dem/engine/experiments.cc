@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iomanip>
 #include <sstream>
+#include <unordered_map>
 
 namespace cosserat::dem
 {
@@ -239,7 +240,124 @@ std::vector<int> find_boundary_balls(const Simulation<dim>& sim)
     if (sim.x[i][0] > centre && hi[i] <= tol) side[i] = 1; // nothing touches its outer half
     else if (sim.x[i][0] < centre && lo[i] >= -tol) side[i] = -1;
   }
+  // Rattlers inside the sample also have all their contacts on one side;
+  // keep only balls that no other ball shadows on the way out along x.
+  double r_max = 0;
+  for (double r : sim.r) r_max = std::max(r_max, r);
+  const double bin = 2 * r_max;
+  Vec<dim> tlo;
+  for (int d = 1; d < dim; ++d) tlo[d] = 1e300;
+  for (const auto& x : sim.x)
+    for (int d = 1; d < dim; ++d) tlo[d] = std::min(tlo[d], x[d]);
+  auto key = [&](long a, long b) { return a * 1000003L + b; };
+  auto bin_of = [&](const Vec<dim>& x, int d) { return static_cast<long>(std::floor((x[d] - tlo[d]) / bin)); };
+  std::unordered_map<long, std::vector<std::uint32_t>> bins;
+  for (std::size_t i = 0; i < n; ++i)
+    bins[key(bin_of(sim.x[i], 1), dim == 3 ? bin_of(sim.x[i], 2) : 0)].push_back(static_cast<std::uint32_t>(i));
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    if (side[i] == 0) continue;
+    const long b1 = bin_of(sim.x[i], 1), b2 = dim == 3 ? bin_of(sim.x[i], 2) : 0;
+    bool shadowed = false;
+    for (long d1 = -1; d1 <= 1 && !shadowed; ++d1)
+      for (long d2 = (dim == 3 ? -1 : 0); d2 <= (dim == 3 ? 1 : 0) && !shadowed; ++d2)
+      {
+        const auto it = bins.find(key(b1 + d1, b2 + d2));
+        if (it == bins.end()) continue;
+        for (std::uint32_t j : it->second)
+        {
+          if (j == i || side[i] * (sim.x[j][0] - sim.x[i][0]) <= 0) continue;
+          double t2 = 0;
+          for (int d = 1; d < dim; ++d) t2 += (sim.x[j][d] - sim.x[i][d]) * (sim.x[j][d] - sim.x[i][d]);
+          const double reach = 0.5 * (sim.r[i] + sim.r[j]);
+          if (t2 < reach * reach)
+          {
+            shadowed = true;
+            break;
+          }
+        }
+      }
+    if (shadowed) side[i] = 0;
+  }
   return side;
+}
+
+template <int dim>
+std::vector<double> tributary_boundary_forces(const Simulation<dim>& sim, double pressure,
+                                              double axial_lo, double axial_hi)
+{
+  const std::size_t n = sim.n_particles();
+  std::vector<double> f(n, 0.0);
+  if (n == 0) return f;
+  double d_mean = 0, centre = 0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    d_mean += 2 * sim.r[i];
+    centre += sim.x[i][0];
+  }
+  d_mean /= n;
+  centre /= n;
+  constexpr int a = dim - 1;
+  // Strips (2D) or tiles (3D) of the side, about half a diameter wide.
+  const double h = 0.5 * d_mean;
+  const long na = std::max(1L, static_cast<long>(std::ceil((axial_hi - axial_lo) / h)));
+  const double ha = (axial_hi - axial_lo) / na;
+  double ylo = 0, yhi = 0;
+  long ny = 1;
+  double hy = 1.0; // 2D: unit thickness
+  if constexpr (dim == 3)
+  {
+    ylo = 1e300;
+    yhi = -1e300;
+    for (const auto& x : sim.x)
+    {
+      ylo = std::min(ylo, x[1]);
+      yhi = std::max(yhi, x[1]);
+    }
+    ny = std::max(1L, static_cast<long>(std::ceil((yhi - ylo) / h)));
+    hy = (yhi - ylo) / ny;
+  }
+  for (int s : {1, -1})
+  {
+    // The outermost ball over each tile carries the pressure on that tile.
+    std::vector<long> owner(na * ny, -1);
+    std::vector<double> reach(na * ny, -1e300);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      if (s * (sim.x[i][0] - centre) <= 0) continue;
+      const double out = s * sim.x[i][0] + sim.r[i];
+      const long a0 = std::max(0L, static_cast<long>(std::floor((sim.x[i][a] - sim.r[i] - axial_lo) / ha)));
+      const long a1 = std::min(na - 1, static_cast<long>(std::floor((sim.x[i][a] + sim.r[i] - axial_lo) / ha)));
+      long y0 = 0, y1 = 0;
+      if constexpr (dim == 3)
+      {
+        y0 = std::max(0L, static_cast<long>(std::floor((sim.x[i][1] - sim.r[i] - ylo) / hy)));
+        y1 = std::min(ny - 1, static_cast<long>(std::floor((sim.x[i][1] + sim.r[i] - ylo) / hy)));
+      }
+      for (long ia = a0; ia <= a1; ++ia)
+        for (long iy = y0; iy <= y1; ++iy)
+        {
+          // Only tiles whose centre the ball covers across the side.
+          const double ca = axial_lo + (ia + 0.5) * ha;
+          double t2 = (ca - sim.x[i][a]) * (ca - sim.x[i][a]);
+          if constexpr (dim == 3)
+          {
+            const double cy = ylo + (iy + 0.5) * hy;
+            t2 += (cy - sim.x[i][1]) * (cy - sim.x[i][1]);
+          }
+          if (t2 > sim.r[i] * sim.r[i]) continue;
+          const long k = ia * ny + iy;
+          if (out > reach[k])
+          {
+            reach[k] = out;
+            owner[k] = static_cast<long>(i);
+          }
+        }
+    }
+    for (long k = 0; k < na * ny; ++k)
+      if (owner[k] >= 0) f[owner[k]] -= s * pressure * ha * hy;
+  }
+  return f;
 }
 
 template <int dim>
@@ -297,9 +415,30 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
     if (obs.row) obs.row(row);
   };
   (void)w0;
+  auto apply_boundary_forces = [&]() {
+    if (p.boundary_force == BoundaryForce::tributary_area)
+    {
+      const auto f = tributary_boundary_forces(sim, p.confining_stress, box.lo(a), box.hi(a));
+      for (std::size_t i = 0; i < sim.n_particles(); ++i)
+      {
+        sim.external_force[i] = Vec<dim>{};
+        sim.external_force[i][0] = f[i];
+      }
+      return;
+    }
+    const auto side = find_boundary_balls(sim);
+    for (std::size_t i = 0; i < sim.n_particles(); ++i)
+    {
+      const double load = dim == 3 ? p.confining_stress * M_PI * sim.r[i] * sim.r[i]
+                                   : p.confining_stress * 2 * sim.r[i]; // eq. 2.15
+      sim.external_force[i] = Vec<dim>{};
+      sim.external_force[i][0] = -side[i] * load;
+    }
+  };
   // Axial loading: the lower wall is fixed, the upper one moves at constant speed.
   sim.walls[2 * a].velocity = Vec<dim>{};
   sim.walls[2 * a + 1].velocity = (p.strain_rate * h0) * sim.walls[2 * a + 1].normal;
+  if (balls) apply_boundary_forces();
   record("axial");
   prog.new_stage(sim.step_count);
   const unsigned long long start = sim.step_count;
@@ -308,16 +447,7 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
   for (;;)
   {
     if (balls)
-    {
-      const auto side = find_boundary_balls(sim);
-      for (std::size_t i = 0; i < sim.n_particles(); ++i)
-      {
-        const double load = dim == 3 ? p.confining_stress * M_PI * sim.r[i] * sim.r[i]
-                                     : p.confining_stress * 2 * sim.r[i]; // eq. 2.15
-        sim.external_force[i] = Vec<dim>{};
-        sim.external_force[i][0] = -side[i] * load;
-      }
-    }
+      apply_boundary_forces();
     else
     {
       for (int k : {0, 1}) servo(sim, k, p.confining_stress, box.area(0), p);
@@ -439,6 +569,8 @@ template ExperimentSummary run_simple_shear_test(Simulation<2>&, const Experimen
                                                  const ExperimentObserver<2>&);
 template ExperimentSummary run_simple_shear_test(Simulation<3>&, const ExperimentParameters&,
                                                  const ExperimentObserver<3>&);
+template std::vector<double> tributary_boundary_forces(const Simulation<2>&, double, double, double);
+template std::vector<double> tributary_boundary_forces(const Simulation<3>&, double, double, double);
 template std::vector<int> find_boundary_balls(const Simulation<2>&);
 template std::vector<int> find_boundary_balls(const Simulation<3>&);
 } // namespace cosserat::dem

@@ -26,6 +26,13 @@ enum class LateralBoundary
   boundary_balls ///< forces F = P pi r^2 (3D) or P 2r (2D) on boundary balls (eq. 2.15)
 };
 
+/// Forces on the boundary balls of the stress boundary.
+enum class BoundaryForce
+{
+  seed,          ///< F = P pi r^2 (3D), P 2r (2D) on the balls of find_boundary_balls (eq. 2.15)
+  tributary_area ///< the outermost ball over each tile of the side carries P times the tile area
+};
+
 /// Controls of the tests.
 struct ExperimentParameters
 {
@@ -53,6 +60,7 @@ struct ExperimentParameters
   /// Particle/contact VTU files are written every this much strain (0 = only start and end) [-].
   double snapshot_strain_interval = 0.02;
   LateralBoundary lateral_boundary = LateralBoundary::servo_walls;
+  BoundaryForce boundary_force = BoundaryForce::seed;
   /// Friction between particles during generation and isotropic loading [-].
   double generation_friction = 0.577;
   /// Seconds between progress lines.
@@ -120,9 +128,21 @@ template <int dim>
 ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentParameters& p,
                                         const ExperimentObserver<dim>& observer);
 
-/// Indices of the particles on the lateral boundaries (seed §2.2.2): all
-/// their contact points lie in the inner half towards the sample's centre line
-/// along axis 0. Returns +1/-1 per particle for the high/low side, 0 inside.
+/// Stress boundary by tributary areas: each side (x above or below the
+/// centre) is cut into tiles about half a mean diameter wide between the
+/// axial walls at @p axial_lo and @p axial_hi (3D: also across the depth);
+/// the outermost ball covering a tile's centre carries @p pressure times the
+/// tile area, so the loads sum to the pressure times the side area.
+/// Returns the x force per particle [N].
+template <int dim>
+std::vector<double> tributary_boundary_forces(const Simulation<dim>& sim, double pressure,
+                                              double axial_lo, double axial_hi);
+
+/// Particles on the lateral boundaries (seed §2.2.2): all their contact
+/// points lie in the inner half towards the sample's centre line along axis
+/// 0, and (so that rattlers inside are not loaded) no other particle lies
+/// further out within half their radii sum across. Returns +1/-1 per particle
+/// for the high/low side, 0 inside.
 template <int dim>
 std::vector<int> find_boundary_balls(const Simulation<dim>& sim);
 } // namespace cosserat::dem

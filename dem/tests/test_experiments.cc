@@ -123,15 +123,41 @@ TEST(DemExperiments, StressBoundaryBallsCarryTheLateralLoad)
   const double height = sim.walls[3].point[1] - sim.walls[2].point[1];
   EXPECT_GT(n_right, 5);
   EXPECT_GT(n_left, 5);
-  // The boundary balls cover most of each side (eq. 2.15 leaves the gaps
-  // between them unloaded), and the CSV reports the load they carry.
-  EXPECT_GT(right / (p.confining_stress * height), 0.4);
-  EXPECT_LT(right / (p.confining_stress * height), 1.3);
-  EXPECT_GT(left / (p.confining_stress * height), 0.4);
-  EXPECT_LT(left / (p.confining_stress * height), 1.3);
+  // Eq. 2.15 loads only the exposed balls, which leave gaps along a side:
+  // they carry a part of P times the side, and the CSV reports that part.
+  for (double load : {left, right})
+  {
+    EXPECT_GT(load / (p.confining_stress * height), 0.2);
+    EXPECT_LT(load / (p.confining_stress * height), 1.0);
+  }
   EXPECT_NEAR(rows.back().sigma_lateral / (-0.5 * (left + right) / height), 1.0, 0.1);
   // The axial stress rises above the confining pressure.
   EXPECT_LT(rows.back().sigma_axial, -1.2e6);
+}
+
+TEST(DemExperiments, TributaryStressBoundaryCarriesThePressure)
+{
+  Simulation<2> sim(stiff_contacts());
+  sim.set_threads(1);
+  std::vector<TestRow> rows;
+  ExperimentObserver<2> obs;
+  obs.row = [&](const TestRow& r) { rows.push_back(r); };
+  auto p = small_test(300);
+  p.lateral_boundary = LateralBoundary::boundary_balls;
+  p.boundary_force = BoundaryForce::tributary_area;
+  p.final_strain = 0.02;
+  run_biaxial_test<2>(sim, p, obs);
+  ASSERT_GE(rows.size(), 15u);
+  for (const auto& r : rows) EXPECT_NEAR(r.sigma_lateral / -1e6, 1.0, 1e-3);
+  // Each side's forces sum to P times the height, pointing inwards.
+  const double height = sim.walls[3].point[1] - sim.walls[2].point[1];
+  const auto f = tributary_boundary_forces<2>(sim, p.confining_stress, sim.walls[2].point[1],
+                                              sim.walls[3].point[1]);
+  double in_from_left = 0, in_from_right = 0;
+  for (double fi : f) (fi > 0 ? in_from_left : in_from_right) += fi;
+  EXPECT_NEAR(in_from_left / (p.confining_stress * height), 1.0, 1e-9);
+  EXPECT_NEAR(-in_from_right / (p.confining_stress * height), 1.0, 1e-9);
+  EXPECT_LT(rows.back().sigma_axial, -1.3e6);
 }
 
 TEST(DemExperiments, SimpleShearWithRotatingWalls)
