@@ -36,6 +36,8 @@ if(TARGET cosserat_material AND TARGET cosserat_point)
   target_compile_definitions(cosserat_dem_app PUBLIC COSSERAT_DEM_WITH_MATERIAL=1)
 endif()
 deal_ii_setup_target(cosserat_dem_app)
+# Vec<dim>{{x, y}} initialises std::array members with single braces.
+target_compile_options(cosserat_dem_app PRIVATE -Wno-missing-braces)
 
 add_executable(cosserat-dem app/cosserat_dem.cc)
 target_link_libraries(cosserat-dem cosserat_dem_app)
@@ -52,6 +54,7 @@ if(COSSERAT_BUILD_TESTS)
     tests/test_parameters.cc)
   target_link_libraries(dem_tests cosserat_dem_app GTest::gtest_main)
   deal_ii_setup_target(dem_tests)
+  target_compile_options(dem_tests PRIVATE -Wno-missing-braces)
   target_compile_definitions(dem_tests PRIVATE
     COSSERAT_DEM_PARAMETER_DIR="${COSSERAT_ROOT}/parameters"
     COSSERAT_DEM_EXECUTABLE="$<TARGET_FILE:cosserat-dem>")

@@ -369,7 +369,7 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
   prepare_sample(sim, p, obs, summary, prog);
   Box<dim> box{sim};
   constexpr int a = Box<dim>::axial;
-  const double h0 = box.extent(a), w0 = box.extent(0);
+  const double h0 = box.extent(a);
   const bool balls = p.lateral_boundary == LateralBoundary::boundary_balls;
   if (balls) sim.walls[0].active = sim.walls[1].active = false;
   // Sample width from the outermost particles (stress boundary) or the walls.
@@ -414,7 +414,6 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
     row.pore_ratio = volume / solid - 1.0;
     if (obs.row) obs.row(row);
   };
-  (void)w0;
   auto apply_boundary_forces = [&]() {
     if (p.boundary_force == BoundaryForce::tributary_area)
     {

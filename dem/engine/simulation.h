@@ -177,10 +177,9 @@ public:
   std::vector<double> r, m, inertia;
   /// External force per particle, added each step [N] (stress boundaries).
   std::vector<V> external_force;
-  /// Particles with fixed_velocity[i] are not integrated (kept at their velocity).
+  /// Particles with fixed[i] set are not integrated: they keep the velocity
+  /// and spin the caller gives them (prescribed motion).
   std::vector<char> fixed;
-  /// Contacts per particle after the last force evaluation.
-  std::vector<unsigned int> coordination;
   std::vector<Wall<dim>> walls;
 
   ContactParameters contact;
@@ -248,12 +247,9 @@ private:
   std::vector<ContactHistory<dim>> wall_history;
   std::vector<V> wall_contact_force;
   std::vector<double> wall_normal_force;
-  std::vector<V> wall_point_at_build;
-  std::vector<V> wall_normal_at_build;
   // Per-thread buffers.
   std::vector<std::vector<V>> thread_f;
   std::vector<std::vector<S>> thread_t;
-  std::vector<std::vector<unsigned int>> thread_coordination;
   V limit_lo{}, limit_hi{};
   bool has_limits = false;
 };

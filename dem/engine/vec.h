@@ -83,7 +83,7 @@ inline double norm(const Vec<dim>& a)
 
 inline Vec<3> cross(const Vec<3>& a, const Vec<3>& b)
 {
-  return {{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}};
+  return {{{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}}};
 }
 
 /// Rotational quantity (spin, torque, rotational spring) of a dimension.
@@ -91,11 +91,11 @@ template <int dim>
 using Spin = std::conditional_t<dim == 2, double, Vec<3>>;
 
 /// n x w: in 2D w is the out-of-plane component.
-inline Vec<2> cross(const Vec<2>& n, double w) { return {{n[1] * w, -n[0] * w}}; }
+inline Vec<2> cross(const Vec<2>& n, double w) { return {{{n[1] * w, -n[0] * w}}}; }
 /// l x f: the out-of-plane component in 2D.
 inline double cross(const Vec<2>& l, const Vec<2>& f) { return l[0] * f[1] - l[1] * f[0]; }
 /// w x r for a 2D spin w.
-inline Vec<2> cross(double w, const Vec<2>& r) { return {{-w * r[1], w * r[0]}}; }
+inline Vec<2> cross(double w, const Vec<2>& r) { return {{{-w * r[1], w * r[0]}}}; }
 
 /// Component of a spin along a direction: zero in 2D (spins are normal to the plane).
 inline double spin_along(const Vec<2>&, double) { return 0.0; }

@@ -208,6 +208,32 @@ TEST(DemExperiments, BiaxialTestIn3DWithPlaneStrainWalls)
   EXPECT_LT(rows.back().sigma_axial, rows.back().sigma_lateral);
 }
 
+TEST(DemExperiments, SimpleShearIn3D)
+{
+  auto c = stiff_contacts();
+  c.normal_stiffness = 5e5;
+  c.wall_friction = 0.5;
+  Simulation<3> sim(c);
+  sim.set_threads(2);
+  std::vector<TestRow> rows;
+  ExperimentObserver<3> obs;
+  obs.row = [&](const TestRow& r) { rows.push_back(r); };
+  auto p = small_test(400);
+  p.generation.pore_ratio = 0.67;
+  p.depth_in_diameters = 3;
+  p.aspect_ratio = 0.5;
+  p.confining_stress = 1e5;
+  p.strain_rate = 5.0;
+  p.final_strain = 0.02;
+  run_simple_shear_test<3>(sim, p, obs);
+  ASSERT_GE(rows.size(), 15u);
+  // Side walls turned about the y axis by atan(gamma): normal (cos, 0, -sin).
+  EXPECT_NEAR(sim.walls[0].normal[2], -std::sin(std::atan(0.02)), 1e-4);
+  EXPECT_NEAR(sim.walls[0].normal[1], 0.0, 1e-12);
+  EXPECT_NEAR(rows.back().sigma_axial / -1e5, 1.0, 0.3);
+  EXPECT_GT(rows.back().tau, 0.0);
+}
+
 TEST(DemCalibrationLink, ExtractsTable31QuantitiesFromACurve)
 {
   // Piecewise-linear curve: deviator E e up to 0.5 %, hardening to the peak
