@@ -7,6 +7,7 @@
 #include <deal.II/base/patterns.h>
 #include <deal.II/grid/grid_generator.h>
 
+#include <array>
 #include <cmath>
 #include <sstream>
 
@@ -98,12 +99,13 @@ public:
                       "such that width/h is even (the middle bottom node is fixed)");
   }
 
-  void make_grid(dealii::parallel::distributed::Triangulation<2>& tria) const override
+  /// Cells per direction of the coarse mesh and the number of global
+  /// refinements: halving while both counts are even keeps the number of
+  /// p4est trees small.
+  std::array<unsigned int, 3> coarse_layout() const
   {
     unsigned int nx = static_cast<unsigned int>(std::lround(W / h));
     unsigned int ny = static_cast<unsigned int>(std::lround(H / h));
-    // coarse mesh plus global refinement keeps the number of p4est trees
-    // small; material ids are set on the fine cells
     unsigned int refinements = 0;
     while (refinements < 4 && nx % 2 == 0 && ny % 2 == 0)
     {
@@ -111,16 +113,24 @@ public:
       ny /= 2;
       ++refinements;
     }
-    dealii::GridGenerator::subdivided_hyper_rectangle(tria, {nx, ny}, dealii::Point<2>(0, 0),
+    return {nx, ny, refinements};
+  }
+
+  void make_coarse_grid(dealii::parallel::distributed::Triangulation<2>& tria) const override
+  {
+    const auto layout = coarse_layout();
+    dealii::GridGenerator::subdivided_hyper_rectangle(tria, {layout[0], layout[1]},
+                                                      dealii::Point<2>(0, 0),
                                                       dealii::Point<2>(W, H), true);
-    tria.refine_global(refinements);
-    for (const auto& cell : tria.active_cell_iterators())
-    {
-      const auto c = cell->center();
-      const bool soft = soft_size > 0 && c[0] > soft_x && c[0] < soft_x + soft_size &&
-                        c[1] > soft_y && c[1] < soft_y + soft_size;
-      cell->set_material_id(soft ? 1 : 0);
-    }
+  }
+
+  unsigned int n_global_refinements() const override { return coarse_layout()[2]; }
+
+  unsigned int material_id(const dealii::Point<2>& c) const override
+  {
+    const bool soft = soft_size > 0 && c[0] > soft_x && c[0] < soft_x + soft_size &&
+                      c[1] > soft_y && c[1] < soft_y + soft_size;
+    return soft ? 1 : 0;
   }
 
   std::vector<std::string> material_sections() const override

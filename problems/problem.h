@@ -43,6 +43,24 @@ struct DirichletCondition
   std::function<double(const dealii::Point<2>&, double lambda)> value;
 };
 
+/// All DoFs of one component on a boundary move together (one master DoF):
+/// with a pressure on the same boundary, a rigid plate under a constant
+/// normal force.
+struct TieCondition
+{
+  dealii::types::boundary_id boundary_id = 0;
+  unsigned int component = u2;
+};
+
+/// Periodicity between two opposite boundaries (direction 0: x, 1: y):
+/// u_c(second) = u_c(first) + offset(lambda, c), e.g. a macroscopic shear.
+struct PeriodicCondition
+{
+  dealii::types::boundary_id first = 0, second = 1;
+  unsigned int direction = 0;
+  std::function<double(double lambda, unsigned int component)> offset;
+};
+
 /// A normal pressure (positive = compression) on a boundary [kPa].
 struct PressureCondition
 {
@@ -73,8 +91,16 @@ public:
   /// Parse them; throw InputError naming the entry on bad values.
   virtual void parse_parameters(dealii::ParameterHandler& prm) = 0;
 
-  /// Mesh with boundary ids and material ids (index into material_sections()).
-  virtual void make_grid(dealii::parallel::distributed::Triangulation<2>& tria) const = 0;
+  /// Coarse mesh with boundary ids; the solver then adds the periodicity and
+  /// refines it n_global_refinements() times.
+  virtual void make_coarse_grid(dealii::parallel::distributed::Triangulation<2>& tria) const = 0;
+  virtual unsigned int n_global_refinements() const { return 0; }
+  /// Material id (index into material_sections()) of the cell with this centre.
+  virtual unsigned int material_id(const dealii::Point<2>& cell_center) const
+  {
+    (void)cell_center;
+    return 0;
+  }
   /// Names of the parameter-file material sections, by material id.
   virtual std::vector<std::string> material_sections() const = 0;
   /// Stress state at the start, before any load (eq. 5.14 needs one).
@@ -83,6 +109,8 @@ public:
 
   virtual std::vector<DirichletCondition> dirichlet_conditions() const = 0;
   virtual std::vector<PressureCondition> pressure_conditions() const = 0;
+  virtual std::vector<TieCondition> tie_conditions() const { return {}; }
+  virtual std::vector<PeriodicCondition> periodic_conditions() const { return {}; }
 
   /// Header and one row of the global-response CSV.
   virtual std::string response_header() const = 0;

@@ -102,7 +102,19 @@ CosseratSolver::~CosseratSolver()
 void CosseratSolver::setup()
 {
   TimerOutput::Scope t(timer, "setup");
-  problem.make_grid(triangulation);
+  problem.make_coarse_grid(triangulation);
+  {
+    // periodicity goes on the coarse mesh, before refinement
+    std::vector<GridTools::PeriodicFacePair<typename Triangulation<2>::cell_iterator>> pairs;
+    for (const auto& pc : problem.periodic_conditions())
+      GridTools::collect_periodic_faces(triangulation, pc.first, pc.second, pc.direction, pairs);
+    if (!pairs.empty())
+      triangulation.add_periodicity(pairs);
+  }
+  triangulation.refine_global(problem.n_global_refinements());
+  for (const auto& cell : triangulation.active_cell_iterators())
+    if (!cell->is_artificial())
+      cell->set_material_id(problem.material_id(cell->center()));
   dof_handler.distribute_dofs(fe);
   locally_owned = dof_handler.locally_owned_dofs();
   DoFTools::extract_locally_relevant_dofs(dof_handler, locally_relevant);
@@ -114,6 +126,17 @@ void CosseratSolver::setup()
   f_int.reinit(locally_owned, comm);
   previous_increment.reinit(locally_owned, comm);
 
+  {
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    for (const auto& cell : dof_handler.active_cell_iterators())
+      if (!cell->is_artificial())
+      {
+        cell->get_dof_indices(dofs);
+        for (unsigned int k = 0; k < dofs.size(); ++k)
+          relevant_component[dofs[k]] = fe.system_to_component_index(k).first;
+      }
+  }
+
   // which owned DoFs are forces (u1, u2) and which moments (omega)
   const std::vector<IndexSet> by_component =
       DoFTools::locally_owned_dofs_per_component(dof_handler);
@@ -121,8 +144,10 @@ void CosseratSolver::setup()
   for (const auto i : by_component[2])
     is_force_dof[locally_owned.index_within_set(i)] = false;
 
+  // the sparsity must hold the couplings of the tie and periodicity lines
+  make_constraints(0.0, false);
   DynamicSparsityPattern dsp(locally_relevant);
-  DoFTools::make_sparsity_pattern(dof_handler, dsp, AffineConstraints<double>(), false);
+  DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
   SparsityTools::distribute_sparsity_pattern(dsp, locally_owned, comm, locally_relevant);
   matrix.reinit(locally_owned, locally_owned, dsp, comm);
 
@@ -196,6 +221,53 @@ void CosseratSolver::make_constraints(double lambda, bool inhomogeneous)
         // the Newton update carries the prescribed increment in its first iteration
         if (inhomogeneous)
           constraints.set_inhomogeneity(dof, value - solution[dof]);
+      }
+  }
+
+  // periodicity u(second) = u(first) + offset(lambda)
+  const auto periodic = problem.periodic_conditions();
+  if (!periodic.empty())
+  {
+    auto component = [&](types::global_dof_index i) {
+      const auto it = relevant_component.find(i);
+      return it == relevant_component.end() ? 0u : static_cast<unsigned int>(it->second);
+    };
+    for (const auto& pc : periodic)
+    {
+      AffineConstraints<double> pairs(locally_relevant);
+      DoFTools::make_periodicity_constraints(dof_handler, pc.first, pc.second, pc.direction,
+                                             pairs);
+      for (const auto& line : pairs.get_lines())
+      {
+        if (constraints.is_constrained(line.index) || line.entries.size() != 1)
+          continue;
+        const types::global_dof_index master = line.entries[0].first;
+        constraints.add_line(line.index);
+        constraints.add_entry(line.index, master, line.entries[0].second);
+        if (inhomogeneous && pc.offset)
+        {
+          // the Newton update makes u_slave - u_master equal to the offset
+          const double current =
+              locally_relevant.is_element(master) ? solution[line.index] - solution[master] : 0.0;
+          constraints.set_inhomogeneity(line.index,
+                                        pc.offset(lambda, component(line.index)) - current);
+        }
+      }
+    }
+  }
+
+  // ties: every DoF of the component on the boundary follows one master
+  for (const auto& tie : problem.tie_conditions())
+  {
+    const IndexSet dofs = DoFTools::extract_boundary_dofs(
+        dof_handler, fe.component_mask(extract[tie.component]), {tie.boundary_id});
+    types::global_dof_index first = dofs.n_elements() ? *dofs.begin() : numbers::invalid_dof_index;
+    const types::global_dof_index master = Utilities::MPI::min(first, comm);
+    for (const auto i : dofs)
+      if (i != master && locally_relevant.is_element(i) && !constraints.is_constrained(i))
+      {
+        constraints.add_line(i);
+        constraints.add_entry(i, master, 1.0);
       }
   }
   constraints.close();
@@ -298,7 +370,7 @@ CosseratSolver::AssemblyStatus CosseratSolver::assemble(bool with_matrix)
           if (cell->face(f)->boundary_id() == pc.boundary_id)
           {
             fe_face.reinit(cell, f);
-            const double p = pc.pressure(0.0);
+            const double p = pc.pressure(current_lambda);
             for (unsigned int q = 0; q < face_quadrature.size(); ++q)
               for (unsigned int k = 0; k < n; ++k)
               {
@@ -433,6 +505,7 @@ NewtonOutcome CosseratSolver::solve_step(double lambda_old, double lambda_new)
 {
   last_lambda_old = lambda_old;
   last_lambda_new = lambda_new;
+  current_lambda = lambda_new;
   NewtonOutcome out;
   const auto& np = settings.newton;
   double step_increment_norm = 0;
@@ -585,6 +658,7 @@ problems::ResponseData CosseratSolver::response(double lambda, unsigned int step
   r.lambda = lambda;
   r.step = step;
   r.initial_area = initial_area;
+  current_lambda = lambda;
   // internal forces of the committed state (trial == committed after commit)
   make_constraints(lambda, false);
   assemble(false);
@@ -656,6 +730,18 @@ std::vector<CosseratSolver::CellSummary> CosseratSolver::cell_summaries() const
       out.push_back(c);
     }
   return out;
+}
+
+std::vector<double> CosseratSolver::boundary_values(types::boundary_id id,
+                                                    unsigned int component) const
+{
+  const IndexSet dofs = DoFTools::extract_boundary_dofs(
+      dof_handler, fe.component_mask(FEValuesExtractors::Scalar(component)), {id});
+  std::vector<double> values;
+  for (const auto i : dofs)
+    if (locally_owned.is_element(i))
+      values.push_back(committed[i]);
+  return values;
 }
 
 void CosseratSolver::write_fields(unsigned int step, double lambda)

@@ -26,6 +26,7 @@
 #include "element/point_history.h"
 
 #include <memory>
+#include <unordered_map>
 #include <string>
 #include <vector>
 
@@ -107,6 +108,10 @@ public:
   };
   std::vector<CellSummary> cell_summaries() const;
 
+  /// Values of the committed solution at the locally owned DoFs of one
+  /// component on one boundary (for tests).
+  std::vector<double> boundary_values(dealii::types::boundary_id id, unsigned int component) const;
+
 private:
   struct AssemblyStatus
   {
@@ -134,7 +139,8 @@ private:
   dealii::DoFHandler<2> dof_handler;
   dealii::IndexSet locally_owned, locally_relevant;
   dealii::AffineConstraints<double> constraints;
-  std::vector<bool> is_force_dof; // by locally owned index offset: u1/u2 versus omega
+  std::vector<bool> is_force_dof;
+  std::unordered_map<dealii::types::global_dof_index, unsigned char> relevant_component; // by locally owned index offset: u1/u2 versus omega
   dealii::TrilinosWrappers::SparseMatrix matrix;
   dealii::TrilinosWrappers::MPI::Vector solution;  // trial, ghosted
   dealii::TrilinosWrappers::MPI::Vector committed; // ghosted
@@ -148,6 +154,7 @@ private:
   dealii::TrilinosWrappers::MPI::Vector previous_increment; // of the last converged step
   double previous_increment_lambda = 0; // its load increment (0: none yet)
   double last_lambda_old = 0, last_lambda_new = 0;
+  double current_lambda = 0; // load factor of the boundary loads being assembled
   double initial_area = 0;
   double moment_scale_length = 1.0;
   bool is_setup = false;

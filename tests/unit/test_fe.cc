@@ -34,11 +34,9 @@ class SingleElement : public problems::Problem
 public:
   void declare_parameters(ParameterHandler&) const override {}
   void parse_parameters(ParameterHandler&) override {}
-  void make_grid(parallel::distributed::Triangulation<2>& tria) const override
+  void make_coarse_grid(parallel::distributed::Triangulation<2>& tria) const override
   {
     GridGenerator::hyper_cube(tria, 0.0, 1.0, true);
-    for (const auto& cell : tria.active_cell_iterators())
-      cell->set_material_id(0);
   }
   std::vector<std::string> material_sections() const override { return {"Material"}; }
   material::State initial_state(const Point<2>&, unsigned int) const override
@@ -80,7 +78,7 @@ public:
   PatchTest(const Tensor<2, 2>& A, double w0) : A(A), w0(w0) {}
   void declare_parameters(ParameterHandler&) const override {}
   void parse_parameters(ParameterHandler&) override {}
-  void make_grid(parallel::distributed::Triangulation<2>& tria) const override
+  void make_coarse_grid(parallel::distributed::Triangulation<2>& tria) const override
   {
     GridGenerator::subdivided_hyper_cube(tria, 4, 0.0, 1.0, true);
     // a smooth, non-affine distortion of the interior
@@ -90,8 +88,6 @@ public:
                           p[1] + 0.06 * std::sin(2 * numbers::PI * p[0]) * std::sin(numbers::PI * p[1]));
         },
         tria);
-    for (const auto& cell : tria.active_cell_iterators())
-      cell->set_material_id(0);
   }
   std::vector<std::string> material_sections() const override { return {"Material"}; }
   material::State initial_state(const Point<2>&, unsigned int) const override
@@ -127,6 +123,107 @@ public:
 private:
   Tensor<2, 2> A;
   double w0;
+};
+
+
+/// A 4x4 square of two elastic halves: the top under a pressure is tied to
+/// one vertical displacement (a rigid plate) or left free.
+class RigidPlate : public problems::Problem
+{
+public:
+  explicit RigidPlate(bool tied) : tied(tied) {}
+  void declare_parameters(ParameterHandler&) const override {}
+  void parse_parameters(ParameterHandler&) override {}
+  void make_coarse_grid(parallel::distributed::Triangulation<2>& tria) const override
+  {
+    GridGenerator::subdivided_hyper_cube(tria, 4, 0.0, 1.0, true);
+  }
+  unsigned int material_id(const Point<2>& c) const override { return c[0] < 0.5 ? 1 : 0; }
+  std::vector<std::string> material_sections() const override { return {"stiff", "soft"}; }
+  material::State initial_state(const Point<2>&, unsigned int) const override
+  {
+    material::State s;
+    s.stress = {-100, -100, -100, 0, 0};
+    return s;
+  }
+  std::vector<problems::DirichletCondition> dirichlet_conditions() const override
+  {
+    auto zero = [](const Point<2>&, double) { return 0.0; };
+    return {{false, 2, {}, problems::u2, zero}, {true, 0, Point<2>(0, 0), problems::u1, zero}};
+  }
+  std::vector<problems::PressureCondition> pressure_conditions() const override
+  {
+    return {{0, [](double) { return 100.0; }},
+            {1, [](double) { return 100.0; }},
+            {3, [](double l) { return 100.0 + 100.0 * l; }}}; // the plate's load grows
+  }
+  std::vector<problems::TieCondition> tie_conditions() const override
+  {
+    if (!tied)
+      return {};
+    return {{3, problems::u2}};
+  }
+  std::string response_header() const override { return "step"; }
+  std::vector<double> response_row(const problems::ResponseData& r) const override
+  {
+    return {double(r.step)};
+  }
+  std::string progress_text(double) const override { return ""; }
+  std::string plot_script(const std::string&, const std::string&) const override { return ""; }
+  bool tied;
+};
+
+/// A 4x4 unit square periodic in x; either the bottom is fixed and the top
+/// moved by gamma (shear through Dirichlet values), or it is also periodic
+/// in y with the shear as the offset u1(top) = u1(bottom) + gamma.
+class PeriodicShear : public problems::Problem
+{
+public:
+  PeriodicShear(double gamma, bool fully_periodic) : gamma(gamma), fully_periodic(fully_periodic) {}
+  void declare_parameters(ParameterHandler&) const override {}
+  void parse_parameters(ParameterHandler&) override {}
+  void make_coarse_grid(parallel::distributed::Triangulation<2>& tria) const override
+  {
+    GridGenerator::subdivided_hyper_cube(tria, 2, 0.0, 1.0, true);
+  }
+  unsigned int n_global_refinements() const override { return 1; }
+  std::vector<std::string> material_sections() const override { return {"Material"}; }
+  material::State initial_state(const Point<2>&, unsigned int) const override
+  {
+    material::State s;
+    s.stress = {-100, -100, -100, 0, 0};
+    return s;
+  }
+  std::vector<problems::DirichletCondition> dirichlet_conditions() const override
+  {
+    auto zero = [](const Point<2>&, double) { return 0.0; };
+    const double g = gamma;
+    if (fully_periodic)
+      return {{true, 0, Point<2>(0, 0), problems::u1, zero},
+              {true, 0, Point<2>(0, 0), problems::u2, zero}};
+    return {{false, 2, {}, problems::u1, zero},
+            {false, 2, {}, problems::u2, zero},
+            {false, 3, {}, problems::u1, [g](const Point<2>&, double l) { return l * g; }},
+            {false, 3, {}, problems::u2, zero}};
+  }
+  std::vector<problems::PressureCondition> pressure_conditions() const override { return {}; }
+  std::vector<problems::PeriodicCondition> periodic_conditions() const override
+  {
+    std::vector<problems::PeriodicCondition> p = {{0, 1, 0, nullptr}};
+    const double g = gamma;
+    if (fully_periodic)
+      p.push_back({2, 3, 1, [g](double l, unsigned int c) { return c == 0 ? l * g : 0.0; }});
+    return p;
+  }
+  std::string response_header() const override { return "step"; }
+  std::vector<double> response_row(const problems::ResponseData& r) const override
+  {
+    return {double(r.step)};
+  }
+  std::string progress_text(double) const override { return ""; }
+  std::string plot_script(const std::string&, const std::string&) const override { return ""; }
+  double gamma;
+  bool fully_periodic;
 };
 
 solver::SolverSettings settings(std::shared_ptr<const material::MaterialLaw> law)
@@ -234,6 +331,58 @@ TEST(FiniteElement, RigidRotationLeavesTheStressUnchanged)
     EXPECT_NEAR(st.stress[3], 0.0, 1e-9);
     EXPECT_NEAR(st.stress[4], 0.0, 1e-9);
     EXPECT_NEAR(st.couple_stress[0], 0.0, 1e-9);
+  }
+}
+
+TEST(FiniteElement, TiedTopMovesAsARigidPlate)
+{
+  auto stiff = std::make_shared<material::MicropolarElasticLaw>(
+      material::ElasticConstants{4000, 6000, 1500}, 0.5);
+  auto soft = std::make_shared<material::MicropolarElasticLaw>(
+      material::ElasticConstants{1000, 1500, 500}, 0.5);
+  double spread[2] = {0, 0};
+  for (bool tied : {false, true})
+  {
+    RigidPlate problem(tied);
+    auto s = settings(stiff);
+    s.laws = {stiff, soft};
+    s.initial_void_ratio = {0.6, 0.6};
+    solver::CosseratSolver fe(MPI_COMM_WORLD, s, problem);
+    fe.setup();
+    ASSERT_TRUE(fe.solve_step(0.0, 1.0).converged);
+    fe.commit();
+    const auto top = fe.boundary_values(3, problems::u2);
+    ASSERT_EQ(top.size(), 5u);
+    const auto [lo, hi] = std::minmax_element(top.begin(), top.end());
+    EXPECT_LT(*hi, -1e-3); // the plate went down
+    spread[tied] = *hi - *lo;
+  }
+  EXPECT_GT(spread[0], 1e-3); // free: the soft half settles more
+  EXPECT_LT(spread[1], 1e-14); // tied: one vertical displacement
+}
+
+TEST(FiniteElement, PeriodicSimpleShearIsHomogeneous)
+{
+  const double gamma = 2e-3, mu = 6000;
+  auto law = std::make_shared<material::MicropolarElasticLaw>(
+      material::ElasticConstants{4000, mu, 1500}, 0.5);
+  for (bool fully_periodic : {false, true})
+  {
+    PeriodicShear problem(gamma, fully_periodic);
+    solver::CosseratSolver fe(MPI_COMM_WORLD, settings(law), problem);
+    fe.setup();
+    const auto out = fe.solve_step(0.0, 1.0);
+    ASSERT_TRUE(out.converged) << out.reason;
+    fe.commit();
+    // simple shear: E12 = E21 = gamma/2 (omega = -gamma/2), T12 = T21 = mu gamma
+    for (const auto& st : fe.local_states())
+    {
+      EXPECT_NEAR(st.stress[3], mu * gamma, 1e-8) << "fully periodic " << fully_periodic;
+      EXPECT_NEAR(st.stress[4], mu * gamma, 1e-8);
+      EXPECT_NEAR(st.stress[0], -100.0, 1e-8);
+      EXPECT_NEAR(st.stress[1], -100.0, 1e-8);
+      EXPECT_NEAR(st.couple_stress[0], 0.0, 1e-8);
+    }
   }
 }
 
