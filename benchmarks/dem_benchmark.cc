@@ -4,13 +4,17 @@
 //
 //   dem_benchmark --benchmark_counters_tabular=true
 //
-// Arguments: number of particles, number of threads.
+// Arguments: number of particles, number of threads. Counters:
+// particle_steps_per_s (real time), particle_steps_per_s_per_thread, and
+// particle_steps_per_cpu_s (process CPU time: the rate per busy core).
 #include "dem/engine/generation.h"
 #include "dem/engine/simulation.h"
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <cstdlib>
 #include <unistd.h>
 #include <map>
@@ -67,17 +71,30 @@ void run(benchmark::State& state, NormalLaw law)
   sim->set_threads(threads);
   const unsigned int steps = 50;
   std::uint64_t total = 0;
+  const std::uint64_t builds0 = sim->n_neighbour_builds();
+  // Process CPU time (all threads): the per-core rate, independent of other
+  // jobs on the machine.
+  auto cpu_seconds = [] {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+  };
+  const double cpu0 = cpu_seconds();
   for (auto _ : state)
   {
     sim->step(steps);
     total += steps;
   }
+  const double cpu = cpu_seconds() - cpu0;
   const double contacts_per_particle = 2.0 * sim->n_contacts() / sim->n_particles();
   state.counters["particle_steps_per_s"] =
       benchmark::Counter(static_cast<double>(total) * n, benchmark::Counter::kIsRate);
   state.counters["particle_steps_per_s_per_thread"] = benchmark::Counter(
       static_cast<double>(total) * n / threads, benchmark::Counter::kIsRate);
+  state.counters["particle_steps_per_cpu_s"] = static_cast<double>(total) * n / cpu;
   state.counters["coordination"] = contacts_per_particle;
+  state.counters["steps_per_list_build"] =
+    static_cast<double>(total) / std::max<std::uint64_t>(1, sim->n_neighbour_builds() - builds0);
   state.counters["threads"] = threads;
 }
 

@@ -365,9 +365,10 @@ void Simulation<dim>::build_neighbour_list()
   const std::size_t n = x.size();
   ++builds;
   if (skin < 0)
-    skin = 0.1 * (n ? *std::min_element(r.begin(), r.end()) : 0.0);
-  std::vector<Pair<dim>> old;
+    skin = 0.3 * (n ? *std::min_element(r.begin(), r.end()) : 0.0);
+  std::vector<Pair<dim>>& old = old_pairs; // reused buffers: no page faults per build
   old.swap(pairs);
+  pairs.clear();
   x_at_build = x;
   if (n == 0) return;
   V lo = x[0], hi = x[0];
@@ -398,8 +399,9 @@ void Simulation<dim>::build_neighbour_list()
     cs *= 2; // sparse or runaway particles: coarser cells keep memory linear in N
   }
   const long n_cells = nc[0] * nc[1] * nc[2];
-  std::vector<long> cell_of(n);
-  std::vector<std::uint32_t> start(n_cells + 1, 0), items(n);
+  cell_of.resize(n);
+  items.resize(n);
+  start.assign(n_cells + 1, 0);
   for (std::size_t i = 0; i < n; ++i)
   {
     long c = 0;
@@ -409,10 +411,8 @@ void Simulation<dim>::build_neighbour_list()
     ++start[c + 1];
   }
   for (long c = 0; c < n_cells; ++c) start[c + 1] += start[c];
-  {
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
-  }
+  fill.assign(start.begin(), start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
   pairs.reserve(old.size() + n);
   std::vector<std::uint32_t> cand;
   std::size_t o = 0; // merge cursor into old (sorted by i, then j)

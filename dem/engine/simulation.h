@@ -157,7 +157,7 @@ public:
   /// Gravity [m/s^2].
   void set_gravity(const V& g) { gravity = g; }
 
-  /// Extra distance of the neighbour list [m] (default: 0.1 of the smallest radius).
+  /// Extra distance of the neighbour list [m] (default: 0.3 of the smallest radius).
   void set_skin(double s) { skin = s; }
 
   /// Advance @p n steps. Velocities are synchronised with positions on return.
@@ -241,8 +241,10 @@ private:
   double skin = -1;
   bool neighbours_valid = false;
   std::uint64_t builds = 0;
-  std::vector<Pair<dim>> pairs;
+  std::vector<Pair<dim>> pairs, old_pairs;
   std::vector<V> x_at_build;
+  std::vector<long> cell_of;
+  std::vector<std::uint32_t> start, items, fill;
   /// Wall-contact history per (particle, wall) and last forces.
   std::vector<ContactHistory<dim>> wall_history;
   std::vector<V> wall_contact_force;
