@@ -116,13 +116,9 @@ int run_command(const std::vector<std::string>& args)
   std::vector<std::string> overrides;
   for (std::size_t i = 0; i < args.size(); ++i)
   {
-    if (args[i] == "--set")
-    {
-      if (i + 1 >= args.size())
-        throw InputError("--set needs an argument \"Subsection/Entry=value\"");
-      overrides.push_back(args[++i]);
-    }
-    else if (file.empty())
+    if (take_override(args, i, overrides))
+      continue;
+    if (file.empty())
       file = args[i];
     else
       throw InputError("unexpected argument '" + args[i] + "'");

@@ -95,6 +95,17 @@ void apply_overrides(dealii::ParameterHandler& prm,
   }
 }
 
+bool take_override(const std::vector<std::string>& args, std::size_t& i,
+                   std::vector<std::string>& overrides)
+{
+  if (args[i] != "--set")
+    return false;
+  if (i + 1 >= args.size())
+    throw InputError("--set needs an argument \"Subsection/Entry=value\"");
+  overrides.push_back(args[++i]);
+  return true;
+}
+
 void write_used_parameters(const dealii::ParameterHandler& prm, const std::string& path)
 {
   std::ofstream out(path);

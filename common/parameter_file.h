@@ -24,6 +24,11 @@ void parse_parameter_file(dealii::ParameterHandler& prm, const std::string& file
 void apply_overrides(dealii::ParameterHandler& prm,
                      const std::vector<std::string>& overrides);
 
+/// If args[i] is "--set", append the next argument to @p overrides, advance
+/// @p i past it and return true; an InputError if the value is missing.
+bool take_override(const std::vector<std::string>& args, std::size_t& i,
+                   std::vector<std::string>& overrides);
+
 /// Write the parameters in @p prm to @p path in .prm format.
 void write_used_parameters(const dealii::ParameterHandler& prm, const std::string& path);
 

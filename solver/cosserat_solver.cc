@@ -647,11 +647,6 @@ void CosseratSolver::revert()
         p->revert();
 }
 
-void CosseratSolver::internal_force(TrilinosWrappers::MPI::Vector& f) const
-{
-  f = f_int;
-}
-
 problems::ResponseData CosseratSolver::response(double lambda, unsigned int step)
 {
   problems::ResponseData r;

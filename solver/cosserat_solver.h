@@ -124,7 +124,6 @@ private:
   AssemblyStatus assemble(bool with_matrix);
   unsigned int solve_linear(bool new_preconditioner);
   void residual_norms(double& force, double& moment) const;
-  void internal_force(dealii::TrilinosWrappers::MPI::Vector& f) const;
   void write_fields(unsigned int step, double lambda);
   void build_preconditioner();
 

@@ -116,13 +116,9 @@ int run_application(MPI_Comm comm, const std::vector<std::string>& args)
   std::vector<std::string> overrides;
   for (std::size_t i = 0; i < args.size(); ++i)
   {
-    if (args[i] == "--set")
-    {
-      if (i + 1 >= args.size())
-        throw InputError("--set needs an argument \"Subsection/Entry=value\"");
-      overrides.push_back(args[++i]);
-    }
-    else if (args[i] == "--help" || args[i] == "-h")
+    if (take_override(args, i, overrides))
+      continue;
+    if (args[i] == "--help" || args[i] == "-h")
     {
       if (dealii::Utilities::MPI::this_mpi_process(comm) == 0)
         std::cout << usage;

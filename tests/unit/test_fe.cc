@@ -26,24 +26,39 @@ namespace
 {
 const material::HypoplasticConstants normal = material::calibrate({200.0, 35.0, 10.0, 0.2});
 
-/// A unit square, one element, loaded like a biaxial test: bottom u2 = 0,
-/// left u1 = 0, top u2 follows a load-unload path, right side under
-/// the confining pressure.
-class SingleElement : public problems::Problem
+/// Defaults shared by the small problems of these tests: no parameters,
+/// one material, isotropic initial stress of 100 kPa, no response columns.
+class TestProblem : public problems::Problem
 {
 public:
   void declare_parameters(ParameterHandler&) const override {}
   void parse_parameters(ParameterHandler&) override {}
-  void make_coarse_grid(parallel::distributed::Triangulation<2>& tria) const override
-  {
-    GridGenerator::hyper_cube(tria, 0.0, 1.0, true);
-  }
   std::vector<std::string> material_sections() const override { return {"Material"}; }
   material::State initial_state(const Point<2>&, unsigned int) const override
   {
     material::State s;
     s.stress = {-100, -100, -100, 0, 0};
     return s;
+  }
+  std::vector<problems::PressureCondition> pressure_conditions() const override { return {}; }
+  std::string response_header() const override { return "step"; }
+  std::vector<double> response_row(const problems::ResponseData& r) const override
+  {
+    return {double(r.step)};
+  }
+  std::string progress_text(double) const override { return ""; }
+  std::string plot_script(const std::string&, const std::string&) const override { return ""; }
+};
+
+/// A unit square, one element, loaded like a biaxial test: bottom u2 = 0,
+/// left u1 = 0, top u2 follows a load-unload path, right side under
+/// the confining pressure.
+class SingleElement : public TestProblem
+{
+public:
+  void make_coarse_grid(parallel::distributed::Triangulation<2>& tria) const override
+  {
+    GridGenerator::hyper_cube(tria, 0.0, 1.0, true);
   }
   /// top displacement: to -0.02 at lambda = 0.5, back to -0.015 at 1
   static double top(double lambda)
@@ -61,23 +76,14 @@ public:
   {
     return {{1, [](double) { return 100.0; }}};
   }
-  std::string response_header() const override { return "step"; }
-  std::vector<double> response_row(const problems::ResponseData& r) const override
-  {
-    return {double(r.step)};
-  }
-  std::string progress_text(double) const override { return ""; }
-  std::string plot_script(const std::string&, const std::string&) const override { return ""; }
 };
 
 /// A distorted 4x4 mesh of the unit square with every boundary DoF
 /// prescribed from the field u = lambda*(A x), omega = lambda*w0.
-class PatchTest : public problems::Problem
+class PatchTest : public TestProblem
 {
 public:
   PatchTest(const Tensor<2, 2>& A, double w0) : A(A), w0(w0) {}
-  void declare_parameters(ParameterHandler&) const override {}
-  void parse_parameters(ParameterHandler&) override {}
   void make_coarse_grid(parallel::distributed::Triangulation<2>& tria) const override
   {
     GridGenerator::subdivided_hyper_cube(tria, 4, 0.0, 1.0, true);
@@ -88,13 +94,6 @@ public:
                           p[1] + 0.06 * std::sin(2 * numbers::PI * p[0]) * std::sin(numbers::PI * p[1]));
         },
         tria);
-  }
-  std::vector<std::string> material_sections() const override { return {"Material"}; }
-  material::State initial_state(const Point<2>&, unsigned int) const override
-  {
-    material::State s;
-    s.stress = {-100, -100, -100, 0, 0};
-    return s;
   }
   std::vector<problems::DirichletCondition> dirichlet_conditions() const override
   {
@@ -111,14 +110,6 @@ public:
     }
     return d;
   }
-  std::vector<problems::PressureCondition> pressure_conditions() const override { return {}; }
-  std::string response_header() const override { return "step"; }
-  std::vector<double> response_row(const problems::ResponseData& r) const override
-  {
-    return {double(r.step)};
-  }
-  std::string progress_text(double) const override { return ""; }
-  std::string plot_script(const std::string&, const std::string&) const override { return ""; }
 
 private:
   Tensor<2, 2> A;
@@ -128,24 +119,16 @@ private:
 
 /// A 4x4 square of two elastic halves: the top under a pressure is tied to
 /// one vertical displacement (a rigid plate) or left free.
-class RigidPlate : public problems::Problem
+class RigidPlate : public TestProblem
 {
 public:
   explicit RigidPlate(bool tied) : tied(tied) {}
-  void declare_parameters(ParameterHandler&) const override {}
-  void parse_parameters(ParameterHandler&) override {}
   void make_coarse_grid(parallel::distributed::Triangulation<2>& tria) const override
   {
     GridGenerator::subdivided_hyper_cube(tria, 4, 0.0, 1.0, true);
   }
   unsigned int material_id(const Point<2>& c) const override { return c[0] < 0.5 ? 1 : 0; }
   std::vector<std::string> material_sections() const override { return {"stiff", "soft"}; }
-  material::State initial_state(const Point<2>&, unsigned int) const override
-  {
-    material::State s;
-    s.stress = {-100, -100, -100, 0, 0};
-    return s;
-  }
   std::vector<problems::DirichletCondition> dirichlet_conditions() const override
   {
     auto zero = [](const Point<2>&, double) { return 0.0; };
@@ -163,37 +146,21 @@ public:
       return {};
     return {{3, problems::u2}};
   }
-  std::string response_header() const override { return "step"; }
-  std::vector<double> response_row(const problems::ResponseData& r) const override
-  {
-    return {double(r.step)};
-  }
-  std::string progress_text(double) const override { return ""; }
-  std::string plot_script(const std::string&, const std::string&) const override { return ""; }
   bool tied;
 };
 
 /// A 4x4 unit square periodic in x; either the bottom is fixed and the top
 /// moved by gamma (shear through Dirichlet values), or it is also periodic
 /// in y with the shear as the offset u1(top) = u1(bottom) + gamma.
-class PeriodicShear : public problems::Problem
+class PeriodicShear : public TestProblem
 {
 public:
   PeriodicShear(double gamma, bool fully_periodic) : gamma(gamma), fully_periodic(fully_periodic) {}
-  void declare_parameters(ParameterHandler&) const override {}
-  void parse_parameters(ParameterHandler&) override {}
   void make_coarse_grid(parallel::distributed::Triangulation<2>& tria) const override
   {
     GridGenerator::subdivided_hyper_cube(tria, 2, 0.0, 1.0, true);
   }
   unsigned int n_global_refinements() const override { return 1; }
-  std::vector<std::string> material_sections() const override { return {"Material"}; }
-  material::State initial_state(const Point<2>&, unsigned int) const override
-  {
-    material::State s;
-    s.stress = {-100, -100, -100, 0, 0};
-    return s;
-  }
   std::vector<problems::DirichletCondition> dirichlet_conditions() const override
   {
     auto zero = [](const Point<2>&, double) { return 0.0; };
@@ -206,7 +173,6 @@ public:
             {false, 3, {}, problems::u1, [g](const Point<2>&, double l) { return l * g; }},
             {false, 3, {}, problems::u2, zero}};
   }
-  std::vector<problems::PressureCondition> pressure_conditions() const override { return {}; }
   std::vector<problems::PeriodicCondition> periodic_conditions() const override
   {
     std::vector<problems::PeriodicCondition> p = {{0, 1, 0, nullptr}};
@@ -215,13 +181,6 @@ public:
       p.push_back({2, 3, 1, [g](double l, unsigned int c) { return c == 0 ? l * g : 0.0; }});
     return p;
   }
-  std::string response_header() const override { return "step"; }
-  std::vector<double> response_row(const problems::ResponseData& r) const override
-  {
-    return {double(r.step)};
-  }
-  std::string progress_text(double) const override { return ""; }
-  std::string plot_script(const std::string&, const std::string&) const override { return ""; }
   double gamma;
   bool fully_periodic;
 };
