@@ -1,4 +1,5 @@
 #include "dem/app/calibration_link.h"
+#include "dem/engine/particle_io.h"
 
 #ifdef COSSERAT_DEM_WITH_MATERIAL
 #include "material/calibration.h"
@@ -20,19 +21,7 @@ namespace cosserat::dem
 {
 namespace
 {
-std::vector<std::string> split_csv(const std::string& line)
-{
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream s(line);
-  while (std::getline(s, cell, ','))
-  {
-    const auto b = cell.find_first_not_of(" \t\r");
-    const auto e = cell.find_last_not_of(" \t\r");
-    out.push_back(b == std::string::npos ? "" : cell.substr(b, e - b + 1));
-  }
-  return out;
-}
+std::vector<std::string> split_csv(const std::string& line) { return split_csv_line(line); }
 
 /// Least-squares slope of y over x through (x0, y0).
 double slope_through(const std::vector<double>& x, const std::vector<double>& y, double x0, double y0)

@@ -7,9 +7,7 @@
 
 namespace cosserat::dem
 {
-namespace
-{
-std::vector<std::string> split(const std::string& line)
+std::vector<std::string> split_csv_line(const std::string& line)
 {
   std::vector<std::string> out;
   std::string cell;
@@ -22,6 +20,10 @@ std::vector<std::string> split(const std::string& line)
   }
   return out;
 }
+
+namespace
+{
+std::vector<std::string> split(const std::string& line) { return split_csv_line(line); }
 
 bool parse_double(const std::string& s, double& v)
 {

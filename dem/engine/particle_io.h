@@ -13,6 +13,9 @@
 
 namespace cosserat::dem
 {
+/// Cells of one CSV line, with surrounding blanks removed.
+std::vector<std::string> split_csv_line(const std::string& line);
+
 /**
  * Add the particles of a CSV file to @p sim. Columns (comma separated, one
  * particle per line, an optional header line, '#' comments):
