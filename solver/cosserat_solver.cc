@@ -174,6 +174,17 @@ void CosseratSolver::setup()
       }
     }
 
+  // owned DoFs per (boundary, component), for the reactions
+  owned_boundary_dofs.clear();
+  for (const auto id : triangulation.get_boundary_ids())
+    for (unsigned int c = 0; c < 3; ++c)
+    {
+      IndexSet dofs = DoFTools::extract_boundary_dofs(
+          dof_handler, fe.component_mask(FEValuesExtractors::Scalar(c)), {id});
+      dofs = dofs & locally_owned;
+      owned_boundary_dofs[{id, c}] = dofs;
+    }
+
   // the moment residual is measured against forces times a length
   moment_scale_length = 0;
   for (const auto& law : settings.laws)
@@ -658,18 +669,13 @@ problems::ResponseData CosseratSolver::response(double lambda, unsigned int step
   make_constraints(lambda, false);
   assemble(false);
 
-  const auto ids = triangulation.get_boundary_ids();
-  for (const auto id : ids)
-    for (unsigned int c = 0; c < 3; ++c)
-    {
-      const IndexSet boundary = DoFTools::extract_boundary_dofs(
-          dof_handler, fe.component_mask(FEValuesExtractors::Scalar(c)), {id});
-      double s = 0;
-      for (const auto i : boundary)
-        if (locally_owned.is_element(i))
-          s += f_int[i];
-      r.reactions[{id, c}] = Utilities::MPI::sum(s, comm);
-    }
+  for (const auto& [key, boundary] : owned_boundary_dofs)
+  {
+    double s = 0;
+    for (const auto i : boundary)
+      s += f_int[i];
+    r.reactions[key] = Utilities::MPI::sum(s, comm);
+  }
 
   const QGauss<2> quadrature(fe.degree + 1);
   FEValues<2> fe_values(fe, quadrature, update_gradients | update_JxW_values);

@@ -25,6 +25,7 @@
 
 #include "element/point_history.h"
 
+#include <map>
 #include <memory>
 #include <unordered_map>
 #include <string>
@@ -139,7 +140,9 @@ private:
   dealii::IndexSet locally_owned, locally_relevant;
   dealii::AffineConstraints<double> constraints;
   std::vector<bool> is_force_dof;
-  std::unordered_map<dealii::types::global_dof_index, unsigned char> relevant_component; // by locally owned index offset: u1/u2 versus omega
+  std::unordered_map<dealii::types::global_dof_index, unsigned char> relevant_component;
+  std::map<std::pair<dealii::types::boundary_id, unsigned int>, dealii::IndexSet>
+      owned_boundary_dofs; // by locally owned index offset: u1/u2 versus omega
   dealii::TrilinosWrappers::SparseMatrix matrix;
   dealii::TrilinosWrappers::MPI::Vector solution;  // trial, ghosted
   dealii::TrilinosWrappers::MPI::Vector committed; // ghosted
