@@ -15,8 +15,8 @@ int main(int argc, char** argv)
   const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
   try
   {
-    return cosserat::solver::run_application(MPI_COMM_WORLD,
-                                             std::vector<std::string>(argv + 1, argv + argc));
+    return cosserat::solver::run_application(
+        MPI_COMM_WORLD, std::vector<std::string>(argv + 1, argv + argc));
   }
   catch (const cosserat::InputError& e)
   {

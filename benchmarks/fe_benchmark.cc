@@ -43,15 +43,22 @@ int main(int argc, char** argv)
         if (root)
           std::cout << "cells " << fe.n_cells() << ", DoFs " << fe.n_dofs() << ", ranks "
                     << ranks << "\n"
-                    << "assembly with material update and tangent: " << std::setprecision(4)
-                    << best << " s, " << fe.n_cells() / best / ranks
-                    << " cells/s per core\n";
+                    << "assembly with material update and tangent: "
+                    << std::setprecision(4) << best << " s, "
+                    << fe.n_cells() / best / ranks << " cells/s per core\n";
       }
       unsigned int iterations = 0;
       const double t = fe.time_one_solve(iterations);
       if (root)
-        std::cout << "linear solve (" << type << (type == std::string("direct") ? ", " + app.settings.linear.direct_solver : "")
-                  << "): " << t << " s" << (type == std::string("amg") ? ", " + std::to_string(iterations) + " GMRES iterations (including the multigrid setup)" : "")
+        std::cout << "linear solve (" << type
+                  << (type == std::string("direct")
+                          ? ", " + app.settings.linear.direct_solver
+                          : "")
+                  << "): " << t << " s"
+                  << (type == std::string("amg")
+                          ? ", " + std::to_string(iterations) +
+                                " GMRES iterations (including the multigrid setup)"
+                          : "")
                   << "\n";
     }
   }

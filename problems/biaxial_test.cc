@@ -33,24 +33,28 @@ public:
   {
     prm.declare_entry("Width", "25", Patterns::Double(), "Specimen width [mm], > 0.");
     prm.declare_entry("Height", "100", Patterns::Double(), "Specimen height [mm], > 0.");
-    prm.declare_entry("Mesh size", "0.5", Patterns::Double(),
-                      "Edge length h of the square cells [mm], > 0; width, height and the "
-                      "soft zone must be multiples of it.");
+    prm.declare_entry(
+        "Mesh size", "0.5", Patterns::Double(),
+        "Edge length h of the square cells [mm], > 0; width, height and the "
+        "soft zone must be multiples of it.");
     prm.declare_entry("Soft zone size", "12.5", Patterns::Double(),
                       "Edge of the square zone of soft elements [mm], >= 0 (0: none).");
-    prm.declare_entry("Soft zone x", "0", Patterns::Double(),
-                      "x of the lower-left corner of the soft zone [mm] (0: at the left edge).");
+    prm.declare_entry(
+        "Soft zone x", "0", Patterns::Double(),
+        "x of the lower-left corner of the soft zone [mm] (0: at the left edge).");
     prm.declare_entry("Soft zone y", "10", Patterns::Double(),
                       "y of the lower-left corner of the soft zone [mm].");
     prm.declare_entry("Confining pressure", "100", Patterns::Double(),
                       "Initial isotropic pressure and lateral pressure [kPa], > 0 "
                       "(compression positive here, as a pressure).");
-    prm.declare_entry("Axial strain", "-0.05", Patterns::Double(),
-                      "Target axial strain of the top displacement over the height [-], < 0 "
-                      "(compression negative).");
-    prm.declare_entry("Platens", "smooth", Patterns::Selection("smooth|rough"),
-                      "smooth: top and bottom free to slide (u1 free, one bottom node fixed); "
-                      "rough: u1 = 0 on top and bottom.");
+    prm.declare_entry(
+        "Axial strain", "-0.05", Patterns::Double(),
+        "Target axial strain of the top displacement over the height [-], < 0 "
+        "(compression negative).");
+    prm.declare_entry(
+        "Platens", "smooth", Patterns::Selection("smooth|rough"),
+        "smooth: top and bottom free to slide (u1 free, one bottom node fixed); "
+        "rough: u1 = 0 on top and bottom.");
   }
 
   void parse_parameters(ParameterHandler& prm) override
@@ -75,7 +79,8 @@ public:
                       "negative (compression is negative)");
     if (eps <= -0.5)
       throw_bad_entry(s + "Axial strain", prm.get("Axial strain"), "> -0.5");
-    auto multiple = [&](const std::string& name, double x) {
+    auto multiple = [&](const std::string& name, double x)
+    {
       const double n = x / h;
       if (std::abs(n - std::round(n)) > 1e-8 * std::max(1.0, n))
         throw_bad_entry(s + name, prm.get(name),
@@ -116,7 +121,8 @@ public:
     return {nx, ny, refinements};
   }
 
-  void make_coarse_grid(dealii::parallel::distributed::Triangulation<2>& tria) const override
+  void
+  make_coarse_grid(dealii::parallel::distributed::Triangulation<2>& tria) const override
   {
     const auto layout = coarse_layout();
     dealii::GridGenerator::subdivided_hyper_rectangle(tria, {layout[0], layout[1]},
@@ -186,7 +192,7 @@ public:
     const double sigma_3 = -p;
     const double eps_vol = (r.area - r.initial_area) / r.initial_area;
     return {static_cast<double>(r.step), eps_axial, sigma_1, sigma_3, eps_vol, force,
-            sigma_1 / sigma_3, r.lambda};
+            sigma_1 / sigma_3,           r.lambda};
   }
 
   std::string progress_text(double lambda) const override
@@ -208,9 +214,11 @@ public:
        << "set grid\nset key off\n"
        << "set xlabel 'axial strain -eps_1 [%]'\n"
        << "set ylabel 'stress ratio sigma_1/sigma_3 [-]'\n"
-       << "plot '" << csv << "' every ::1 using (-100*$2):7 with linespoints lw 2 pt 7 ps 0.4\n"
+       << "plot '" << csv
+       << "' every ::1 using (-100*$2):7 with linespoints lw 2 pt 7 ps 0.4\n"
        << "set ylabel 'volumetric strain eps_v [%] (dilation positive)'\n"
-       << "plot '" << csv << "' every ::1 using (-100*$2):(100*$5) with linespoints lw 2 pt 7 "
+       << "plot '" << csv
+       << "' every ::1 using (-100*$2):(100*$5) with linespoints lw 2 pt 7 "
           "ps 0.4 lc rgb '#c0392b'\n"
        << "unset multiplot\n";
     return gp.str();
@@ -226,5 +234,6 @@ private:
 
 COSSERAT_REGISTER_PROBLEM(biaxial,
                           {"biaxial", "Biaxial test of seed section 6.2 (Fig. 6.3)",
-                           "Biaxial test",
-                           [] { return std::make_unique<cosserat::problems::BiaxialTest>(); }})
+                           "Biaxial test", [] {
+                             return std::make_unique<cosserat::problems::BiaxialTest>();
+                           }})

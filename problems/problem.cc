@@ -11,7 +11,10 @@ std::vector<ProblemEntry>& registry()
 }
 } // namespace
 
-const std::vector<ProblemEntry>& registered_problems() { return registry(); }
+const std::vector<ProblemEntry>& registered_problems()
+{
+  return registry();
+}
 
 bool register_problem(ProblemEntry entry)
 {

@@ -93,7 +93,8 @@ public:
 
   /// Coarse mesh with boundary ids; the solver then adds the periodicity and
   /// refines it n_global_refinements() times.
-  virtual void make_coarse_grid(dealii::parallel::distributed::Triangulation<2>& tria) const = 0;
+  virtual void
+  make_coarse_grid(dealii::parallel::distributed::Triangulation<2>& tria) const = 0;
   virtual unsigned int n_global_refinements() const { return 0; }
   /// Material id (index into material_sections()) of the cell with this centre.
   virtual unsigned int material_id(const dealii::Point<2>& cell_center) const
@@ -118,7 +119,8 @@ public:
   /// Short text for the progress line, e.g. "eps1 = -0.0123".
   virtual std::string progress_text(double lambda) const = 0;
   /// Columns (1-based) of the response CSV for the plot: x, y1, y2, labels.
-  virtual std::string plot_script(const std::string& csv, const std::string& png) const = 0;
+  virtual std::string plot_script(const std::string& csv,
+                                  const std::string& png) const = 0;
 };
 
 /// Registered problems.
@@ -134,8 +136,9 @@ bool register_problem(ProblemEntry entry);
 std::string problem_selection();
 } // namespace cosserat::problems
 
-#define COSSERAT_REGISTER_PROBLEM(identifier, ...)                                           \
-  namespace                                                                                  \
-  {                                                                                          \
-  const bool registered_problem_##identifier = ::cosserat::problems::register_problem(__VA_ARGS__); \
+#define COSSERAT_REGISTER_PROBLEM(identifier, ...)                                       \
+  namespace                                                                              \
+  {                                                                                      \
+  const bool registered_problem_##identifier =                                           \
+      ::cosserat::problems::register_problem(__VA_ARGS__);                               \
   }

@@ -37,7 +37,7 @@ namespace
 /// Generalized stress (T, m) of a state.
 std::array<double, n_generalized> generalized_stress(const material::State& s)
 {
-  return {s.stress[0], s.stress[1], s.stress[2], s.stress[3],
+  return {s.stress[0], s.stress[1],        s.stress[2],       s.stress[3],
           s.stress[4], s.couple_stress[0], s.couple_stress[1]};
 }
 
@@ -87,9 +87,8 @@ CosseratSolver::CosseratSolver(MPI_Comm comm, const SolverSettings& settings,
     : comm(comm), settings(settings), problem(problem),
       pcout(std::cout, Utilities::MPI::this_mpi_process(comm) == 0),
       timer(comm, pcout, TimerOutput::never, TimerOutput::wall_times),
-      triangulation(comm),
-      fe(FE_Q<2>(settings.discretization.displacement_degree), 2,
-         FE_Q<2>(settings.discretization.rotation_degree), 1),
+      triangulation(comm), fe(FE_Q<2>(settings.discretization.displacement_degree), 2,
+                              FE_Q<2>(settings.discretization.rotation_degree), 1),
       dof_handler(triangulation)
 {
 }
@@ -105,9 +104,11 @@ void CosseratSolver::setup()
   problem.make_coarse_grid(triangulation);
   {
     // periodicity goes on the coarse mesh, before refinement
-    std::vector<GridTools::PeriodicFacePair<typename Triangulation<2>::cell_iterator>> pairs;
+    std::vector<GridTools::PeriodicFacePair<typename Triangulation<2>::cell_iterator>>
+        pairs;
     for (const auto& pc : problem.periodic_conditions())
-      GridTools::collect_periodic_faces(triangulation, pc.first, pc.second, pc.direction, pairs);
+      GridTools::collect_periodic_faces(triangulation, pc.first, pc.second, pc.direction,
+                                        pairs);
     if (!pairs.empty())
       triangulation.add_periodicity(pairs);
   }
@@ -198,16 +199,22 @@ void CosseratSolver::setup()
   is_setup = true;
 }
 
-dealii::types::global_dof_index CosseratSolver::n_dofs() const { return dof_handler.n_dofs(); }
-unsigned int CosseratSolver::n_cells() const { return triangulation.n_global_active_cells(); }
+dealii::types::global_dof_index CosseratSolver::n_dofs() const
+{
+  return dof_handler.n_dofs();
+}
+unsigned int CosseratSolver::n_cells() const
+{
+  return triangulation.n_global_active_cells();
+}
 
 void CosseratSolver::make_constraints(double lambda, bool inhomogeneous)
 {
   constraints.clear();
   constraints.reinit(locally_relevant);
   const FEValuesExtractors::Scalar extract[3] = {FEValuesExtractors::Scalar(0),
-                                                  FEValuesExtractors::Scalar(1),
-                                                  FEValuesExtractors::Scalar(2)};
+                                                 FEValuesExtractors::Scalar(1),
+                                                 FEValuesExtractors::Scalar(2)};
   for (const auto& d : problem.dirichlet_conditions())
   {
     std::map<types::global_dof_index, double> values;
@@ -239,15 +246,16 @@ void CosseratSolver::make_constraints(double lambda, bool inhomogeneous)
   const auto periodic = problem.periodic_conditions();
   if (!periodic.empty())
   {
-    auto component = [&](types::global_dof_index i) {
+    auto component = [&](types::global_dof_index i)
+    {
       const auto it = relevant_component.find(i);
       return it == relevant_component.end() ? 0u : static_cast<unsigned int>(it->second);
     };
     for (const auto& pc : periodic)
     {
       AffineConstraints<double> pairs(locally_relevant);
-      DoFTools::make_periodicity_constraints(dof_handler, pc.first, pc.second, pc.direction,
-                                             pairs);
+      DoFTools::make_periodicity_constraints(dof_handler, pc.first, pc.second,
+                                             pc.direction, pairs);
       for (const auto& line : pairs.get_lines())
       {
         if (constraints.is_constrained(line.index) || line.entries.size() != 1)
@@ -258,10 +266,11 @@ void CosseratSolver::make_constraints(double lambda, bool inhomogeneous)
         if (inhomogeneous && pc.offset)
         {
           // the Newton update makes u_slave - u_master equal to the offset
-          const double current =
-              locally_relevant.is_element(master) ? solution[line.index] - solution[master] : 0.0;
-          constraints.set_inhomogeneity(line.index,
-                                        pc.offset(lambda, component(line.index)) - current);
+          const double current = locally_relevant.is_element(master)
+                                     ? solution[line.index] - solution[master]
+                                     : 0.0;
+          constraints.set_inhomogeneity(
+              line.index, pc.offset(lambda, component(line.index)) - current);
         }
       }
     }
@@ -272,7 +281,8 @@ void CosseratSolver::make_constraints(double lambda, bool inhomogeneous)
   {
     const IndexSet dofs = DoFTools::extract_boundary_dofs(
         dof_handler, fe.component_mask(extract[tie.component]), {tie.boundary_id});
-    types::global_dof_index first = dofs.n_elements() ? *dofs.begin() : numbers::invalid_dof_index;
+    types::global_dof_index first =
+        dofs.n_elements() ? *dofs.begin() : numbers::invalid_dof_index;
     const types::global_dof_index master = Utilities::MPI::min(first, comm);
     for (const auto i : dofs)
       if (i != master && locally_relevant.is_element(i) && !constraints.is_constrained(i))
@@ -333,14 +343,15 @@ CosseratSolver::AssemblyStatus CosseratSolver::assemble(bool with_matrix)
       element::strain_matrix(fe_values, q, mean_grad, settings.discretization.bbar, B);
       const material::StrainIncrement dE = element::strain_increment(B, du);
       material::Tangent K;
-      const auto result =
-          law.integrate(data[q]->committed, dE, data[q]->trial, with_matrix ? &K : nullptr);
+      const auto result = law.integrate(data[q]->committed, dE, data[q]->trial,
+                                        with_matrix ? &K : nullptr);
       if (!result.ok())
       {
         if (status.material_ok || result.suggested_step_factor < status.material_factor)
           status.reason = result.reason;
         status.material_ok = false;
-        status.material_factor = std::min(status.material_factor, result.suggested_step_factor);
+        status.material_factor =
+            std::min(status.material_factor, result.suggested_step_factor);
       }
       const auto sigma = generalized_stress(data[q]->trial);
       const double w = fe_values.JxW(q);
@@ -444,7 +455,8 @@ void CosseratSolver::build_preconditioner()
   data.higher_order_elements = fe.degree > 1;
   data.smoother_sweeps = 2;
   data.aggregation_threshold = 0.02;
-  DoFTools::extract_constant_modes(dof_handler, ComponentMask(3, true), data.constant_modes);
+  DoFTools::extract_constant_modes(dof_handler, ComponentMask(3, true),
+                                   data.constant_modes);
   Teuchos::ParameterList list;
   std::unique_ptr<Epetra_MultiVector> modes;
   data.set_parameters(list, modes, matrix);
@@ -485,9 +497,8 @@ unsigned int CosseratSolver::solve_linear(bool new_preconditioner)
   if (lp.type == "direct")
   {
     SolverControl control(1, 0);
-    TrilinosWrappers::SolverDirect solver(control,
-                                          TrilinosWrappers::SolverDirect::AdditionalData(
-                                              false, lp.direct_solver));
+    TrilinosWrappers::SolverDirect solver(
+        control, TrilinosWrappers::SolverDirect::AdditionalData(false, lp.direct_solver));
     solver.solve(matrix, update, rhs);
     constraints.distribute(update);
     return 1;
@@ -495,8 +506,8 @@ unsigned int CosseratSolver::solve_linear(bool new_preconditioner)
   if (new_preconditioner || !amg || !lp.reuse_preconditioner)
     build_preconditioner();
   SolverControl control(lp.max_iterations, lp.relative_tolerance * rhs.l2_norm());
-  TrilinosWrappers::SolverGMRES solver(control,
-                                       TrilinosWrappers::SolverGMRES::AdditionalData(false, 100));
+  TrilinosWrappers::SolverGMRES solver(
+      control, TrilinosWrappers::SolverGMRES::AdditionalData(false, 100));
   try
   {
     solver.solve(matrix, update, rhs, *amg);
@@ -527,13 +538,15 @@ NewtonOutcome CosseratSolver::solve_step(double lambda_old, double lambda_new)
   {
     TrilinosWrappers::MPI::Vector predicted(locally_owned, comm);
     predicted = committed;
-    predicted.add((lambda_new - lambda_old) / previous_increment_lambda, previous_increment);
+    predicted.add((lambda_new - lambda_old) / previous_increment_lambda,
+                  previous_increment);
     solution = predicted;
   }
   // Newton with backtracking: when a full correction (after the first
   // iteration) increases the residual, the correction is halved, up to
   // four times, before the next linear solve.
-  TrilinosWrappers::MPI::Vector base(locally_owned, comm), correction_vector(locally_owned, comm);
+  TrilinosWrappers::MPI::Vector base(locally_owned, comm),
+      correction_vector(locally_owned, comm);
   double previous_measure = 1e300, alpha = 1.0;
   unsigned int backtracks = 0, solves = 0;
   for (unsigned int it = 0; it <= np.max_iterations + 4; ++it)
@@ -571,8 +584,8 @@ NewtonOutcome CosseratSolver::solve_step(double lambda_old, double lambda_new)
     out.force_history.push_back(force);
     out.iterations = solves;
     pcout << "      iteration " << std::setw(2) << solves << "  force residual "
-          << std::scientific << std::setprecision(3) << force << "  moment residual " << moment
-          << std::defaultfloat << std::flush;
+          << std::scientific << std::setprecision(3) << force << "  moment residual "
+          << moment << std::defaultfloat << std::flush;
     if (!finite)
     {
       pcout << "\n";
@@ -630,8 +643,8 @@ NewtonOutcome CosseratSolver::solve_step(double lambda_old, double lambda_new)
     increment -= c;
     step_increment_norm = increment.l2_norm();
   }
-  out.reason = "Newton did not converge in " + std::to_string(np.max_iterations) +
-               " iterations";
+  out.reason =
+      "Newton did not converge in " + std::to_string(np.max_iterations) + " iterations";
   return out;
 }
 
@@ -680,7 +693,8 @@ problems::ResponseData CosseratSolver::response(double lambda, unsigned int step
   const QGauss<2> quadrature(fe.degree + 1);
   FEValues<2> fe_values(fe, quadrature, update_gradients | update_JxW_values);
   std::vector<Tensor<2, 2>> grad(quadrature.size());
-  std::vector<std::vector<Tensor<1, 2>>> grads(quadrature.size(), std::vector<Tensor<1, 2>>(3));
+  std::vector<std::vector<Tensor<1, 2>>> grads(quadrature.size(),
+                                               std::vector<Tensor<1, 2>>(3));
   double area = 0;
   for (const auto& cell : dof_handler.active_cell_iterators())
     if (cell->is_locally_owned())
@@ -760,13 +774,23 @@ void CosseratSolver::write_fields(unsigned int step, double lambda)
 
   // cell averages of the quadrature-point quantities
   const unsigned int n_cells = triangulation.n_active_cells();
-  const char* cell_names[] = {"T11", "T22", "T33", "T12", "T21", "M31", "M32",
-                              "void_ratio", "accumulated_deviatoric_strain",
-                              "continuum_rotation", "relative_rotation", "mpi_rank"};
+  const char* cell_names[] = {"T11",
+                              "T22",
+                              "T33",
+                              "T12",
+                              "T21",
+                              "M31",
+                              "M32",
+                              "void_ratio",
+                              "accumulated_deviatoric_strain",
+                              "continuum_rotation",
+                              "relative_rotation",
+                              "mpi_rank"};
   std::vector<Vector<float>> cell_data(12, Vector<float>(n_cells));
   const QGauss<2> quadrature(fe.degree + 1);
   FEValues<2> fe_values(fe, quadrature, update_values | update_gradients);
-  std::vector<std::vector<Tensor<1, 2>>> grads(quadrature.size(), std::vector<Tensor<1, 2>>(3));
+  std::vector<std::vector<Tensor<1, 2>>> grads(quadrature.size(),
+                                               std::vector<Tensor<1, 2>>(3));
   std::vector<Vector<double>> values(quadrature.size(), Vector<double>(3));
   const float rank = Utilities::MPI::this_mpi_process(comm);
   for (const auto& cell : dof_handler.active_cell_iterators())
@@ -855,7 +879,8 @@ int CosseratSolver::run(const std::string& used_parameters_text)
                  "cutbacks,wall_time\n"
               << std::setprecision(8);
   }
-  auto write_response = [&](double lambda, unsigned int step) {
+  auto write_response = [&](double lambda, unsigned int step)
+  {
     const auto row = problem.response_row(response(lambda, step));
     if (root)
     {
@@ -886,14 +911,15 @@ int CosseratSolver::run(const std::string& used_parameters_text)
       ++total_cutbacks;
       const double factor = std::min(sp.cutback_factor, outcome.material_factor);
       const double next = increment * factor;
-      pcout << "    cut back (" << outcome.reason << "): increment " << increment << " -> "
-            << next << "\n";
+      pcout << "    cut back (" << outcome.reason << "): increment " << increment
+            << " -> " << next << "\n";
       if (next < sp.minimum_increment || cutbacks_in_row > sp.max_cutbacks)
       {
         pcout << "cosserat: stopped at step " << step + 1 << ", load " << lambda << " ("
               << problem.progress_text(lambda) << "): " << outcome.reason << "; "
-              << (next < sp.minimum_increment ? "the increment would fall below the minimum "
-                                               : "too many cutbacks in a row ")
+              << (next < sp.minimum_increment
+                      ? "the increment would fall below the minimum "
+                      : "too many cutbacks in a row ")
               << "(Step control/Minimum increment = " << sp.minimum_increment
               << ", Maximum cutbacks = " << sp.max_cutbacks
               << "). The output holds the last converged step.\n";
@@ -917,8 +943,8 @@ int CosseratSolver::run(const std::string& used_parameters_text)
           << std::setprecision(6) << "\n";
     write_response(lambda, step);
     if (root)
-      steps_csv << step << "," << lambda << "," << increment << "," << outcome.iterations << ","
-                << outcome.force_residual << "," << outcome.moment_residual << ","
+      steps_csv << step << "," << lambda << "," << increment << "," << outcome.iterations
+                << "," << outcome.force_residual << "," << outcome.moment_residual << ","
                 << cutbacks_in_row << "," << seconds_since(t_step) << "\n"
                 << std::flush;
     fields_current = false;
@@ -939,7 +965,8 @@ int CosseratSolver::run(const std::string& used_parameters_text)
     if (settings.output.plot)
     {
       const std::string gp = dir + "/response.gp";
-      std::ofstream(gp) << problem.plot_script(dir + "/response.csv", dir + "/response.png");
+      std::ofstream(gp) << problem.plot_script(dir + "/response.csv",
+                                               dir + "/response.png");
       if (std::system("command -v gnuplot >/dev/null 2>&1") == 0 &&
           std::system(("gnuplot '" + gp + "' 2>/dev/null").c_str()) != 0)
         pcout << "cosserat: gnuplot failed on " << gp << "\n";

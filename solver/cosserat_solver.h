@@ -27,8 +27,8 @@
 
 #include <map>
 #include <memory>
-#include <unordered_map>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace cosserat::solver
@@ -63,7 +63,8 @@ struct NewtonOutcome
 class CosseratSolver
 {
 public:
-  CosseratSolver(MPI_Comm comm, const SolverSettings& settings, problems::Problem& problem);
+  CosseratSolver(MPI_Comm comm, const SolverSettings& settings,
+                 problems::Problem& problem);
   ~CosseratSolver();
 
   /// Set up mesh, DoFs and history. Called by run(); public for tests.
@@ -111,7 +112,8 @@ public:
 
   /// Values of the committed solution at the locally owned DoFs of one
   /// component on one boundary (for tests).
-  std::vector<double> boundary_values(dealii::types::boundary_id id, unsigned int component) const;
+  std::vector<double> boundary_values(dealii::types::boundary_id id,
+                                      unsigned int component) const;
 
 private:
   struct AssemblyStatus
@@ -149,7 +151,8 @@ private:
   dealii::TrilinosWrappers::MPI::Vector rhs, update, f_int;
   std::unique_ptr<dealii::TrilinosWrappers::PreconditionAMG> amg;
   std::unique_ptr<Epetra_MultiVector> null_space;
-  dealii::CellDataStorage<typename dealii::Triangulation<2>::cell_iterator, element::PointHistory>
+  dealii::CellDataStorage<typename dealii::Triangulation<2>::cell_iterator,
+                          element::PointHistory>
       history;
   std::vector<NewtonOutcome> log;
   std::vector<std::pair<double, std::string>> pvd_records;

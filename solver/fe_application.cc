@@ -34,8 +34,8 @@ void declare_application_parameters(ParameterHandler& prm)
   std::string text = "Boundary-value problem. Available:";
   for (const auto& e : problems::registered_problems())
     text += " '" + e.name + "': " + e.description + ".";
-  prm.declare_entry("Problem", "biaxial", dealii::Patterns::Selection(problems::problem_selection()),
-                    text);
+  prm.declare_entry("Problem", "biaxial",
+                    dealii::Patterns::Selection(problems::problem_selection()), text);
   for (const auto& e : problems::registered_problems())
   {
     prm.enter_subsection(e.subsection);

@@ -14,8 +14,9 @@ void DiscretizationParameters::declare_parameters(ParameterHandler& prm)
   prm.enter_subsection("Discretization");
   prm.declare_entry("Displacement degree", "1", Patterns::Integer(1, 4),
                     "Polynomial degree of the FE_Q elements of u1, u2 [-].");
-  prm.declare_entry("Rotation degree", "1", Patterns::Integer(1, 4),
-                    "Polynomial degree of the FE_Q element of the Cosserat rotation [-].");
+  prm.declare_entry(
+      "Rotation degree", "1", Patterns::Integer(1, 4),
+      "Polynomial degree of the FE_Q element of the Cosserat rotation [-].");
   prm.declare_entry("B-bar", "true", Patterns::Bool(),
                     "Selective reduced integration of the volumetric strain, eq. 5.6.");
   prm.leave_subsection();
@@ -65,10 +66,11 @@ void NewtonParameters::parse_parameters(ParameterHandler& prm)
 void LinearSolverParameters::declare_parameters(ParameterHandler& prm)
 {
   prm.enter_subsection("Linear solver");
-  prm.declare_entry("Type", "direct", Patterns::Selection("direct|amg"),
-                    "direct: a sparse direct solver through Trilinos Amesos; amg: GMRES "
-                    "preconditioned by Trilinos ML algebraic multigrid with the rigid-body "
-                    "modes (two translations, rigid rotation) as near-null space.");
+  prm.declare_entry(
+      "Type", "direct", Patterns::Selection("direct|amg"),
+      "direct: a sparse direct solver through Trilinos Amesos; amg: GMRES "
+      "preconditioned by Trilinos ML algebraic multigrid with the rigid-body "
+      "modes (two translations, rigid rotation) as near-null space.");
   prm.declare_entry("Direct solver", "Amesos_Mumps",
                     Patterns::Selection("Amesos_Mumps|Amesos_Klu|Amesos_Superludist"),
                     "Amesos solver used by Type = direct.");
@@ -76,9 +78,10 @@ void LinearSolverParameters::declare_parameters(ParameterHandler& prm)
                     "GMRES tolerance relative to the right-hand side [-], in (0, 1).");
   prm.declare_entry("Maximum iterations", "1000", Patterns::Integer(1),
                     "GMRES iterations [-].");
-  prm.declare_entry("Reuse preconditioner", "true", Patterns::Bool(),
-                    "Keep the multigrid hierarchy of a load step's first Newton iteration for "
-                    "the later ones (rebuilt if GMRES then fails).");
+  prm.declare_entry(
+      "Reuse preconditioner", "true", Patterns::Bool(),
+      "Keep the multigrid hierarchy of a load step's first Newton iteration for "
+      "the later ones (rebuilt if GMRES then fails).");
   prm.leave_subsection();
 }
 
@@ -92,26 +95,29 @@ void LinearSolverParameters::parse_parameters(ParameterHandler& prm)
   reuse_preconditioner = prm.get_bool("Reuse preconditioner");
   prm.leave_subsection();
   if (!(relative_tolerance > 0 && relative_tolerance < 1))
-    throw_bad_entry("Linear solver/Relative tolerance", std::to_string(relative_tolerance),
-                    "in (0, 1)");
+    throw_bad_entry("Linear solver/Relative tolerance",
+                    std::to_string(relative_tolerance), "in (0, 1)");
 }
 
 void StepControlParameters::declare_parameters(ParameterHandler& prm)
 {
   prm.enter_subsection("Step control");
-  prm.declare_entry("Initial increment", "0.01", Patterns::Double(),
-                    "First load increment as a fraction of the whole loading [-], in (0, 1].");
+  prm.declare_entry(
+      "Initial increment", "0.01", Patterns::Double(),
+      "First load increment as a fraction of the whole loading [-], in (0, 1].");
   prm.declare_entry("Minimum increment", "1e-5", Patterns::Double(),
                     "Smallest increment; reaching it stops the run [-], > 0.");
   prm.declare_entry("Maximum increment", "0.02", Patterns::Double(),
                     "Largest increment [-], in [Initial increment, 1].");
-  prm.declare_entry("Cutback factor", "0.25", Patterns::Double(),
-                    "Factor applied to the increment after a failed step [-], in (0, 1).");
+  prm.declare_entry(
+      "Cutback factor", "0.25", Patterns::Double(),
+      "Factor applied to the increment after a failed step [-], in (0, 1).");
   prm.declare_entry("Growth factor", "1.5", Patterns::Double(),
                     "Factor applied to the increment after a quick step [-], >= 1.");
-  prm.declare_entry("Iterations for growth", "4", Patterns::Integer(1),
-                    "A step that converges in at most this many Newton iterations grows the "
-                    "next increment [-].");
+  prm.declare_entry(
+      "Iterations for growth", "4", Patterns::Integer(1),
+      "A step that converges in at most this many Newton iterations grows the "
+      "next increment [-].");
   prm.declare_entry("Maximum cutbacks", "5", Patterns::Integer(0),
                     "Cutbacks in a row before the run stops [-].");
   prm.leave_subsection();
@@ -130,7 +136,8 @@ void StepControlParameters::parse_parameters(ParameterHandler& prm)
   prm.leave_subsection();
   const std::string s = "Step control/";
   if (!(initial_increment > 0 && initial_increment <= 1))
-    throw_bad_entry(s + "Initial increment", std::to_string(initial_increment), "in (0, 1]");
+    throw_bad_entry(s + "Initial increment", std::to_string(initial_increment),
+                    "in (0, 1]");
   if (!(minimum_increment > 0 && minimum_increment <= initial_increment))
     throw_bad_entry(s + "Minimum increment", std::to_string(minimum_increment),
                     "in (0, Initial increment]");
@@ -146,12 +153,14 @@ void StepControlParameters::parse_parameters(ParameterHandler& prm)
 void OutputParameters::declare_parameters(ParameterHandler& prm)
 {
   prm.enter_subsection("Output");
-  prm.declare_entry("Directory", "results/biaxial", Patterns::Anything(),
-                    "Directory for fields (solution.pvd), response.csv/png, steps.csv and "
-                    "used_parameters.prm.");
-  prm.declare_entry("Every", "5", Patterns::Integer(0),
-                    "Write the fields every this many converged steps, and always the last "
-                    "one (0: only the first and the last) [-].");
+  prm.declare_entry(
+      "Directory", "results/biaxial", Patterns::Anything(),
+      "Directory for fields (solution.pvd), response.csv/png, steps.csv and "
+      "used_parameters.prm.");
+  prm.declare_entry(
+      "Every", "5", Patterns::Integer(0),
+      "Write the fields every this many converged steps, and always the last "
+      "one (0: only the first and the last) [-].");
   prm.declare_entry("Plot", "true", Patterns::Bool(), "Make response.png with gnuplot.");
   prm.leave_subsection();
 }

@@ -35,7 +35,7 @@ struct NewtonParameters
 /// subsection Linear solver
 struct LinearSolverParameters
 {
-  std::string type = "direct";              ///< direct | amg
+  std::string type = "direct"; ///< direct | amg
   std::string direct_solver = "Amesos_Mumps";
   double relative_tolerance = 1e-8;
   unsigned int max_iterations = 1000;

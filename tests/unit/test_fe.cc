@@ -24,7 +24,8 @@ using namespace dealii;
 
 namespace
 {
-const material::HypoplasticConstants normal = material::calibrate({200.0, 35.0, 10.0, 0.2});
+const material::HypoplasticConstants normal =
+    material::calibrate({200.0, 35.0, 10.0, 0.2});
 
 /// Defaults shared by the small problems of these tests: no parameters,
 /// one material, isotropic initial stress of 100 kPa, no response columns.
@@ -40,14 +41,20 @@ public:
     s.stress = {-100, -100, -100, 0, 0};
     return s;
   }
-  std::vector<problems::PressureCondition> pressure_conditions() const override { return {}; }
+  std::vector<problems::PressureCondition> pressure_conditions() const override
+  {
+    return {};
+  }
   std::string response_header() const override { return "step"; }
   std::vector<double> response_row(const problems::ResponseData& r) const override
   {
     return {double(r.step)};
   }
   std::string progress_text(double) const override { return ""; }
-  std::string plot_script(const std::string&, const std::string&) const override { return ""; }
+  std::string plot_script(const std::string&, const std::string&) const override
+  {
+    return "";
+  }
 };
 
 /// A unit square, one element, loaded like a biaxial test: bottom u2 = 0,
@@ -68,9 +75,10 @@ public:
   std::vector<problems::DirichletCondition> dirichlet_conditions() const override
   {
     auto zero = [](const Point<2>&, double) { return 0.0; };
-    return {{false, 2, {}, problems::u2, zero},
-            {false, 0, {}, problems::u1, zero}, // symmetry: left side u1 = 0
-            {false, 3, {}, problems::u2, [](const Point<2>&, double l) { return top(l); }}};
+    return {
+        {false, 2, {}, problems::u2, zero},
+        {false, 0, {}, problems::u1, zero}, // symmetry: left side u1 = 0
+        {false, 3, {}, problems::u2, [](const Point<2>&, double l) { return top(l); }}};
   }
   std::vector<problems::PressureCondition> pressure_conditions() const override
   {
@@ -89,9 +97,12 @@ public:
     GridGenerator::subdivided_hyper_cube(tria, 4, 0.0, 1.0, true);
     // a smooth, non-affine distortion of the interior
     GridTools::transform(
-        [](const Point<2>& p) {
-          return Point<2>(p[0] + 0.08 * std::sin(numbers::PI * p[0]) * std::sin(2 * numbers::PI * p[1]),
-                          p[1] + 0.06 * std::sin(2 * numbers::PI * p[0]) * std::sin(numbers::PI * p[1]));
+        [](const Point<2>& p)
+        {
+          return Point<2>(p[0] + 0.08 * std::sin(numbers::PI * p[0]) *
+                                     std::sin(2 * numbers::PI * p[1]),
+                          p[1] + 0.06 * std::sin(2 * numbers::PI * p[0]) *
+                                     std::sin(numbers::PI * p[1]));
         },
         tria);
   }
@@ -102,11 +113,15 @@ public:
     const double w = w0;
     for (types::boundary_id b = 0; b < 4; ++b)
     {
-      d.push_back({false, b, {}, problems::u1,
-                   [a](const Point<2>& x, double l) { return l * (a[0][0] * x[0] + a[0][1] * x[1]); }});
-      d.push_back({false, b, {}, problems::u2,
-                   [a](const Point<2>& x, double l) { return l * (a[1][0] * x[0] + a[1][1] * x[1]); }});
-      d.push_back({false, b, {}, problems::omega, [w](const Point<2>&, double l) { return l * w; }});
+      d.push_back({false, b, {}, problems::u1, [a](const Point<2>& x, double l) {
+                     return l * (a[0][0] * x[0] + a[0][1] * x[1]);
+                   }});
+      d.push_back({false, b, {}, problems::u2, [a](const Point<2>& x, double l) {
+                     return l * (a[1][0] * x[0] + a[1][1] * x[1]);
+                   }});
+      d.push_back({false, b, {}, problems::omega, [w](const Point<2>&, double l) {
+                     return l * w;
+                   }});
     }
     return d;
   }
@@ -115,7 +130,6 @@ private:
   Tensor<2, 2> A;
   double w0;
 };
-
 
 /// A 4x4 square of two elastic halves: the top under a pressure is tied to
 /// one vertical displacement (a rigid plate) or left free.
@@ -127,12 +141,19 @@ public:
   {
     GridGenerator::subdivided_hyper_cube(tria, 4, 0.0, 1.0, true);
   }
-  unsigned int material_id(const Point<2>& c) const override { return c[0] < 0.5 ? 1 : 0; }
-  std::vector<std::string> material_sections() const override { return {"stiff", "soft"}; }
+  unsigned int material_id(const Point<2>& c) const override
+  {
+    return c[0] < 0.5 ? 1 : 0;
+  }
+  std::vector<std::string> material_sections() const override
+  {
+    return {"stiff", "soft"};
+  }
   std::vector<problems::DirichletCondition> dirichlet_conditions() const override
   {
     auto zero = [](const Point<2>&, double) { return 0.0; };
-    return {{false, 2, {}, problems::u2, zero}, {true, 0, Point<2>(0, 0), problems::u1, zero}};
+    return {{false, 2, {}, problems::u2, zero},
+            {true, 0, Point<2>(0, 0), problems::u1, zero}};
   }
   std::vector<problems::PressureCondition> pressure_conditions() const override
   {
@@ -155,7 +176,10 @@ public:
 class PeriodicShear : public TestProblem
 {
 public:
-  PeriodicShear(double gamma, bool fully_periodic) : gamma(gamma), fully_periodic(fully_periodic) {}
+  PeriodicShear(double gamma, bool fully_periodic)
+      : gamma(gamma), fully_periodic(fully_periodic)
+  {
+  }
   void make_coarse_grid(parallel::distributed::Triangulation<2>& tria) const override
   {
     GridGenerator::subdivided_hyper_cube(tria, 2, 0.0, 1.0, true);
@@ -168,17 +192,19 @@ public:
     if (fully_periodic)
       return {{true, 0, Point<2>(0, 0), problems::u1, zero},
               {true, 0, Point<2>(0, 0), problems::u2, zero}};
-    return {{false, 2, {}, problems::u1, zero},
-            {false, 2, {}, problems::u2, zero},
-            {false, 3, {}, problems::u1, [g](const Point<2>&, double l) { return l * g; }},
-            {false, 3, {}, problems::u2, zero}};
+    return {
+        {false, 2, {}, problems::u1, zero},
+        {false, 2, {}, problems::u2, zero},
+        {false, 3, {}, problems::u1, [g](const Point<2>&, double l) { return l * g; }},
+        {false, 3, {}, problems::u2, zero}};
   }
   std::vector<problems::PeriodicCondition> periodic_conditions() const override
   {
     std::vector<problems::PeriodicCondition> p = {{0, 1, 0, nullptr}};
     const double g = gamma;
     if (fully_periodic)
-      p.push_back({2, 3, 1, [g](double l, unsigned int c) { return c == 0 ? l * g : 0.0; }});
+      p.push_back(
+          {2, 3, 1, [g](double l, unsigned int c) { return c == 0 ? l * g : 0.0; }});
     return p;
   }
   double gamma;
@@ -226,11 +252,11 @@ TEST(FiniteElement, SingleElementEqualsTheMaterialPointDriver)
     const auto& point_state = rows[step].state;
     for (const auto& s : fe.local_states())
     {
-      max_difference = std::max({max_difference, std::abs(s.stress[1] - point_state.stress[0]),
-                                 std::abs(s.stress[0] - point_state.stress[1]),
-                                 std::abs(s.stress[2] - point_state.stress[2]),
-                                 std::abs(s.stress[3]), std::abs(s.stress[4]),
-                                 std::abs(s.void_ratio - point_state.void_ratio) * 1e3});
+      max_difference = std::max(
+          {max_difference, std::abs(s.stress[1] - point_state.stress[0]),
+           std::abs(s.stress[0] - point_state.stress[1]),
+           std::abs(s.stress[2] - point_state.stress[2]), std::abs(s.stress[3]),
+           std::abs(s.stress[4]), std::abs(s.void_ratio - point_state.void_ratio) * 1e3});
     }
   }
   // relative to the axial stress (several hundred kPa)
@@ -265,7 +291,8 @@ TEST(FiniteElement, PatchTestWithBbar)
     for (const auto& st : fe.local_states())
     {
       for (int i = 0; i < 5; ++i)
-        EXPECT_NEAR(st.stress[i], expected.stress[i], 1e-9) << "bbar " << bbar << " i " << i;
+        EXPECT_NEAR(st.stress[i], expected.stress[i], 1e-9)
+            << "bbar " << bbar << " i " << i;
       EXPECT_NEAR(st.couple_stress[0], 0.0, 1e-9);
       EXPECT_NEAR(st.couple_stress[1], 0.0, 1e-9);
     }
@@ -316,7 +343,7 @@ TEST(FiniteElement, TiedTopMovesAsARigidPlate)
     EXPECT_LT(*hi, -1e-3); // the plate went down
     spread[tied] = *hi - *lo;
   }
-  EXPECT_GT(spread[0], 1e-3); // free: the soft half settles more
+  EXPECT_GT(spread[0], 1e-3);  // free: the soft half settles more
   EXPECT_LT(spread[1], 1e-14); // tied: one vertical displacement
 }
 
@@ -350,11 +377,11 @@ TEST(FiniteElement, NewtonConvergesQuadraticallyOnASmallBiaxialMesh)
   ParameterHandler prm;
   solver::declare_application_parameters(prm);
   const std::string file = std::string(COSSERAT_SOURCE_DIR) + "/parameters/biaxial.prm";
-  auto app = solver::read_application(prm, file,
-                                      {"Biaxial test/Mesh size=2.5", "Linear solver/Type=direct",
-                                       "Linear solver/Direct solver=Amesos_Klu",
-                                       "Newton/Force tolerance=1e-10",
-                                       "Newton/Moment tolerance=1e-10"});
+  auto app = solver::read_application(
+      prm, file,
+      {"Biaxial test/Mesh size=2.5", "Linear solver/Type=direct",
+       "Linear solver/Direct solver=Amesos_Klu", "Newton/Force tolerance=1e-10",
+       "Newton/Moment tolerance=1e-10"});
   solver::CosseratSolver fe(MPI_COMM_WORLD, app.settings, *app.problem);
   fe.setup();
   double lambda = 0;
@@ -383,9 +410,10 @@ TEST(FiniteElement, BiaxialTestLocalizesInABandFromTheSoftZone)
   solver::declare_application_parameters(prm);
   // the shipped input (Table 6.1 materials, l = 1 mm) on a coarser mesh
   const std::string file = std::string(COSSERAT_SOURCE_DIR) + "/parameters/biaxial.prm";
-  auto app = solver::read_application(prm, file,
-                                      {"Biaxial test/Mesh size=1.25", "Linear solver/Type=amg",
-                                       "Biaxial test/Axial strain=-0.1"});
+  auto app =
+      solver::read_application(prm, file,
+                               {"Biaxial test/Mesh size=1.25", "Linear solver/Type=amg",
+                                "Biaxial test/Axial strain=-0.1"});
   solver::CosseratSolver fe(MPI_COMM_WORLD, app.settings, *app.problem);
   fe.setup();
   double lambda = 0, increment = 0.01;
@@ -414,7 +442,8 @@ TEST(FiniteElement, BiaxialTestLocalizesInABandFromTheSoftZone)
   double max_dev = 0;
   for (const auto& c : cells)
     max_dev = std::max(max_dev, c.deviatoric_strain);
-  std::cout << "accumulated deviatoric strain: median " << mean << ", max " << max_dev << "\n";
+  std::cout << "accumulated deviatoric strain: median " << mean << ", max " << max_dev
+            << "\n";
   double omega_in = 0, omega_out = 0, near_soft_zone = 0;
   unsigned int in = 0;
   for (const auto& c : cells)
@@ -433,11 +462,11 @@ TEST(FiniteElement, BiaxialTestLocalizesInABandFromTheSoftZone)
   omega_out /= (cells.size() - in);
   const double fraction = double(in) / cells.size();
   EXPECT_GT(fraction, 0.02);
-  EXPECT_LT(fraction, 0.45);      // a band, not the whole specimen
+  EXPECT_LT(fraction, 0.45); // a band, not the whole specimen
   EXPECT_GT(omega_in, 3.0 * omega_out);
   EXPECT_GT(near_soft_zone, 0.0); // the band starts at the soft zone
-  std::cout << "band: " << in << " of " << cells.size() << " cells, mean |omega| " << omega_in
-            << " inside, " << omega_out << " outside\n";
+  std::cout << "band: " << in << " of " << cells.size() << " cells, mean |omega| "
+            << omega_in << " inside, " << omega_out << " outside\n";
 }
 
 TEST(FiniteElement, BadInputNamesTheEntryAndTheFile)
@@ -446,7 +475,8 @@ TEST(FiniteElement, BadInputNamesTheEntryAndTheFile)
   solver::declare_application_parameters(prm);
   const std::string file = ::testing::TempDir() + "/bad_biaxial.prm";
   std::ofstream(file) << "set Problem = biaxial\n";
-  auto message = [&](const std::string& o) {
+  auto message = [&](const std::string& o)
+  {
     ParameterHandler p;
     solver::declare_application_parameters(p);
     try
@@ -459,13 +489,19 @@ TEST(FiniteElement, BadInputNamesTheEntryAndTheFile)
     }
     return std::string();
   };
-  EXPECT_NE(message("Biaxial test/Mesh size=0").find("Biaxial test/Mesh size"), std::string::npos);
-  EXPECT_NE(message("Biaxial test/Mesh size=0.3").find("multiple of the mesh size"), std::string::npos);
-  EXPECT_NE(message("Biaxial test/Axial strain=0.05").find("Axial strain"), std::string::npos);
-  EXPECT_NE(message("Material soft/Internal length=0").find("Material soft/Internal length"),
+  EXPECT_NE(message("Biaxial test/Mesh size=0").find("Biaxial test/Mesh size"),
             std::string::npos);
-  EXPECT_NE(message("Step control/Cutback factor=1.5").find("Cutback factor"), std::string::npos);
-  EXPECT_NE(message("Biaxial test/Axial strain=0.05").find("bad_biaxial.prm"), std::string::npos);
+  EXPECT_NE(message("Biaxial test/Mesh size=0.3").find("multiple of the mesh size"),
+            std::string::npos);
+  EXPECT_NE(message("Biaxial test/Axial strain=0.05").find("Axial strain"),
+            std::string::npos);
+  EXPECT_NE(
+      message("Material soft/Internal length=0").find("Material soft/Internal length"),
+      std::string::npos);
+  EXPECT_NE(message("Step control/Cutback factor=1.5").find("Cutback factor"),
+            std::string::npos);
+  EXPECT_NE(message("Biaxial test/Axial strain=0.05").find("bad_biaxial.prm"),
+            std::string::npos);
 }
 
 int main(int argc, char** argv)
