@@ -636,29 +636,7 @@ void Simulation<dim>::step(unsigned int n_steps)
   const std::size_t n = x.size();
   if (!forces_valid || f.size() != n) evaluate_forces(0.0);
   forces_valid = true;
-  const double alpha = contact.local_damping;
   const unsigned int nt = n >= parallel_threshold ? threads() : 1;
-  auto kick = [&](std::size_t i, double h) {
-    V fi = f[i];
-    S ti = torque[i];
-    if (alpha > 0)
-    {
-      // Cundall's local damping: reduce each component opposite to the velocity.
-      for (int d = 0; d < dim; ++d)
-        if (v[i][d] != 0) fi[d] -= alpha * std::abs(fi[d]) * (v[i][d] > 0 ? 1 : -1);
-      if constexpr (dim == 2)
-      {
-        if (w[i] != 0) ti -= alpha * std::abs(ti) * (w[i] > 0 ? 1 : -1);
-      }
-      else
-      {
-        for (int d = 0; d < 3; ++d)
-          if (w[i][d] != 0) ti[d] -= alpha * std::abs(ti[d]) * (w[i][d] > 0 ? 1 : -1);
-      }
-    }
-    v[i] += (h / m[i]) * fi;
-    w[i] += (h / inertia[i]) * ti;
-  };
   for (unsigned int s = 0; s < n_steps; ++s)
   {
     // Velocity Verlet: half kick, drift, forces, half kick. The closing half
@@ -685,33 +663,36 @@ void Simulation<dim>::step(unsigned int n_steps)
 }
 
 template <int dim>
+void Simulation<dim>::kick(std::size_t i, double h)
+{
+  V fi = f[i];
+  S ti = torque[i];
+  const double alpha = contact.local_damping;
+  if (alpha > 0)
+  {
+    // Cundall's local damping: reduce each component opposite to the velocity.
+    for (int d = 0; d < dim; ++d)
+      if (v[i][d] != 0) fi[d] -= alpha * std::abs(fi[d]) * (v[i][d] > 0 ? 1 : -1);
+    if constexpr (dim == 2)
+    {
+      if (w[i] != 0) ti -= alpha * std::abs(ti) * (w[i] > 0 ? 1 : -1);
+    }
+    else
+    {
+      for (int d = 0; d < 3; ++d)
+        if (w[i][d] != 0) ti[d] -= alpha * std::abs(ti[d]) * (w[i][d] > 0 ? 1 : -1);
+    }
+  }
+  v[i] += (h / m[i]) * fi;
+  w[i] += (h / inertia[i]) * ti;
+}
+
+template <int dim>
 void Simulation<dim>::finish_step()
 {
   if (!half_kick_pending) return;
-  const std::size_t n = x.size();
-  const double alpha = contact.local_damping;
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    if (fixed[i]) continue;
-    V fi = f[i];
-    S ti = torque[i];
-    if (alpha > 0)
-    {
-      for (int d = 0; d < dim; ++d)
-        if (v[i][d] != 0) fi[d] -= alpha * std::abs(fi[d]) * (v[i][d] > 0 ? 1 : -1);
-      if constexpr (dim == 2)
-      {
-        if (w[i] != 0) ti -= alpha * std::abs(ti) * (w[i] > 0 ? 1 : -1);
-      }
-      else
-      {
-        for (int d = 0; d < 3; ++d)
-          if (w[i][d] != 0) ti[d] -= alpha * std::abs(ti[d]) * (w[i][d] > 0 ? 1 : -1);
-      }
-    }
-    v[i] += (0.5 * dt / m[i]) * fi;
-    w[i] += (0.5 * dt / inertia[i]) * ti;
-  }
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (!fixed[i]) kick(i, 0.5 * dt);
   half_kick_pending = false;
 }
 

@@ -227,6 +227,8 @@ public:
 private:
   void build_neighbour_list();
   void finish_step();
+  /// Velocity and spin update over @p h for particle i, with local damping.
+  void kick(std::size_t i, double h);
   /// Forces at the current state; the springs advance by their rates times h.
   void evaluate_forces(double h);
   bool forces_valid = false;
