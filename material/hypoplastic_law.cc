@@ -324,6 +324,13 @@ IntegrationResult MicropolarHypoplasticLaw::integrate(const State& start,
                                                       State& end,
                                                       Tangent* tangent) const noexcept
 {
+  return integrate_with_substeps(start, increment, end, tangent, 0);
+}
+
+IntegrationResult MicropolarHypoplasticLaw::integrate_with_substeps(
+    const State& start, const StrainIncrement& increment, State& end, Tangent* tangent,
+    unsigned int fixed_substeps) const noexcept
+{
   const LawData law{C, l * l, with_void_ratio, vr, -3.0 * controls.minimum_pressure};
   const Vector Y0 = to_vector(start);
   end = start;
@@ -371,9 +378,34 @@ IntegrationResult MicropolarHypoplasticLaw::integrate(const State& start,
   rhs(law, inc, Y0, 0.0, F0);
   const double relative_rate = weighted_norm(F0, inv_l) / scale0;
   const double rho = 0.2 * std::pow(controls.tolerance / 1e-6, 0.2);
-  unsigned int n =
-      std::max(1u, static_cast<unsigned int>(std::ceil(relative_rate / rho)));
-  n = std::min(n, controls.max_substeps);
+  const double first_guess = relative_rate / rho;
+  if (fixed_substeps > 0 && first_guess <= 1.25 * fixed_substeps &&
+      fixed_substeps <= controls.max_substeps)
+  {
+    // frozen count: one pass, smooth in the increment
+    Vector Yn;
+    IntegrationResult result;
+    result.n_substeps = fixed_substeps;
+    if (tangent)
+    {
+      Sensitivity S;
+      if (!runge_kutta_with_sensitivity(law, inc, Y0, fixed_substeps, Yn, S))
+        return fail("mean stress reached zero or tension during the increment", 0.25);
+      for (int i = 0; i < n_y; ++i)
+        for (int j = 0; j < n_y; ++j)
+          (*tangent)(i, j) = S[j][i];
+    }
+    else if (!runge_kutta(law, inc, Y0, fixed_substeps, Yn))
+      return fail("mean stress reached zero or tension during the increment", 0.25);
+    from_vector(Yn, end);
+    end.void_ratio = updated_void_ratio(start.void_ratio, increment);
+    end.accumulated_deviatoric_strain =
+        start.accumulated_deviatoric_strain + equivalent_deviatoric_strain(increment);
+    return result;
+  }
+  unsigned int n = std::max(1u, static_cast<unsigned int>(std::ceil(first_guess)));
+  // within a step the count only grows
+  n = std::min(std::max(n, fixed_substeps), controls.max_substeps);
 
   // Step-doubling check: the RK4 error of Y_n is about 16/15 of its
   // distance to Y_2n. Far from the asymptotic regime (a few substeps over a

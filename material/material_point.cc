@@ -19,4 +19,24 @@ double equivalent_deviatoric_strain(const StrainIncrement& increment)
                     (e[c33] - m) * (e[c33] - m) + 2.0 * s12 * s12;
   return std::sqrt(2.0 / 3.0 * sq);
 }
+
+std::array<double, n_generalized>
+equivalent_deviatoric_strain_gradient(const StrainIncrement& increment)
+{
+  std::array<double, n_generalized> g{};
+  const double norm = equivalent_deviatoric_strain(increment);
+  if (!(norm > 0))
+    return g;
+  // d/dE of sqrt(2/3 |dev e|^2) = (2/3) dev e : d(e)/dE / norm
+  const auto& e = increment.strain;
+  const double m = (e[c11] + e[c22] + e[c33]) / 3.0;
+  const double s12 = 0.5 * (e[c12] + e[c21]);
+  const double f = 2.0 / 3.0 / norm;
+  g[c11] = f * (e[c11] - m);
+  g[c22] = f * (e[c22] - m);
+  g[c33] = f * (e[c33] - m);
+  g[c12] = f * s12;
+  g[c21] = f * s12;
+  return g;
+}
 } // namespace cosserat::material

@@ -145,6 +145,29 @@ public:
                                       const StrainIncrement& increment, State& end,
                                       Tangent* tangent) const noexcept = 0;
 
+  /**
+   * integrate() with a substep count kept fixed within a load step, so that
+   * the discrete update is a smooth function of the increment across the
+   * host's Newton iterations (a count that changes between iterations makes
+   * the update jump by about the local tolerance).
+   *
+   * @param substeps 0: choose the count freely, as integrate() does; > 0: use
+   *                 this count while the increment stays within the accuracy
+   *                 it was chosen for, and choose a larger one otherwise.
+   *                 result.n_substeps reports the count used, which the host
+   *                 passes back in its next iteration.
+   *
+   * Laws without substepping ignore @p substeps. Never throws.
+   */
+  virtual IntegrationResult integrate_with_substeps(const State& start,
+                                                    const StrainIncrement& increment,
+                                                    State& end, Tangent* tangent,
+                                                    unsigned int substeps) const noexcept
+  {
+    (void)substeps;
+    return integrate(start, increment, end, tangent);
+  }
+
   /// Registered name of the law.
   virtual std::string name() const = 0;
 
@@ -158,5 +181,10 @@ double updated_void_ratio(double e0, const StrainIncrement& increment);
 
 /// sqrt(2/3)*|dev sym(dE)| of the in-plane + out-of-plane strain increment.
 double equivalent_deviatoric_strain(const StrainIncrement& increment);
+
+/// Derivative of equivalent_deviatoric_strain() with respect to the seven
+/// generalized strain components (zero at a zero deviatoric increment).
+std::array<double, n_generalized>
+equivalent_deviatoric_strain_gradient(const StrainIncrement& increment);
 
 } // namespace cosserat::material

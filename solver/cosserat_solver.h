@@ -4,12 +4,24 @@
  * The finite-element solver of the 2D micropolar continuum: weak form of
  * eq. 5.2 (no inertia, body forces or couples) on an FESystem (u1, u2, omega)
  * over a p4est mesh, Newton-Raphson with the material point's consistent
- * tangent, Trilinos linear solvers, and Abaqus-like automatic step control.
+ * tangent on a bordered system in which the load factor is an unknown
+ * (displacement control or path following, solver/bordered_newton.h),
+ * Trilinos linear solvers (solver/linear_solver.h) and automatic step
+ * control (solver/step_controller.h).
+ *
+ * Loads are affine in the load factor lambda: prescribed values (Dirichlet
+ * and periodic offsets) u_D = u_D(0) + lambda (u_D(1) - u_D(0)), pressures
+ * likewise. Their derivative with respect to lambda is the second
+ * right-hand side of the bordered system.
  */
 
+#include "element/point_history.h"
 #include "material/material_point.h"
 #include "problems/problem.h"
+#include "solver/bordered_newton.h"
 #include "solver/fe_parameters.h"
+#include "solver/linear_solver.h"
+#include "solver/step_controller.h"
 
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/index_set.h>
@@ -19,16 +31,12 @@
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/lac/affine_constraints.h>
-#include <deal.II/lac/trilinos_precondition.h>
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
-
-#include "element/point_history.h"
 
 #include <map>
 #include <memory>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 namespace cosserat::solver
@@ -40,6 +48,7 @@ struct SolverSettings
   NewtonParameters newton;
   LinearSolverParameters linear;
   StepControlParameters steps;
+  PathFollowingParameters path;
   OutputParameters output;
   /// One law per material id of the problem.
   std::vector<std::shared_ptr<const material::MaterialLaw>> laws;
@@ -47,17 +56,10 @@ struct SolverSettings
   std::vector<double> initial_void_ratio;
 };
 
-/// Statistics of one Newton solve.
-struct NewtonOutcome
-{
-  bool converged = false;
-  unsigned int iterations = 0;
-  double force_residual = 0;  ///< relative, last iteration
-  double moment_residual = 0; ///< relative, last iteration
-  double material_factor = 1; ///< smallest suggested factor of failing points
-  std::string reason;
-  std::vector<double> force_history; ///< relative force residual per iteration
-};
+/// The settings of the step controller from the parameter subsections.
+StepControllerSettings step_controller_settings(const SolverSettings& s);
+/// The settings of the Newton loop from the parameter subsection.
+NewtonSettings newton_settings(const NewtonParameters& p);
 
 /// The solver. One object per run.
 class CosseratSolver
@@ -71,18 +73,31 @@ public:
   void setup();
 
   /// Run the whole loading programme; returns the process exit status
-  /// (0 done, 3 stopped at the minimum increment). @p used_parameters is
+  /// (0 done, 3 stopped without convergence). @p used_parameters is
   /// written into the output directory by rank 0.
   int run(const std::string& used_parameters_text);
 
-  /// Solve one step from the committed state to load factor @p lambda.
+  /// Solve one step from the committed state to @p target, starting from the
+  /// extrapolated predictor.
+  NewtonOutcome solve_step(const StepTarget& target);
+  /// Load-controlled step from the committed load factor to @p lambda_new.
   NewtonOutcome solve_step(double lambda_old, double lambda_new);
   /// Accept the last solved step / go back to the committed state.
   void commit();
   void revert();
 
   /// Global response of the committed state.
-  problems::ResponseData response(double lambda, unsigned int step);
+  problems::ResponseData response(unsigned int step);
+  /// Generalized load P = sum over prescribed DoFs of the internal force
+  /// times d(prescribed value)/d(lambda), of the committed state.
+  double generalized_load() const { return committed_load; }
+  /// Load factor of the committed state.
+  double committed_lambda() const { return lambda_committed; }
+
+  /// Cosine between the strain-increment field of the last solved step and
+  /// the previous committed step, measured by the path gradient (negative:
+  /// the step went back along the path).
+  double path_alignment() const;
 
   /// Committed history of all locally owned quadrature points (for tests).
   std::vector<material::State> local_states() const;
@@ -115,20 +130,46 @@ public:
   std::vector<double> boundary_values(dealii::types::boundary_id id,
                                       unsigned int component) const;
 
+  // The System interface of solve_bordered() (solver/bordered_newton.h).
+  Evaluation evaluate();
+  double lambda() const { return lambda_trial; }
+  LinearSolveResult solve(bool need_b);
+  void fix_plane(double path);
+  double plane_measure() const;
+  double gradient_dot_a() const;
+  double gradient_dot_b() const;
+  void start_correction(double dlambda);
+  void set_step_length(double alpha);
+  double relative_correction(double alpha) const;
+
 private:
+  enum class ConstraintValues
+  {
+    homogeneous, ///< zero inhomogeneities: the Newton correction a
+    direction,   ///< d(prescribed values)/d(lambda): the correction b
+    total        ///< the prescribed values at a load factor
+  };
+  enum class AssemblyMode
+  {
+    newton,         ///< residual, tangent, load direction, path gradient
+    residual,       ///< residual only
+    committed_forces ///< internal forces of the committed stresses, no integration
+  };
   struct AssemblyStatus
   {
     bool material_ok = true;
     double material_factor = 1.0;
     const char* reason = "";
+    double path = 0; ///< integral of the equivalent deviatoric strain increment
   };
 
-  void make_constraints(double lambda, bool inhomogeneous);
-  AssemblyStatus assemble(bool with_matrix);
-  unsigned int solve_linear(bool new_preconditioner);
+  void make_constraints(dealii::AffineConstraints<double>& c, ConstraintValues values,
+                        double lambda) const;
+  AssemblyStatus assemble(AssemblyMode mode);
   void residual_norms(double& force, double& moment) const;
-  void write_fields(unsigned int step, double lambda);
-  void build_preconditioner();
+  double load_of_forces() const;
+  void write_fields(unsigned int step, double lambda, double axial_measure);
+  void set_trial(const dealii::TrilinosWrappers::MPI::Vector& owned_values);
 
   MPI_Comm comm;
   SolverSettings settings;
@@ -140,26 +181,31 @@ private:
   dealii::FESystem<2> fe;
   dealii::DoFHandler<2> dof_handler;
   dealii::IndexSet locally_owned, locally_relevant;
-  dealii::AffineConstraints<double> constraints;
+  /// Same lines and entries; zero or d/dlambda inhomogeneities.
+  dealii::AffineConstraints<double> constraints, direction_constraints;
   std::vector<bool> is_force_dof;
-  std::unordered_map<dealii::types::global_dof_index, unsigned char> relevant_component;
   std::map<std::pair<dealii::types::boundary_id, unsigned int>, dealii::IndexSet>
-      owned_boundary_dofs; // by locally owned index offset: u1/u2 versus omega
+      owned_boundary_dofs;
+  std::unique_ptr<LinearSolver> linear_solver;
   dealii::TrilinosWrappers::SparseMatrix matrix;
   dealii::TrilinosWrappers::MPI::Vector solution;  // trial, ghosted
   dealii::TrilinosWrappers::MPI::Vector committed; // ghosted
-  dealii::TrilinosWrappers::MPI::Vector rhs, update, f_int;
-  std::unique_ptr<dealii::TrilinosWrappers::PreconditionAMG> amg;
-  std::unique_ptr<Epetra_MultiVector> null_space;
+  dealii::TrilinosWrappers::MPI::Vector rhs, load_direction, path_gradient, f_int;
+  dealii::TrilinosWrappers::MPI::Vector correction_a, correction_b;
+  dealii::TrilinosWrappers::MPI::Vector base, direction; // owned, of the line search
+  dealii::TrilinosWrappers::MPI::Vector plane_normal, plane_origin; // owned, path plane
+  double plane_value = 0;
+  dealii::TrilinosWrappers::MPI::Vector prescribed_direction; // owned: d u_D / d lambda
   dealii::CellDataStorage<typename dealii::Triangulation<2>::cell_iterator,
                           element::PointHistory>
       history;
   std::vector<NewtonOutcome> log;
   std::vector<std::pair<double, std::string>> pvd_records;
   dealii::TrilinosWrappers::MPI::Vector previous_increment; // of the last converged step
-  double previous_increment_lambda = 0; // its load increment (0: none yet)
-  double last_lambda_old = 0, last_lambda_new = 0;
-  double current_lambda = 0; // load factor of the boundary loads being assembled
+  double previous_dlambda = 0, previous_path = 0, last_path = 0;
+  bool have_previous = false;
+  double lambda_committed = 0, lambda_trial = 0, lambda_base = 0, direction_dlambda = 0;
+  double committed_load = 0;
   double initial_area = 0;
   double moment_scale_length = 1.0;
   bool is_setup = false;

@@ -46,6 +46,7 @@ void declare_application_parameters(ParameterHandler& prm)
   NewtonParameters::declare_parameters(prm);
   LinearSolverParameters::declare_parameters(prm);
   StepControlParameters::declare_parameters(prm);
+  PathFollowingParameters::declare_parameters(prm);
   OutputParameters::declare_parameters(prm);
   for (const auto& s : all_material_sections())
   {
@@ -85,6 +86,7 @@ Application read_application(ParameterHandler& prm, const std::string& file,
     s.newton.parse_parameters(prm);
     s.linear.parse_parameters(prm);
     s.steps.parse_parameters(prm);
+    s.path.parse_parameters(prm);
     s.output.parse_parameters(prm);
     for (const auto& section : app.problem->material_sections())
     {

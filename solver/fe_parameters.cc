@@ -45,6 +45,19 @@ void NewtonParameters::declare_parameters(ParameterHandler& prm)
   prm.declare_entry("Correction tolerance", "1e-4", Patterns::Double(),
                     "Size of the last correction relative to the step's displacement "
                     "increment [-], in (0, 1).");
+  prm.declare_entry("Path tolerance", "1e-6", Patterns::Double(),
+                    "Residual of the path-following constraint relative to the path "
+                    "increment [-], in (0, 1).");
+  prm.declare_entry(
+      "Line search halvings", "4", Patterns::Integer(0, 20),
+      "Halvings of a Newton correction (every one, the first included) while the "
+      "residual grows, before the step is cut [-].");
+  prm.declare_entry(
+      "Freeze material substeps", "true", Patterns::Bool(),
+      "Keep each quadrature point's Runge-Kutta substep count fixed within a load "
+      "step (it only grows when the increment outgrows it), so that the update is "
+      "a smooth function of the increment and Newton converges quadratically at "
+      "any material tolerance.");
   prm.leave_subsection();
 }
 
@@ -55,10 +68,14 @@ void NewtonParameters::parse_parameters(ParameterHandler& prm)
   force_tolerance = prm.get_double("Force tolerance");
   moment_tolerance = prm.get_double("Moment tolerance");
   correction_tolerance = prm.get_double("Correction tolerance");
+  path_tolerance = prm.get_double("Path tolerance");
+  line_search_halvings = prm.get_integer("Line search halvings");
+  freeze_substeps = prm.get_bool("Freeze material substeps");
   prm.leave_subsection();
   for (auto [name, v] : {std::pair{"Force tolerance", force_tolerance},
                          {"Moment tolerance", moment_tolerance},
-                         {"Correction tolerance", correction_tolerance}})
+                         {"Correction tolerance", correction_tolerance},
+                         {"Path tolerance", path_tolerance}})
     if (!(v > 0 && v < 1))
       throw_bad_entry(std::string("Newton/") + name, std::to_string(v), "in (0, 1)");
 }
@@ -81,7 +98,18 @@ void LinearSolverParameters::declare_parameters(ParameterHandler& prm)
   prm.declare_entry(
       "Reuse preconditioner", "true", Patterns::Bool(),
       "Keep the multigrid hierarchy of a load step's first Newton iteration for "
-      "the later ones (rebuilt if GMRES then fails).");
+      "the later ones; rebuilt when GMRES then fails or needs more than Rebuild "
+      "factor times the iterations it needed with a fresh hierarchy.");
+  prm.declare_entry("Aggregation threshold", "0.02", Patterns::Double(0, 1),
+                    "ML smoothed-aggregation drop threshold [-], in [0, 1].");
+  prm.declare_entry(
+      "Rebuild factor", "2", Patterns::Double(1),
+      "A reused hierarchy is rebuilt for the next solve when GMRES needs more than "
+      "this factor times the iterations (at least 10) of the last fresh one [-], >= 1.");
+  prm.declare_entry(
+      "Direct fall-back", "true", Patterns::Bool(),
+      "When GMRES fails even with a fresh hierarchy, solve with the Direct solver "
+      "before cutting the step.");
   prm.leave_subsection();
 }
 
@@ -93,6 +121,9 @@ void LinearSolverParameters::parse_parameters(ParameterHandler& prm)
   relative_tolerance = prm.get_double("Relative tolerance");
   max_iterations = prm.get_integer("Maximum iterations");
   reuse_preconditioner = prm.get_bool("Reuse preconditioner");
+  aggregation_threshold = prm.get_double("Aggregation threshold");
+  rebuild_factor = prm.get_double("Rebuild factor");
+  direct_fallback = prm.get_bool("Direct fall-back");
   prm.leave_subsection();
   if (!(relative_tolerance > 0 && relative_tolerance < 1))
     throw_bad_entry("Linear solver/Relative tolerance",
@@ -120,6 +151,21 @@ void StepControlParameters::declare_parameters(ParameterHandler& prm)
       "next increment [-].");
   prm.declare_entry("Maximum cutbacks", "5", Patterns::Integer(0),
                     "Cutbacks in a row before the run stops [-].");
+  prm.declare_entry("Maximum steps", "0", Patterns::Integer(0),
+                    "Stop after this many converged steps (0: no limit) [-].");
+  prm.declare_entry(
+      "Stop at residual state", "true", Patterns::Bool(),
+      "After the peak, stop when the generalized load P conjugate to the load "
+      "factor (for the biaxial test: the top force times the target displacement) "
+      "has |dP/dlambda| <= Residual stiffness ratio times its initial value over "
+      "every step of the last Residual interval of increasing lambda.");
+  prm.declare_entry("Residual stiffness ratio", "0.01", Patterns::Double(0, 1),
+                    "See Stop at residual state [-], in [0, 1].");
+  prm.declare_entry(
+      "Residual interval", "0.1", Patterns::Double(0, 1),
+      "Interval of the load factor (a fraction of the whole loading; for the "
+      "biaxial test, of the target axial strain) over which the residual state "
+      "must hold [-], in (0, 1].");
   prm.leave_subsection();
 }
 
@@ -133,7 +179,14 @@ void StepControlParameters::parse_parameters(ParameterHandler& prm)
   growth_factor = prm.get_double("Growth factor");
   growth_iterations = prm.get_integer("Iterations for growth");
   max_cutbacks = prm.get_integer("Maximum cutbacks");
+  max_steps = prm.get_integer("Maximum steps");
+  stop_at_residual_state = prm.get_bool("Stop at residual state");
+  residual_stiffness_ratio = prm.get_double("Residual stiffness ratio");
+  residual_interval = prm.get_double("Residual interval");
   prm.leave_subsection();
+  if (!(residual_interval > 0))
+    throw_bad_entry("Step control/Residual interval", std::to_string(residual_interval),
+                    "in (0, 1]");
   const std::string s = "Step control/";
   if (!(initial_increment > 0 && initial_increment <= 1))
     throw_bad_entry(s + "Initial increment", std::to_string(initial_increment),
@@ -148,6 +201,47 @@ void StepControlParameters::parse_parameters(ParameterHandler& prm)
     throw_bad_entry(s + "Cutback factor", std::to_string(cutback_factor), "in (0, 1)");
   if (!(growth_factor >= 1 && growth_factor < 100))
     throw_bad_entry(s + "Growth factor", std::to_string(growth_factor), "in [1, 100)");
+}
+
+void PathFollowingParameters::declare_parameters(ParameterHandler& prm)
+{
+  prm.enter_subsection("Path following");
+  prm.declare_entry(
+      "Control", "displacement", Patterns::Selection("displacement|arc length"),
+      "displacement: the load factor of every step is prescribed (fails at a "
+      "snap-back); arc length: after the switch the load factor is an unknown and "
+      "each step prescribes the increment of the path measure, the volume integral "
+      "of the equivalent deviatoric strain increment (an indirect, strain-based "
+      "arc length), which grows through snap-backs. See docs/theory.md.");
+  prm.declare_entry(
+      "Start", "at softening", Patterns::Selection("at softening|from the start"),
+      "When arc-length control takes over: at softening (the first step whose "
+      "slope dP/dlambda is at most Switch stiffness ratio times the initial one) "
+      "or from the start (from the second step; the first is always "
+      "displacement-controlled).");
+  prm.declare_entry("Switch stiffness ratio", "0", Patterns::Double(-1, 1),
+                    "See Start [-], in [-1, 1]; 0 switches at the peak.");
+  prm.declare_entry(
+      "Minimum path factor", "1e-4", Patterns::Double(0, 1),
+      "Smallest path increment, as a fraction of the first one; reaching it stops "
+      "the run [-], in (0, 1).");
+  prm.declare_entry("Maximum path factor", "4", Patterns::Double(1),
+                    "Largest path increment, as a multiple of the first one [-], >= 1.");
+  prm.leave_subsection();
+}
+
+void PathFollowingParameters::parse_parameters(ParameterHandler& prm)
+{
+  prm.enter_subsection("Path following");
+  control = prm.get("Control");
+  from_start = prm.get("Start") == "from the start";
+  switch_stiffness_ratio = prm.get_double("Switch stiffness ratio");
+  minimum_path_factor = prm.get_double("Minimum path factor");
+  maximum_path_factor = prm.get_double("Maximum path factor");
+  prm.leave_subsection();
+  if (!(minimum_path_factor > 0))
+    throw_bad_entry("Path following/Minimum path factor",
+                    std::to_string(minimum_path_factor), "in (0, 1)");
 }
 
 void OutputParameters::declare_parameters(ParameterHandler& prm)

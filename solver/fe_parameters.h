@@ -28,6 +28,9 @@ struct NewtonParameters
   double force_tolerance = 1e-6;
   double moment_tolerance = 1e-6;
   double correction_tolerance = 1e-4;
+  double path_tolerance = 1e-6;
+  unsigned int line_search_halvings = 4;
+  bool freeze_substeps = true;
   static void declare_parameters(dealii::ParameterHandler& prm);
   void parse_parameters(dealii::ParameterHandler& prm);
 };
@@ -40,6 +43,9 @@ struct LinearSolverParameters
   double relative_tolerance = 1e-8;
   unsigned int max_iterations = 1000;
   bool reuse_preconditioner = true;
+  double aggregation_threshold = 0.02;
+  double rebuild_factor = 2.0;
+  bool direct_fallback = true;
   static void declare_parameters(dealii::ParameterHandler& prm);
   void parse_parameters(dealii::ParameterHandler& prm);
 };
@@ -54,6 +60,22 @@ struct StepControlParameters
   double growth_factor = 1.5;
   unsigned int growth_iterations = 4;
   unsigned int max_cutbacks = 5;
+  unsigned int max_steps = 0;
+  bool stop_at_residual_state = true;
+  double residual_stiffness_ratio = 0.01;
+  double residual_interval = 0.1;
+  static void declare_parameters(dealii::ParameterHandler& prm);
+  void parse_parameters(dealii::ParameterHandler& prm);
+};
+
+/// subsection Path following
+struct PathFollowingParameters
+{
+  std::string control = "displacement"; ///< displacement | arc length
+  bool from_start = false;              ///< Start = from the start | at softening
+  double switch_stiffness_ratio = 0.0;
+  double minimum_path_factor = 1e-4;
+  double maximum_path_factor = 4.0;
   static void declare_parameters(dealii::ParameterHandler& prm);
   void parse_parameters(dealii::ParameterHandler& prm);
 };

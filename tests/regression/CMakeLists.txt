@@ -8,3 +8,7 @@ add_test(NAME cosserat_mpi_1_vs_2_ranks
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_mpi.sh
           $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cosserat_mpi_1_vs_2_ranks PROPERTIES PROCESSORS 2)
+add_test(NAME cosserat_path_following_snap_back
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_path_following.sh
+          $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cosserat_path_following_snap_back PROPERTIES PROCESSORS 2)

@@ -21,3 +21,9 @@ target_compile_definitions(fe_tests PRIVATE COSSERAT_SOURCE_DIR="${PROJECT_SOURC
 cosserat_setup_target(fe_tests)
 gtest_discover_tests(fe_tests DISCOVERY_TIMEOUT 120
   PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+
+# Path following and step control on an analytic snap-back (no mesh).
+add_executable(path_following_tests test_path_following.cc)
+target_link_libraries(path_following_tests cosserat_fe GTest::gtest_main)
+cosserat_setup_target(path_following_tests)
+gtest_discover_tests(path_following_tests DISCOVERY_TIMEOUT 60)

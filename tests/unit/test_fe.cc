@@ -404,6 +404,83 @@ TEST(FiniteElement, NewtonConvergesQuadraticallyOnASmallBiaxialMesh)
   EXPECT_GE(checked, 10u);
 }
 
+namespace
+{
+/// Steps of 5 % of the loading to eps1 = -4 % (before the peak) on a 1.25 mm
+/// biaxial mesh at the default material tolerance 1e-4 and Newton
+/// tolerances 1e-10; a step that fails is counted and redone in quarters.
+struct ToleranceRun
+{
+  unsigned int failures = 0;
+  std::vector<std::vector<double>> histories; // force residuals of converged steps
+};
+
+ToleranceRun run_at_default_material_tolerance(bool freeze)
+{
+  ParameterHandler prm;
+  solver::declare_application_parameters(prm);
+  const std::string file = std::string(COSSERAT_SOURCE_DIR) + "/parameters/biaxial.prm";
+  auto app = solver::read_application(
+      prm, file,
+      {"Biaxial test/Mesh size=1.25", "Biaxial test/Axial strain=-0.04",
+       "Linear solver/Type=direct", "Linear solver/Direct solver=Amesos_Klu",
+       "Material normal/Integration/Tolerance=1e-4",
+       "Material soft/Integration/Tolerance=1e-4", "Newton/Force tolerance=1e-10",
+       "Newton/Moment tolerance=1e-10",
+       std::string("Newton/Freeze material substeps=") + (freeze ? "true" : "false")});
+  solver::CosseratSolver fe(MPI_COMM_WORLD, app.settings, *app.problem);
+  fe.setup();
+  ToleranceRun run;
+  double lambda = 0, increment = 0.05;
+  while (lambda < 1.0 - 1e-12)
+  {
+    const double next = std::min(1.0, lambda + increment);
+    const auto out = fe.solve_step(lambda, next);
+    if (!out.converged)
+    {
+      ++run.failures;
+      fe.revert();
+      increment *= 0.25;
+      if (increment < 1e-3)
+        break;
+      continue;
+    }
+    fe.commit();
+    run.histories.push_back(out.force_history);
+    lambda = next;
+    increment = 0.05;
+  }
+  return run;
+}
+} // namespace
+
+TEST(FiniteElement, FrozenSubstepsGiveQuadraticConvergenceAtTheDefaultMaterialTolerance)
+{
+  const ToleranceRun frozen = run_at_default_material_tolerance(true);
+  EXPECT_EQ(frozen.failures, 0u);
+  ASSERT_EQ(frozen.histories.size(), 20u);
+  unsigned int checked = 0;
+  for (std::size_t s = 0; s < frozen.histories.size(); ++s)
+  {
+    const auto& r = frozen.histories[s];
+    EXPECT_LE(r.back(), 1e-10) << "step " << s;
+    EXPECT_LE(r.size(), 6u) << "step " << s;
+    for (std::size_t k = 1; k + 1 < r.size(); ++k)
+      if (r[k] < 1e-2 && r[k + 1] > 1e-12) // above the round-off floor
+      {
+        // quadratic: a floor or linear rate would give ratios of 1e4 and more
+        EXPECT_LT(r[k + 1], 500.0 * r[k] * r[k]) << "step " << s << " iteration " << k;
+        ++checked;
+      }
+  }
+  EXPECT_GE(checked, 20u);
+
+  // the same steps with the substep count chosen anew at every iteration
+  // stall at a residual floor: the update jumps where a point changes its count
+  const ToleranceRun free = run_at_default_material_tolerance(false);
+  EXPECT_GE(free.failures, 1u);
+}
+
 TEST(FiniteElement, BiaxialTestLocalizesInABandFromTheSoftZone)
 {
   ParameterHandler prm;

@@ -1,0 +1,95 @@
+// Field output: nodal (u1, u2, omega) and cell averages of the
+// quadrature-point quantities, as pvtu pieces indexed by one pvd file.
+#include "solver/cosserat_solver.h"
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/numerics/data_out.h>
+
+#include <fstream>
+
+namespace cosserat::solver
+{
+using namespace dealii;
+
+void CosseratSolver::write_fields(unsigned int step, double lambda, double)
+{
+  TimerOutput::Scope t(timer, "output");
+  const std::string dir = settings.output.directory;
+  DataOut<2> data_out;
+  data_out.attach_dof_handler(dof_handler);
+  std::vector<std::string> names = {"displacement", "displacement", "omega"};
+  std::vector<DataComponentInterpretation::DataComponentInterpretation> kind = {
+      DataComponentInterpretation::component_is_part_of_vector,
+      DataComponentInterpretation::component_is_part_of_vector,
+      DataComponentInterpretation::component_is_scalar};
+  data_out.add_data_vector(committed, names, DataOut<2>::type_dof_data, kind);
+
+  // cell averages of the quadrature-point quantities
+  const unsigned int n_cells = triangulation.n_active_cells();
+  enum Field
+  {
+    void_ratio = material::n_generalized,
+    deviatoric_strain,
+    continuum_rotation,
+    relative_rotation,
+    rank_field,
+    n_fields
+  };
+  const char* cell_names[n_fields] = {"T11",
+                                      "T22",
+                                      "T33",
+                                      "T12",
+                                      "T21",
+                                      "M31",
+                                      "M32",
+                                      "void_ratio",
+                                      "accumulated_deviatoric_strain",
+                                      "continuum_rotation",
+                                      "relative_rotation",
+                                      "mpi_rank"};
+  std::vector<Vector<float>> cell_data(n_fields, Vector<float>(n_cells));
+  const QGauss<2> quadrature(fe.degree + 1);
+  FEValues<2> fe_values(fe, quadrature, update_values | update_gradients);
+  std::vector<std::vector<Tensor<1, 2>>> grads(quadrature.size(),
+                                               std::vector<Tensor<1, 2>>(3));
+  std::vector<Vector<double>> values(quadrature.size(), Vector<double>(3));
+  const float rank = Utilities::MPI::this_mpi_process(comm);
+  for (const auto& cell : dof_handler.active_cell_iterators())
+    if (cell->is_locally_owned())
+    {
+      const unsigned int index = cell->active_cell_index();
+      fe_values.reinit(cell);
+      fe_values.get_function_gradients(committed, grads);
+      fe_values.get_function_values(committed, values);
+      const auto data = history.get_data(cell);
+      const double inv = 1.0 / data.size();
+      for (unsigned int q = 0; q < data.size(); ++q)
+      {
+        const material::State& s = data[q]->committed;
+        for (unsigned int i = 0; i < material::n_stress; ++i)
+          cell_data[i][index] += inv * s.stress[i];
+        for (unsigned int i = 0; i < material::n_couple; ++i)
+          cell_data[material::n_stress + i][index] += inv * s.couple_stress[i];
+        cell_data[void_ratio][index] += inv * s.void_ratio;
+        cell_data[deviatoric_strain][index] += inv * s.accumulated_deviatoric_strain;
+        const double continuum = 0.5 * (grads[q][1][0] - grads[q][0][1]);
+        cell_data[continuum_rotation][index] += inv * continuum;
+        cell_data[relative_rotation][index] += inv * (values[q][2] - continuum);
+      }
+      cell_data[rank_field][index] = rank;
+    }
+  for (unsigned int i = 0; i < n_fields; ++i)
+    data_out.add_data_vector(cell_data[i], cell_names[i], DataOut<2>::type_cell_data);
+  data_out.build_patches();
+  const std::string name =
+      data_out.write_vtu_with_pvtu_record(dir + "/", "solution", step, comm, 5, 0);
+  // the pvd time axis is the load factor
+  pvd_records.emplace_back(lambda, name);
+  if (Utilities::MPI::this_mpi_process(comm) == 0)
+  {
+    std::ofstream pvd(dir + "/solution.pvd");
+    DataOutBase::write_pvd_record(pvd, pvd_records);
+  }
+}
+} // namespace cosserat::solver
