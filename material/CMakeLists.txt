@@ -3,6 +3,7 @@
 add_library(cosserat_material_core STATIC
   material_point.cc
   calibration.cc
+  admissibility.cc
   hypoplastic_law.cc
   elastic_law.cc)
 target_include_directories(cosserat_material_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,6 +1,7 @@
 # Material-core tests: plain C++, no deal.II.
 add_executable(material_tests
   test_calibration.cc
+  test_admissibility.cc
   test_material_tangent.cc
   test_material_properties.cc)
 target_link_libraries(material_tests PRIVATE cosserat_material_core GTest::gtest_main)

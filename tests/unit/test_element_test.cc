@@ -135,3 +135,30 @@ TEST(ElementTest, ControlComponentsRoundTrip)
   for (unsigned int i = 0; i < 7; ++i)
     EXPECT_DOUBLE_EQ(back[i], e[i]);
 }
+
+TEST(ElementTest, PlaneStrainWithBiaxiallyCalibratedConstantsReachesTheirFailureState)
+{
+  // The plane-strain driver (mixed control, the law's own integration), not
+  // the calibration's rate law: sigma1/sigma2 -> R_f, E_i, and the stated
+  // dilatancy rate sin psi = eps_v_rate/|eps1_rate - eps2_rate|.
+  const material::BiaxialQuantities q{200.0, 35.0, 10.0, 0.2};
+  const auto s = material::calibrate_biaxial_unique(q);
+  const material::MicropolarHypoplasticLaw law(s.constants, 1.0);
+  const auto rows = run_element_test(
+      law, standard_programme(TestType::biaxial, -100.0, 0.6, {-0.3}, 1e-3));
+  const auto& end = rows.back();
+  const auto& before = rows[rows.size() - 11];
+  EXPECT_NEAR(end.state.stress[0] / end.state.stress[1],
+              material::failure_stress_ratio(35.0), 1e-3);
+  EXPECT_NEAR(end.state.stress[2] / end.state.stress[1], s.out_of_plane_ratio, 1e-3);
+  EXPECT_NEAR(end.state.stress[1], -100.0, 1e-7);
+  EXPECT_DOUBLE_EQ(end.strain[2], 0.0);
+  const double de1 = end.strain[0] - before.strain[0];
+  const double de2 = end.strain[1] - before.strain[1];
+  EXPECT_NEAR((de1 + de2) / std::abs(de1 - de2), std::sin(10.0 * pi / 180.0), 1e-3);
+  const auto start = run_element_test(
+      law, standard_programme(TestType::biaxial, -100.0, 0.6, {-1e-6}, 1e-7));
+  EXPECT_NEAR((start.back().state.stress[0] + 100.0) / start.back().strain[0], 20000.0,
+              5.0);
+  EXPECT_NEAR(-start.back().strain[1] / start.back().strain[0], 0.2, 1e-4);
+}
