@@ -1,10 +1,12 @@
 // cosserat-point: calibration and element tests of one material point.
 #include "common/input_error.h"
 #include "common/parameter_file.h"
+#include "material/admissibility.h"
 #include "material/calibration.h"
 #include "point/element_test_output.h"
 #include "point/element_test_parameters.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -20,8 +22,15 @@ using namespace cosserat;
 
 const char* usage =
     "usage:\n"
-    "  cosserat-point calibrate --E E_over_sigma_c --phi DEG --psi DEG --nu NU [--csv]\n"
-    "      C1..C4 of eq. 3.27 from a triaxial compression test (eq. 3.43)\n"
+    "  cosserat-point calibrate [--test triaxial|biaxial] --E E_over_sigma_c --phi DEG\n"
+    "                           --psi DEG --nu NU [--csv]\n"
+    "      C1..C4 of eq. 3.27 from a triaxial compression test (eq. 3.43, the default)\n"
+    "      or a plane-strain biaxial test at constant lateral stress (sin psi =\n"
+    "      eps_v_rate/|eps1_rate - eps2_rate|, nu in plane), and their admissibility\n"
+    "  cosserat-point check --C1 C1 --C2 C2 --C3 C3 --C4 C4\n"
+    "      what eq. 3.27 with these constants does in triaxial compression, triaxial\n"
+    "      extension and plane-strain biaxial tests (stationary state, friction and\n"
+    "      dilatancy angles, initial stiffness)\n"
     "  cosserat-point run FILE.prm [--set \"Subsection/Entry=value\"]...\n"
     "      drive one material point along the path in FILE.prm\n"
     "  cosserat-point parameters\n"
@@ -46,6 +55,7 @@ int calibrate_command(const std::vector<std::string>& args)
 {
   material::TriaxialQuantities q;
   bool csv = false;
+  std::string test = "triaxial";
   bool seen[4] = {false, false, false, false};
   for (std::size_t i = 0; i < args.size(); ++i)
   {
@@ -55,11 +65,21 @@ int calibrate_command(const std::vector<std::string>& args)
       csv = true;
       continue;
     }
+    if (a == "--test")
+    {
+      if (i + 1 >= args.size())
+        throw InputError("argument --test needs a value: triaxial or biaxial");
+      test = args[++i];
+      if (test != "triaxial" && test != "biaxial")
+        throw InputError("argument --test = '" + test +
+                         "' is not allowed: it must be triaxial or biaxial");
+      continue;
+    }
     const std::vector<std::string> names = {"--E", "--phi", "--psi", "--nu"};
     const auto it = std::find(names.begin(), names.end(), a);
     if (it == names.end())
       throw InputError("unknown argument '" + a +
-                       "'; allowed: --E --phi --psi --nu --csv");
+                       "'; allowed: --test --E --phi --psi --nu --csv");
     if (i + 1 >= args.size())
       throw InputError("argument " + a + " needs a value");
     const double x = number_argument(a, args[++i]);
@@ -74,7 +94,11 @@ int calibrate_command(const std::vector<std::string>& args)
   for (int k = 0; k < 4; ++k)
     if (!seen[k])
       throw InputError(std::string("argument ") + names[k] + " is missing");
-  std::string problem = material::check_triaxial_quantities(q);
+  const bool biaxial = test == "biaxial";
+  const material::BiaxialQuantities bq{q.stiffness_ratio, q.friction_angle,
+                                       q.dilatancy_angle, q.poisson_ratio};
+  std::string problem = biaxial ? material::check_biaxial_quantities(bq)
+                                : material::check_triaxial_quantities(q);
   if (!problem.empty())
   {
     // name the command-line argument that holds the bad value
@@ -84,24 +108,93 @@ int calibrate_command(const std::vector<std::string>& args)
                                                            : "--nu";
     throw InputError(std::string("argument ") + arg + ": " + problem);
   }
-  const auto c = material::calibrate(q);
+  material::HypoplasticConstants c;
+  double out_of_plane_ratio = 1.0;
+  if (biaxial)
+  {
+    try
+    {
+      const auto s = material::calibrate_biaxial_unique(bq);
+      c = s.constants;
+      out_of_plane_ratio = s.out_of_plane_ratio;
+    }
+    catch (const std::invalid_argument& e)
+    {
+      throw InputError(std::string("calibrate --test biaxial: ") + e.what());
+    }
+  }
+  else
+    c = material::calibrate(q);
   if (csv)
   {
     std::cout << "C1,C2,C3,C4\n"
               << std::setprecision(10) << c.C1 << ',' << c.C2 << ',' << c.C3 << ','
               << c.C4 << '\n';
+    // stdout stays machine-readable; the extra unknown goes beside it
+    if (biaxial)
+      std::cerr << "cosserat-point: sigma33/sigma2 at failure = " << std::setprecision(8)
+                << out_of_plane_ratio << "\n";
+    return 0;
   }
+  const double Rf = material::failure_stress_ratio(q.friction_angle);
+  if (biaxial)
+    std::cout << "Calibration from a plane-strain biaxial test: E_i/|sigma_c| = "
+              << q.stiffness_ratio << ", phi = " << q.friction_angle
+              << " deg, psi = " << q.dilatancy_angle
+              << " deg (sin psi = eps_v_rate/|eps1_rate - eps2_rate|), nu_i = "
+              << q.poisson_ratio << " (in plane)\n"
+              << "  R_f = sigma_1/sigma_2 at failure = " << Rf << "\n"
+              << "  sigma33/sigma2 at failure (out of plane) = " << std::setprecision(6)
+              << out_of_plane_ratio << "\n";
   else
-  {
     std::cout << "Calibration from E_i/|sigma_c| = " << q.stiffness_ratio
               << ", phi = " << q.friction_angle << " deg, psi = " << q.dilatancy_angle
               << " deg, nu_i = " << q.poisson_ratio << "\n"
-              << "  R_f = sigma_1/sigma_3 at failure = "
-              << material::failure_stress_ratio(q.friction_angle) << "\n"
-              << std::fixed << std::setprecision(4) << "  C1 = " << c.C1
-              << "\n  C2 = " << c.C2 << "\n  C3 = " << c.C3 << "\n  C4 = " << c.C4
-              << "\n";
+              << "  R_f = sigma_1/sigma_3 at failure = " << Rf << "\n";
+  std::cout << std::fixed << std::setprecision(4) << "  C1 = " << c.C1
+            << "\n  C2 = " << c.C2 << "\n  C3 = " << c.C3 << "\n  C4 = " << c.C4 << "\n"
+            << std::defaultfloat << "\n"
+            << material::format_admissibility_report(material::check_admissibility(c));
+  bool warning = false;
+  std::cout << "Summary: "
+            << material::admissibility_summary(c, warning,
+                                               biaxial
+                                                   ? material::CalibrationTest::biaxial
+                                                   : material::CalibrationTest::triaxial,
+                                               q.friction_angle)
+            << "\n";
+  return 0;
+}
+
+int check_command(const std::vector<std::string>& args)
+{
+  const std::vector<std::string> names = {"--C1", "--C2", "--C3", "--C4"};
+  double v[4] = {0, 0, 0, 0};
+  bool seen[4] = {false, false, false, false};
+  for (std::size_t i = 0; i < args.size(); ++i)
+  {
+    const auto it = std::find(names.begin(), names.end(), args[i]);
+    if (it == names.end())
+      throw InputError("unknown argument '" + args[i] +
+                       "'; allowed: --C1 --C2 --C3 --C4");
+    if (i + 1 >= args.size())
+      throw InputError("argument " + args[i] + " needs a value");
+    const auto k = it - names.begin();
+    v[k] = number_argument(args[i], args[i + 1]);
+    seen[k] = true;
+    ++i;
   }
+  for (int k = 0; k < 4; ++k)
+    if (!seen[k])
+      throw InputError("argument " + names[k] + " is missing");
+  if (!(v[0] < 0))
+    throw InputError("argument --C1 = " + std::to_string(v[0]) +
+                     " is not allowed: C1 must be negative (C1 tr T is the stiffness; "
+                     "compression is negative)");
+  const material::HypoplasticConstants c{v[0], v[1], v[2], v[3]};
+  std::cout << material::format_admissibility_report(material::check_admissibility(c));
+  bool warning = false;
+  std::cout << "Summary: " << material::admissibility_summary(c, warning) << "\n";
   return 0;
 }
 
@@ -229,6 +322,8 @@ int main(int argc, char** argv)
     args.erase(args.begin());
     if (command == "calibrate")
       return calibrate_command(args);
+    if (command == "check")
+      return check_command(args);
     if (command == "run")
       return run_command(args);
     if (command == "parameters")

@@ -19,18 +19,25 @@ void declare_hypoplastic_constants(ParameterHandler& prm)
 {
   prm.declare_entry(
       "Constants given as", "triaxial quantities",
-      Patterns::Selection("triaxial quantities|C1 to C4"),
+      Patterns::Selection("triaxial quantities|biaxial quantities|C1 to C4"),
       "How the constants of eq. 3.27 are given: calibrated at start-up from "
-      "the four triaxial quantities below (eq. 3.43), or directly as C1..C4.");
+      "the four quantities below measured in a triaxial compression test "
+      "(eq. 3.43) or in a plane-strain biaxial test at constant lateral stress "
+      "(docs/theory.md), or directly as C1..C4.");
   prm.declare_entry("Stiffness ratio", "200", Patterns::Double(),
-                    "Initial Young's modulus over the cell pressure, E_i/|sigma_c| [-].");
+                    "Initial slope of the sigma1-eps1 curve over the lateral stress, "
+                    "E_i/|sigma_c| [-], > 0.");
   prm.declare_entry("Friction angle", "35", Patterns::Double(),
-                    "Peak friction angle phi [degrees], in (0, 90).");
+                    "Peak friction angle phi from sigma1/sigma3 (triaxial) or "
+                    "sigma1/sigma2 (biaxial) at failure [degrees], in (0, 90).");
   prm.declare_entry("Dilatancy angle", "10", Patterns::Double(),
-                    "Dilatancy angle psi at failure [degrees], in (-90, 90).");
-  prm.declare_entry(
-      "Initial Poisson ratio", "0.2", Patterns::Double(),
-      "Initial Poisson ratio nu_i = -eps3_rate/eps1_rate [-], in [0, 0.5).");
+                    "Dilatancy angle psi at failure [degrees], in (-90, 90): tan psi = "
+                    "eps_v_rate/|eps1_rate| (triaxial, eq. 3.37), sin psi = "
+                    "eps_v_rate/|eps1_rate - eps2_rate| (biaxial, plane strain).");
+  prm.declare_entry("Initial Poisson ratio", "0.2", Patterns::Double(),
+                    "Initial Poisson ratio: nu_i = -eps3_rate/eps1_rate in [0, 0.5) "
+                    "(triaxial), in-plane nu_i = -eps2_rate/eps1_rate in [0, 1) "
+                    "(biaxial) [-].");
   for (const char* c : {"C1", "C2", "C3", "C4"})
     prm.declare_entry(
         c, "0", Patterns::Double(),
@@ -52,6 +59,25 @@ HypoplasticConstants parse_hypoplastic_constants(ParameterHandler& prm,
       throw_bad_entry(where + "/C1", prm.get("C1"),
                       "negative (C1 tr T is the stiffness; compression is negative)");
     return c;
+  }
+  if (prm.get("Constants given as") == "biaxial quantities")
+  {
+    BiaxialQuantities q;
+    q.stiffness_ratio = prm.get_double("Stiffness ratio");
+    q.friction_angle = prm.get_double("Friction angle");
+    q.dilatancy_angle = prm.get_double("Dilatancy angle");
+    q.poisson_ratio = prm.get_double("Initial Poisson ratio");
+    const std::string problem = check_biaxial_quantities(q);
+    if (!problem.empty())
+      throw InputError("in subsection '" + where + "': " + problem);
+    try
+    {
+      return calibrate_biaxial_unique(q).constants;
+    }
+    catch (const std::invalid_argument& e)
+    {
+      throw InputError("in subsection '" + where + "' (biaxial quantities): " + e.what());
+    }
   }
   TriaxialQuantities q;
   q.stiffness_ratio = prm.get_double("Stiffness ratio");

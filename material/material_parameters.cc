@@ -1,6 +1,7 @@
 #include "material/material_parameters.h"
 
 #include "common/input_error.h"
+#include "material/hypoplastic_law.h"
 #include "material/law_registry.h"
 
 #include <deal.II/base/patterns.h>
@@ -85,6 +86,19 @@ MaterialSection parse_material_section(ParameterHandler& prm,
   try
   {
     m.law = entry->create(prm, common);
+    // Keep what the admissibility summary needs: the constants in use and
+    // the test they were calibrated for.
+    if (const auto* h = dynamic_cast<const MicropolarHypoplasticLaw*>(m.law.get()))
+    {
+      m.hypoplastic = true;
+      m.constants = h->constants();
+      const std::string given = prm.get("Constants given as");
+      m.calibrated_test = given == "triaxial quantities"  ? CalibrationTest::triaxial
+                          : given == "biaxial quantities" ? CalibrationTest::biaxial
+                                                          : CalibrationTest::none;
+      if (m.calibrated_test != CalibrationTest::none)
+        m.calibrated_friction_angle = prm.get_double("Friction angle");
+    }
   }
   catch (...)
   {
@@ -114,6 +128,39 @@ std::string hypoplastic_material_section(const std::string& section_name,
     << "    set C2 = " << c.C2 << "\n"
     << "    set C3 = " << c.C3 << "\n"
     << "    set C4 = " << c.C4 << "\n"
+    << "  end\n"
+    << "end\n";
+  return s.str();
+}
+
+std::string hypoplastic_material_section(const std::string& section_name,
+                                         const HypoplasticConstants& c,
+                                         CalibrationTest test,
+                                         const TriaxialQuantities& q,
+                                         double internal_length)
+{
+  if (test == CalibrationTest::none)
+    return hypoplastic_material_section(section_name, c, q, internal_length);
+  const bool biaxial = test == CalibrationTest::biaxial;
+  std::ostringstream s;
+  s << std::setprecision(10);
+  s << "subsection " << section_name << "\n"
+    << "  set Law             = micropolar hypoplastic\n"
+    << "  set Internal length = " << internal_length << "   # [mm]\n"
+    << "  subsection Micropolar hypoplastic\n"
+    << "    # measured in a "
+    << (biaxial ? "plane-strain biaxial test (sin psi = eps_v_rate/|eps1_rate - "
+                  "eps2_rate|, in-plane nu)"
+                : "triaxial compression test (eq. 3.43)")
+    << "; calibrated at start-up to\n"
+    << "    # C1 = " << c.C1 << ", C2 = " << c.C2 << ", C3 = " << c.C3
+    << ", C4 = " << c.C4 << "\n"
+    << "    set Constants given as    = "
+    << (biaxial ? "biaxial quantities" : "triaxial quantities") << "\n"
+    << "    set Stiffness ratio       = " << q.stiffness_ratio << "\n"
+    << "    set Friction angle        = " << q.friction_angle << "\n"
+    << "    set Dilatancy angle       = " << q.dilatancy_angle << "\n"
+    << "    set Initial Poisson ratio = " << q.poisson_ratio << "\n"
     << "  end\n"
     << "end\n";
   return s.str();

@@ -10,16 +10,13 @@
  *     set Law             = micropolar hypoplastic
  *     set Internal length = 1.0        # [mm]
  *     subsection Micropolar hypoplastic
- *       set Constants given as    = triaxial quantities   # or: C1 to C4
- *       set Stiffness ratio       = 200   # E_i/|sigma_c| [-]
- *       set Friction angle        = 35    # [deg]
- *       set Dilatancy angle       = 10    # [deg]
- *       set Initial Poisson ratio = 0.2   # [-]
- *       set C1 = -55.56 ...               # used with "C1 to C4"
- *     end
- *   end
+ *       set Constants given as    = triaxial quantities   # or: biaxial quantities, C1 to
+ * C4 set Stiffness ratio       = 200   # E_i/|sigma_c| [-] set Friction angle        = 35
+ * # [deg] set Dilatancy angle       = 10    # [deg] set Initial Poisson ratio = 0.2   #
+ * [-] set C1 = -55.56 ...               # used with "C1 to C4" end end
  */
 
+#include "material/admissibility.h"
 #include "material/calibration.h"
 
 #include <iosfwd>
@@ -33,6 +30,17 @@ namespace cosserat::material
 std::string hypoplastic_material_section(const std::string& section_name,
                                          const HypoplasticConstants& constants,
                                          const TriaxialQuantities& origin,
+                                         double internal_length);
+
+/// Text of a material section for the law "micropolar hypoplastic" with the
+/// constants given as the four quantities of @p test ("triaxial quantities"
+/// or "biaxial quantities"), so that the program calibrates them itself and
+/// the section says which test they come from; C1..C4 follow as comments.
+/// The four fields of @p quantities have the meaning of that test.
+std::string hypoplastic_material_section(const std::string& section_name,
+                                         const HypoplasticConstants& constants,
+                                         CalibrationTest test,
+                                         const TriaxialQuantities& quantities,
                                          double internal_length);
 } // namespace cosserat::material
 
@@ -51,6 +59,14 @@ struct MaterialSection
   double internal_length = 1.0;    ///< [mm]
   double initial_void_ratio = 0.6; ///< [-]
   std::shared_ptr<const MaterialLaw> law;
+  /// Whether the law is one of the hypoplastic laws of eq. 3.27; then
+  /// constants holds C1..C4, and calibrated_test / calibrated_friction_angle
+  /// say what they were calibrated for (none when given as C1 to C4).
+  /// Together they are the arguments of admissibility_summary().
+  bool hypoplastic = false;
+  HypoplasticConstants constants;
+  CalibrationTest calibrated_test = CalibrationTest::none;
+  double calibrated_friction_angle = 0; ///< [deg]
 };
 
 /// Declare the entries of a material section; call inside the section.

@@ -39,6 +39,58 @@ expect_error "not a number" "\-\-E" -- "$exe" calibrate --E abc --phi 35 --psi 1
 expect_error "missing" "\-\-psi" -- "$exe" calibrate --E 200 --phi 35 --nu 0.2
 expect_error "unknown arg" "\-\-foo" -- "$exe" calibrate --foo 1
 
+# biaxial (plane-strain) calibration: C1 = -E/(3(1 + nu)) from the start
+# conditions alone; the other constants are checked by feeding them back to
+# 'check', whose plane-strain path must become stationary at phi = 35 deg
+out=$("$exe" calibrate --test biaxial --E 200 --phi 35 --psi 10 --nu 0.2 --csv 2> "$work/csv_err")
+[ "$(sed -n 1p <<<"$out")" = "C1,C2,C3,C4" ] || fail "biaxial csv header: $out"
+[ "$(wc -l <<<"$out")" -eq 2 ] || fail "biaxial csv is not header + one line: $out"
+awk -F, 'NR==2 { exit(($1 > -55.55556 && $1 < -55.55555) ? 0 : 1) }' <<<"$out" || fail "biaxial C1: $out"
+digits=$(sed -n 2p <<<"$out" | cut -d, -f2 | tr -d -- '-.' | sed 's/^0*//')
+[ ${#digits} -ge 6 ] || fail "biaxial: fewer than 6 significant digits: $out"
+grep -q "sigma33/sigma2 at failure" "$work/csv_err" || fail "biaxial csv: no out-of-plane ratio: $(cat "$work/csv_err")"
+IFS=, read -r c1 c2 c3 c4 <<<"$(sed -n 2p <<<"$out")"
+chk=$("$exe" check --C1 "$c1" --C2 "$c2" --C3 "$c3" --C4 "$c4") || fail "check of the biaxial constants failed"
+grep -q "PS phi = 35.0 deg (ratio 3.69)" <<<"$chk" || fail "biaxial constants not stationary at phi = 35 in plane strain: $chk"
+txt=$("$exe" calibrate --test biaxial --E 200 --phi 35 --psi 10 --nu 0.2)
+grep -q "sigma33/sigma2 at failure (out of plane) = [0-9]" <<<"$txt" || fail "biaxial text: no out-of-plane ratio"
+grep -q "Admissibility of C1..C4" <<<"$txt" || fail "biaxial text: no admissibility report"
+# triaxial default: unchanged csv, and the report tells that plane strain mobilises far more
+[ "$("$exe" calibrate --test triaxial --E 200 --phi 35 --psi 10 --nu 0.2 --csv)" = \
+  "$("$exe" calibrate --E 200 --phi 35 --psi 10 --nu 0.2 --csv)" ] || fail "--test triaxial differs from the default"
+txt=$("$exe" calibrate --E 200 --phi 35 --psi 10 --nu 0.2)
+grep -q "sigma1/sigma2 = 11.47" <<<"$txt" || fail "triaxial report: plane-strain ratio 11.47 missing: $txt"
+grep -q "WARNING: plane strain mobilises" <<<"$txt" || fail "triaxial report: no warning"
+# check: the degenerate set has no plane-strain stationary state
+chk=$("$exe" check --C1 -75.4 --C2 -190.8 --C3 -819.5 --C4 -182.9)
+grep -q "PS no stationary state up to 50 %" <<<"$chk" || fail "check: degenerate set: $chk"
+expect_error "test name" "\-\-test" -- "$exe" calibrate --test shear --E 200 --phi 35 --psi 10 --nu 0.2
+expect_error "test value missing" "\-\-test" -- "$exe" calibrate --E 200 --phi 35 --psi 10 --nu 0.2 --test
+expect_error "biaxial nu 1" "\-\-nu" -- "$exe" calibrate --test biaxial --E 200 --phi 35 --psi 10 --nu 1
+expect_error "biaxial psi" "\-\-psi" -- "$exe" calibrate --test biaxial --E 200 --phi 35 --psi 90 --nu 0.2
+expect_error "biaxial no solution" "no admissible solution" -- "$exe" calibrate --test biaxial --E 20 --phi 65 --psi 10 --nu 0.2 --csv
+out=$("$exe" calibrate --test biaxial --E 20 --phi 65 --psi 10 --nu 0.2 --csv 2>/dev/null)
+[ -z "$out" ] || fail "no-solution calibration wrote to stdout: $out"
+expect_error "check missing" "\-\-C4" -- "$exe" check --C1 -55 --C2 -142 --C3 -523
+expect_error "check not a number" "\-\-C2" -- "$exe" check --C1 -55 --C2 x --C3 -523 --C4 -151
+expect_error "check C1 sign" "\-\-C1" -- "$exe" check --C1 55 --C2 -142 --C3 -523 --C4 -151
+expect_error "check unknown" "\-\-C5" -- "$exe" check --C5 1
+
+# a material section given as biaxial quantities: the plane-strain element
+# test reaches sigma1/sigma2 = R_f(35 deg) = 3.6902
+cp "$source_dir/parameters/biaxial_loading_unloading.prm" "$work/biax.prm"
+"$exe" run "$work/biax.prm" --set "Output/Directory=$work/biax" \
+  --set "Material/Micropolar hypoplastic/Constants given as=biaxial quantities" \
+  --set "Element test/Targets=-0.25" --set "Element test/Maximum increment=1e-3" \
+  > "$work/biax_log" 2>&1 || fail "biaxial-quantities run: $(cat "$work/biax_log")"
+grep -q "sigma_1/sigma_3 = 3.690" "$work/biax_log" || fail "biaxial-quantities run: $(tail -3 "$work/biax_log")"
+expect_error "biaxial section no solution" "biaxial quantities" -- "$exe" run "$work/biax.prm" \
+  --set "Output/Directory=$work/biax2" \
+  --set "Material/Micropolar hypoplastic/Constants given as=biaxial quantities" \
+  --set "Material/Micropolar hypoplastic/Stiffness ratio=20" \
+  --set "Material/Micropolar hypoplastic/Friction angle=65"
+[ ! -e "$work/biax2" ] || fail "biaxial section without solution wrote output"
+
 # the default run, into a scratch directory
 cp "$source_dir/parameters/triaxial_compression.prm" "$work/run.prm"
 "$exe" run "$work/run.prm" --set "Output/Directory=$work/out" > "$work/log" 2>&1 || fail "default run: $(cat "$work/log")"
