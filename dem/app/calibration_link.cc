@@ -2,6 +2,7 @@
 #include "dem/engine/particle_io.h"
 
 #ifdef COSSERAT_DEM_WITH_MATERIAL
+#include "material/admissibility.h"
 #include "material/calibration.h"
 #include "material/hypoplastic_law.h"
 #include "material/material_parameters.h"
@@ -164,6 +165,9 @@ ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& c, double 
   q.stiffness_ratio = q.initial_modulus / std::abs(q.confining_stress);
   // nu_i = -eps3_rate/eps1_rate (eq. 3.35 with compression positive magnitudes).
   q.poisson_ratio = -slope_through(e1, el, e1.front(), el.front());
+  // the triaxial range; run_calibration_link() widens it to the in-plane
+  // range [0, 1) of the plane-strain calibration
+  q.poisson_ratio_unclamped = q.poisson_ratio;
   q.poisson_ratio = std::clamp(q.poisson_ratio, 0.0, 0.49);
   // Dilation rate at the peak.
   std::vector<double> xw, yw;
@@ -182,6 +186,10 @@ ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& c, double 
   q.n_window_points = xw.size();
   q.dilation_rate = -slope(xw, yw);
   q.dilatancy_angle = std::atan(q.dilation_rate) * deg;
+  // eps_v = eps1 + eps2 in plane strain: eps2_rate = -(1 + d) eps1_rate
+  q.plane_strain_dilatancy_angle =
+      std::asin(std::clamp(q.dilation_rate / std::abs(2.0 + q.dilation_rate), -1.0, 1.0)) *
+      deg;
   return q;
 }
 
@@ -201,31 +209,69 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve, const Lin
          << "  dilation rate -d eps_vol/d eps_axial at the peak = " << q.dilation_rate << " ("
          << q.n_window_points << " points); psi = " << q.dilatancy_angle << " deg\n";
 #ifdef COSSERAT_DEM_WITH_MATERIAL
+  // The cosserat-dem biaxial tests (2D disks, 3D between the plane-strain
+  // walls) are plane-strain tests: calibrate with the plane-strain conditions
+  // unless the triaxial ones are asked for.
+  const bool biaxial = o.test != LinkTest::triaxial;
   material::TriaxialQuantities tq;
   tq.stiffness_ratio = q.stiffness_ratio;
   tq.friction_angle = q.friction_angle;
-  tq.dilatancy_angle = q.dilatancy_angle;
-  tq.poisson_ratio = q.poisson_ratio;
-  const auto C = material::calibrate(tq); // throws std::invalid_argument naming the quantity
-  report << "Table 3.2 constants (eq. 3.43)\n"
-         << "  C1 = " << C.C1 << "\n  C2 = " << C.C2 << "\n  C3 = " << C.C3 << "\n  C4 = " << C.C4
+  tq.dilatancy_angle = biaxial ? q.plane_strain_dilatancy_angle : q.dilatancy_angle;
+  tq.poisson_ratio =
+      biaxial ? std::clamp(q.poisson_ratio_unclamped, 0.0, 0.99) : q.poisson_ratio;
+  material::HypoplasticConstants C;
+  double out_of_plane_ratio = 1.0;
+  if (biaxial)
+  {
+    // throws std::invalid_argument saying there is no or more than one solution
+    const auto s = material::calibrate_biaxial_unique(
+        {tq.stiffness_ratio, tq.friction_angle, tq.dilatancy_angle, tq.poisson_ratio});
+    C = s.constants;
+    out_of_plane_ratio = s.out_of_plane_ratio;
+    report << "Plane-strain biaxial calibration (sin psi = eps_v_rate/|eps1_rate - "
+              "eps2_rate| = "
+           << std::sin(tq.dilatancy_angle / deg) << ", psi = " << tq.dilatancy_angle
+           << " deg; in-plane nu_i = " << tq.poisson_ratio << ")\n"
+           << "  sigma33/sigma2 at failure = " << out_of_plane_ratio << "\n";
+  }
+  else
+  {
+    C = material::calibrate(tq); // throws std::invalid_argument naming the quantity
+    report << "Triaxial calibration (eq. 3.43) of a plane-strain curve, as the seed does\n";
+  }
+  report << "Table 3.2 constants\n"
+         << "  C1 = " << C.C1 << "\n  C2 = " << C.C2 << "\n  C3 = " << C.C3
+         << "\n  C4 = " << C.C4 << "\n";
+  const auto admissibility = material::check_admissibility(C);
+  bool warning = false;
+  const std::string summary = material::admissibility_summary(
+      C, warning,
+      biaxial ? material::CalibrationTest::biaxial : material::CalibrationTest::triaxial,
+      tq.friction_angle);
+  report << material::format_admissibility_report(admissibility) << "Summary: " << summary
          << "\n";
   {
     std::ofstream m(dir + "/calibrated_material.prm");
     if (!m) throw std::runtime_error("cannot write " + dir + "/calibrated_material.prm");
-    m << "# Material section calibrated from a DEM biaxial test by cosserat-dem.\n"
+    m << "# Material section calibrated from a DEM biaxial test by cosserat-dem ("
+      << (biaxial ? "plane-strain" : "triaxial") << " calibration).\n"
+      << "# Admissibility: " << summary << "\n"
       << "# Include it in an FE parameter file or copy it there.\n"
-      << material::hypoplastic_material_section("Material", C, tq, o.internal_length);
+      << material::hypoplastic_material_section(
+             "Material", C,
+             biaxial ? material::CalibrationTest::biaxial
+                     : material::CalibrationTest::triaxial,
+             tq, o.internal_length);
   }
-  // Material-point predictions (Fig. 3.2): the triaxial compression test the
-  // constants are calibrated for (eq. 3.43 holds its start and its failure
-  // point), and the plane-strain biaxial test of the DEM.
+  // Material-point predictions (Fig. 3.2): the plane-strain biaxial test of
+  // the DEM at the same lateral stress (the same test and stress path), and
+  // triaxial compression from the same constants.
   const double e0 = o.void_ratio >= 0 ? o.void_ratio : (q.initial_pore_ratio > 0 ? q.initial_pore_ratio : 0.6);
   const double final_strain = curve.back().eps_axial;
   material::MicropolarHypoplasticLaw law(C, o.internal_length);
   for (const auto& [type, name] :
-       {std::pair{point::TestType::triaxial_compression, std::string("triaxial")},
-        std::pair{point::TestType::biaxial, std::string("biaxial")}})
+       {std::pair{point::TestType::biaxial, std::string("biaxial")},
+        std::pair{point::TestType::triaxial_compression, std::string("triaxial")}})
   {
     const auto programme = point::standard_programme(type, q.confining_stress, e0, {final_strain},
                                                      std::abs(final_strain) / 400);
@@ -258,10 +304,10 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve, const Lin
       report << "material-point " << name << " test stopped early: " << failure << "\n";
     else
       report << "material-point " << name << " test: " << rows.size() << " rows to eps_axial = "
-             << final_strain << ", largest stress ratio " << peak << " (DEM: " << q.peak_stress_ratio
-             << "), initial void ratio " << e0 << "\n";
+             << final_strain << ", largest sigma_axial/sigma_lateral " << peak
+             << " (DEM: " << q.peak_stress_ratio << "), initial void ratio " << e0 << "\n";
   }
-  report << "wrote calibrated_material.prm, material_point_triaxial.csv and material_point_biaxial.csv\n";
+  report << "wrote calibrated_material.prm, material_point_biaxial.csv and material_point_triaxial.csv\n";
 #else
   report << "the calibration of C1..C4 needs the material library (cosserat_material); "
             "this build has the extraction only\n";
@@ -277,17 +323,21 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve, const Lin
        << "set output 'dem_vs_hypoplastic.png'\n"
        << "set datafile separator ','\nset datafile commentschars '#'\nset key autotitle columnhead\n"
        << "set multiplot layout 1,2 title 'DEM biaxial test and calibrated hypoplastic material point (Fig. 3.2)'\n"
-       << "set xlabel 'axial strain -eps_1'\nset ylabel 'stress ratio sigma_1/sigma_3'\nset grid\n"
+       << "set xlabel 'axial strain -eps_1'\nset ylabel 'stress ratio sigma_axial/sigma_lateral'\nset grid\n"
        << "set yrange [0:" << 2.0 * q.peak_stress_ratio + 1.0 << "]\n"
        << "plot 'curve_for_calibration.csv' using (-$1):($4/$5) with lines lw 2 title 'DEM'";
     if (calibration_available())
-      gp << ", 'material_point_triaxial.csv' using (-$1):6 with lines lw 2 dt 2 title 'hypoplastic, triaxial', "
-            "'material_point_biaxial.csv' using (-$1):6 with lines lw 2 dt 3 title 'hypoplastic, plane strain'";
+      gp << ", 'material_point_biaxial.csv' using (-$1):6 with lines lw 2 dt 2 title "
+            "'material point, plane strain (same test)', "
+            "'material_point_triaxial.csv' using (-$1):6 with lines lw 1 dt 3 title "
+            "'material point, triaxial compression'";
     gp << "\nset autoscale y\nset ylabel 'volumetric strain eps_v (dilation positive)'\n"
        << "plot 'curve_for_calibration.csv' using (-$1):3 with lines lw 2 title 'DEM'";
     if (calibration_available())
-      gp << ", 'material_point_triaxial.csv' using (-$1):3 with lines lw 2 dt 2 title 'hypoplastic, triaxial', "
-            "'material_point_biaxial.csv' using (-$1):3 with lines lw 2 dt 3 title 'hypoplastic, plane strain'";
+      gp << ", 'material_point_biaxial.csv' using (-$1):3 with lines lw 2 dt 2 title "
+            "'material point, plane strain (same test)', "
+            "'material_point_triaxial.csv' using (-$1):3 with lines lw 1 dt 3 title "
+            "'material point, triaxial compression'";
     gp << "\nunset multiplot\n";
     std::ofstream cc(dir + "/curve_for_calibration.csv");
     cc << "eps_axial,eps_lateral,eps_vol,sigma_axial_kPa,sigma_lateral_kPa\n" << std::setprecision(8);

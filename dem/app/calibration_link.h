@@ -3,9 +3,12 @@
  * @file
  * The DEM -> continuum link (seed §3.3.1): from a DEM biaxial curve extract
  * E_i/sigma_c, nu_i, phi (peak) and psi (dilation rate at the peak) as in
- * Table 3.1, calibrate C1..C4 (Table 3.2, eq. 3.43, material/calibration.h),
- * write a material section for the FE parameter files and compare the DEM
- * curve with the material-point prediction (Fig. 3.2).
+ * Table 3.1, calibrate C1..C4 with the calibration of the test the curve
+ * comes from (material/calibration.h: plane-strain biaxial for the DEM
+ * biaxial tests, which are all plane strain; triaxial eq. 3.43 on request),
+ * write a material section for the FE parameter files, print the
+ * admissibility report of the constants and compare the DEM curve with the
+ * material-point prediction of the same test (Fig. 3.2).
  *
  * Curves are in the continuum convention: compression negative, kPa.
  */
@@ -37,11 +40,15 @@ struct ExtractedQuantities
   double confining_stress;  ///< sigma_c [kPa], negative
   double initial_modulus;   ///< E_i [kPa]
   double stiffness_ratio;   ///< E_i/|sigma_c| [-]
-  double poisson_ratio;     ///< nu_i = -d eps_lateral / d eps_axial at the start [-]
+  double poisson_ratio;     ///< nu_i = -d eps_lateral / d eps_axial at the start, clamped to [0, 0.49] [-]
+  double poisson_ratio_unclamped; ///< the same slope before clamping [-]
   double peak_stress_ratio; ///< R_f = sigma_1/sigma_3 at the peak [-]
   double friction_angle;    ///< phi = asin((R_f - 1)/(R_f + 1)) [deg]
   double dilation_rate;     ///< -d eps_vol / d eps_axial at the peak [-]
   double dilatancy_angle;   ///< psi = atan(dilation rate) [deg] (nu_f = (1 + tan psi)/2, eq. 3.37)
+  /// Plane-strain dilatancy angle, sin psi = eps_v_rate/|eps1_rate - eps2_rate|
+  /// = d/|2 + d| with d the dilation rate [deg].
+  double plane_strain_dilatancy_angle;
   double peak_axial_strain; ///< [-]
   double initial_pore_ratio;
   std::size_t n_initial_points;
@@ -58,9 +65,18 @@ struct ExtractedQuantities
 ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& curve,
                                        double initial_fraction = 0.3, double window = 0.005);
 
+/// Which calibration the link uses.
+enum class LinkTest
+{
+  automatic, ///< from the curve: the cosserat-dem biaxial tests are plane strain
+  triaxial,  ///< eq. 3.43, as the seed does
+  biaxial    ///< plane-strain biaxial at constant lateral stress
+};
+
 /// Options of the link.
 struct LinkOptions
 {
+  LinkTest test = LinkTest::automatic;
   double initial_fraction = 0.3;
   double window = 0.005;
   double internal_length = 1.0; ///< [mm]
@@ -70,11 +86,14 @@ struct LinkOptions
 
 /**
  * Run the link on @p curve and write into @p directory: calibration.txt
- * (Tables 3.1 and 3.2), calibrated_material.prm (a material section),
- * material_point_triaxial.csv (the test eq. 3.43 is calibrated for: it
- * reproduces R_f), material_point_biaxial.csv (plane strain, as the DEM) and
- * dem_vs_hypoplastic.png (Fig. 3.2, with gnuplot). Returns a short report. Without the material library only the
- * extraction is done.
+ * (Tables 3.1 and 3.2 and the admissibility report), calibrated_material.prm
+ * (a material section whose 'Constants given as' names the test),
+ * material_point_biaxial.csv (plane strain, the DEM's test and stress path),
+ * material_point_triaxial.csv (triaxial compression from the same
+ * constants) and dem_vs_hypoplastic.png (Fig. 3.2, with gnuplot). Returns a
+ * short report. Without the material library only the extraction is done.
+ * Throws std::invalid_argument when the calibration has no admissible
+ * solution (the message lists the candidates).
  */
 std::string run_calibration_link(const std::vector<CurvePoint>& curve, const LinkOptions& options,
                                  const std::string& directory);

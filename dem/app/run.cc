@@ -313,7 +313,8 @@ int cosserat_dem_main(int argc, char** argv)
 {
   const std::string usage =
     "usage: cosserat-dem FILE.prm\n"
-    "       cosserat-dem calibrate RESULT.csv [OUTPUT_DIR]\n"
+    "       cosserat-dem calibrate RESULT.csv [OUTPUT_DIR] [--test biaxial|triaxial]\n"
+    "           (default biaxial: the DEM biaxial tests are plane strain)\n"
     "       cosserat-dem --print-parameters\n";
   try
   {
@@ -342,7 +343,45 @@ int cosserat_dem_main(int argc, char** argv)
         std::cerr << usage;
         return 1;
       }
-      const std::string csv = argv[2];
+      // RESULT.csv [OUTPUT_DIR] [--test biaxial|triaxial], in any order after RESULT.csv
+      std::string csv, out_dir;
+      LinkOptions options;
+      for (int i = 2; i < argc; ++i)
+      {
+        const std::string a = argv[i];
+        if (a == "--test")
+        {
+          const std::string t = i + 1 < argc ? argv[++i] : "";
+          if (t != "biaxial" && t != "triaxial")
+          {
+            std::cerr << "cosserat-dem calibrate: argument --test = '" << t
+                      << "' is not allowed: it must be biaxial (plane strain, the "
+                         "default for the DEM biaxial tests) or triaxial (eq. 3.43)\n";
+            return 2;
+          }
+          options.test = t == "biaxial" ? LinkTest::biaxial : LinkTest::triaxial;
+        }
+        else if (a.rfind("--", 0) == 0)
+        {
+          std::cerr << "cosserat-dem calibrate: unknown argument '" << a
+                    << "'; allowed: RESULT.csv [OUTPUT_DIR] [--test biaxial|triaxial]\n";
+          return 2;
+        }
+        else if (csv.empty())
+          csv = a;
+        else if (out_dir.empty())
+          out_dir = a;
+        else
+        {
+          std::cerr << "cosserat-dem calibrate: unexpected argument '" << a << "'\n" << usage;
+          return 2;
+        }
+      }
+      if (csv.empty())
+      {
+        std::cerr << usage;
+        return 1;
+      }
       std::vector<CurvePoint> curve;
       try
       {
@@ -353,11 +392,12 @@ int cosserat_dem_main(int argc, char** argv)
         std::cerr << "cosserat-dem calibrate: " << e.what() << "\n";
         return 2;
       }
-      const std::string dir = argc > 3 ? argv[3] : (fs::path(csv).parent_path() / "calibration").string();
+      const std::string dir =
+          !out_dir.empty() ? out_dir : (fs::path(csv).parent_path() / "calibration").string();
       fs::create_directories(dir.empty() ? "." : dir);
       try
       {
-        std::cout << run_calibration_link(curve, LinkOptions{}, dir.empty() ? "." : dir);
+        std::cout << run_calibration_link(curve, options, dir.empty() ? "." : dir);
       }
       catch (const std::invalid_argument& e)
       {

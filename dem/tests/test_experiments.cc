@@ -5,9 +5,18 @@
 #include "dem/engine/averaging.h"
 #include "dem/engine/experiments.h"
 
+#ifdef COSSERAT_DEM_WITH_MATERIAL
+#include "material/calibration.h"
+#include "material/hypoplastic_law.h"
+#include "point/element_test.h"
+#endif
+
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 
 using namespace cosserat::dem;
 
@@ -262,3 +271,52 @@ TEST(DemCalibrationLink, ExtractsTable31QuantitiesFromACurve)
   EXPECT_NEAR(q.dilation_rate, 0.35, 1e-9);
   EXPECT_NEAR(q.dilatancy_angle, std::atan(0.35) * 180 / M_PI, 1e-9);
 }
+
+#ifdef COSSERAT_DEM_WITH_MATERIAL
+TEST(DemCalibrationLink, PlaneStrainCurveIsCalibratedInPlaneStrain)
+{
+  // A plane-strain curve produced by the material point itself (constants
+  // calibrated from 200/35/10/0.2 in plane strain): the link must use the
+  // plane-strain calibration, say so in the material section, and predict
+  // the curve's own peak with the material point on the same test.
+  const auto s = cosserat::material::calibrate_biaxial_unique({200, 35, 10, 0.2});
+  const cosserat::material::MicropolarHypoplasticLaw law(s.constants, 1.0);
+  const auto rows = cosserat::point::run_element_test(
+      law, cosserat::point::standard_programme(cosserat::point::TestType::biaxial, -6000,
+                                               0.6, {-0.2}, 5e-4));
+  std::vector<CurvePoint> c;
+  for (const auto& r : rows)
+    c.push_back({r.strain[0], r.strain[1], r.strain[0] + r.strain[1], r.state.stress[0],
+                 r.state.stress[1], 0.6});
+  const auto q = extract_quantities(c, 0.3, 0.005);
+  // the curve is stationary at its end: plane-strain psi is the stated one
+  EXPECT_NEAR(q.peak_stress_ratio, cosserat::material::failure_stress_ratio(35), 1e-3);
+  EXPECT_NEAR(q.plane_strain_dilatancy_angle, 10.0, 0.05);
+  const auto dir = std::filesystem::temp_directory_path() / "cosserat_dem_link_ps";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  LinkOptions o;
+  o.plots = false;
+  const std::string report = run_calibration_link(c, o, dir.string());
+  EXPECT_NE(report.find("Plane-strain biaxial calibration"), std::string::npos) << report;
+  EXPECT_NE(report.find("Admissibility of C1..C4"), std::string::npos) << report;
+  std::ifstream m(dir / "calibrated_material.prm");
+  const std::string section((std::istreambuf_iterator<char>(m)), {});
+  EXPECT_NE(section.find("Constants given as    = biaxial quantities"), std::string::npos)
+      << section;
+  // the material point on the DEM's test reaches the curve's peak ratio
+  std::ifstream mp(dir / "material_point_biaxial.csv");
+  std::string line, last;
+  while (std::getline(mp, line))
+    if (!line.empty() && line[0] != '#')
+      last = line;
+  const double ratio = std::stod(last.substr(last.rfind(',') + 1));
+  EXPECT_NEAR(ratio, q.peak_stress_ratio, 1e-2 * q.peak_stress_ratio);
+  // the seed's triaxial calibration of the same curve overshoots in plane strain
+  LinkOptions t = o;
+  t.test = LinkTest::triaxial;
+  const std::string tri = run_calibration_link(c, t, dir.string());
+  EXPECT_NE(tri.find("Triaxial calibration"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+#endif
