@@ -22,10 +22,14 @@ namespace cosserat::dem
 {
 namespace
 {
-std::vector<std::string> split_csv(const std::string& line) { return split_csv_line(line); }
+std::vector<std::string> split_csv(const std::string& line)
+{
+  return split_csv_line(line);
+}
 
 /// Least-squares slope of y over x through (x0, y0).
-double slope_through(const std::vector<double>& x, const std::vector<double>& y, double x0, double y0)
+double slope_through(const std::vector<double>& x, const std::vector<double>& y,
+                     double x0, double y0)
 {
   double sxy = 0, sxx = 0;
   for (std::size_t k = 0; k < x.size(); ++k)
@@ -64,72 +68,85 @@ bool calibration_available()
 
 bool run_gnuplot(const std::string& directory, const std::string& script)
 {
-  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) return false;
-  const std::string cmd = "cd '" + directory + "' && gnuplot '" + script + "' > /dev/null 2>&1";
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0)
+    return false;
+  const std::string cmd =
+      "cd '" + directory + "' && gnuplot '" + script + "' > /dev/null 2>&1";
   return std::system(cmd.c_str()) == 0;
 }
 
 std::vector<CurvePoint> read_biaxial_curve(const std::string& path)
 {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open " + path);
+  if (!in)
+    throw std::runtime_error("cannot open " + path);
   std::string line;
   std::map<std::string, std::size_t> col;
   std::vector<CurvePoint> curve;
   std::size_t line_no = 0;
-  const char* needed[] = {"eps_axial", "eps_lateral", "eps_vol", "sigma_axial_kPa", "sigma_lateral_kPa"};
+  const char* needed[] = {"eps_axial", "eps_lateral", "eps_vol", "sigma_axial_kPa",
+                          "sigma_lateral_kPa"};
   while (std::getline(in, line))
   {
     ++line_no;
-    if (line.empty() || line[0] == '#') continue;
+    if (line.empty() || line[0] == '#')
+      continue;
     const auto cells = split_csv(line);
     if (col.empty())
     {
-      for (std::size_t k = 0; k < cells.size(); ++k) col[cells[k]] = k;
+      for (std::size_t k = 0; k < cells.size(); ++k)
+        col[cells[k]] = k;
       for (const char* n : needed)
         if (!col.count(n))
           throw std::runtime_error(path + ": the header has no column '" + n +
                                    "' (expected a cosserat-dem biaxial result)");
       continue;
     }
-    auto get = [&](const char* name) {
+    auto get = [&](const char* name)
+    {
       const std::size_t k = col.at(name);
       if (k >= cells.size())
-        throw std::runtime_error(path + ", line " + std::to_string(line_no) + ": missing column " + name);
+        throw std::runtime_error(path + ", line " + std::to_string(line_no) +
+                                 ": missing column " + name);
       try
       {
         return std::stod(cells[k]);
       }
       catch (...)
       {
-        throw std::runtime_error(path + ", line " + std::to_string(line_no) + ": '" + cells[k] +
-                                 "' in column " + name + " is not a number");
+        throw std::runtime_error(path + ", line " + std::to_string(line_no) + ": '" +
+                                 cells[k] + "' in column " + name + " is not a number");
       }
     };
-    CurvePoint p{get("eps_axial"), get("eps_lateral"), get("eps_vol"), get("sigma_axial_kPa"),
-                 get("sigma_lateral_kPa")};
-    if (col.count("pore_ratio")) p.pore_ratio = get("pore_ratio");
+    CurvePoint p{get("eps_axial"), get("eps_lateral"), get("eps_vol"),
+                 get("sigma_axial_kPa"), get("sigma_lateral_kPa")};
+    if (col.count("pore_ratio"))
+      p.pore_ratio = get("pore_ratio");
     curve.push_back(p);
   }
-  if (curve.size() < 5) throw std::runtime_error(path + ": fewer than 5 data rows");
+  if (curve.size() < 5)
+    throw std::runtime_error(path + ": fewer than 5 data rows");
   return curve;
 }
 
-ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& c, double initial_fraction,
-                                       double window)
+ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& c,
+                                       double initial_fraction, double window)
 {
-  if (c.size() < 5) throw std::runtime_error("the curve has fewer than 5 points");
+  if (c.size() < 5)
+    throw std::runtime_error("the curve has fewer than 5 points");
   ExtractedQuantities q{};
   q.confining_stress = c.front().sigma_lateral;
   q.initial_pore_ratio = c.front().pore_ratio;
   if (!(q.confining_stress < 0))
-    throw std::runtime_error("the curve starts without lateral compression (sigma_lateral_kPa >= 0)");
+    throw std::runtime_error(
+        "the curve starts without lateral compression (sigma_lateral_kPa >= 0)");
   // Compression-positive magnitudes for the fits.
   std::size_t peak = 0;
   double best = 0, q_peak = 0;
   for (std::size_t k = 0; k < c.size(); ++k)
   {
-    if (!(c[k].sigma_lateral < 0)) continue;
+    if (!(c[k].sigma_lateral < 0))
+      continue;
     const double ratio = c[k].sigma_axial / c[k].sigma_lateral;
     if (ratio > best)
     {
@@ -138,7 +155,8 @@ ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& c, double 
     }
     q_peak = std::max(q_peak, c[k].sigma_lateral - c[k].sigma_axial);
   }
-  if (peak == 0 || best <= 1.0) throw std::runtime_error("the curve has no peak of the stress ratio above 1");
+  if (peak == 0 || best <= 1.0)
+    throw std::runtime_error("the curve has no peak of the stress ratio above 1");
   q.peak_stress_ratio = best;
   q.peak_axial_strain = c[peak].eps_axial;
   q.friction_angle = std::asin((best - 1) / (best + 1)) * deg; // eq. 3.36
@@ -148,7 +166,8 @@ ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& c, double 
   for (std::size_t k = 0; k <= peak; ++k)
   {
     const double d = c[k].sigma_lateral - c[k].sigma_axial;
-    if (k > 0 && d - q0 > initial_fraction * (q_peak - q0)) break;
+    if (k > 0 && d - q0 > initial_fraction * (q_peak - q0))
+      break;
     e1.push_back(-c[k].eps_axial);
     dev.push_back(d);
     el.push_back(-c[k].eps_lateral);
@@ -188,13 +207,14 @@ ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& c, double 
   q.dilatancy_angle = std::atan(q.dilation_rate) * deg;
   // eps_v = eps1 + eps2 in plane strain: eps2_rate = -(1 + d) eps1_rate
   q.plane_strain_dilatancy_angle =
-      std::asin(std::clamp(q.dilation_rate / std::abs(2.0 + q.dilation_rate), -1.0, 1.0)) *
+      std::asin(
+          std::clamp(q.dilation_rate / std::abs(2.0 + q.dilation_rate), -1.0, 1.0)) *
       deg;
   return q;
 }
 
-std::string run_calibration_link(const std::vector<CurvePoint>& curve, const LinkOptions& o,
-                                 const std::string& dir)
+std::string run_calibration_link(const std::vector<CurvePoint>& curve,
+                                 const LinkOptions& o, const std::string& dir)
 {
   const auto q = extract_quantities(curve, o.initial_fraction, o.window);
   std::ostringstream report;
@@ -204,10 +224,12 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve, const Lin
          << "  E_i = " << q.initial_modulus << " kPa from " << q.n_initial_points
          << " points; E_i/|sigma_c| = " << q.stiffness_ratio << "\n"
          << "  nu_i = " << q.poisson_ratio << "\n"
-         << "  peak stress ratio R_f = " << q.peak_stress_ratio << " at eps_axial = "
-         << q.peak_axial_strain << "; phi = " << q.friction_angle << " deg\n"
-         << "  dilation rate -d eps_vol/d eps_axial at the peak = " << q.dilation_rate << " ("
-         << q.n_window_points << " points); psi = " << q.dilatancy_angle << " deg\n";
+         << "  peak stress ratio R_f = " << q.peak_stress_ratio
+         << " at eps_axial = " << q.peak_axial_strain << "; phi = " << q.friction_angle
+         << " deg\n"
+         << "  dilation rate -d eps_vol/d eps_axial at the peak = " << q.dilation_rate
+         << " (" << q.n_window_points << " points); psi = " << q.dilatancy_angle
+         << " deg\n";
 #ifdef COSSERAT_DEM_WITH_MATERIAL
   // The cosserat-dem biaxial tests (2D disks, 3D between the plane-strain
   // walls) are plane-strain tests: calibrate with the plane-strain conditions
@@ -237,7 +259,8 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve, const Lin
   else
   {
     C = material::calibrate(tq); // throws std::invalid_argument naming the quantity
-    report << "Triaxial calibration (eq. 3.43) of a plane-strain curve, as the seed does\n";
+    report
+        << "Triaxial calibration (eq. 3.43) of a plane-strain curve, as the seed does\n";
   }
   report << "Table 3.2 constants\n"
          << "  C1 = " << C.C1 << "\n  C2 = " << C.C2 << "\n  C3 = " << C.C3
@@ -252,29 +275,32 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve, const Lin
          << "\n";
   {
     std::ofstream m(dir + "/calibrated_material.prm");
-    if (!m) throw std::runtime_error("cannot write " + dir + "/calibrated_material.prm");
+    if (!m)
+      throw std::runtime_error("cannot write " + dir + "/calibrated_material.prm");
     m << "# Material section calibrated from a DEM biaxial test by cosserat-dem ("
       << (biaxial ? "plane-strain" : "triaxial") << " calibration).\n"
       << "# Admissibility: " << summary << "\n"
       << "# Include it in an FE parameter file or copy it there.\n"
-      << material::hypoplastic_material_section(
-             "Material", C,
-             biaxial ? material::CalibrationTest::biaxial
-                     : material::CalibrationTest::triaxial,
-             tq, o.internal_length);
+      << material::hypoplastic_material_section("Material", C,
+                                                biaxial
+                                                    ? material::CalibrationTest::biaxial
+                                                    : material::CalibrationTest::triaxial,
+                                                tq, o.internal_length);
   }
   // Material-point predictions (Fig. 3.2): the plane-strain biaxial test of
   // the DEM at the same lateral stress (the same test and stress path), and
   // triaxial compression from the same constants.
-  const double e0 = o.void_ratio >= 0 ? o.void_ratio : (q.initial_pore_ratio > 0 ? q.initial_pore_ratio : 0.6);
+  const double e0 = o.void_ratio >= 0
+                        ? o.void_ratio
+                        : (q.initial_pore_ratio > 0 ? q.initial_pore_ratio : 0.6);
   const double final_strain = curve.back().eps_axial;
   material::MicropolarHypoplasticLaw law(C, o.internal_length);
   for (const auto& [type, name] :
        {std::pair{point::TestType::biaxial, std::string("biaxial")},
         std::pair{point::TestType::triaxial_compression, std::string("triaxial")}})
   {
-    const auto programme = point::standard_programme(type, q.confining_stress, e0, {final_strain},
-                                                     std::abs(final_strain) / 400);
+    const auto programme = point::standard_programme(
+        type, q.confining_stress, e0, {final_strain}, std::abs(final_strain) / 400);
     std::vector<point::ResponseRow> rows;
     std::string failure;
     try
@@ -287,9 +313,11 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve, const Lin
     }
     const std::string file = "material_point_" + name + ".csv";
     std::ofstream out(dir + "/" + file);
-    out << "# material-point " << name << " test with the calibrated constants; compression negative, kPa; "
+    out << "# material-point " << name
+        << " test with the calibrated constants; compression negative, kPa; "
         << "eps_lateral = eps22, eps_vol = eps11 + eps22 + eps33\n"
-        << "eps_axial,eps_lateral,eps_vol,sigma_axial_kPa,sigma_lateral_kPa,stress_ratio\n"
+        << "eps_axial,eps_lateral,eps_vol,sigma_axial_kPa,sigma_lateral_kPa,stress_"
+           "ratio\n"
         << std::setprecision(8);
     double peak = 0;
     for (const auto& r : rows)
@@ -297,17 +325,21 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve, const Lin
       const double sa = r.state.stress[0], sl = r.state.stress[1];
       const double ratio = sl != 0 ? sa / sl : 0;
       peak = std::max(peak, ratio);
-      out << r.strain[0] << ',' << r.strain[1] << ',' << r.strain[0] + r.strain[1] + r.strain[2] << ','
-          << sa << ',' << sl << ',' << ratio << '\n';
+      out << r.strain[0] << ',' << r.strain[1] << ','
+          << r.strain[0] + r.strain[1] + r.strain[2] << ',' << sa << ',' << sl << ','
+          << ratio << '\n';
     }
     if (!failure.empty())
       report << "material-point " << name << " test stopped early: " << failure << "\n";
     else
-      report << "material-point " << name << " test: " << rows.size() << " rows to eps_axial = "
-             << final_strain << ", largest sigma_axial/sigma_lateral " << peak
-             << " (DEM: " << q.peak_stress_ratio << "), initial void ratio " << e0 << "\n";
+      report << "material-point " << name << " test: " << rows.size()
+             << " rows to eps_axial = " << final_strain
+             << ", largest sigma_axial/sigma_lateral " << peak
+             << " (DEM: " << q.peak_stress_ratio << "), initial void ratio " << e0
+             << "\n";
   }
-  report << "wrote calibrated_material.prm, material_point_biaxial.csv and material_point_triaxial.csv\n";
+  report << "wrote calibrated_material.prm, material_point_biaxial.csv and "
+            "material_point_triaxial.csv\n";
 #else
   report << "the calibration of C1..C4 needs the material library (cosserat_material); "
             "this build has the extraction only\n";
@@ -321,11 +353,15 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve, const Lin
     std::ofstream gp(dir + "/dem_vs_hypoplastic.gp");
     gp << "set terminal pngcairo size 1200,500 noenhanced\n"
        << "set output 'dem_vs_hypoplastic.png'\n"
-       << "set datafile separator ','\nset datafile commentschars '#'\nset key autotitle columnhead\n"
-       << "set multiplot layout 1,2 title 'DEM biaxial test and calibrated hypoplastic material point (Fig. 3.2)'\n"
-       << "set xlabel 'axial strain -eps_1'\nset ylabel 'stress ratio sigma_axial/sigma_lateral'\nset grid\n"
+       << "set datafile separator ','\nset datafile commentschars '#'\nset key autotitle "
+          "columnhead\n"
+       << "set multiplot layout 1,2 title 'DEM biaxial test and calibrated hypoplastic "
+          "material point (Fig. 3.2)'\n"
+       << "set xlabel 'axial strain -eps_1'\nset ylabel 'stress ratio "
+          "sigma_axial/sigma_lateral'\nset grid\n"
        << "set yrange [0:" << 2.0 * q.peak_stress_ratio + 1.0 << "]\n"
-       << "plot 'curve_for_calibration.csv' using (-$1):($4/$5) with lines lw 2 title 'DEM'";
+       << "plot 'curve_for_calibration.csv' using (-$1):($4/$5) with lines lw 2 title "
+          "'DEM'";
     if (calibration_available())
       gp << ", 'material_point_biaxial.csv' using (-$1):6 with lines lw 2 dt 2 title "
             "'material point, plane strain (same test)', "
@@ -340,10 +376,11 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve, const Lin
             "'material point, triaxial compression'";
     gp << "\nunset multiplot\n";
     std::ofstream cc(dir + "/curve_for_calibration.csv");
-    cc << "eps_axial,eps_lateral,eps_vol,sigma_axial_kPa,sigma_lateral_kPa\n" << std::setprecision(8);
+    cc << "eps_axial,eps_lateral,eps_vol,sigma_axial_kPa,sigma_lateral_kPa\n"
+       << std::setprecision(8);
     for (const auto& p : curve)
-      cc << p.eps_axial << ',' << p.eps_lateral << ',' << p.eps_vol << ',' << p.sigma_axial << ','
-         << p.sigma_lateral << '\n';
+      cc << p.eps_axial << ',' << p.eps_lateral << ',' << p.eps_vol << ','
+         << p.sigma_axial << ',' << p.sigma_lateral << '\n';
     cc.close();
     gp.close();
     if (run_gnuplot(dir, "dem_vs_hypoplastic.gp"))

@@ -37,15 +37,17 @@ std::vector<CurvePoint> read_biaxial_curve(const std::string& path);
 /// Table 3.1 quantities of a curve.
 struct ExtractedQuantities
 {
-  double confining_stress;  ///< sigma_c [kPa], negative
-  double initial_modulus;   ///< E_i [kPa]
-  double stiffness_ratio;   ///< E_i/|sigma_c| [-]
-  double poisson_ratio;     ///< nu_i = -d eps_lateral / d eps_axial at the start, clamped to [0, 0.49] [-]
+  double confining_stress; ///< sigma_c [kPa], negative
+  double initial_modulus;  ///< E_i [kPa]
+  double stiffness_ratio;  ///< E_i/|sigma_c| [-]
+  double poisson_ratio; ///< nu_i = -d eps_lateral / d eps_axial at the start, clamped to
+                        ///< [0, 0.49] [-]
   double poisson_ratio_unclamped; ///< the same slope before clamping [-]
-  double peak_stress_ratio; ///< R_f = sigma_1/sigma_3 at the peak [-]
-  double friction_angle;    ///< phi = asin((R_f - 1)/(R_f + 1)) [deg]
-  double dilation_rate;     ///< -d eps_vol / d eps_axial at the peak [-]
-  double dilatancy_angle;   ///< psi = atan(dilation rate) [deg] (nu_f = (1 + tan psi)/2, eq. 3.37)
+  double peak_stress_ratio;       ///< R_f = sigma_1/sigma_3 at the peak [-]
+  double friction_angle;          ///< phi = asin((R_f - 1)/(R_f + 1)) [deg]
+  double dilation_rate;           ///< -d eps_vol / d eps_axial at the peak [-]
+  double dilatancy_angle; ///< psi = atan(dilation rate) [deg] (nu_f = (1 + tan psi)/2,
+                          ///< eq. 3.37)
   /// Plane-strain dilatancy angle, sin psi = eps_v_rate/|eps1_rate - eps2_rate|
   /// = d/|2 + d| with d the dilation rate [deg].
   double plane_strain_dilatancy_angle;
@@ -63,7 +65,8 @@ struct ExtractedQuantities
  * Throws std::runtime_error when the curve has no usable peak.
  */
 ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& curve,
-                                       double initial_fraction = 0.3, double window = 0.005);
+                                       double initial_fraction = 0.3,
+                                       double window = 0.005);
 
 /// Which calibration the link uses.
 enum class LinkTest
@@ -95,7 +98,8 @@ struct LinkOptions
  * Throws std::invalid_argument when the calibration has no admissible
  * solution (the message lists the candidates).
  */
-std::string run_calibration_link(const std::vector<CurvePoint>& curve, const LinkOptions& options,
+std::string run_calibration_link(const std::vector<CurvePoint>& curve,
+                                 const LinkOptions& options,
                                  const std::string& directory);
 
 /// Whether the material library (calibration, material point) is linked in.

@@ -36,8 +36,10 @@ struct Snapshots
   unsigned int count = 0;
   void write(const Simulation<dim>& sim)
   {
-    if (!enabled) return;
-    const std::string p = snapshot_name("particles", count), c = snapshot_name("contacts", count);
+    if (!enabled)
+      return;
+    const std::string p = snapshot_name("particles", count),
+                      c = snapshot_name("contacts", count);
     write_particles_vtu<dim>(dir + "/" + p, sim);
     write_contacts_vtu<dim>(dir + "/" + c, sim);
     particles.add(sim.time, p);
@@ -48,10 +50,13 @@ struct Snapshots
 
 void write_biaxial_header(std::ostream& out, int dim, const std::string& test)
 {
-  out << "# cosserat-dem " << test << " (" << dim << "D); compression negative; stresses in kPa "
+  out << "# cosserat-dem " << test << " (" << dim
+      << "D); compression negative; stresses in kPa "
       << "(2D: per unit thickness); strains as fractions (engineering, from the wall "
-      << "positions); sigma_1/sigma_3 most/least compressive of the axial and lateral wall stresses\n"
-      << "stage,step,time_s,eps_axial,eps_lateral,eps_vol,sigma_axial_kPa,sigma_lateral_kPa,"
+      << "positions); sigma_1/sigma_3 most/least compressive of the axial and lateral "
+         "wall stresses\n"
+      << "stage,step,time_s,eps_axial,eps_lateral,eps_vol,sigma_axial_kPa,sigma_lateral_"
+         "kPa,"
          "sigma_plane_kPa,sigma_1_kPa,sigma_3_kPa,stress_ratio,pore_ratio,coordination,"
          "kinetic_energy_J,unbalanced_ratio\n";
 }
@@ -60,27 +65,31 @@ void write_biaxial_row(std::ostream& out, const TestRow& r)
 {
   const double sa = 1e-3 * r.sigma_axial, sl = 1e-3 * r.sigma_lateral;
   const double s1 = std::min(sa, sl), s3 = std::max(sa, sl);
-  out << r.stage << ',' << r.step << ',' << r.time << ',' << r.eps_axial << ',' << r.eps_lateral << ','
-      << r.eps_vol << ',' << sa << ',' << sl << ',' << 1e-3 * r.sigma_plane << ',' << s1 << ',' << s3
-      << ',' << (s3 != 0 ? s1 / s3 : 0) << ',' << r.pore_ratio << ',' << r.coordination << ','
-      << r.kinetic_energy << ',' << r.unbalanced_ratio << '\n';
+  out << r.stage << ',' << r.step << ',' << r.time << ',' << r.eps_axial << ','
+      << r.eps_lateral << ',' << r.eps_vol << ',' << sa << ',' << sl << ','
+      << 1e-3 * r.sigma_plane << ',' << s1 << ',' << s3 << ',' << (s3 != 0 ? s1 / s3 : 0)
+      << ',' << r.pore_ratio << ',' << r.coordination << ',' << r.kinetic_energy << ','
+      << r.unbalanced_ratio << '\n';
   out.flush();
 }
 
 void write_shear_header(std::ostream& out, int dim)
 {
-  out << "# cosserat-dem simple shear (" << dim << "D); compression negative; stresses in kPa; "
+  out << "# cosserat-dem simple shear (" << dim
+      << "D); compression negative; stresses in kPa; "
       << "gamma = tan(side wall angle); tau = shear stress on the top wall\n"
-      << "stage,step,time_s,gamma,eps_vertical,eps_vol,tau_kPa,sigma_vertical_kPa,stress_ratio,"
+      << "stage,step,time_s,gamma,eps_vertical,eps_vol,tau_kPa,sigma_vertical_kPa,stress_"
+         "ratio,"
          "pore_ratio,coordination,kinetic_energy_J,unbalanced_ratio\n";
 }
 
 void write_shear_row(std::ostream& out, const TestRow& r)
 {
   const double sv = 1e-3 * r.sigma_axial, t = 1e-3 * r.tau;
-  out << r.stage << ',' << r.step << ',' << r.time << ',' << r.gamma << ',' << r.eps_axial << ','
-      << r.eps_vol << ',' << t << ',' << sv << ',' << (sv != 0 ? -t / sv : 0) << ',' << r.pore_ratio
-      << ',' << r.coordination << ',' << r.kinetic_energy << ',' << r.unbalanced_ratio << '\n';
+  out << r.stage << ',' << r.step << ',' << r.time << ',' << r.gamma << ',' << r.eps_axial
+      << ',' << r.eps_vol << ',' << t << ',' << sv << ',' << (sv != 0 ? -t / sv : 0)
+      << ',' << r.pore_ratio << ',' << r.coordination << ',' << r.kinetic_energy << ','
+      << r.unbalanced_ratio << '\n';
   out.flush();
 }
 
@@ -91,8 +100,10 @@ void plot_biaxial(const std::string& dir, const std::string& csv, bool shear)
      << "set datafile separator ','\nset datafile commentschars '#'\nset grid\n"
      << "set multiplot layout 1,2 title '" << csv << "'\n";
   if (!shear)
-    gp << "set xlabel 'axial strain -eps_1'\nset ylabel 'stress [kPa], compression positive'\n"
-       << "plot '" << csv << "' every ::1 using (-$4):(-$10) with lines lw 2 title 'sigma_1', "
+    gp << "set xlabel 'axial strain -eps_1'\nset ylabel 'stress [kPa], compression "
+          "positive'\n"
+       << "plot '" << csv
+       << "' every ::1 using (-$4):(-$10) with lines lw 2 title 'sigma_1', "
        << "'' every ::1 using (-$4):(-$11) with lines lw 2 title 'sigma_3'\n"
        << "set ylabel 'volumetric strain eps_v (dilation positive)'\n"
        << "plot '" << csv << "' every ::1 using (-$4):6 with lines lw 2 title 'eps_v'\n";
@@ -137,14 +148,15 @@ void post_process(const RunParameters& rp, Simulation<dim>& sim, const std::stri
     }
     const auto rows = stress_asymmetry_study<dim>(sim, alo, ahi);
     std::ofstream out(dir + "/stress_asymmetry.csv");
-    out << "# Table 2.1: median skew stress over principal stresses, inside and outside the band "
+    out << "# Table 2.1: median skew stress over principal stresses, inside and outside "
+           "the band "
            "(band = highest fifth of the local spin magnitude)\n"
         << "d_a_over_d50,inside_s_over_sigma1,inside_s_over_sigma3,outside_s_over_sigma1,"
            "outside_s_over_sigma3,n_inside,n_outside\n";
     for (const auto& r : rows)
-      out << r.diameter_over_d50 << ',' << r.inside_s_sigma1 << ',' << r.inside_s_sigma3 << ','
-          << r.outside_s_sigma1 << ',' << r.outside_s_sigma3 << ',' << r.n_inside << ','
-          << r.n_outside << '\n';
+      out << r.diameter_over_d50 << ',' << r.inside_s_sigma1 << ',' << r.inside_s_sigma3
+          << ',' << r.outside_s_sigma1 << ',' << r.outside_s_sigma3 << ',' << r.n_inside
+          << ',' << r.n_outside << '\n';
     std::cout << "stress asymmetry (Table 2.1) written to stress_asymmetry.csv\n";
   }
   if (rp.output.grid_spacing > 0)
@@ -155,12 +167,14 @@ void post_process(const RunParameters& rp, Simulation<dim>& sim, const std::stri
     {
       glo[d] += 0.5 * D;
       ghi[d] -= 0.5 * D;
-      if (ghi[d] < glo[d]) glo[d] = ghi[d] = 0.5 * (lo[d] + hi[d]);
+      if (ghi[d] < glo[d])
+        glo[d] = ghi[d] = 0.5 * (lo[d] + hi[d]);
     }
     const auto g = map_to_grid<dim>(sim, glo, ghi, rp.output.grid_spacing * d50, D);
     write_grid_csv<dim>(dir + "/grid_averages.csv", g);
     write_grid_vtu<dim>(dir + "/grid_averages.vtu", g);
-    std::cout << "averages on " << g.size() << " grid points written to grid_averages.csv/.vtu\n";
+    std::cout << "averages on " << g.size()
+              << " grid points written to grid_averages.csv/.vtu\n";
   }
 }
 
@@ -176,7 +190,8 @@ void run_test(const RunParameters& rp, const std::string& dir)
   {
     const std::size_t n = read_particles_csv<dim>(rp.particle_file, sim);
     Vec<dim> g;
-    for (int d = 0; d < dim; ++d) g[d] = rp.free_motion.gravity[d];
+    for (int d = 0; d < dim; ++d)
+      g[d] = rp.free_motion.gravity[d];
     sim.set_gravity(g);
     if (rp.free_motion.box)
     {
@@ -192,48 +207,59 @@ void run_test(const RunParameters& rp, const std::string& dir)
     if (dt <= 0)
     {
       double rmin = 1e300;
-      for (double r : sim.r) rmin = std::min(rmin, r);
+      for (double r : sim.r)
+        rmin = std::min(rmin, r);
       dt = rp.time_step_safety * sim.critical_time_step(1e-3 * rmin);
     }
     sim.set_time_step(dt);
     std::ofstream csv(dir + "/energy.csv");
     csv << "# free motion of " << n << " particles; energies in J\n"
         << "step,time_s,kinetic_J,elastic_J,gravitational_J,total_J,n_contacts\n";
-    const auto steps = static_cast<unsigned long long>(std::ceil(rp.free_motion.end_time / dt));
+    const auto steps =
+        static_cast<unsigned long long>(std::ceil(rp.free_motion.end_time / dt));
     const unsigned long long every = std::max<unsigned long long>(1, steps / 200);
     const unsigned long long snap_every =
-      rp.free_motion.snapshots ? std::max<unsigned long long>(1, steps / rp.free_motion.snapshots) : 0;
+        rp.free_motion.snapshots
+            ? std::max<unsigned long long>(1, steps / rp.free_motion.snapshots)
+            : 0;
     sim.compute_forces();
     snaps.write(sim);
     for (unsigned long long s = 0; s <= steps; ++s)
     {
       if (s % every == 0 || s == steps)
       {
-        const double ke = sim.kinetic_energy(), ee = sim.elastic_energy(), ge = sim.gravitational_energy();
-        csv << sim.step_count << ',' << sim.time << ',' << ke << ',' << ee << ',' << ge << ','
-            << ke + ee + ge << ',' << sim.n_contacts() << '\n';
+        const double ke = sim.kinetic_energy(), ee = sim.elastic_energy(),
+                     ge = sim.gravitational_energy();
+        csv << sim.step_count << ',' << sim.time << ',' << ke << ',' << ee << ',' << ge
+            << ',' << ke + ee + ge << ',' << sim.n_contacts() << '\n';
       }
-      if (snap_every && s > 0 && s % snap_every == 0) snaps.write(sim);
-      if (s < steps) sim.step();
+      if (snap_every && s > 0 && s % snap_every == 0)
+        snaps.write(sim);
+      if (s < steps)
+        sim.step();
     }
     write_particles_csv<dim>(dir + "/particles_final.csv", sim);
-    std::cout << "free motion: " << steps << " steps of " << dt << " s; energy.csv, particles_final.csv\n";
+    std::cout << "free motion: " << steps << " steps of " << dt
+              << " s; energy.csv, particles_final.csv\n";
     return;
   }
 
   const bool shear = rp.test == TestKind::simple_shear;
   const std::string csv_name = shear ? "dem_simple_shear.csv" : "dem_biaxial.csv";
   std::ofstream csv(dir + "/" + csv_name);
-  if (!csv) throw std::runtime_error("cannot write " + dir + "/" + csv_name);
+  if (!csv)
+    throw std::runtime_error("cannot write " + dir + "/" + csv_name);
   csv << std::setprecision(9);
   if (shear)
     write_shear_header(csv, dim);
   else
     write_biaxial_header(csv, dim, rp.test_name);
   ExperimentObserver<dim> obs;
-  obs.row = [&](const TestRow& r) { shear ? write_shear_row(csv, r) : write_biaxial_row(csv, r); };
+  obs.row = [&](const TestRow& r)
+  { shear ? write_shear_row(csv, r) : write_biaxial_row(csv, r); };
   obs.progress = progress;
-  obs.snapshot = [&](const Simulation<dim>& s, const std::string&, unsigned int) { snaps.write(s); };
+  obs.snapshot = [&](const Simulation<dim>& s, const std::string&, unsigned int)
+  { snaps.write(s); };
   const auto summary = shear ? run_simple_shear_test<dim>(sim, rp.experiment, obs)
                              : run_biaxial_test<dim>(sim, rp.experiment, obs);
   csv.close();
@@ -243,9 +269,9 @@ void run_test(const RunParameters& rp, const std::string& dir)
     s << "test: " << rp.test_name << " (" << dim << "D)\n"
       << "particles: " << summary.n_particles << "\n"
       << "time step: " << summary.time_step << " s\n"
-      << "generation: pore ratio " << summary.generation.pore_ratio << ", relaxation steps "
-      << summary.generation.relaxation_steps << (summary.generation.relaxed ? " (static)" : " (step limit)")
-      << "\n"
+      << "generation: pore ratio " << summary.generation.pore_ratio
+      << ", relaxation steps " << summary.generation.relaxation_steps
+      << (summary.generation.relaxed ? " (static)" : " (step limit)") << "\n"
       << "isotropic stage: " << summary.isotropic_steps << " steps"
       << (summary.isotropic_converged ? " (converged)" : " (step limit reached)") << "\n"
       << "loading stage: " << summary.loading_steps << " steps\n"
@@ -257,8 +283,10 @@ void run_test(const RunParameters& rp, const std::string& dir)
     std::cout << in.rdbuf();
   }
   if (!summary.isotropic_converged)
-    std::cout << "warning: the isotropic stage reached its step limit before the stress tolerance\n";
-  if (rp.output.plots) plot_biaxial(dir, csv_name, shear);
+    std::cout << "warning: the isotropic stage reached its step limit before the stress "
+                 "tolerance\n";
+  if (rp.output.plots)
+    plot_biaxial(dir, csv_name, shear);
   post_process<dim>(rp, sim, dir);
   if (!shear && rp.calibration.enabled)
   {
@@ -270,13 +298,15 @@ void run_test(const RunParameters& rp, const std::string& dir)
     lo.plots = rp.output.plots;
     try
     {
-      std::cout << run_calibration_link(read_biaxial_curve(dir + "/" + csv_name), lo, dir);
+      std::cout << run_calibration_link(read_biaxial_curve(dir + "/" + csv_name), lo,
+                                        dir);
     }
     catch (const std::exception& e)
     {
       // The DEM results stand on their own; report why the link failed.
       std::cout << "calibration link not possible for this curve: " << e.what() << "\n";
-      std::ofstream(dir + "/calibration.txt") << "calibration link not possible: " << e.what() << "\n";
+      std::ofstream(dir + "/calibration.txt")
+          << "calibration link not possible: " << e.what() << "\n";
     }
   }
 }
@@ -291,18 +321,20 @@ void run_parameter_file(const std::string& file)
   {
     const fs::path base = fs::path(file).parent_path();
     const fs::path candidate = base / rp.particle_file;
-    if (fs::exists(candidate)) rp.particle_file = candidate.string();
+    if (fs::exists(candidate))
+      rp.particle_file = candidate.string();
   }
   if (rp.test == TestKind::free_motion && !fs::exists(rp.particle_file))
-    throw InputError(file + ": entry 'Sample/Particle file': cannot find '" + rp.particle_file + "'");
+    throw InputError(file + ": entry 'Sample/Particle file': cannot find '" +
+                     rp.particle_file + "'");
   // Everything is validated: now write.
   fs::create_directories(rp.output.directory);
   {
     std::ofstream used(rp.output.directory + "/parameters_used.prm");
     prm.print_parameters(used, dealii::ParameterHandler::PRM);
   }
-  std::cout << "cosserat-dem: " << rp.test_name << " in " << rp.dimension << "D, output in "
-            << rp.output.directory << std::endl;
+  std::cout << "cosserat-dem: " << rp.test_name << " in " << rp.dimension
+            << "D, output in " << rp.output.directory << std::endl;
   if (rp.dimension == 2)
     run_test<2>(rp, rp.output.directory);
   else
@@ -312,10 +344,10 @@ void run_parameter_file(const std::string& file)
 int cosserat_dem_main(int argc, char** argv)
 {
   const std::string usage =
-    "usage: cosserat-dem FILE.prm\n"
-    "       cosserat-dem calibrate RESULT.csv [OUTPUT_DIR] [--test biaxial|triaxial]\n"
-    "           (default biaxial: the DEM biaxial tests are plane strain)\n"
-    "       cosserat-dem --print-parameters\n";
+      "usage: cosserat-dem FILE.prm\n"
+      "       cosserat-dem calibrate RESULT.csv [OUTPUT_DIR] [--test biaxial|triaxial]\n"
+      "           (default biaxial: the DEM biaxial tests are plane strain)\n"
+      "       cosserat-dem --print-parameters\n";
   try
   {
     if (argc < 2)
@@ -373,7 +405,8 @@ int cosserat_dem_main(int argc, char** argv)
           out_dir = a;
         else
         {
-          std::cerr << "cosserat-dem calibrate: unexpected argument '" << a << "'\n" << usage;
+          std::cerr << "cosserat-dem calibrate: unexpected argument '" << a << "'\n"
+                    << usage;
           return 2;
         }
       }
@@ -393,7 +426,8 @@ int cosserat_dem_main(int argc, char** argv)
         return 2;
       }
       const std::string dir =
-          !out_dir.empty() ? out_dir : (fs::path(csv).parent_path() / "calibration").string();
+          !out_dir.empty() ? out_dir
+                           : (fs::path(csv).parent_path() / "calibration").string();
       fs::create_directories(dir.empty() ? "." : dir);
       try
       {

@@ -157,13 +157,15 @@ TEST(DemExperiments, TributaryStressBoundaryCarriesThePressure)
   p.final_strain = 0.02;
   run_biaxial_test<2>(sim, p, obs);
   ASSERT_GE(rows.size(), 15u);
-  for (const auto& r : rows) EXPECT_NEAR(r.sigma_lateral / -1e6, 1.0, 1e-3);
+  for (const auto& r : rows)
+    EXPECT_NEAR(r.sigma_lateral / -1e6, 1.0, 1e-3);
   // Each side's forces sum to P times the height, pointing inwards.
   const double height = sim.walls[3].point[1] - sim.walls[2].point[1];
-  const auto f = tributary_boundary_forces<2>(sim, p.confining_stress, sim.walls[2].point[1],
-                                              sim.walls[3].point[1]);
+  const auto f = tributary_boundary_forces<2>(
+      sim, p.confining_stress, sim.walls[2].point[1], sim.walls[3].point[1]);
   double in_from_left = 0, in_from_right = 0;
-  for (double fi : f) (fi > 0 ? in_from_left : in_from_right) += fi;
+  for (double fi : f)
+    (fi > 0 ? in_from_left : in_from_right) += fi;
   EXPECT_NEAR(in_from_left / (p.confining_stress * height), 1.0, 1e-9);
   EXPECT_NEAR(-in_from_right / (p.confining_stress * height), 1.0, 1e-9);
   EXPECT_LT(rows.back().sigma_axial, -1.3e6);
@@ -185,7 +187,8 @@ TEST(DemExperiments, SimpleShearWithRotatingWalls)
   ASSERT_GE(rows.size(), 40u);
   EXPECT_NEAR(rows.back().gamma, 0.05, 0.002);
   // The side walls turned by atan(gamma).
-  EXPECT_NEAR(std::atan2(sim.walls[0].normal[1], sim.walls[0].normal[0]), -std::atan(0.05), 1e-3);
+  EXPECT_NEAR(std::atan2(sim.walls[0].normal[1], sim.walls[0].normal[0]),
+              -std::atan(0.05), 1e-3);
   // The vertical stress is kept; the shear stress builds up.
   EXPECT_NEAR(rows.back().sigma_axial / -1e6, 1.0, 0.15);
   EXPECT_GT(rows.back().tau / 1e6, 0.1);
@@ -211,7 +214,8 @@ TEST(DemExperiments, BiaxialTestIn3DWithPlaneStrainWalls)
   ASSERT_GE(rows.size(), 5u);
   EXPECT_NEAR(rows.front().sigma_lateral / -1e5, 1.0, 0.02);
   EXPECT_NEAR(rows.front().sigma_axial / -1e5, 1.0, 0.02);
-  for (const auto& r : rows) EXPECT_NEAR(r.sigma_lateral / -1e5, 1.0, 0.3);
+  for (const auto& r : rows)
+    EXPECT_NEAR(r.sigma_lateral / -1e5, 1.0, 0.3);
   // Plane strain: the y walls did not move, yet carry stress.
   EXPECT_LT(rows.back().sigma_plane, -0.3e5);
   EXPECT_LT(rows.back().sigma_axial, rows.back().sigma_lateral);
@@ -253,7 +257,7 @@ TEST(DemCalibrationLink, ExtractsTable31QuantitiesFromACurve)
   for (int k = 0; k <= 60; ++k)
   {
     const double e = 0.001 * k; // compression positive magnitude
-    const double q = e <= 0.005 ? E * e
+    const double q = e <= 0.005  ? E * e
                      : e <= 0.02 ? qy + (qf - qy) * (e - 0.005) / 0.015
                                  : qf * (1 - 0.5 * (e - 0.02));
     const double el = e <= 0.02 ? 0.2 * e : 0.2 * 0.02 + 2.5 * (e - 0.02);
