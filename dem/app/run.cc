@@ -428,20 +428,29 @@ int cosserat_dem_main(int argc, char** argv)
       const std::string dir =
           !out_dir.empty() ? out_dir
                            : (fs::path(csv).parent_path() / "calibration").string();
-      fs::create_directories(dir.empty() ? "." : dir);
+      const fs::path target = dir.empty() ? "." : dir;
+      const bool existed = fs::exists(target);
+      fs::create_directories(target);
+      // A refused calibration leaves nothing behind, not even the directory.
+      auto refuse = [&](const std::exception& e)
+      {
+        std::cerr << "cosserat-dem calibrate: " << csv << ": " << e.what() << "\n";
+        std::error_code ec;
+        if (!existed && fs::is_empty(target, ec))
+          fs::remove(target, ec);
+        return 2;
+      };
       try
       {
-        std::cout << run_calibration_link(curve, options, dir.empty() ? "." : dir);
+        std::cout << run_calibration_link(curve, options, target.string());
       }
       catch (const std::invalid_argument& e)
       {
-        std::cerr << "cosserat-dem calibrate: " << csv << ": " << e.what() << "\n";
-        return 2;
+        return refuse(e);
       }
       catch (const std::runtime_error& e)
       {
-        std::cerr << "cosserat-dem calibrate: " << csv << ": " << e.what() << "\n";
-        return 2;
+        return refuse(e);
       }
       return 0;
     }
