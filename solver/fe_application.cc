@@ -1,5 +1,7 @@
 #include "solver/fe_application.h"
 
+#include "material/admissibility.h"
+
 #include "common/input_error.h"
 #include "common/parameter_file.h"
 #include "material/material_parameters.h"
@@ -96,6 +98,13 @@ Application read_application(ParameterHandler& prm, const std::string& file,
         const auto m = material::parse_material_section(prm, section);
         s.laws.push_back(m.law);
         s.initial_void_ratio.push_back(m.initial_void_ratio);
+        if (m.hypoplastic)
+        {
+          bool warning = false;
+          const std::string line = material::admissibility_summary(
+              m.constants, warning, m.calibrated_test, m.calibrated_friction_angle);
+          app.material_summaries.emplace_back(section + ": " + line, warning);
+        }
       }
       catch (...)
       {
@@ -147,6 +156,10 @@ int run_application(MPI_Comm comm, const std::vector<std::string>& args)
   Application app = read_application(prm, file, overrides);
   std::ostringstream used;
   prm.print_parameters(used, ParameterHandler::PRM);
+  if (dealii::Utilities::MPI::this_mpi_process(comm) == 0)
+    for (const auto& [line, warning] : app.material_summaries)
+      (warning ? std::cerr : std::cout)
+          << (warning ? "cosserat: warning: " : "cosserat: ") << line << "\n";
   CosseratSolver solver(comm, app.settings, *app.problem);
   return solver.run(used.str());
 }

@@ -22,6 +22,9 @@ struct Application
 {
   SolverSettings settings;
   std::unique_ptr<problems::Problem> problem;
+  /// One line per material section: what its constants do along triaxial
+  /// and plane-strain paths (material/admissibility.h), and whether to warn.
+  std::vector<std::pair<std::string, bool>> material_summaries;
 };
 
 /// Parse @p file with @p overrides; throws InputError naming the entry and
