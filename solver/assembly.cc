@@ -148,8 +148,8 @@ CosseratSolver::AssemblyStatus CosseratSolver::assemble(AssemblyMode mode)
     for (unsigned int k = 0; k < n; ++k)
       cell_rhs(k) = -cell_fint(k);
 
-    // pressures: traction -p n on the displacement components; loads are
-    // affine in lambda, so p(1) - p(0) is their derivative
+    // pressures: traction -p n on the displacement components, and their
+    // secant slope in lambda like the prescribed values'
     for (const unsigned int f : cell->face_indices())
       if (cell->face(f)->at_boundary())
         for (const auto& pc : pressures)
@@ -157,7 +157,9 @@ CosseratSolver::AssemblyStatus CosseratSolver::assemble(AssemblyMode mode)
           {
             fe_face.reinit(cell, f);
             const double p = pc.pressure(lambda_trial);
-            const double dp = pc.pressure(1.0) - pc.pressure(0.0);
+            const double dp = (pc.pressure(lambda_committed + load_step) -
+                               pc.pressure(lambda_committed)) /
+                              load_step;
             for (unsigned int q = 0; q < face_quadrature.size(); ++q)
               for (unsigned int k = 0; k < n; ++k)
               {

@@ -150,11 +150,7 @@ void CosseratSolver::setup()
   // the constraint lines do not change with lambda; the sparsity holds the
   // couplings of the tie and periodicity lines
   make_constraints(constraints, ConstraintValues::homogeneous, 0.0);
-  make_constraints(direction_constraints, ConstraintValues::direction, 0.0);
-  for (const auto i : locally_owned)
-    if (direction_constraints.is_constrained(i))
-      prescribed_direction[i] = direction_constraints.get_inhomogeneity(i);
-  prescribed_direction.compress(VectorOperation::insert);
+  set_load_direction(settings.steps.initial_increment);
   DynamicSparsityPattern dsp(locally_relevant);
   DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
   SparsityTools::distribute_sparsity_pattern(dsp, locally_owned, comm, locally_relevant);
@@ -231,8 +227,21 @@ unsigned int CosseratSolver::n_cells() const
   return triangulation.n_global_active_cells();
 }
 
+void CosseratSolver::set_load_direction(double h)
+{
+  load_step = h;
+  make_constraints(direction_constraints, ConstraintValues::direction, lambda_committed,
+                   h);
+  prescribed_direction = 0;
+  for (const auto i : locally_owned)
+    if (direction_constraints.is_constrained(i))
+      prescribed_direction[i] = direction_constraints.get_inhomogeneity(i);
+  prescribed_direction.compress(VectorOperation::insert);
+}
+
 void CosseratSolver::make_constraints(AffineConstraints<double>& c,
-                                      ConstraintValues values, double lambda) const
+                                      ConstraintValues values, double lambda,
+                                      double h) const
 {
   c.clear();
   c.reinit(locally_relevant);
@@ -244,7 +253,7 @@ void CosseratSolver::make_constraints(AffineConstraints<double>& c,
     case ConstraintValues::homogeneous:
       return 0.0;
     case ConstraintValues::direction:
-      return at(1.0) - at(0.0);
+      return (at(lambda + h) - at(lambda)) / h;
     case ConstraintValues::total:
       return at(lambda);
     }
@@ -421,8 +430,12 @@ void CosseratSolver::set_step_length(double alpha)
 {
   TrilinosWrappers::MPI::Vector owned(base);
   owned.add(alpha, direction);
-  solution = owned;
   lambda_trial = lambda_base + alpha * direction_dlambda;
+  // exactly on the prescribed values at the new lambda (a programme that is
+  // not affine in lambda, e.g. loading and unloading, leaves the secant)
+  make_constraints(value_constraints, ConstraintValues::total, lambda_trial);
+  value_constraints.distribute(owned);
+  solution = owned;
 }
 
 double CosseratSolver::relative_correction(double alpha) const
@@ -458,8 +471,16 @@ NewtonOutcome CosseratSolver::solve_step(const StepTarget& target)
   predicted = committed;
   if (scale != 0)
     predicted.add(scale, previous_increment);
-  solution = predicted;
   lambda_trial = lambda_committed + scale * previous_dlambda;
+  make_constraints(value_constraints, ConstraintValues::total, lambda_trial);
+  value_constraints.distribute(predicted);
+  solution = predicted;
+  // load direction: the secant over this step (load control) or over the
+  // last step's length (path control)
+  const double h = target.kind == ControlKind::load
+                       ? target.lambda - lambda_committed
+                       : (previous_dlambda != 0 ? std::abs(previous_dlambda) : 1e-3);
+  set_load_direction(h != 0 ? h : 1e-3);
   linear_solver->new_step();
   NewtonOutcome out =
       solve_bordered(*this, target, newton_settings(settings.newton), log_stream(comm));

@@ -9,10 +9,11 @@
  * Trilinos linear solvers (solver/linear_solver.h) and automatic step
  * control (solver/step_controller.h).
  *
- * Loads are affine in the load factor lambda: prescribed values (Dirichlet
- * and periodic offsets) u_D = u_D(0) + lambda (u_D(1) - u_D(0)), pressures
- * likewise. Their derivative with respect to lambda is the second
- * right-hand side of the bordered system.
+ * Prescribed values (Dirichlet and periodic offsets) and pressures are any
+ * functions of the load factor lambda. Their secant slope over the step is
+ * the second right-hand side of the bordered system, and every iterate is
+ * put back on the prescribed values at its own lambda, so loading and
+ * unloading programmes work as well as monotone ones.
  */
 
 #include "element/point_history.h"
@@ -163,8 +164,13 @@ private:
     double path = 0; ///< integral of the equivalent deviatoric strain increment
   };
 
+  /// Constraints with the prescribed values at @p lambda (total), their
+  /// secant slope over [lambda, lambda + h] (direction), or zero.
   void make_constraints(dealii::AffineConstraints<double>& c, ConstraintValues values,
-                        double lambda) const;
+                        double lambda, double h = 1.0) const;
+  /// The direction constraints and d(u_D)/d(lambda) for a step from the
+  /// committed load factor over @p h.
+  void set_load_direction(double h);
   AssemblyStatus assemble(AssemblyMode mode);
   void residual_norms(double& force, double& moment) const;
   double load_of_forces() const;
@@ -182,7 +188,7 @@ private:
   dealii::DoFHandler<2> dof_handler;
   dealii::IndexSet locally_owned, locally_relevant;
   /// Same lines and entries; zero or d/dlambda inhomogeneities.
-  dealii::AffineConstraints<double> constraints, direction_constraints;
+  dealii::AffineConstraints<double> constraints, direction_constraints, value_constraints;
   std::vector<bool> is_force_dof;
   std::map<std::pair<dealii::types::boundary_id, unsigned int>, dealii::IndexSet>
       owned_boundary_dofs;
@@ -206,6 +212,7 @@ private:
   bool have_previous = false;
   double lambda_committed = 0, lambda_trial = 0, lambda_base = 0, direction_dlambda = 0;
   double committed_load = 0;
+  double load_step = 1.0; ///< lambda interval of the load direction's secant
   double initial_area = 0;
   double moment_scale_length = 1.0;
   bool is_setup = false;
