@@ -102,22 +102,33 @@ double failure_stress_ratio(double phi)
   return (1.0 + s) / (1.0 - s);
 }
 
+/// The checks shared by the triaxial and the biaxial quantities: false and
+/// a message in @p msg when one fails.
+static bool check_stiffness_and_angles(double stiffness_ratio, double friction_angle,
+                                       double dilatancy_angle, std::ostringstream& msg)
+{
+  if (!std::isfinite(stiffness_ratio) || !(stiffness_ratio > 0))
+    msg << "stiffness ratio E/sigma_c = " << stiffness_ratio
+        << " is not allowed: it must be a finite number > 0";
+  else if (!std::isfinite(friction_angle) || !(friction_angle > 0 && friction_angle < 90))
+    msg << "friction angle phi = " << friction_angle
+        << " is not allowed: it must lie in (0, 90) degrees";
+  else if (!std::isfinite(dilatancy_angle) ||
+           !(dilatancy_angle > -90 && dilatancy_angle < 90))
+    msg << "dilatancy angle psi = " << dilatancy_angle
+        << " is not allowed: it must lie in (-90, 90) degrees";
+  else
+    return true;
+  return false;
+}
+
 std::string check_triaxial_quantities(const TriaxialQuantities& q)
 {
   std::ostringstream msg;
-  if (!std::isfinite(q.stiffness_ratio) || !(q.stiffness_ratio > 0))
-    msg << "stiffness ratio E/sigma_c = " << q.stiffness_ratio
-        << " is not allowed: it must be a finite number > 0";
-  else if (!std::isfinite(q.friction_angle) ||
-           !(q.friction_angle > 0 && q.friction_angle < 90))
-    msg << "friction angle phi = " << q.friction_angle
-        << " is not allowed: it must lie in (0, 90) degrees";
-  else if (!std::isfinite(q.dilatancy_angle) ||
-           !(q.dilatancy_angle > -90 && q.dilatancy_angle < 90))
-    msg << "dilatancy angle psi = " << q.dilatancy_angle
-        << " is not allowed: it must lie in (-90, 90) degrees";
-  else if (!std::isfinite(q.poisson_ratio) ||
-           !(q.poisson_ratio >= 0 && q.poisson_ratio < 0.5))
+  if (!check_stiffness_and_angles(q.stiffness_ratio, q.friction_angle, q.dilatancy_angle,
+                                  msg))
+    return msg.str();
+  if (!std::isfinite(q.poisson_ratio) || !(q.poisson_ratio >= 0 && q.poisson_ratio < 0.5))
     msg << "Poisson ratio nu = " << q.poisson_ratio
         << " is not allowed: it must lie in [0, 0.5)";
   return msg.str();
@@ -181,19 +192,10 @@ double plane_strain_failure_poisson_ratio(double psi)
 std::string check_biaxial_quantities(const BiaxialQuantities& q)
 {
   std::ostringstream msg;
-  if (!std::isfinite(q.stiffness_ratio) || !(q.stiffness_ratio > 0))
-    msg << "stiffness ratio E/sigma_c = " << q.stiffness_ratio
-        << " is not allowed: it must be a finite number > 0";
-  else if (!std::isfinite(q.friction_angle) ||
-           !(q.friction_angle > 0 && q.friction_angle < 90))
-    msg << "friction angle phi = " << q.friction_angle
-        << " is not allowed: it must lie in (0, 90) degrees";
-  else if (!std::isfinite(q.dilatancy_angle) ||
-           !(q.dilatancy_angle > -90 && q.dilatancy_angle < 90))
-    msg << "dilatancy angle psi = " << q.dilatancy_angle
-        << " is not allowed: it must lie in (-90, 90) degrees";
-  else if (!std::isfinite(q.poisson_ratio) ||
-           !(q.poisson_ratio >= 0 && q.poisson_ratio < 1))
+  if (!check_stiffness_and_angles(q.stiffness_ratio, q.friction_angle, q.dilatancy_angle,
+                                  msg))
+    return msg.str();
+  if (!std::isfinite(q.poisson_ratio) || !(q.poisson_ratio >= 0 && q.poisson_ratio < 1))
     msg << "Poisson ratio nu = " << q.poisson_ratio
         << " is not allowed: the in-plane ratio -eps2_rate/eps1_rate of a "
            "plane-strain test must lie in [0, 1)";

@@ -58,10 +58,10 @@ public:
   /// With @p substeps > 0 the count is kept while the first-guess count of
   /// the current increment stays at most 1.25 times it; then one RK4 pass
   /// (no step-doubling check) gives the update and its exact derivative.
-  IntegrationResult integrate_with_substeps(const State& start,
-                                            const StrainIncrement& increment, State& end,
-                                            Tangent* tangent,
-                                            unsigned int substeps) const noexcept override;
+  IntegrationResult
+  integrate_with_substeps(const State& start, const StrainIncrement& increment,
+                          State& end, Tangent* tangent,
+                          unsigned int substeps) const noexcept override;
 
   std::string name() const override;
   double internal_length() const override { return l; }

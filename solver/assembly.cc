@@ -86,9 +86,9 @@ CosseratSolver::AssemblyStatus CosseratSolver::assemble(AssemblyMode mode)
       if (mode != AssemblyMode::committed_forces)
       {
         const material::StrainIncrement dE = element::strain_increment(B, du);
-        const auto result = law.integrate_with_substeps(
-            point.committed, dE, point.trial, with_matrix ? &K : nullptr,
-            freeze ? point.substeps : 0u);
+        const auto result = law.integrate_with_substeps(point.committed, dE, point.trial,
+                                                        with_matrix ? &K : nullptr,
+                                                        freeze ? point.substeps : 0u);
         if (result.ok())
         {
           if (freeze)

@@ -165,7 +165,8 @@ NewtonOutcome solve_bordered(System& system, const StepTarget& target,
       ++out.halvings;
       alpha *= 0.5;
       log << "      line search: residual "
-          << (finite ? detail::sci(merit) : std::string(e.material_ok ? "nan" : "(material failed)"))
+          << (finite ? detail::sci(merit)
+                     : std::string(e.material_ok ? "nan" : "(material failed)"))
           << " > " << detail::sci(previous_merit) << ", step length " << alpha << "\n";
       system.set_step_length(alpha);
       continue;
@@ -182,13 +183,13 @@ NewtonOutcome solve_bordered(System& system, const StepTarget& target,
     out.moment_residual = e.moment;
     out.constraint_residual = c;
     out.force_history.push_back(e.force);
-    log << "      iteration " << out.iterations << "  force residual " << detail::sci(e.force)
-        << "  moment residual " << detail::sci(e.moment);
+    log << "      iteration " << out.iterations << "  force residual "
+        << detail::sci(e.force) << "  moment residual " << detail::sci(e.moment);
     if (target.kind == ControlKind::path)
       log << "  path residual " << detail::sci(c) << "  lambda " << system.lambda();
     if (!finite)
     {
-      log << "\n";
+      log << std::endl;
       out.reason = "the residual is not finite";
       return out;
     }
@@ -204,7 +205,7 @@ NewtonOutcome solve_bordered(System& system, const StepTarget& target,
                                  e.force <= 1e-3 * s.force_tolerance;
       if (forces_ok && moments_ok && constraint_ok && correction_ok)
       {
-        log << "\n";
+        log << std::endl;
         out.converged = true;
         return out;
       }
@@ -220,7 +221,7 @@ NewtonOutcome solve_bordered(System& system, const StepTarget& target,
         return out;
       }
     }
-    log << "\n";
+    log << std::endl;
     if (out.iterations == s.max_iterations)
     {
       std::string why;
@@ -265,7 +266,8 @@ NewtonOutcome solve_bordered(System& system, const StepTarget& target,
         out.reason = "the path constraint is singular (g.b = " + detail::sci(gb) + ")";
         return out;
       }
-      dlambda = (target.path_increment - system.plane_measure() - system.gradient_dot_a()) / gb;
+      dlambda =
+          (target.path_increment - system.plane_measure() - system.gradient_dot_a()) / gb;
     }
     ++out.iterations;
     system.start_correction(dlambda);

@@ -135,9 +135,8 @@ void CosseratSolver::setup()
   solution.reinit(locally_owned, locally_relevant, comm);
   committed.reinit(locally_owned, locally_relevant, comm);
   for (auto* v : {&rhs, &load_direction, &path_gradient, &f_int, &correction_a,
-                  &correction_b, &base, &direction, &prescribed_direction,
-                  &plane_normal, &plane_origin,
-                  &previous_increment})
+                  &correction_b, &base, &direction, &prescribed_direction, &plane_normal,
+                  &plane_origin, &previous_increment})
     v->reinit(locally_owned, comm);
 
   // which owned DoFs are forces (u1, u2) and which moments (omega)
@@ -267,10 +266,9 @@ void CosseratSolver::make_constraints(AffineConstraints<double>& c,
     std::map<types::global_dof_index, double> dof_values;
     if (!d.at_vertex)
     {
-      ComponentFunction f(
-          [&](const Point<2>& p)
-          { return prescribed([&](double l) { return d.value(p, l); }); },
-          d.component);
+      ComponentFunction f([&](const Point<2>& p)
+                          { return prescribed([&](double l) { return d.value(p, l); }); },
+                          d.component);
       VectorTools::interpolate_boundary_values(dof_handler, d.boundary_id, f, dof_values,
                                                fe.component_mask(extract[d.component]));
     }
@@ -317,7 +315,8 @@ void CosseratSolver::make_constraints(AffineConstraints<double>& c,
         c.add_entry(line.index, line.entries[0].first, line.entries[0].second);
         if (pc.offset)
         {
-          const unsigned int comp = component.count(line.index) ? component[line.index] : 0;
+          const unsigned int comp =
+              component.count(line.index) ? component[line.index] : 0;
           c.set_inhomogeneity(line.index,
                               prescribed([&](double l) { return pc.offset(l, comp); }));
         }
@@ -633,7 +632,8 @@ double CosseratSolver::time_one_solve(unsigned int& iterations)
   linear_solver->new_step();
   MPI_Barrier(comm);
   const auto t0 = std::chrono::steady_clock::now();
-  const LinearSolveResult r = linear_solver->solve(matrix, {&correction_b}, {&load_direction});
+  const LinearSolveResult r =
+      linear_solver->solve(matrix, {&correction_b}, {&load_direction});
   MPI_Barrier(comm);
   iterations = r.iterations;
   return seconds_since(t0);

@@ -152,8 +152,8 @@ private:
   };
   enum class AssemblyMode
   {
-    newton,         ///< residual, tangent, load direction, path gradient
-    residual,       ///< residual only
+    newton,          ///< residual, tangent, load direction, path gradient
+    residual,        ///< residual only
     committed_forces ///< internal forces of the committed stresses, no integration
   };
   struct AssemblyStatus
@@ -174,7 +174,7 @@ private:
   AssemblyStatus assemble(AssemblyMode mode);
   void residual_norms(double& force, double& moment) const;
   double load_of_forces() const;
-  void write_fields(unsigned int step, double lambda, double axial_measure);
+  void write_fields(unsigned int step, double lambda);
   void set_trial(const dealii::TrilinosWrappers::MPI::Vector& owned_values);
 
   MPI_Comm comm;

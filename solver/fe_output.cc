@@ -12,7 +12,7 @@ namespace cosserat::solver
 {
 using namespace dealii;
 
-void CosseratSolver::write_fields(unsigned int step, double lambda, double)
+void CosseratSolver::write_fields(unsigned int step, double lambda)
 {
   TimerOutput::Scope t(timer, "output");
   const std::string dir = settings.output.directory;

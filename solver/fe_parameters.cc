@@ -159,8 +159,10 @@ void StepControlParameters::declare_parameters(ParameterHandler& prm)
       "factor (for the biaxial test: the top force times the target displacement) "
       "has |dP/dlambda| <= Residual stiffness ratio times its initial value over "
       "every step of the last Residual interval of increasing lambda.");
-  prm.declare_entry("Residual stiffness ratio", "0.01", Patterns::Double(0, 1),
-                    "See Stop at residual state [-], in [0, 1].");
+  prm.declare_entry("Residual stiffness ratio", "0.1", Patterns::Double(0, 1),
+                    "See Stop at residual state [-], in [0, 1]. P includes the "
+                    "growth of the loaded area (for the biaxial test the widening "
+                    "specimen), so a flat stress ratio still has a small slope of P.");
   prm.declare_entry(
       "Residual interval", "0.1", Patterns::Double(0, 1),
       "Interval of the load factor (a fraction of the whole loading; for the "

@@ -62,7 +62,7 @@ struct StepControlParameters
   unsigned int max_cutbacks = 5;
   unsigned int max_steps = 0;
   bool stop_at_residual_state = true;
-  double residual_stiffness_ratio = 0.01;
+  double residual_stiffness_ratio = 0.1;
   double residual_interval = 0.1;
   static void declare_parameters(dealii::ParameterHandler& prm);
   void parse_parameters(dealii::ParameterHandler& prm);

@@ -64,7 +64,7 @@ int CosseratSolver::run(const std::string& used_parameters_text)
     }
   };
   write_response(0, false);
-  write_fields(0, 0.0, 0.0);
+  write_fields(0, 0.0);
 
   StepController control(step_controller_settings(settings));
   control.start(committed_load);
@@ -109,9 +109,9 @@ int CosseratSolver::run(const std::string& used_parameters_text)
       const double before = control.increment();
       if (!control.rejected(outcome))
         break;
-      pcout << "    cut back (" << outcome.reason << "): "
-            << (control.path_active() ? "path increment " : "increment ") << before
-            << " -> " << control.increment() << "\n";
+      pcout << "    cut back (" << outcome.reason
+            << "): " << (control.path_active() ? "path increment " : "increment ")
+            << before << " -> " << control.increment() << "\n";
       continue;
     }
     path_total += outcome.path;
@@ -120,15 +120,16 @@ int CosseratSolver::run(const std::string& used_parameters_text)
     ++step;
     log.push_back(outcome);
     const double elapsed = seconds_since(t_start);
-    pcout << "  step " << std::setw(4) << step << "  " << problem.progress_text(lambda_committed)
+    pcout << "  step " << std::setw(4) << step << "  "
+          << problem.progress_text(lambda_committed)
           << (target.kind == ControlKind::path ? "  [arc length]" : "") << "  iterations "
-          << outcome.iterations << "  residual " << std::scientific << std::setprecision(2)
-          << outcome.force_residual << std::defaultfloat << "  elapsed " << std::fixed
-          << std::setprecision(1) << elapsed << " s";
+          << outcome.iterations << "  residual " << std::scientific
+          << std::setprecision(2) << outcome.force_residual << std::defaultfloat
+          << "  elapsed " << std::fixed << std::setprecision(1) << elapsed << " s";
     if (lambda_committed > 0)
       pcout << "  remaining <~" << elapsed / lambda_committed * (1.0 - lambda_committed)
             << " s";
-    pcout << std::defaultfloat << std::setprecision(6) << "\n";
+    pcout << std::defaultfloat << std::setprecision(6) << std::endl;
     if (control.switch_step() == step)
       pcout << "  the response softens (dP/dlambda <= "
             << settings.path.switch_stiffness_ratio
@@ -136,9 +137,11 @@ int CosseratSolver::run(const std::string& used_parameters_text)
     write_response(step, target.kind == ControlKind::path);
     if (root)
       steps_csv << step << "," << lambda_committed << ","
-                << (target.kind == ControlKind::path ? "arc_length" : "displacement") << ","
-                << (target.kind == ControlKind::path ? target.path_increment
-                                                     : target.lambda - target.lambda_start)
+                << (target.kind == ControlKind::path ? "arc_length" : "displacement")
+                << ","
+                << (target.kind == ControlKind::path
+                        ? target.path_increment
+                        : target.lambda - target.lambda_start)
                 << "," << outcome.iterations << "," << outcome.halvings << ","
                 << outcome.linear_iterations << "," << outcome.force_residual << ","
                 << outcome.moment_residual << "," << control.cutbacks_in_row() << ","
@@ -147,12 +150,12 @@ int CosseratSolver::run(const std::string& used_parameters_text)
     fields_current = false;
     if (settings.output.every > 0 && step % settings.output.every == 0)
     {
-      write_fields(step, lambda_committed, 0.0);
+      write_fields(step, lambda_committed);
       fields_current = true;
     }
   }
   if (!fields_current)
-    write_fields(step, lambda_committed, 0.0);
+    write_fields(step, lambda_committed);
   if (root)
   {
     response_csv.close();

@@ -55,8 +55,7 @@ void StepController::accepted(const NewtonOutcome& outcome, double lambda, doubl
                               double path)
 {
   const double step_dlambda = lambda - lambda_committed;
-  const double slope =
-      step_dlambda != 0 ? (load - loads.back()) / step_dlambda : 0.0;
+  const double slope = step_dlambda != 0 ? (load - loads.back()) / step_dlambda : 0.0;
   lambdas.push_back(lambda);
   loads.push_back(load);
   lambda_committed = lambda;
@@ -103,8 +102,8 @@ void StepController::accepted(const NewtonOutcome& outcome, double lambda, doubl
   else if (s.max_steps > 0 && n_steps >= s.max_steps)
   {
     reason = StopReason::step_limit;
-    stop_message = "Step control/Maximum steps = " + std::to_string(s.max_steps) +
-                   " reached";
+    stop_message =
+        "Step control/Maximum steps = " + std::to_string(s.max_steps) + " reached";
   }
   else if (s.stop_at_residual_state)
     check_residual_state();
@@ -120,12 +119,13 @@ void StepController::check_residual_state()
   while (first > 0 && lambdas[first - 1] < lambdas[first] &&
          lambdas[last] - lambdas[first] < s.residual_interval)
     --first;
-  if (lambdas[last] - lambdas[first] < s.residual_interval || lambdas[first] < lambda_at_peak)
+  if (lambdas[last] - lambdas[first] < s.residual_interval ||
+      lambdas[first] < lambda_at_peak)
     return;
   double steepest = 0;
   for (std::size_t i = first; i < last; ++i)
-    steepest = std::max(steepest, std::abs((loads[i + 1] - loads[i]) /
-                                           (lambdas[i + 1] - lambdas[i])));
+    steepest = std::max(
+        steepest, std::abs((loads[i + 1] - loads[i]) / (lambdas[i + 1] - lambdas[i])));
   if (steepest <= s.residual_stiffness_ratio * initial_slope)
   {
     reason = StopReason::residual_state;

@@ -24,17 +24,17 @@ struct StepControllerSettings
   double cutback_factor = 0.25;
   double growth_factor = 1.5;
   unsigned int growth_iterations = 4;
-  unsigned int max_cutbacks = 5;   ///< cutbacks in a row before the run stops
-  unsigned int max_steps = 0;      ///< 0: no limit
+  unsigned int max_cutbacks = 5; ///< cutbacks in a row before the run stops
+  unsigned int max_steps = 0;    ///< 0: no limit
 
-  bool path_following = false;     ///< Control = arc length
-  bool switch_at_start = false;    ///< from the second step on, not at softening
+  bool path_following = false;         ///< Control = arc length
+  bool switch_at_start = false;        ///< from the second step on, not at softening
   double switch_stiffness_ratio = 0.0; ///< switch when dP/dlambda <= ratio * initial
   double minimum_path_factor = 1e-4;   ///< smallest tau / tau at the switch
   double maximum_path_factor = 4.0;    ///< largest tau / tau at the switch
 
   bool stop_at_residual_state = true;
-  double residual_stiffness_ratio = 0.01; ///< |dP/dlambda| <= ratio * initial ...
+  double residual_stiffness_ratio = 0.1; ///< |dP/dlambda| <= ratio * initial ...
   double residual_interval = 0.1;         ///< ... over this lambda interval
 };
 
@@ -108,8 +108,8 @@ private:
   bool final_load_step = false;   ///< next step goes to lambda = 1 under load control
   bool final_load_failed = false; ///< then path steps may overshoot
   double lambda_committed = 0;
-  double dlambda;       ///< load increment
-  double tau = 0;       ///< path increment
+  double dlambda; ///< load increment
+  double tau = 0; ///< path increment
   double tau_at_switch = 0;
   unsigned int n_steps = 0, n_cutbacks = 0, n_cutbacks_in_row = 0;
   unsigned int step_of_switch = 0;
