@@ -35,7 +35,7 @@ struct StepControllerSettings
 
   bool stop_at_residual_state = true;
   double residual_stiffness_ratio = 0.1; ///< |dP/dlambda| <= ratio * initial ...
-  double residual_interval = 0.1;         ///< ... over this lambda interval
+  double residual_interval = 0.1;        ///< ... over this lambda interval
 };
 
 /// Why the loading ended.
