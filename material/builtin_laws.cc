@@ -45,6 +45,18 @@ void declare_hypoplastic_constants(ParameterHandler& prm)
             " of eq. 3.27 [-], used when 'Constants given as' is 'C1 to C4'.");
 }
 
+/// The four quantities a triaxial or a biaxial test gives, as entered.
+template <class Quantities>
+Quantities read_test_quantities(ParameterHandler& prm)
+{
+  Quantities q;
+  q.stiffness_ratio = prm.get_double("Stiffness ratio");
+  q.friction_angle = prm.get_double("Friction angle");
+  q.dilatancy_angle = prm.get_double("Dilatancy angle");
+  q.poisson_ratio = prm.get_double("Initial Poisson ratio");
+  return q;
+}
+
 HypoplasticConstants parse_hypoplastic_constants(ParameterHandler& prm,
                                                  const std::string& where)
 {
@@ -62,11 +74,7 @@ HypoplasticConstants parse_hypoplastic_constants(ParameterHandler& prm,
   }
   if (prm.get("Constants given as") == "biaxial quantities")
   {
-    BiaxialQuantities q;
-    q.stiffness_ratio = prm.get_double("Stiffness ratio");
-    q.friction_angle = prm.get_double("Friction angle");
-    q.dilatancy_angle = prm.get_double("Dilatancy angle");
-    q.poisson_ratio = prm.get_double("Initial Poisson ratio");
+    const auto q = read_test_quantities<BiaxialQuantities>(prm);
     const std::string problem = check_biaxial_quantities(q);
     if (!problem.empty())
       throw InputError("in subsection '" + where + "': " + problem);
@@ -79,11 +87,7 @@ HypoplasticConstants parse_hypoplastic_constants(ParameterHandler& prm,
       throw InputError("in subsection '" + where + "' (biaxial quantities): " + e.what());
     }
   }
-  TriaxialQuantities q;
-  q.stiffness_ratio = prm.get_double("Stiffness ratio");
-  q.friction_angle = prm.get_double("Friction angle");
-  q.dilatancy_angle = prm.get_double("Dilatancy angle");
-  q.poisson_ratio = prm.get_double("Initial Poisson ratio");
+  const auto q = read_test_quantities<TriaxialQuantities>(prm);
   const std::string problem = check_triaxial_quantities(q);
   if (!problem.empty())
     throw InputError("in subsection '" + where + "': " + problem);
