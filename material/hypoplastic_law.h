@@ -68,6 +68,13 @@ public:
 
   const HypoplasticConstants& constants() const { return C; }
   bool has_void_ratio_dependence() const { return with_void_ratio; }
+  /// (e_min, e_c) for law (b); (0, infinity) for law (a).
+  std::pair<double, double> void_ratio_limits() const override
+  {
+    if (!with_void_ratio)
+      return MaterialLaw::void_ratio_limits();
+    return {vr.minimum_void_ratio, vr.critical_void_ratio};
+  }
 
   /// Rate of (T, m) for the increment @p increment at state (T, m, e):
   /// the right-hand side of the local ODE. Exposed for tests.

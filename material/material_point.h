@@ -20,7 +20,9 @@
 
 #include <array>
 #include <memory>
+#include <limits>
 #include <string>
+#include <utility>
 
 namespace cosserat::material
 {
@@ -173,6 +175,14 @@ public:
 
   /// Internal (characteristic) length l [mm].
   virtual double internal_length() const = 0;
+
+  /// Bounds (e_min, e_c) of the void ratio the law is defined for: an
+  /// initial void ratio must lie above the first and, within a margin,
+  /// below the second. (0, infinity) for laws that do not depend on e.
+  virtual std::pair<double, double> void_ratio_limits() const
+  {
+    return {0.0, std::numeric_limits<double>::infinity()};
+  }
 };
 
 /// Void ratio after a strain increment, eq. 4.32 integrated exactly:

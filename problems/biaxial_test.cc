@@ -53,7 +53,8 @@ public:
         "(compression negative).");
     prm.declare_entry(
         "Platens", "smooth", Patterns::Selection("smooth|rough"),
-        "smooth: top and bottom free to slide (u1 free, one bottom node fixed); "
+        "smooth: top and bottom free to slide (u1 free, the middle bottom node "
+        "fixed); "
         "rough: u1 = 0 on top and bottom.");
   }
 
@@ -98,11 +99,11 @@ public:
                           soft_y + soft_size > H + 1e-12))
       throw_bad_entry(s + "Soft zone x", prm.get("Soft zone x"),
                       "such that the soft zone lies inside the specimen");
-    const double nx = std::round(W / h);
-    if (std::fmod(nx, 2.0) != 0.0)
-      throw_bad_entry(s + "Mesh size", prm.get("Mesh size"),
-                      "such that width/h is even (the middle bottom node is fixed)");
   }
+
+  /// The bottom node whose u1 is fixed with smooth platens: the middle one,
+  /// or the one left of the middle when width/h is odd.
+  double fixed_node_x() const { return std::floor(0.5 * std::round(W / h)) * h; }
 
   /// Cells per direction of the coarse mesh and the number of global
   /// refinements: halving while both counts are even keeps the number of
@@ -166,7 +167,7 @@ public:
       d.push_back({false, top, {}, u1, zero});
     }
     else
-      d.push_back({true, 0, dealii::Point<2>(0.5 * W, 0.0), u1, zero});
+      d.push_back({true, 0, dealii::Point<2>(fixed_node_x(), 0.0), u1, zero});
     return d;
   }
 

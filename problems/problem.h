@@ -76,8 +76,21 @@ struct ResponseData
   /// Sum of the internal nodal forces (reactions) per boundary and
   /// component [kPa*mm = N/m per unit thickness; kPa*mm^2 for omega].
   std::map<std::pair<dealii::types::boundary_id, unsigned int>, double> reactions;
+  /// Mean of the nodal values per boundary and component (owned DoFs of all
+  /// ranks) [mm for u1, u2; rad for omega].
+  std::map<std::pair<dealii::types::boundary_id, unsigned int>, double> mean_values;
   double area = 0;         ///< current area [mm^2]
   double initial_area = 0; ///< [mm^2]
+};
+
+/// Nodal values along one boundary, written at every field output as
+/// profile_NNNNN.csv and at the end as profile.csv (columns: the coordinate,
+/// u1, u2, omega; vertices only, ordered by the coordinate).
+struct ProfileRequest
+{
+  bool enabled = false;
+  dealii::types::boundary_id boundary = 0;
+  unsigned int coordinate = 1; ///< 0: ordered by x, 1: by y
 };
 
 /// Abstract problem.
@@ -112,6 +125,16 @@ public:
   virtual std::vector<PressureCondition> pressure_conditions() const = 0;
   virtual std::vector<TieCondition> tie_conditions() const { return {}; }
   virtual std::vector<PeriodicCondition> periodic_conditions() const { return {}; }
+  /// A profile of nodal values along a boundary (none by default).
+  virtual ProfileRequest profile() const { return {}; }
+  /// Gnuplot script drawing the profile CSV (empty: no plot).
+  virtual std::string profile_plot_script(const std::string& csv,
+                                          const std::string& png) const
+  {
+    (void)csv;
+    (void)png;
+    return "";
+  }
 
   /// Header and one row of the global-response CSV.
   virtual std::string response_header() const = 0;

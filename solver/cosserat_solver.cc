@@ -12,6 +12,7 @@
 #include <deal.II/lac/sparsity_tools.h>
 #include <deal.II/numerics/vector_tools.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -183,7 +184,10 @@ void CosseratSolver::setup()
       {
         material::State s =
             problem.initial_state(fe_values.quadrature_point(q), cell->material_id());
-        s.void_ratio = settings.initial_void_ratio.at(cell->material_id());
+        s.void_ratio = settings.void_ratio_field &&
+                               settings.void_ratio_field->overrides_materials()
+                           ? settings.void_ratio_field->value(fe_values.quadrature_point(q))
+                           : settings.initial_void_ratio.at(cell->material_id());
         data[q]->committed = s;
         data[q]->trial = s;
       }
@@ -543,6 +547,11 @@ problems::ResponseData CosseratSolver::response(unsigned int step)
     for (const auto i : boundary)
       s += f_int[i];
     r.reactions[key] = Utilities::MPI::sum(s, comm);
+    double v = 0;
+    for (const auto i : boundary)
+      v += committed[i];
+    const double count = Utilities::MPI::sum(double(boundary.n_elements()), comm);
+    r.mean_values[key] = count > 0 ? Utilities::MPI::sum(v, comm) / count : 0.0;
   }
 
   const QGauss<2> quadrature(fe.degree + 1);
@@ -598,6 +607,43 @@ std::vector<CosseratSolver::CellSummary> CosseratSolver::cell_summaries() const
       c.abs_omega /= n;
       out.push_back(c);
     }
+  return out;
+}
+
+std::vector<std::array<double, 4>>
+CosseratSolver::profile(types::boundary_id id, unsigned int coordinate) const
+{
+  // vertices of the locally owned cells' faces on the boundary, once each
+  std::map<types::global_dof_index, std::array<double, 4>> rows;
+  for (const auto& cell : dof_handler.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const unsigned int f : cell->face_indices())
+        if (cell->face(f)->at_boundary() && cell->face(f)->boundary_id() == id)
+          for (unsigned int v = 0; v < 2; ++v)
+          {
+            const auto face = cell->face(f);
+            const types::global_dof_index key = face->vertex_dof_index(v, 0);
+            rows[key] = {face->vertex(v)[coordinate], committed[face->vertex_dof_index(v, 0)],
+                         committed[face->vertex_dof_index(v, 1)],
+                         committed[face->vertex_dof_index(v, 2)]};
+          }
+  std::vector<double> flat;
+  for (const auto& [key, row] : rows)
+  {
+    flat.push_back(double(key));
+    flat.insert(flat.end(), row.begin(), row.end());
+  }
+  const auto all = Utilities::MPI::all_gather(comm, flat);
+  std::map<types::global_dof_index, std::array<double, 4>> merged;
+  for (const auto& part : all)
+    for (std::size_t k = 0; k + 4 < part.size(); k += 5)
+      merged[types::global_dof_index(part[k])] = {part[k + 1], part[k + 2], part[k + 3],
+                                                  part[k + 4]};
+  std::vector<std::array<double, 4>> out;
+  for (const auto& [key, row] : merged)
+    out.push_back(row);
+  std::sort(out.begin(), out.end(),
+            [](const auto& a, const auto& b) { return a[0] < b[0]; });
   return out;
 }
 

@@ -19,6 +19,7 @@
 #include "element/point_history.h"
 #include "material/material_point.h"
 #include "problems/problem.h"
+#include "problems/void_ratio_field.h"
 #include "solver/bordered_newton.h"
 #include "solver/fe_parameters.h"
 #include "solver/linear_solver.h"
@@ -35,6 +36,7 @@
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
 
+#include <array>
 #include <map>
 #include <memory>
 #include <string>
@@ -55,6 +57,9 @@ struct SolverSettings
   std::vector<std::shared_ptr<const material::MaterialLaw>> laws;
   /// Initial void ratio per material id.
   std::vector<double> initial_void_ratio;
+  /// The initial void-ratio field; when it overrides the materials it
+  /// replaces initial_void_ratio.
+  std::shared_ptr<const problems::VoidRatioField> void_ratio_field;
 };
 
 /// The settings of the step controller from the parameter subsections.
@@ -126,6 +131,12 @@ public:
   };
   std::vector<CellSummary> cell_summaries() const;
 
+  /// Nodal (coordinate, u1, u2, omega) of the committed solution at the
+  /// vertices on boundary @p id, ordered by the coordinate (0: x, 1: y), on
+  /// every rank.
+  std::vector<std::array<double, 4>> profile(dealii::types::boundary_id id,
+                                             unsigned int coordinate) const;
+
   /// Values of the committed solution at the locally owned DoFs of one
   /// component on one boundary (for tests).
   std::vector<double> boundary_values(dealii::types::boundary_id id,
@@ -175,6 +186,8 @@ private:
   void residual_norms(double& force, double& moment) const;
   double load_of_forces() const;
   void write_fields(unsigned int step, double lambda);
+  /// profile_NNNNN.csv and profile.csv when the problem asks for a profile.
+  void write_profile(unsigned int step);
   void set_trial(const dealii::TrilinosWrappers::MPI::Vector& owned_values);
 
   MPI_Comm comm;

@@ -8,6 +8,8 @@
 
 #include <deal.II/base/patterns.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
@@ -50,6 +52,7 @@ void declare_application_parameters(ParameterHandler& prm)
   StepControlParameters::declare_parameters(prm);
   PathFollowingParameters::declare_parameters(prm);
   OutputParameters::declare_parameters(prm);
+  problems::VoidRatioField::declare_parameters(prm);
   for (const auto& s : all_material_sections())
   {
     prm.enter_subsection(s);
@@ -112,6 +115,19 @@ Application read_application(ParameterHandler& prm, const std::string& file,
         throw;
       }
       prm.leave_subsection();
+    }
+    const auto sections = app.problem->material_sections();
+    s.void_ratio_field = problems::VoidRatioField::parse(
+        prm, std::filesystem::path(file).parent_path().string());
+    if (s.void_ratio_field->overrides_materials())
+    {
+      // every value that defines the field against the law at its place
+      const auto& problem = *app.problem;
+      auto id = [&](const dealii::Point<2>& x)
+      { return std::min<std::size_t>(problem.material_id(x), s.laws.size() - 1); };
+      s.void_ratio_field->check(
+          [&](const dealii::Point<2>& x) { return s.laws[id(x)]->void_ratio_limits(); },
+          [&](const dealii::Point<2>& x) { return sections[id(x)]; });
     }
   }
   catch (const InputError& e)

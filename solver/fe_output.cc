@@ -6,7 +6,10 @@
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/numerics/data_out.h>
 
+#include <filesystem>
 #include <fstream>
+#include <iomanip>
+#include <sstream>
 
 namespace cosserat::solver
 {
@@ -90,6 +93,35 @@ void CosseratSolver::write_fields(unsigned int step, double lambda)
   {
     std::ofstream pvd(dir + "/solution.pvd");
     DataOutBase::write_pvd_record(pvd, pvd_records);
+  }
+  write_profile(step);
+}
+
+void CosseratSolver::write_profile(unsigned int step)
+{
+  const problems::ProfileRequest request = problem.profile();
+  if (!request.enabled)
+    return;
+  const auto rows = profile(request.boundary, request.coordinate);
+  if (Utilities::MPI::this_mpi_process(comm) != 0)
+    return;
+  const std::string dir = settings.output.directory;
+  std::ostringstream name;
+  name << "profile_" << std::setw(5) << std::setfill('0') << step << ".csv";
+  std::ostringstream text;
+  text << (request.coordinate == 0 ? "x" : "y") << ",u1,u2,omega\n"
+       << std::setprecision(12);
+  for (const auto& r : rows)
+    text << r[0] << "," << r[1] << "," << r[2] << "," << r[3] << "\n";
+  // profile.csv is always the latest complete profile
+  for (const std::string& file : {name.str(), std::string("profile.csv")})
+  {
+    const std::string path = dir + "/" + file;
+    {
+      std::ofstream out(path + ".tmp");
+      out << text.str();
+    }
+    std::filesystem::rename(path + ".tmp", path);
   }
 }
 } // namespace cosserat::solver

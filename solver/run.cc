@@ -167,6 +167,16 @@ int CosseratSolver::run(const std::string& used_parameters_text)
       if (std::system("command -v gnuplot >/dev/null 2>&1") == 0 &&
           std::system(("gnuplot '" + gp + "' 2>/dev/null").c_str()) != 0)
         pcout << "cosserat: gnuplot failed on " << gp << "\n";
+      const std::string profile_script =
+          problem.profile_plot_script(dir + "/profile.csv", dir + "/profile.png");
+      if (!profile_script.empty())
+      {
+        const std::string pgp = dir + "/profile.gp";
+        std::ofstream(pgp) << profile_script;
+        if (std::system("command -v gnuplot >/dev/null 2>&1") == 0 &&
+            std::system(("gnuplot '" + pgp + "' 2>/dev/null").c_str()) != 0)
+          pcout << "cosserat: gnuplot failed on " << pgp << "\n";
+      }
     }
   }
   const StopReason reason = control.stop_reason();

@@ -28,3 +28,10 @@ add_executable(path_following_tests test_path_following.cc)
 target_link_libraries(path_following_tests cosserat_fe GTest::gtest_main)
 cosserat_setup_target(path_following_tests)
 gtest_discover_tests(path_following_tests DISCOVERY_TIMEOUT 60)
+
+# Periodic shear, simple shear under a rigid plate, the void-ratio field.
+add_executable(problem_tests test_problems.cc)
+target_link_libraries(problem_tests cosserat_fe GTest::gtest)
+cosserat_setup_target(problem_tests)
+gtest_discover_tests(problem_tests DISCOVERY_TIMEOUT 120
+  PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
