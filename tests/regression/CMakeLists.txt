@@ -12,3 +12,8 @@ add_test(NAME cosserat_path_following_snap_back
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_path_following.sh
           $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cosserat_path_following_snap_back PROPERTIES PROCESSORS 2)
+add_test(NAME cosserat_problems
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_problems.sh
+          $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cosserat_problems PROPERTIES PROCESSORS 2
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
