@@ -222,7 +222,6 @@ def measure(F, alpha, p, sign, c, width0, grid, section_baseline):
         half = min(diag, max(3 * width, 20 * grid))
         tt = np.arange(-half, half + dt / 2, dt)
         n = np.array([math.cos(alpha), math.sin(alpha)])
-        d = np.array([-n[1], n[0]])
         foot = line_points(alpha, p, stations)
         X = foot[:, 0][:, None] + tt[None, :] * n[0]
         Y = foot[:, 1][:, None] + tt[None, :] * n[1]

@@ -12,3 +12,8 @@ add_test(NAME cosserat_path_following_snap_back
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_path_following.sh
           $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cosserat_path_following_snap_back PROPERTIES PROCESSORS 2)
+# Shear-band analysis (scripts/band_analysis.py, band_sweep.py) on synthetic
+# fields and profiles; needs /usr/bin/python3 with numpy and matplotlib only.
+add_test(NAME band_analysis_synthetic
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/band_analysis_synthetic.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(band_analysis_synthetic PROPERTIES LABELS regression TIMEOUT 300)
