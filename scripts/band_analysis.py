@@ -24,6 +24,8 @@ Definitions (docs/band_analysis.md):
   lines two cells apart, divided by sqrt 2). Further bands are sought
   with the found ones blanked out (a strip of one band width on either side of the centre line)
   and accepted while their maximum is at least --threshold times the first's.
+  A ridge shorter (inside the specimen) than --min-aspect (default 2) times
+  its width is a blob, not a band.
 - Cross-sections: perpendicular to the current centre line, every
   max(h/2, length/400) along it. In each section the maximum M of g is taken
   within half a band width (at least 2 grid steps) of the centre line; the
@@ -34,7 +36,8 @@ Definitions (docs/band_analysis.md):
   specimen before falling to that level. The section's width is the distance
   of the two points, its centre their midpoint.
 - Centre line: the total-least-squares line through the section centres
-  (centres more than 3 robust deviations, and at least one grid step, off the first fit are
+  that lie within half a width of the current line (then those more than 3
+  robust deviations, and at least one grid step, off the first fit are
   dropped), iterated with new sections until the angle changes by less than
   0.01 degree. Inclination: its angle to the x axis in (-90, 90], positive
   when rising to the right. Position: where it crosses y = --reference-y
@@ -262,7 +265,12 @@ def measure(F, alpha, p, sign, c, width0, grid, section_baseline):
         if len(centres) < max(3, 0.2 * len(stations)):
             return band
         P = np.array(centres)
-        new_alpha, new_p, keep = fit_line(P, grid)
+        # only centres within half a width of the current line take part
+        # (a curved or branching ridge must not turn the line away from it)
+        near = np.abs(P @ n - p) <= max(0.5 * width, grid)
+        if near.sum() < max(3, 0.2 * len(stations)):
+            return band
+        new_alpha, new_p, keep = fit_line(P, grid, near)
         b = Band()
         b.sections, b.stations = int(keep.sum()), len(stations)
         w = np.array(widths)[keep]
@@ -287,17 +295,18 @@ def measure(F, alpha, p, sign, c, width0, grid, section_baseline):
     return band
 
 
-def fit_line(P, grid):
-    """Total-least-squares line through P, refitted without outliers:
+def fit_line(P, grid, keep):
+    """Total-least-squares line through P[keep], refitted without outliers:
     (alpha of the normal, p, mask of the points kept)."""
-    keep = np.ones(len(P), dtype=bool)
+    keep = keep.copy()
+    allowed = keep.copy()
     for _ in range(2):
         m = P[keep].mean(axis=0)
         _, _, vt = np.linalg.svd(P[keep] - m)
         nrm = vt[1]
         r = (P - m) @ nrm
         lim = max(3 * robust_sigma(r[keep]), grid)
-        new_keep = np.abs(r) <= lim
+        new_keep = allowed & (np.abs(r) <= lim)
         if new_keep.sum() < 3 or np.array_equal(new_keep, keep):
             break
         keep = new_keep
@@ -385,6 +394,14 @@ def analyse_field(F, args):
             if not bands:
                 notes.append("the candidate line at %.1f deg has no cross-sections with two half-maximum points "
                              "inside the specimen" % math.degrees(alpha - math.pi / 2))
+            break
+        ch = chord(F, b.alpha, b.p, grid / 2)
+        length = ch[1] - ch[0] if ch else 0.0
+        if length < args.min_aspect * b.width:
+            if not bands:
+                notes.append("the ridge at %.1f deg is %.3g mm wide and only %.3g mm long in the specimen "
+                             "(less than --min-aspect %g widths): not a band"
+                             % (math.degrees(b.alpha) - 90, b.width, length, args.min_aspect))
             break
         if bands and abs(b.maximum - b.baseline) < args.threshold * abs(bands[0].maximum - bands[0].baseline):
             break
@@ -665,6 +682,8 @@ def main(argv=None):
     parser.add_argument("--threshold", type=float, default=0.3,
                         help="a further band must reach this fraction of the first band's height above the "
                         "baseline (profiles: prominence relative to the largest |f - c|); default 0.3")
+    parser.add_argument("--min-aspect", type=float, default=2.0,
+                        help="a band must be at least this many widths long inside the specimen (default 2)")
     parser.add_argument("--max-bands", type=int, default=4, help="at most this many bands (fields; default 4)")
     parser.add_argument("--resolution", type=float, help="detection grid step [mm] (default: half the cell size)")
     parser.add_argument("--reference-y", type=float, help="position: where the centre line crosses y = this "
