@@ -265,9 +265,11 @@ def main(argv=None):
     parser.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
     parser.add_argument("--field", default="omega", help="field of the band analysis (default omega)")
     parser.add_argument("--step", type=int, default=-1, help="step (.pvd index) to analyse (default: last)")
-    parser.add_argument("--analysis-options", help="further options of band_analysis.py, e.g. '--deformed'")
-    parser.add_argument("--l-entry", default="Material normal/Internal length")
-    parser.add_argument("--h-entry", default="Biaxial test/Mesh size")
+    parser.add_argument("--analysis-options", help="further options of band_analysis.py, e.g. --analysis-options=--deformed")
+    parser.add_argument("--l-entry", default="Material normal/Internal length",
+                        help="entry of used_parameters.prm that is l (default: Material normal/Internal length)")
+    parser.add_argument("--h-entry", default="Biaxial test/Mesh size",
+                        help="entry of used_parameters.prm that is h (default: Biaxial test/Mesh size)")
     parser.add_argument("--material", default="Material normal", help="section with the friction/dilatancy angles")
     args = parser.parse_args(argv)
     try:
