@@ -428,7 +428,7 @@ def finish_band(F, b, args):
     b.start, b.end = ends[0], ends[1]
     yref = args.reference_y if args.reference_y is not None else 0.5 * (F.ymin + F.ymax)
     xref = args.reference_x if args.reference_x is not None else 0.5 * (F.xmin + F.xmax)
-    if abs(b.inclination) >= 10 or args.reference_y is not None:
+    if (abs(b.inclination) >= 10 or args.reference_y is not None) and abs(n[0]) > 1e-9:
         # n.x = p with y = yref
         b.centre = np.array([(b.p - n[1] * yref) / n[0], yref])
         b.reference = "y = %g" % yref
