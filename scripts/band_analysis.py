@@ -24,8 +24,10 @@ Definitions (docs/band_analysis.md):
   lines two cells apart, divided by sqrt 2). Further bands are sought
   with the found ones blanked out (a strip of one band width on either side of the centre line)
   and accepted while their maximum is at least --threshold times the first's.
-  A ridge shorter (inside the specimen) than --min-aspect (default 2) times
-  its width is a blob, not a band.
+  A ridge whose measured part (the span of the cross-sections with two
+  half-maximum points) is shorter than --min-aspect (default 2) times its
+  width is a blob, not a band; it is blanked out and the search goes on
+  (at most 8 candidates).
 - Cross-sections: perpendicular to the current centre line, every
   max(h/2, length/400) along it. In each section the maximum M of g is taken
   within half a band width (at least 2 grid steps) of the centre line; the
@@ -262,13 +264,13 @@ def measure(F, alpha, p, sign, c, width0, grid, section_baseline):
             widths.append(tr - tl)
             maxima.append(M)
             bases.append(B)
-        if len(centres) < max(3, 0.2 * len(stations)):
+        if len(centres) < max(3, 0.1 * len(stations)):
             return band
         P = np.array(centres)
         # only centres within half a width of the current line take part
         # (a curved or branching ridge must not turn the line away from it)
         near = np.abs(P @ n - p) <= max(0.5 * width, grid)
-        if near.sum() < max(3, 0.2 * len(stations)):
+        if near.sum() < max(3, 0.1 * len(stations)):
             return band
         new_alpha, new_p, keep = fit_line(P, grid, near)
         b = Band()
@@ -318,7 +320,7 @@ def fit_line(P, grid, keep):
 
 
 def radon_peak(X, Y, g, grid, min_len, cell):
-    """Largest mean of g along lines: (alpha, p, contrast, spread, profile width)."""
+    """Largest median of g along lines: (alpha, p, contrast, spread, profile width)."""
     ok = np.isfinite(g)
     x, y, w = X[ok], Y[ok], g[ok]
     best = None
@@ -327,11 +329,14 @@ def radon_peak(X, Y, g, grid, min_len, cell):
         pr = x * math.cos(alpha) + y * math.sin(alpha)
         p0 = pr.min()
         k = ((pr - p0) / grid).astype(np.int64)
-        s = np.bincount(k, weights=w)
         cnt = np.bincount(k)
-        mean = np.full(len(s), np.nan)
+        # median of g along every line: a blob that covers a part of a
+        # line does not make it a band
+        order = np.lexsort((w, k))
+        starts = np.concatenate([[0], np.cumsum(cnt)[:-1]])
+        mean = np.full(len(cnt), np.nan)
         good = cnt >= nmin
-        mean[good] = s[good] / cnt[good]
+        mean[good] = w[order][starts[good] + cnt[good] // 2]
         if not np.any(good):
             continue
         i = int(np.nanargmax(mean))
@@ -374,9 +379,11 @@ def analyse_field(F, args):
     X, Y = np.meshgrid(xs, ys)
     V = F.sample(X, Y)
     G = np.abs(V - c)
-    min_len = 0.5 * min(F.xmax - F.xmin, F.ymax - F.ymin)
+    min_len = args.min_line * min(F.xmax - F.xmin, F.ymax - F.ymin)
     bands, notes = [], []
-    while len(bands) < args.max_bands:
+    attempts = 0
+    while len(bands) < args.max_bands and attempts < args.max_candidates:
+        attempts += 1
         peak = radon_peak(X, Y, G, grid, min_len, F.h)
         if peak is None:
             break
@@ -391,18 +398,28 @@ def analyse_field(F, args):
         sign = 1.0 if np.nansum((V - c)[near]) >= 0 else -1.0
         b = measure(F, alpha, p, sign, c, w0, grid, args.baseline == "section")
         if b is None:
-            if not bands:
-                notes.append("the candidate line at %.1f deg has no cross-sections with two half-maximum points "
-                             "inside the specimen" % math.degrees(alpha - math.pi / 2))
-            break
-        ch = chord(F, b.alpha, b.p, grid / 2)
-        length = ch[1] - ch[0] if ch else 0.0
-        if length < args.min_aspect * b.width:
-            if not bands:
-                notes.append("the ridge at %.1f deg is %.3g mm wide and only %.3g mm long in the specimen "
-                             "(less than --min-aspect %g widths): not a band"
-                             % (math.degrees(b.alpha) - 90, b.width, length, args.min_aspect))
-            break
+            notes.append("the candidate line at %.1f deg has too few cross-sections with two half-maximum "
+                         "points inside the specimen" % (math.degrees(alpha) - 90))
+            G[np.abs(dist) <= max(0.5 * w0, 2 * grid)] = np.nan
+            continue
+        d = np.array([-math.sin(b.alpha), math.cos(b.alpha)])
+        along = b.points @ d
+        b.length = float(along.max() - along.min())
+        reason = None
+        if b.sections < args.min_sections * b.stations:
+            reason = ("has two half-maximum points in %d of %d cross-sections only (less than --min-sections %g)"
+                      % (b.sections, b.stations, args.min_sections))
+        elif b.length < args.min_aspect * b.width:
+            reason = ("is measured over %.3g mm only (less than --min-aspect %g widths)"
+                      % (b.length, args.min_aspect))
+        if reason:
+            notes.append("the ridge at %.1f deg, %.3g mm wide, %s: not a band"
+                         % (math.degrees(b.alpha) - 90, b.width, reason))
+            dist = X * math.cos(b.alpha) + Y * math.sin(b.alpha) - b.p
+            s_xy = X * d[0] + Y * d[1]
+            G[(np.abs(dist) <= max(b.width, 2 * grid)) & (s_xy >= along.min() - b.width)
+              & (s_xy <= along.max() + b.width)] = np.nan
+            continue
         if bands and abs(b.maximum - b.baseline) < args.threshold * abs(bands[0].maximum - bands[0].baseline):
             break
         bands.append(b)
@@ -594,11 +611,12 @@ def write_csv(path, bands, field, source):
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["band", "centre_x", "centre_y", "inclination_deg", "width_mm", "sign", "width_q25_mm",
-                    "width_q75_mm", "sections", "maximum", "baseline", "x_start", "y_start", "x_end", "y_end",
+                    "width_q75_mm", "sections", "ridge_length_mm", "maximum", "baseline", "x_start", "y_start", "x_end", "y_end",
                     "field", "source"])
         for i, b in enumerate(bands, 1):
             w.writerow([i, "%.6g" % b.centre[0], "%.6g" % b.centre[1], "%.4f" % b.inclination, "%.6g" % b.width,
-                        int(b.sign), "%.6g" % b.width_q25, "%.6g" % b.width_q75, b.sections, "%.6g" % b.maximum,
+                        int(b.sign), "%.6g" % b.width_q25, "%.6g" % b.width_q75, b.sections,
+                        "%.6g" % getattr(b, "length", float("nan")), "%.6g" % b.maximum,
                         "%.6g" % b.baseline, "%.6g" % b.start[0], "%.6g" % b.start[1], "%.6g" % b.end[0],
                         "%.6g" % b.end[1], field, source])
 
@@ -682,8 +700,16 @@ def main(argv=None):
     parser.add_argument("--threshold", type=float, default=0.3,
                         help="a further band must reach this fraction of the first band's height above the "
                         "baseline (profiles: prominence relative to the largest |f - c|); default 0.3")
-    parser.add_argument("--min-aspect", type=float, default=2.0,
-                        help="a band must be at least this many widths long inside the specimen (default 2)")
+    parser.add_argument("--min-line", type=float, default=0.9,
+                        help="detection lines are at least this fraction of the shorter specimen side long "
+                        "(default 0.9)")
+    parser.add_argument("--max-candidates", type=int, default=12,
+                        help="lines examined at most (default 12)")
+    parser.add_argument("--min-sections", type=float, default=0.4,
+                        help="a band needs two half-maximum points in at least this fraction of its "
+                        "cross-sections (default 0.4)")
+    parser.add_argument("--min-aspect", type=float, default=1.5,
+                        help="a band must be measured over at least this many widths of its length (default 1.5)")
     parser.add_argument("--max-bands", type=int, default=4, help="at most this many bands (fields; default 4)")
     parser.add_argument("--resolution", type=float, help="detection grid step [mm] (default: half the cell size)")
     parser.add_argument("--reference-y", type=float, help="position: where the centre line crosses y = this "
@@ -761,10 +787,10 @@ def run(args):
                                                        b.maximum, b.baseline))
         else:
             out.append("  band %d: sign %s, inclination %.2f deg to the horizontal (%s), width (FWHM) %.4g mm "
-                       "(quartiles %.4g, %.4g; %d of %d sections)"
+                       "(quartiles %.4g, %.4g; %d of %d sections, over %.3g mm of the ridge)"
                        % (i, sign_char(b.sign), b.inclination,
                           "rising to the right" if b.inclination > 0 else "falling to the right",
-                          b.width, b.width_q25, b.width_q75, b.sections, b.stations))
+                          b.width, b.width_q25, b.width_q75, b.sections, b.stations, b.length))
             out.append("          centre line through (%.4g, %.4g) [at %s], from (%.4g, %.4g) to (%.4g, %.4g); "
                        "maximum %.4g, baseline %.4g" % (b.centre[0], b.centre[1], b.reference, b.start[0],
                                                         b.start[1], b.end[0], b.end[1], b.maximum, b.baseline))
