@@ -16,21 +16,22 @@ Definitions (docs/band_analysis.md):
   over the specimen area for fields, 0 for profiles (--baseline zero); or a
   given number. A band of sign s (+1 or -1) is measured on
   g = max(s (f - c), 0).
-- Detection (fields): the mean of |f - c| along straight lines (all
-  directions in 0.5 degree steps, lines at least half the shorter specimen
-  side long) is largest on the band; a band is accepted when that peak
-  stands out of the median line mean of the parallel lines by more than 6
-  times their noise (1.4826 median absolute deviation of the differences of
-  lines two cells apart, divided by sqrt 2). Further bands are sought
-  with the found ones blanked out (a strip of one band width on either side of the centre line)
-  and accepted while their maximum is at least --threshold times the first's.
-  A ridge whose measured part (the span of the cross-sections with two
-  half-maximum points) is shorter than --min-aspect (default 2) times its
-  width is a blob, not a band; it is blanked out and the search goes on
-  (at most 8 candidates).
+- Detection (fields): the median of |f - c| along straight lines (all
+  directions in 0.5 degree steps, lines at least --min-line = 0.9 of the
+  shorter specimen side long) is largest on a candidate line; the search
+  stops when that median does not stand out of the median of the parallel
+  lines by more than 6 times their noise (1.4826 median absolute deviation
+  of the differences of lines two cells apart, divided by sqrt 2). A
+  candidate is a band when at least --min-sections (0.4) of its
+  cross-sections have two half-maximum points and its measured part (the
+  span of those sections) is at least --min-aspect (1.5) times its width;
+  otherwise it is blanked out and the search goes on (at most
+  --max-candidates = 12 lines). Found bands are blanked out (a strip of one
+  width on either side of the centre line); further bands count while their
+  height is at least --threshold times the first's.
 - Cross-sections: perpendicular to the current centre line, every
   max(h/2, length/400) along it. In each section the maximum M of g is taken
-  within half a band width (at least 2 grid steps) of the centre line; the
+  within half a band width (at least 4 samples, h/4 apart) of the centre line; the
   baseline B is 0 (the background c), or with --baseline section the larger
   of the two minima of g within 1.5 widths on either side; the two points
   where g falls to B + (M - B)/2, walking outwards from the maximum, are

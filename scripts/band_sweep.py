@@ -263,6 +263,8 @@ def main(argv=None):
     parser.add_argument("--nice", type=int, metavar="N", help="run with nice -n N")
     parser.add_argument("--rerun", action="store_true", help="run again even when a finished result exists")
     parser.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
+    parser.add_argument("--analyse-only", action="store_true",
+                        help="run nothing; analyse and tabulate what the folders hold (also unfinished runs)")
     parser.add_argument("--field", default="omega", help="field of the band analysis (default omega)")
     parser.add_argument("--step", type=int, default=-1, help="step (.pvd index) to analyse (default: last)")
     parser.add_argument("--analysis-options", help="further options of band_analysis.py, e.g. --analysis-options=--deformed")
@@ -286,7 +288,7 @@ def sweep(args):
         raise SweepError("give at least one --vary")
     axes = [parse_vary(v) for v in args.vary]
     vs = variants(axes, args.zip)
-    if not args.dry_run and not (os.path.isfile(args.cosserat) and os.access(args.cosserat, os.X_OK)):
+    if not args.dry_run and not args.analyse_only and not (os.path.isfile(args.cosserat) and os.access(args.cosserat, os.X_OK)):
         raise SweepError("cosserat program not found or not executable: %s (use --cosserat)" % args.cosserat)
     for s in args.set:
         if "=" not in s:
@@ -317,7 +319,10 @@ def sweep(args):
             print("[%d/%d] %s\n    %s" % (i, len(vs), label, line), flush=True)
             continue
         status, old_cmd = read_status(folder)
-        if status in (0, 3) and old_cmd == line and not args.rerun and \
+        if args.analyse_only:
+            print("[%d/%d] %s: %s" % (i, len(vs), label, "exit %d" % status if status is not None
+                                      else "no sweep_status (unfinished or not run)"), flush=True)
+        elif status in (0, 3) and old_cmd == line and not args.rerun and \
                 os.path.exists(os.path.join(folder, "solution.pvd")):
             print("[%d/%d] %s: finished result in %s (exit %d), not run again" % (i, len(vs), label, folder, status),
                   flush=True)
@@ -331,7 +336,7 @@ def sweep(args):
                "note": ""}
         for k, v in sets:
             row[k] = v
-        if status not in (0, 3):
+        if status is not None and status not in (0, 3):
             row["note"] = "cosserat exit %d" % status
         elif not (os.path.exists(os.path.join(folder, "solution.pvd"))
                   or os.path.exists(os.path.join(folder, "profile.csv"))):
@@ -342,6 +347,8 @@ def sweep(args):
                 row["note"] = err
                 print("        analysis: %s" % err, flush=True)
             else:
+                if status is None:
+                    row["note"] = "unfinished run (no sweep_status): its last written step"
                 b = bands[0]
                 row.update({"bands": len(bands), "width_mm": float(b["width_mm"]),
                             "inclination_deg": abs(float(b["inclination_deg"])), "centre_x": float(b["centre_x"]),

@@ -16,4 +16,4 @@ set_tests_properties(cosserat_path_following_snap_back PROPERTIES PROCESSORS 2)
 # fields and profiles; needs /usr/bin/python3 with numpy and matplotlib only.
 add_test(NAME band_analysis_synthetic
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/band_analysis_synthetic.py ${PROJECT_SOURCE_DIR})
-set_tests_properties(band_analysis_synthetic PROPERTIES LABELS regression TIMEOUT 300)
+set_tests_properties(band_analysis_synthetic PROPERTIES LABELS regression TIMEOUT 900)

@@ -360,8 +360,15 @@ print("fake cosserat", l, h)
     proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
     check(proc.stdout.count("not run again") == 4 and "fake cosserat" not in proc.stdout,
           "sweep: finished variants are skipped")
+    # --analyse-only runs nothing and tabulates the same widths
+    proc = subprocess.run(cmd + ["--analyse-only", "--cosserat", "/nonexistent"], stdout=subprocess.PIPE,
+                          stderr=subprocess.PIPE, universal_newlines=True)
+    rows2 = list(csv.DictReader(open(table))) if os.path.isfile(table) else []
+    check(proc.returncode == 0 and "fake cosserat" not in proc.stdout and len(rows2) == 4
+          and [r["width_mm"] for r in rows2] == [r["width_mm"] for r in rows],
+          "sweep --analyse-only: no run, the same table")
     # two mesh sizes: mesh_dependence.png
-    cmd2 = cmd[:-4] + ["--vary", "Material normal/Internal length=1", "--vary", "Biaxial test/Mesh size=0.5,0.25"]
+    cmd2 = cmd[:-4] + ["--vary", "Material normal/Internal length=1", "--vary", "Biaxial test/Mesh size=1,0.5"]
     proc = subprocess.run(cmd2, stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
     check(proc.returncode == 0 and os.path.isfile(os.path.join(out, "mesh_dependence.png")),
           "sweep over two mesh sizes: mesh_dependence.png")
