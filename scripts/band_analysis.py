@@ -17,7 +17,7 @@ Definitions (docs/band_analysis.md):
   given number. A band of sign s (+1 or -1) is measured on
   g = max(s (f - c), 0).
 - Detection (fields): the median of |f - c| along straight lines (all
-  directions in 0.5 degree steps, lines at least --min-line = 0.9 of the
+  directions in 1 degree steps, lines at least --min-line = 0.9 of the
   shorter specimen side long) is largest on a candidate line; the search
   stops when that median does not stand out of the median of the parallel
   lines by more than 6 times their noise (1.4826 median absolute deviation
@@ -326,7 +326,7 @@ def radon_peak(X, Y, g, grid, min_len, cell):
     x, y, w = X[ok], Y[ok], g[ok]
     best = None
     nmin = max(min_len / grid, 3)
-    for alpha in np.radians(np.arange(0.0, 180.0, 0.5)):
+    for alpha in np.radians(np.arange(0.0, 180.0, 1.0)):
         pr = x * math.cos(alpha) + y * math.sin(alpha)
         p0 = pr.min()
         k = ((pr - p0) / grid).astype(np.int64)
