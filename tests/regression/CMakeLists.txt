@@ -17,3 +17,8 @@ add_test(NAME cosserat_problems
           $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cosserat_problems PROPERTIES PROCESSORS 2
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+# Shear-band analysis (scripts/band_analysis.py, band_sweep.py) on synthetic
+# fields and profiles; needs /usr/bin/python3 with numpy and matplotlib only.
+add_test(NAME band_analysis_synthetic
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/band_analysis_synthetic.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(band_analysis_synthetic PROPERTIES LABELS regression TIMEOUT 900)
