@@ -719,8 +719,9 @@ def main(argv=None):
                         "(default: mid-width)")
     parser.add_argument("--phi", type=float, help="friction angle [deg] (default: from used_parameters.prm)")
     parser.add_argument("--psi", type=float, help="dilatancy angle [deg] (default: from used_parameters.prm)")
-    parser.add_argument("--material", default="Material normal",
-                        help="section of used_parameters.prm with the angles (default: 'Material normal')")
+    parser.add_argument("--material", default=None,
+                        help="section of used_parameters.prm with the angles (default: 'Material normal' "
+                             "for the biaxial problem, 'Material' for periodic and simple shear)")
     parser.add_argument("--csv", help="write the bands to this CSV")
     parser.add_argument("--png", help="write a picture of the field with the centre lines and widths")
     parser.add_argument("-q", "--quiet", action="store_true", help="no summary on stdout")
@@ -800,11 +801,15 @@ def run(args):
     if phi is None or psi is None:
         prm = os.path.join(os.path.dirname(os.path.abspath(path)), "used_parameters.prm")
         if os.path.isfile(prm):
-            got = angles_from_prm(prm, args.material)
+            material = args.material
+            if material is None:
+                problem = read_prm(prm).get("Problem", "biaxial")
+                material = "Material normal" if problem == "biaxial" else "Material"
+            got = angles_from_prm(prm, material)
             if got:
                 phi = got[0] if phi is None else phi
                 psi = got[1] if psi is None else psi
-                origin = "%s, %s" % (prm, args.material)
+                origin = "%s, %s" % (prm, material)
     if phi is not None and psi is not None:
         out.append("  theories (phi = %g deg, psi = %g deg, from %s): Coulomb 45 + phi/2 = %.2f deg, "
                    "Roscoe 45 + psi/2 = %.2f deg, Arthur 45 + (phi + psi)/4 = %.2f deg"
