@@ -18,6 +18,7 @@ option(COSSERAT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(COSSERAT_BUILD_DEM "Build the discrete-element module" ON)
 
 include(cmake/cosserat_target.cmake)
+include(cmake/version.cmake)
 enable_testing()
 
 add_subdirectory(material)

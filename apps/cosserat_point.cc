@@ -1,6 +1,7 @@
 // cosserat-point: calibration and element tests of one material point.
 #include "common/input_error.h"
 #include "common/parameter_file.h"
+#include "common/version.h"
 #include "material/admissibility.h"
 #include "material/calibration.h"
 #include "point/element_test_output.h"
@@ -33,8 +34,10 @@ const char* usage =
     "      dilatancy angles, initial stiffness)\n"
     "  cosserat-point run FILE.prm [--set \"Subsection/Entry=value\"]...\n"
     "      drive one material point along the path in FILE.prm\n"
-    "  cosserat-point parameters\n"
-    "      print all parameters of 'run' with their defaults and documentation\n";
+    "  cosserat-point --parameters   (or: cosserat-point parameters)\n"
+    "      print all parameters of 'run' with their defaults and documentation\n"
+    "  cosserat-point --version\n"
+    "      print the version and the commit of the build\n";
 
 double number_argument(const std::string& name, const std::string& text)
 {
@@ -326,7 +329,12 @@ int main(int argc, char** argv)
       return check_command(args);
     if (command == "run")
       return run_command(args);
-    if (command == "parameters")
+    if (command == "--version")
+    {
+      std::cout << version_text("cosserat-point") << "\n";
+      return 0;
+    }
+    if (command == "parameters" || command == "--parameters")
     {
       dealii::ParameterHandler prm;
       declare(prm);

@@ -4,6 +4,7 @@
 
 #include <deal.II/base/exceptions.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -36,14 +37,37 @@ std::string deal_ii_message(const std::exception& e)
   return e.what();
 }
 
+bool has_statements(const std::string& text)
+{
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line))
+  {
+    const auto b = line.find_first_not_of(" \t\r");
+    if (b != std::string::npos && line[b] != '#')
+      return true;
+  }
+  return false;
+}
+
 void parse_parameter_file(dealii::ParameterHandler& prm, const std::string& file)
 {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw InputError("parameter file '" + file +
+                     "' is a directory: give a .prm file (see --parameters)");
   std::ifstream in(file);
   if (!in)
     throw InputError("cannot open parameter file '" + file + "'");
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!has_statements(text.str()))
+    throw InputError("parameter file '" + file +
+                     "' is empty (no 'set' or 'subsection' line): write the entries to "
+                     "change, or start from the listing of --parameters");
   try
   {
-    prm.parse_input(in, file, "", false);
+    prm.parse_input(text, file, "", false);
   }
   catch (const std::exception& e)
   {

@@ -14,10 +14,14 @@ namespace cosserat
 {
 /**
  * Parse @p file into @p prm (whose entries are declared). Unknown or
- * malformed entries, unknown subsections and a missing file raise an
- * InputError naming the file, the line and the entry.
+ * malformed entries, unknown subsections, a missing file, a directory and a
+ * file without any statement (empty or comments only) raise an InputError
+ * naming the file, the line and the entry.
  */
 void parse_parameter_file(dealii::ParameterHandler& prm, const std::string& file);
+
+/// Whether @p text holds a line other than blanks and '#' comments.
+bool has_statements(const std::string& text);
 
 /// Apply overrides of the form "Subsection/Sub/Entry=value"; a bad path or
 /// value raises an InputError naming the override.

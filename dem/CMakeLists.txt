@@ -34,6 +34,14 @@ target_link_libraries(cosserat_dem_app cosserat_dem_engine)
 if(TARGET cosserat_material AND TARGET cosserat_point)
   target_link_libraries(cosserat_dem_app cosserat_material cosserat_point)
   target_compile_definitions(cosserat_dem_app PUBLIC COSSERAT_DEM_WITH_MATERIAL=1)
+else()
+  # Stand-alone: the shared input layer (common/) and --version are compiled here.
+  if(NOT TARGET cosserat_version)
+    include(${COSSERAT_ROOT}/cmake/version.cmake)
+  endif()
+  target_sources(cosserat_dem_app PRIVATE ${COSSERAT_ROOT}/common/input_error.cc
+                                          ${COSSERAT_ROOT}/common/parameter_file.cc)
+  target_link_libraries(cosserat_dem_app cosserat_version)
 endif()
 deal_ii_setup_target(cosserat_dem_app)
 # Vec<dim>{{x, y}} initialises std::array members with single braces.

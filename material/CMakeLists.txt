@@ -19,5 +19,5 @@ add_library(cosserat_material SHARED
   ${PROJECT_SOURCE_DIR}/common/input_error.cc
   ${PROJECT_SOURCE_DIR}/common/parameter_file.cc)
 target_include_directories(cosserat_material PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(cosserat_material cosserat_material_core)
+target_link_libraries(cosserat_material cosserat_material_core cosserat_version)
 cosserat_setup_target(cosserat_material)

@@ -1,5 +1,7 @@
 #include "dem/app/dem_parameters.h"
 
+#include "common/parameter_file.h"
+
 #include <deal.II/base/exceptions.h>
 
 #include <cmath>
@@ -134,7 +136,8 @@ void declare_run_parameters(ParameterHandler& prm)
                     "E_i and nu_i from the curve up to this fraction of the peak deviator [-]");
   prm.declare_entry("Dilatancy window", "0.005", Double(0),
                     "Half width of the axial-strain window around the peak for psi [-]");
-  prm.declare_entry("Internal length", "1.0", Double(0), "Internal length of the material section [mm]");
+  prm.declare_entry("Internal length", "1.0", Double(0),
+                    "Internal length of the material section, > 0 [mm]");
   prm.declare_entry("Void ratio", "-1", Double(),
                     "Initial void ratio of the material-point prediction; < 0: the DEM pore ratio [-]");
   prm.leave_subsection();
@@ -278,6 +281,10 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   cal.dilatancy_window = prm.get_double("Dilatancy window");
   cal.internal_length = prm.get_double("Internal length");
   cal.void_ratio = prm.get_double("Void ratio");
+  if (!(cal.internal_length > 0))
+    throw InputError(file + ": entry 'Calibration/Internal length' = " +
+                     prm.get("Internal length") +
+                     " is not allowed: it must be > 0 [mm] (the law divides by l)");
   prm.leave_subsection();
   r.experiment.lateral_boundary = r.test == TestKind::biaxial_stress_boundary
                                     ? LateralBoundary::boundary_balls
@@ -285,53 +292,23 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   return r;
 }
 
-namespace
-{
-/// The useful part of a deal.II exception text (no source location).
-std::string deal_ii_message(const std::string& what)
-{
-  const std::string key = "Additional information:";
-  auto p = what.find(key);
-  std::string s = p == std::string::npos ? what : what.substr(p + key.size());
-  const auto end = s.find("\n\nStacktrace");
-  if (end != std::string::npos) s = s.substr(0, end);
-  std::string out;
-  bool space = false;
-  for (char ch : s)
-  {
-    if (ch == '\n' || ch == ' ' || ch == '\t')
-    {
-      space = !out.empty();
-      continue;
-    }
-    if (space) out += ' ';
-    space = false;
-    out += ch;
-  }
-  while (!out.empty() && (out.back() == '-')) out.pop_back();
-  return out;
-}
-} // namespace
-
-RunParameters read_run_parameters(const std::string& file, ParameterHandler& prm)
+RunParameters read_run_parameters(const std::string& file, ParameterHandler& prm,
+                                  const std::vector<std::string>& overrides)
 {
   declare_run_parameters(prm);
-  {
-    std::ifstream in(file);
-    if (!in) throw InputError("cannot open parameter file " + file);
-  }
+  parse_parameter_file(prm, file);
+  apply_overrides(prm, overrides);
   try
   {
-    prm.parse_input(file, "", true);
+    return parse_run_parameters(prm, file);
   }
-  catch (const dealii::ExceptionBase& e)
+  catch (const InputError&)
   {
-    throw InputError(file + ": " + deal_ii_message(e.what()));
+    throw;
   }
   catch (const std::exception& e)
   {
-    throw InputError(file + ": " + e.what());
+    throw InputError(file + ": " + deal_ii_message(e));
   }
-  return parse_run_parameters(prm, file);
 }
 } // namespace cosserat::dem

@@ -16,20 +16,19 @@
  * Every entry has a pattern, a unit and a help text; see docs/dem.md.
  */
 
+#include "common/input_error.h"
 #include "dem/engine/experiments.h"
 
 #include <deal.II/base/parameter_handler.h>
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace cosserat::dem
 {
-/// Bad input: the message names the entry and the file.
-struct InputError : std::runtime_error
-{
-  using std::runtime_error::runtime_error;
-};
+/// Bad input (exit 2): the message names the entry and the file.
+using cosserat::InputError;
 
 /// Which test a run performs.
 enum class TestKind
@@ -98,6 +97,9 @@ struct RunParameters
 void declare_run_parameters(dealii::ParameterHandler& prm);
 /// Read the entries into a RunParameters; throws InputError naming the entry and @p file.
 RunParameters parse_run_parameters(dealii::ParameterHandler& prm, const std::string& file);
-/// Read and validate a parameter file; throws InputError naming the entry and the file.
-RunParameters read_run_parameters(const std::string& file, dealii::ParameterHandler& prm);
+/// Read and validate a parameter file, then apply the command-line overrides
+/// ("Subsection/Entry=value"); throws InputError naming the entry and the file.
+/// Unknown entries and subsections, an empty file and a directory are refused.
+RunParameters read_run_parameters(const std::string& file, dealii::ParameterHandler& prm,
+                                  const std::vector<std::string>& overrides = {});
 } // namespace cosserat::dem

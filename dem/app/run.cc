@@ -1,5 +1,8 @@
 #include "dem/app/run.h"
 
+#include "common/parameter_file.h"
+#include "common/version.h"
+
 #include "dem/app/calibration_link.h"
 #include "dem/app/dem_parameters.h"
 #include "dem/engine/averaging.h"
@@ -7,6 +10,7 @@
 #include "dem/engine/particle_io.h"
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -178,6 +182,138 @@ void post_process(const RunParameters& rp, Simulation<dim>& sim, const std::stri
   }
 }
 
+/// Stops a free-motion run whose energy grows by more than the work done on
+/// it: energy from nothing is the signature of an unstable step.
+class EnergyWatch
+{
+public:
+  EnergyWatch(double mechanical, double gravitational)
+    : e0(mechanical + gravitational), scale(mechanical)
+  {
+  }
+  /// @p mechanical: kinetic plus elastic energy; @p work: done on the particles by walls.
+  void check(double mechanical, double gravitational, double work, std::uint64_t step,
+             double time)
+  {
+    const double e = mechanical + gravitational;
+    if (!std::isfinite(e) || e - e0 - work > max_gain * std::max(scale, 1e-300))
+    {
+      std::ostringstream s;
+      s << "the energy jumped at step " << step << " (t = " << time << " s): total " << e
+        << " J against " << e0 << " J at the start plus " << work
+        << " J of wall work (allowed gain: " << 100 * max_gain
+        << " % of the largest kinetic plus elastic energy so far, " << scale
+        << " J); the time step is unstable: lower 'Time step' or the 'Time step safety "
+           "factor'";
+      throw InstabilityError(s.str());
+    }
+    scale = std::max(scale, mechanical);
+  }
+  static constexpr double max_gain = 0.1;
+
+private:
+  double e0, scale;
+};
+
+/// Walls of a free-motion run: the optional box and the planar walls.
+template <int dim>
+void add_free_motion_walls(const RunParameters& rp, Simulation<dim>& sim)
+{
+  if (rp.free_motion.box)
+  {
+    Vec<dim> lo, hi;
+    for (int d = 0; d < dim; ++d)
+    {
+      lo[d] = rp.free_motion.lower[d];
+      hi[d] = rp.free_motion.upper[d];
+    }
+    add_box_walls<dim>(sim, lo, hi);
+  }
+}
+
+/**
+ * Largest relative normal speed a contact of a free-motion run can expect:
+ * twice the fastest particle, plus the fastest wall, plus what gravity can
+ * add over the run (at most a fall across the extent of the particles and
+ * walls) [m/s].
+ */
+template <int dim>
+double expected_impact_velocity(const Simulation<dim>& sim, double end_time)
+{
+  double v_max = 0, g = norm(sim.gravity_vector());
+  Vec<dim> lo = sim.x[0], hi = sim.x[0];
+  for (std::size_t i = 0; i < sim.n_particles(); ++i)
+  {
+    v_max = std::max(v_max, norm(sim.v[i]));
+    for (int d = 0; d < dim; ++d)
+    {
+      lo[d] = std::min(lo[d], sim.x[i][d] - sim.r[i]);
+      hi[d] = std::max(hi[d], sim.x[i][d] + sim.r[i]);
+    }
+  }
+  double wall = 0;
+  for (const auto& wl : sim.walls)
+  {
+    wall = std::max(wall, norm(wl.velocity));
+    for (int d = 0; d < dim; ++d)
+    {
+      lo[d] = std::min(lo[d], wl.point[d]);
+      hi[d] = std::max(hi[d], wl.point[d]);
+    }
+  }
+  const double extent = norm(hi - lo);
+  return 2 * v_max + wall + std::min(g * end_time, std::sqrt(2 * g * extent));
+}
+
+struct TimeStepChoice
+{
+  double dt = 0;
+  double critical = 0;
+  std::string reason;
+};
+
+/// The free-motion step: the explicit `Time step` (refused above the critical
+/// step) or the automatic one.
+template <int dim>
+TimeStepChoice choose_free_motion_step(const RunParameters& rp, Simulation<dim>& sim)
+{
+  const double v_max = expected_impact_velocity<dim>(sim, rp.free_motion.end_time);
+  const auto a = sim.automatic_time_step(rp.time_step_safety, v_max);
+  TimeStepChoice c;
+  c.critical = a.critical;
+  if (rp.free_motion.time_step > 0)
+  {
+    if (rp.free_motion.time_step > a.critical)
+    {
+      std::ostringstream s;
+      s << "entry 'Free motion/Time step' = " << rp.free_motion.time_step
+        << " s is not allowed: it exceeds the critical time step " << a.critical
+        << " s of these particles and contacts (" << a.critical_reason
+        << "); give a value below it, or 0 for the automatic step " << a.dt << " s";
+      throw InputError(s.str());
+    }
+    c.dt = rp.free_motion.time_step;
+    std::ostringstream s;
+    s << "explicit 'Free motion/Time step', " << c.dt / a.critical << " of the critical step "
+      << a.critical << " s";
+    c.reason = s.str();
+    return c;
+  }
+  c.dt = a.dt;
+  c.reason = a.reason;
+  return c;
+}
+
+/// Everything a free-motion run reads, checked before anything is written.
+template <int dim>
+void validate_free_motion(const RunParameters& rp)
+{
+  Simulation<dim> sim(rp.contact);
+  add_free_motion_walls<dim>(rp, sim);
+  read_particles_csv<dim>(rp.particle_file, sim);
+  choose_free_motion_step<dim>(rp, sim);
+}
+
 template <int dim>
 void run_test(const RunParameters& rp, const std::string& dir)
 {
@@ -188,33 +324,21 @@ void run_test(const RunParameters& rp, const std::string& dir)
 
   if (rp.test == TestKind::free_motion)
   {
+    add_free_motion_walls<dim>(rp, sim);
     const std::size_t n = read_particles_csv<dim>(rp.particle_file, sim);
     Vec<dim> g;
     for (int d = 0; d < dim; ++d)
       g[d] = rp.free_motion.gravity[d];
     sim.set_gravity(g);
-    if (rp.free_motion.box)
-    {
-      Vec<dim> lo, hi;
-      for (int d = 0; d < dim; ++d)
-      {
-        lo[d] = rp.free_motion.lower[d];
-        hi[d] = rp.free_motion.upper[d];
-      }
-      add_box_walls<dim>(sim, lo, hi);
-    }
-    double dt = rp.free_motion.time_step;
-    if (dt <= 0)
-    {
-      double rmin = 1e300;
-      for (double r : sim.r)
-        rmin = std::min(rmin, r);
-      dt = rp.time_step_safety * sim.critical_time_step(1e-3 * rmin);
-    }
-    sim.set_time_step(dt);
+    const TimeStepChoice ts = choose_free_motion_step<dim>(rp, sim);
+    sim.set_time_step(ts.dt);
+    const double dt = ts.dt;
+    std::cout << "time step " << dt << " s: " << ts.reason << std::endl;
     std::ofstream csv(dir + "/energy.csv");
-    csv << "# free motion of " << n << " particles; energies in J\n"
-        << "step,time_s,kinetic_J,elastic_J,gravitational_J,total_J,n_contacts\n";
+    csv << std::setprecision(12);
+    csv << "# free motion of " << n << " particles; energies in J; wall_work_J = work done "
+        << "by the moving walls on the particles\n"
+        << "step,time_s,kinetic_J,elastic_J,gravitational_J,total_J,wall_work_J,n_contacts\n";
     const auto steps =
         static_cast<unsigned long long>(std::ceil(rp.free_motion.end_time / dt));
     const unsigned long long every = std::max<unsigned long long>(1, steps / 200);
@@ -223,20 +347,34 @@ void run_test(const RunParameters& rp, const std::string& dir)
             ? std::max<unsigned long long>(1, steps / rp.free_motion.snapshots)
             : 0;
     sim.compute_forces();
+    EnergyWatch watch(sim.kinetic_energy() + sim.elastic_energy(),
+                      sim.gravitational_energy());
     snaps.write(sim);
+    double wall_work = 0;
     for (unsigned long long s = 0; s <= steps; ++s)
     {
-      if (s % every == 0 || s == steps)
+      const bool row = s % every == 0 || s == steps;
+      const bool snap = snap_every && s > 0 && s % snap_every == 0;
+      if (row || snap || s % 32 == 0)
       {
+        // Nothing non-finite and no energy created from nothing is written.
+        sim.check_state();
         const double ke = sim.kinetic_energy(), ee = sim.elastic_energy(),
                      ge = sim.gravitational_energy();
-        csv << sim.step_count << ',' << sim.time << ',' << ke << ',' << ee << ',' << ge
-            << ',' << ke + ee + ge << ',' << sim.n_contacts() << '\n';
+        watch.check(ke + ee, ge, wall_work, sim.step_count, sim.time);
+        if (row)
+          csv << sim.step_count << ',' << sim.time << ',' << ke << ',' << ee << ',' << ge
+              << ',' << ke + ee + ge << ',' << wall_work << ',' << sim.n_contacts() << '\n';
       }
-      if (snap_every && s > 0 && s % snap_every == 0)
+      if (snap)
         snaps.write(sim);
       if (s < steps)
+      {
         sim.step();
+        // Work of the walls on the particles: -F_wall . v_wall dt (walls translate).
+        for (const auto& wl : sim.walls)
+          wall_work -= dot(wl.force, wl.velocity) * dt;
+      }
     }
     write_particles_csv<dim>(dir + "/particles_final.csv", sim);
     std::cout << "free motion: " << steps << " steps of " << dt
@@ -256,10 +394,23 @@ void run_test(const RunParameters& rp, const std::string& dir)
     write_biaxial_header(csv, dim, rp.test_name);
   ExperimentObserver<dim> obs;
   obs.row = [&](const TestRow& r)
-  { shear ? write_shear_row(csv, r) : write_biaxial_row(csv, r); };
+  {
+    // Nothing non-finite is written: the run stops (exit 3) before the row.
+    sim.check_state();
+    for (double x : {r.eps_axial, r.eps_lateral, r.eps_vol, r.sigma_axial, r.sigma_lateral,
+                     r.sigma_plane, r.tau, r.gamma, r.pore_ratio, r.kinetic_energy})
+      if (!std::isfinite(x))
+        throw InstabilityError("a non-finite value in the " + r.stage + " row at step " +
+                               std::to_string(r.step) +
+                               ": the run is unstable; reduce the time step safety factor");
+    shear ? write_shear_row(csv, r) : write_biaxial_row(csv, r);
+  };
   obs.progress = progress;
   obs.snapshot = [&](const Simulation<dim>& s, const std::string&, unsigned int)
-  { snaps.write(s); };
+  {
+    s.check_state();
+    snaps.write(s);
+  };
   const auto summary = shear ? run_simple_shear_test<dim>(sim, rp.experiment, obs)
                              : run_biaxial_test<dim>(sim, rp.experiment, obs);
   csv.close();
@@ -312,10 +463,10 @@ void run_test(const RunParameters& rp, const std::string& dir)
 }
 } // namespace
 
-void run_parameter_file(const std::string& file)
+void run_parameter_file(const std::string& file, const std::vector<std::string>& overrides)
 {
   dealii::ParameterHandler prm;
-  RunParameters rp = read_run_parameters(file, prm);
+  RunParameters rp = read_run_parameters(file, prm, overrides);
   // Relative particle files are taken from the parameter file's directory.
   if (!rp.particle_file.empty() && fs::path(rp.particle_file).is_relative())
   {
@@ -327,6 +478,13 @@ void run_parameter_file(const std::string& file)
   if (rp.test == TestKind::free_motion && !fs::exists(rp.particle_file))
     throw InputError(file + ": entry 'Sample/Particle file': cannot find '" +
                      rp.particle_file + "'");
+  if (rp.test == TestKind::free_motion)
+  {
+    if (rp.dimension == 2)
+      validate_free_motion<2>(rp);
+    else
+      validate_free_motion<3>(rp);
+  }
   // Everything is validated: now write.
   fs::create_directories(rp.output.directory);
   {
@@ -344,10 +502,11 @@ void run_parameter_file(const std::string& file)
 int cosserat_dem_main(int argc, char** argv)
 {
   const std::string usage =
-      "usage: cosserat-dem FILE.prm\n"
+      "usage: cosserat-dem FILE.prm [--set \"Subsection/Entry=value\"]...\n"
       "       cosserat-dem calibrate RESULT.csv [OUTPUT_DIR] [--test biaxial|triaxial]\n"
       "           (default biaxial: the DEM biaxial tests are plane strain)\n"
-      "       cosserat-dem --print-parameters\n";
+      "       cosserat-dem --parameters   (every entry with its default and help)\n"
+      "       cosserat-dem --version\n";
   try
   {
     if (argc < 2)
@@ -361,7 +520,12 @@ int cosserat_dem_main(int argc, char** argv)
       std::cout << usage;
       return 0;
     }
-    if (a1 == "--print-parameters")
+    if (a1 == "--version")
+    {
+      std::cout << version_text("cosserat-dem") << "\n";
+      return 0;
+    }
+    if (a1 == "--parameters" || a1 == "--print-parameters")
     {
       dealii::ParameterHandler prm;
       declare_run_parameters(prm);
@@ -454,7 +618,19 @@ int cosserat_dem_main(int argc, char** argv)
       }
       return 0;
     }
-    run_parameter_file(a1);
+    // FILE.prm [--set "Subsection/Entry=value"]...
+    const std::vector<std::string> args(argv + 1, argv + argc);
+    std::string file;
+    std::vector<std::string> overrides;
+    for (std::size_t i = 0; i < args.size(); ++i)
+    {
+      if (take_override(args, i, overrides))
+        continue;
+      if (args[i].rfind("--", 0) == 0 || !file.empty())
+        throw InputError("unexpected argument '" + args[i] + "'\n" + usage);
+      file = args[i];
+    }
+    run_parameter_file(file, overrides);
     return 0;
   }
   catch (const InputError& e)

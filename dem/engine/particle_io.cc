@@ -1,5 +1,9 @@
 #include "dem/engine/particle_io.h"
 
+#include "common/input_error.h"
+
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -49,13 +53,15 @@ std::ofstream open_output(const std::string& path)
 } // namespace
 
 template <int dim>
-std::size_t read_particles_csv(const std::string& path, Simulation<dim>& sim)
+std::vector<ParticleRecord<dim>> read_particle_records(const std::string& path)
 {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open particle file " + path);
+  if (!in) throw InputError("cannot open particle file '" + path + "'");
   const std::size_t n_cols = dim == 2 ? 6 : 10;
+  const char* columns = dim == 2 ? "x, y, r, vx, vy, w" : "x, y, z, r, vx, vy, vz, wx, wy, wz";
+  std::vector<ParticleRecord<dim>> out;
   std::string line;
-  std::size_t line_no = 0, n = 0;
+  std::size_t line_no = 0;
   while (std::getline(in, line))
   {
     ++line_no;
@@ -64,36 +70,110 @@ std::size_t read_particles_csv(const std::string& path, Simulation<dim>& sim)
     std::vector<double> val(cells.size());
     bool numeric = true;
     for (std::size_t k = 0; k < cells.size(); ++k) numeric = numeric && parse_double(cells[k], val[k]);
-    if (!numeric && n == 0 && line_no == 1) continue; // header
+    if (!numeric && out.empty() && line_no == 1) continue; // header
     std::ostringstream where;
-    where << path << ", line " << line_no << ": ";
-    if (!numeric) throw std::runtime_error(where.str() + "a value is not a number");
+    where << "particle file '" << path << "', line " << line_no << ": ";
+    if (!numeric) throw InputError(where.str() + "a value is not a number (columns " + columns + ")");
     if (cells.size() != n_cols)
     {
       std::ostringstream s;
-      s << where.str() << "expected " << n_cols << " columns ("
-        << (dim == 2 ? "x, y, r, vx, vy, w" : "x, y, z, r, vx, vy, vz, wx, wy, wz") << "), found "
+      s << where.str() << "expected " << n_cols << " columns (" << columns << "), found "
         << cells.size();
-      throw std::runtime_error(s.str());
+      throw InputError(s.str());
     }
-    Vec<dim> x, v;
-    Spin<dim> w{};
+    for (std::size_t k = 0; k < n_cols; ++k)
+      if (!std::isfinite(val[k]))
+      {
+        std::ostringstream s;
+        s << where.str() << "column " << k + 1 << " = " << cells[k]
+          << " is not allowed: every value must be a finite number (columns " << columns << ")";
+        throw InputError(s.str());
+      }
+    ParticleRecord<dim> p;
     for (int d = 0; d < dim; ++d)
     {
-      x[d] = val[d];
-      v[d] = val[dim + 1 + d];
+      p.x[d] = val[d];
+      p.v[d] = val[dim + 1 + d];
     }
     if constexpr (dim == 2)
-      w = val[5];
+      p.w = val[5];
     else
-      w = Vec<3>{{val[7], val[8], val[9]}};
-    const double r = val[dim];
-    if (!(r > 0)) throw std::runtime_error(where.str() + "the radius must be positive");
-    sim.add_particle(x, r, v, w);
-    ++n;
+      p.w = Vec<3>{{val[7], val[8], val[9]}};
+    p.r = val[dim];
+    p.line = line_no;
+    if (!(p.r > 0)) throw InputError(where.str() + "the radius r = " + cells[dim] + " must be > 0");
+    out.push_back(p);
   }
-  if (n == 0) throw std::runtime_error("particle file " + path + " contains no particles");
-  return n;
+  if (out.empty()) throw InputError("particle file '" + path + "' contains no particles");
+  return out;
+}
+
+template <int dim>
+void check_particle_records(const std::string& path,
+                            const std::vector<ParticleRecord<dim>>& ps,
+                            const std::vector<Wall<dim>>& walls)
+{
+  const std::size_t n = ps.size();
+  double rmax = 0;
+  for (const auto& p : ps) rmax = std::max(rmax, p.r);
+  // Sweep along x: only particles closer than r_i + r_max in x can touch.
+  std::vector<std::size_t> order(n);
+  for (std::size_t k = 0; k < n; ++k) order[k] = k;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return ps[a].x[0] < ps[b].x[0]; });
+  for (std::size_t a = 0; a < n; ++a)
+  {
+    const auto& p = ps[order[a]];
+    for (std::size_t b = a + 1; b < n; ++b)
+    {
+      const auto& q = ps[order[b]];
+      if (q.x[0] - p.x[0] >= p.r + rmax) break;
+      const double dist = norm(p.x - q.x);
+      const double overlap = p.r + q.r - dist;
+      if (overlap > max_file_overlap * std::min(p.r, q.r))
+      {
+        const auto& first = p.line < q.line ? p : q;
+        const auto& second = p.line < q.line ? q : p;
+        std::ostringstream s;
+        s << "particle file '" << path << "', line " << second.line << ": the particle "
+          << (dist == 0 ? "coincides with" : "overlaps") << " the particle of line "
+          << first.line << " (centre distance " << dist << " m, overlap " << overlap
+          << " m); allowed: an overlap up to " << 100 * max_file_overlap
+          << " % of the smaller radius";
+        throw InputError(s.str());
+      }
+    }
+  }
+  for (const auto& p : ps)
+    for (std::size_t k = 0; k < walls.size(); ++k)
+    {
+      const auto& wl = walls[k];
+      if (!wl.active) continue;
+      const double d = dot(p.x - wl.point, wl.normal);
+      if (d <= (1 - max_file_overlap) * p.r)
+      {
+        std::ostringstream s;
+        s << "particle file '" << path << "', line " << p.line << ": the particle (radius "
+          << p.r << " m) " << (d <= 0 ? "lies outside" : "overlaps") << " wall " << k + 1
+          << " (through (";
+        for (int e = 0; e < dim; ++e) s << (e ? ", " : "") << wl.point[e];
+        s << ") with normal towards the particles (";
+        for (int e = 0; e < dim; ++e) s << (e ? ", " : "") << wl.normal[e];
+        s << "); the centre is " << d << " m from the wall on the inner side); "
+          << "allowed: centres inside the walls, overlapping a wall by at most "
+          << 100 * max_file_overlap << " % of the radius";
+        throw InputError(s.str());
+      }
+    }
+}
+
+template <int dim>
+std::size_t read_particles_csv(const std::string& path, Simulation<dim>& sim)
+{
+  const auto ps = read_particle_records<dim>(path);
+  check_particle_records<dim>(path, ps, sim.walls);
+  for (const auto& p : ps) sim.add_particle(p.x, p.r, p.v, p.w);
+  return ps.size();
 }
 
 template <int dim>
@@ -210,6 +290,12 @@ void PvdSeries::add(double time, const std::string& file)
   out << "</Collection>\n</VTKFile>\n";
 }
 
+template std::vector<ParticleRecord<2>> read_particle_records(const std::string&);
+template std::vector<ParticleRecord<3>> read_particle_records(const std::string&);
+template void check_particle_records(const std::string&, const std::vector<ParticleRecord<2>>&,
+                                     const std::vector<Wall<2>>&);
+template void check_particle_records(const std::string&, const std::vector<ParticleRecord<3>>&,
+                                     const std::vector<Wall<3>>&);
 template std::size_t read_particles_csv(const std::string&, Simulation<2>&);
 template std::size_t read_particles_csv(const std::string&, Simulation<3>&);
 template void write_particles_csv(const std::string&, const Simulation<2>&);

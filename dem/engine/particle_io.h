@@ -16,12 +16,46 @@ namespace cosserat::dem
 /// Cells of one CSV line, with surrounding blanks removed.
 std::vector<std::string> split_csv_line(const std::string& line);
 
+/// One particle of a particle file, with the line it was read from.
+template <int dim>
+struct ParticleRecord
+{
+  Vec<dim> x{}, v{};
+  Spin<dim> w{};
+  double r = 0;
+  std::size_t line = 0;
+};
+
+/// Largest overlap a particle file may hold, as a fraction of the smaller
+/// radius (particle-particle) or of the radius (particle-wall) [-].
+inline constexpr double max_file_overlap = 0.1;
+
 /**
- * Add the particles of a CSV file to @p sim. Columns (comma separated, one
- * particle per line, an optional header line, '#' comments):
+ * Read the particles of a CSV file. Columns (comma separated, one particle
+ * per line, an optional header line, '#' comments):
  *   2D: x, y, r, vx, vy, w
  *   3D: x, y, z, r, vx, vy, vz, wx, wy, wz
- * in m, m/s and rad/s. Throws std::runtime_error naming the file and line.
+ * in m, m/s and rad/s. A missing file, a value that is not a finite number,
+ * a wrong number of columns or a radius <= 0 raise an InputError naming the
+ * file and the line.
+ */
+template <int dim>
+std::vector<ParticleRecord<dim>> read_particle_records(const std::string& path);
+
+/**
+ * Refuse (InputError naming the file and the lines) two particles that
+ * coincide or overlap by more than max_file_overlap of the smaller radius,
+ * and a particle whose centre lies behind one of @p walls or which overlaps
+ * a wall by more than max_file_overlap of its radius.
+ */
+template <int dim>
+void check_particle_records(const std::string& path,
+                            const std::vector<ParticleRecord<dim>>& particles,
+                            const std::vector<Wall<dim>>& walls);
+
+/**
+ * Read, check against the walls already in @p sim, and add the particles of
+ * a CSV file to @p sim (see read_particle_records, check_particle_records).
  * @return number of particles read
  */
 template <int dim>

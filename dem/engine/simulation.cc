@@ -268,6 +268,79 @@ double Simulation<dim>::critical_time_step(double reference_overlap) const
   return t;
 }
 
+double hertz_contact_duration(double k_hz, double m, double v)
+{
+  return 3.2145 * std::pow(m / k_hz, 0.4) * std::pow(v, -0.2);
+}
+
+double hertz_max_overlap(double k_hz, double m, double v)
+{
+  return std::pow(1.25 * m * v * v / k_hz, 0.4);
+}
+
+template <int dim>
+TimeStepEstimate Simulation<dim>::automatic_time_step(double safety, double v_impact) const
+{
+  TimeStepEstimate out;
+  if (m.empty())
+  {
+    out.dt = out.critical = std::numeric_limits<double>::max();
+    out.reason = "no particles";
+    return out;
+  }
+  const double m_min = *std::min_element(m.begin(), m.end());
+  const double r_min = *std::min_element(r.begin(), r.end());
+  std::ostringstream why;
+  if (contact.normal_law == NormalLaw::linear)
+  {
+    out.critical = critical_time_step();
+    why << "linear contacts of the lightest pair, k_n = " << contact.normal_stiffness << " N/m";
+    out.critical_reason = why.str();
+    out.dt = safety * out.critical;
+    std::ostringstream s;
+    s << "Time step safety factor " << safety << " times the critical step " << out.critical
+      << " s (eqs. 2.12-2.13, " << out.critical_reason << ")";
+    out.reason = s.str();
+    return out;
+  }
+  // Hertz: the stiffness grows with the overlap. The lightest pair at the
+  // overlap of an impact at v_impact, or at the current contacts.
+  const double m_pair = 0.5 * m_min, r_pair = 0.5 * r_min;
+  double k, fe;
+  normal_spring(contact, r_pair, 1.0, k, fe); // fe = k_hz at unit overlap
+  const double k_hz = fe;
+  const double reference = 1e-3 * r_min;
+  double delta = reference;
+  if (v_impact > 0) delta = std::max(delta, hertz_max_overlap(k_hz, m_pair, v_impact));
+  out.critical = critical_time_step(delta);
+  why << "Hertz, lightest pair at overlap " << delta << " m";
+  if (v_impact > 0) why << " (largest overlap of an impact at " << v_impact << " m/s)";
+  why << ", or the current contacts";
+  out.critical_reason = why.str();
+  out.dt = safety * out.critical;
+  std::ostringstream s;
+  s << "Time step safety factor " << safety << " times the critical step " << out.critical
+    << " s (eqs. 2.12-2.13, " << out.critical_reason << ")";
+  if (v_impact > 0)
+  {
+    out.contact_duration = hertz_contact_duration(k_hz, m_pair, v_impact);
+    const double resolved = out.contact_duration / hertz_steps_per_contact;
+    if (resolved < out.dt)
+    {
+      out.dt = resolved;
+      s.str("");
+      s << "Hertz contact duration " << out.contact_duration << " s of the lightest pair at "
+        << v_impact << " m/s resolved by " << hertz_steps_per_contact
+        << " steps (the safety factor would give " << safety * out.critical << " s)";
+    }
+    else
+      s << "; the Hertz contact duration " << out.contact_duration << " s at " << v_impact
+        << " m/s is resolved by " << out.contact_duration / out.dt << " steps";
+  }
+  out.reason = s.str();
+  return out;
+}
+
 template <int dim>
 typename Simulation<dim>::V Simulation<dim>::wall_velocity(unsigned int k, const V& p) const
 {
@@ -603,10 +676,11 @@ void Simulation<dim>::check_state() const
     bool bad = false;
     for (int d = 0; d < dim; ++d)
       bad = bad || !std::isfinite(x[i][d]) || !std::isfinite(v[i][d]);
+    bad = bad || !std::isfinite(spin_dot(w[i], w[i]));
     if (bad)
     {
       std::ostringstream s;
-      s << "particle " << i << " has a non-finite position or velocity at step " << step_count
+      s << "particle " << i << " has a non-finite position, velocity or spin at step " << step_count
         << " (t = " << time << " s): the run is unstable; reduce the time step safety factor";
       throw InstabilityError(s.str());
     }

@@ -101,6 +101,25 @@ struct Pair
   double normal_force = 0.0;
 };
 
+/// An automatic time step and what set it.
+struct TimeStepEstimate
+{
+  double dt = 0;          ///< the step [s]
+  double critical = 0;    ///< critical step of eqs. 2.12-2.13 at the governing stiffness [s]
+  double contact_duration = 0; ///< Hertz: duration of an impact at the expected velocity [s]
+  std::string reason;          ///< which limit set dt, for the log
+  std::string critical_reason; ///< which contact set the critical step
+};
+
+/// Steps that resolve a Hertz impact at the automatic time step [-].
+inline constexpr double hertz_steps_per_contact = 50;
+
+/// Duration of a Hertz impact, F = k_hz delta^{3/2}, of reduced mass m at
+/// relative normal speed v: 3.2145 (m/k_hz)^{2/5} v^{-1/5} [s].
+double hertz_contact_duration(double k_hz, double m, double v);
+/// Largest overlap of that impact: (5 m v^2 / (4 k_hz))^{2/5} [m].
+double hertz_max_overlap(double k_hz, double m, double v);
+
 /// Raised when a run becomes unstable or produces invalid numbers.
 struct InstabilityError : std::runtime_error
 {
@@ -146,6 +165,14 @@ public:
   /// Critical time step of eqs. 2.12-2.13 over the current contacts (or, without
   /// contacts, for the lightest particle pair at @p reference_overlap for Hertz) [s].
   double critical_time_step(double reference_overlap = 0.0) const;
+  /**
+   * The automatic step: @p safety times the critical step (eqs. 2.12-2.13)
+   * over the current contacts and the lightest pair; for Hertz also at the
+   * largest overlap of an impact at @p impact_velocity, and at most the
+   * Hertz contact duration at that velocity over hertz_steps_per_contact.
+   * The reason names the limit that set the step.
+   */
+  TimeStepEstimate automatic_time_step(double safety, double impact_velocity) const;
   /// Set the time step [s].
   void set_time_step(double dt_) { dt = dt_; }
   double time_step() const { return dt; }
@@ -156,6 +183,7 @@ public:
 
   /// Gravity [m/s^2].
   void set_gravity(const V& g) { gravity = g; }
+  const V& gravity_vector() const { return gravity; }
 
   /// Extra distance of the neighbour list [m] (default: 0.3 of the smallest radius).
   void set_skin(double s) { skin = s; }
@@ -215,6 +243,11 @@ public:
     has_limits = true;
   }
 
+  /// Throw an InstabilityError if a position, velocity or spin is not finite,
+  /// a particle moves more than half the smallest radius per step or leaves
+  /// the domain limits. step() checks every 64 steps; call it before output.
+  void check_state() const;
+
   /// Force a rebuild of the neighbour list at the next step.
   void invalidate_neighbours() { neighbours_valid = false; }
 
@@ -234,7 +267,6 @@ private:
   bool forces_valid = false;
   bool half_kick_pending = false;
   std::size_t parallel_threshold = 512;
-  void check_state() const;
   bool needs_rebuild() const;
 
   double dt = 1e-6;

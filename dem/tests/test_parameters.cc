@@ -4,11 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -35,6 +37,15 @@ int run(const std::string& args, const fs::path& log)
 {
   const std::string cmd = std::string("'") + COSSERAT_DEM_EXECUTABLE + "' " + args +
                           " > '" + log.string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+/// As run(), in the working directory @p dir.
+int run_in(const fs::path& dir, const std::string& args, const fs::path& log)
+{
+  const std::string cmd = "cd '" + dir.string() + "' && '" + COSSERAT_DEM_EXECUTABLE + "' " +
+                          args + " > '" + log.string() + "' 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -96,20 +107,183 @@ TEST(DemCommandLine, BadParticleCsvNamesTheLine)
   EXPECT_NE(log.find("line 3"), std::string::npos) << log;
 }
 
-TEST(DemCommandLine, UnstableTimeStepStopsWithAMessage)
+/// A free-motion parameter file for the particles in p.csv, output in d/out.
+std::string free_motion_prm(const fs::path& d, const std::string& extra = "")
 {
+  return "set Test = free motion\nsubsection Sample\n set Particle file = p.csv\nend\n" +
+         extra + "subsection Output\n set Directory = " + (d / "out").string() + "\nend\n";
+}
+
+TEST(DemCommandLine, UnstableRunStopsWithExitThreeBeforeWritingNonFiniteValues)
+{
+  // Three disks in a row between two walls, all contacts pre-compressed by
+  // 1 % of the radius: the chain's highest frequency is sqrt(3.41 k/m), so
+  // the step 0.87 t_crit of one pair (accepted: below t_crit) is unstable.
   const auto d = scratch("unstable");
-  write(d / "p.csv", "0,0,0.001,1,0,0\n0.0025,0,0.001,-1,0,0\n");
+  write(d / "p.csv", "0,0,0.001,0,0,0\n0.00199,0,0.001,0.01,0,0\n0.00398,0,0.001,0,0,0\n");
   write(d / "run.prm",
-        "set Test = free motion\nsubsection Sample\n set Particle file = p.csv\nend\n"
-        "subsection Contact\n set Restitution coefficient = 1\nend\n"
-        "subsection Free motion\n set End time = 1e-2\n set Time step = 1e-4\nend\n"
-        "subsection Output\n set Directory = " +
-            (d / "out").string() + "\nend\n");
+        free_motion_prm(d, "subsection Contact\n set Restitution coefficient = 1\n"
+                           " set Local damping = 0\n set Friction coefficient = 0\nend\n"
+                           "subsection Free motion\n set End time = 1e-3\n"
+                           " set Time step = 5.6e-6\n set Snapshots = 0\n set Box = true\n"
+                           " set Lower corner = -0.00099, -0.01, 0\n"
+                           " set Upper corner = 0.00497, 0.01, 0\nend\n"));
   const int rc = run((d / "run.prm").string(), d / "log");
   const auto log = slurp(d / "log");
   EXPECT_EQ(rc, 3) << log;
   EXPECT_NE(log.find("unstable"), std::string::npos) << log;
+  const auto energy = slurp(d / "out" / "energy.csv");
+  EXPECT_FALSE(energy.empty());
+  for (const char* bad : {"nan", "inf", "NaN", "Inf"})
+    EXPECT_EQ(energy.find(bad), std::string::npos) << energy;
+  // No row after the jump: every written total is within 10 % of the first.
+  std::istringstream rows(energy);
+  std::string line;
+  std::vector<double> totals;
+  while (std::getline(rows, line))
+  {
+    if (line.empty() || !std::isdigit(static_cast<unsigned char>(line[0])))
+      continue;
+    std::stringstream cells(line);
+    std::string cell;
+    for (int k = 0; k < 6; ++k)
+      std::getline(cells, cell, ',');
+    totals.push_back(std::stod(cell));
+  }
+  ASSERT_FALSE(totals.empty());
+  for (double t : totals)
+    EXPECT_LT(t, 1.1 * totals.front()) << energy;
+  EXPECT_FALSE(fs::exists(d / "out" / "particles_final.csv"));
+}
+
+TEST(DemCommandLine, ExplicitTimeStepAboveTheCriticalOneIsRefused)
+{
+  const auto d = scratch("step_too_large");
+  write(d / "p.csv", "0,0,0.001,1,0,0\n0.0025,0,0.001,-1,0,0\n");
+  write(d / "run.prm", free_motion_prm(d, "subsection Free motion\n set Time step = 1e-4\nend\n"));
+  const int rc = run((d / "run.prm").string(), d / "log");
+  const auto log = slurp(d / "log");
+  EXPECT_EQ(rc, 2) << log;
+  EXPECT_NE(log.find("Free motion/Time step"), std::string::npos) << log;
+  // t_crit = pi / omega (eqs. 2.12-2.13), m_eff = rho pi r^2 / 2, k_n = 1e9 N/m and
+  // e = 0.5 (defaults): omega = sqrt(k/m_eff) sqrt(1 + zeta^2).
+  const double l = std::log(0.5), zeta = -l / std::sqrt(M_PI * M_PI + l * l);
+  const double t_crit =
+      M_PI * std::sqrt(2650 * M_PI * 1e-6 / 2 / 1e9) / std::sqrt(1 + zeta * zeta);
+  std::ostringstream expected;
+  expected << "critical time step " << t_crit;
+  EXPECT_NE(log.find(expected.str().substr(0, 25)), std::string::npos) << log << expected.str();
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
+TEST(DemCommandLine, MisspeltEntriesAndSubsectionsAreRefused)
+{
+  const auto d = scratch("typo");
+  const std::string out = "subsection Output\n set Directory = " + (d / "out").string() + "\nend\n";
+  write(d / "entry.prm", "set Tset = biaxial\n" + out);
+  write(d / "sub.prm", "subsection Contakt\n set Density = 2000\nend\n" + out);
+  write(d / "nested.prm", "subsection Contact\n set Densty = 2000\nend\n" + out);
+  EXPECT_EQ(run((d / "entry.prm").string(), d / "log1"), 2);
+  EXPECT_NE(slurp(d / "log1").find("Tset"), std::string::npos) << slurp(d / "log1");
+  EXPECT_EQ(run((d / "sub.prm").string(), d / "log2"), 2);
+  EXPECT_NE(slurp(d / "log2").find("Contakt"), std::string::npos) << slurp(d / "log2");
+  EXPECT_EQ(run((d / "nested.prm").string(), d / "log3"), 2);
+  EXPECT_NE(slurp(d / "log3").find("Densty"), std::string::npos) << slurp(d / "log3");
+  EXPECT_NE(slurp(d / "log3").find("nested.prm"), std::string::npos) << slurp(d / "log3");
+  EXPECT_FALSE(fs::exists(d / "out"));
+  // A misspelt override is refused too.
+  write(d / "good.prm", "set Threads = 1\n" + out);
+  EXPECT_EQ(run((d / "good.prm").string() + " --set 'Contact/Densty=1'", d / "log4"), 2);
+  EXPECT_NE(slurp(d / "log4").find("Densty"), std::string::npos) << slurp(d / "log4");
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
+TEST(DemCommandLine, EmptyFileAndDirectoryAreRefused)
+{
+  const auto d = scratch("empty");
+  write(d / "empty.prm", "");
+  write(d / "comments.prm", "# only a comment\n\n");
+  fs::create_directories(d / "dir.prm");
+  // Run in d: the default output directory would be d/output/dem.
+  EXPECT_EQ(run_in(d, "empty.prm", d / "log1"), 2);
+  EXPECT_NE(slurp(d / "log1").find("'empty.prm' is empty"), std::string::npos) << slurp(d / "log1");
+  EXPECT_EQ(run_in(d, "comments.prm", d / "log2"), 2);
+  EXPECT_NE(slurp(d / "log2").find("is empty"), std::string::npos) << slurp(d / "log2");
+  EXPECT_EQ(run_in(d, "dir.prm", d / "log3"), 2);
+  EXPECT_NE(slurp(d / "log3").find("'dir.prm' is a directory"), std::string::npos)
+      << slurp(d / "log3");
+  EXPECT_FALSE(fs::exists(d / "output"));
+}
+
+TEST(DemCommandLine, ParticleFileErrorsNameTheLineAndCreateNothing)
+{
+  struct Case
+  {
+    const char* name;
+    std::string csv, extra, expected;
+  };
+  const std::vector<Case> cases = {
+      {"nan", "x,y,r,vx,vy,w\n0,0,0.001,0,0,0\n0.003,0,0.001,nan,0,0\n", "", "line 3"},
+      {"inf", "0,0,0.001,0,0,0\n0.003,inf,0.001,0,0,0\n", "", "line 2"},
+      {"coincident", "0,0,0.001,0,0,0\n0.01,0,0.001,0,0,0\n0,0,0.001,0,0,0\n", "",
+       "line 3: the particle coincides with the particle of line 1"},
+      // 30 % overlap: refused; 5 % is a normal packing overlap (below).
+      {"overlap", "0,0,0.001,0,0,0\n0.0017,0,0.001,0,0,0\n", "", "line 2: the particle overlaps"},
+      {"outside",
+       "0,0,0.001,0,0,0\n0.0025,0,0.001,-1,0,0\n",
+       "subsection Free motion\n set Box = true\n set Lower corner = -0.01, -0.01, 0\n"
+       " set Upper corner = 0.002, 0.01, 0\nend\n",
+       "line 2: the particle (radius 0.001 m) lies outside wall 2"}};
+  for (const auto& c : cases)
+  {
+    const auto d = scratch(std::string("particles_") + c.name);
+    write(d / "p.csv", c.csv);
+    write(d / "run.prm", free_motion_prm(d, c.extra));
+    EXPECT_EQ(run((d / "run.prm").string(), d / "log"), 2) << c.name << slurp(d / "log");
+    EXPECT_NE(slurp(d / "log").find(c.expected), std::string::npos) << c.name << slurp(d / "log");
+    EXPECT_FALSE(fs::exists(d / "out")) << c.name;
+  }
+  const auto d = scratch("particles_ok");
+  write(d / "p.csv", "0,0,0.001,0,0,0\n0.00195,0,0.001,0,0,0\n");
+  write(d / "run.prm", free_motion_prm(d, "subsection Free motion\n set End time = 1e-5\nend\n"));
+  EXPECT_EQ(run((d / "run.prm").string(), d / "log"), 0) << slurp(d / "log");
+}
+
+TEST(DemCommandLine, InternalLengthZeroIsRefused)
+{
+  const auto d = scratch("internal_length");
+  write(d / "run.prm", "subsection Calibration\n set Internal length = 0\nend\n"
+                       "subsection Output\n set Directory = " + (d / "out").string() + "\nend\n");
+  EXPECT_EQ(run((d / "run.prm").string(), d / "log"), 2);
+  EXPECT_NE(slurp(d / "log").find("Calibration/Internal length"), std::string::npos)
+      << slurp(d / "log");
+  EXPECT_NE(slurp(d / "log").find("> 0"), std::string::npos) << slurp(d / "log");
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
+TEST(DemCommandLine, VersionParametersAndSetOverrides)
+{
+  const auto d = scratch("version");
+  EXPECT_EQ(run("--version", d / "log1"), 0);
+  EXPECT_NE(slurp(d / "log1").find("cosserat-dem "), std::string::npos) << slurp(d / "log1");
+  EXPECT_NE(slurp(d / "log1").find("(commit "), std::string::npos) << slurp(d / "log1");
+  EXPECT_EQ(run("--parameters", d / "log2"), 0);
+  EXPECT_NE(slurp(d / "log2").find("set Time step safety factor"), std::string::npos);
+  // --set replaces the file's value: the output goes to the overridden directory.
+  write(d / "p.csv", "0,0,0.001,0.1,0,0\n0.0025,0,0.001,-0.1,0,0\n");
+  write(d / "run.prm", free_motion_prm(d, "subsection Free motion\n set End time = 1e-5\nend\n"));
+  EXPECT_EQ(run((d / "run.prm").string() + " --set 'Output/Directory=" + (d / "other").string() +
+                    "' --set 'Free motion/Snapshots=0'",
+                d / "log3"),
+            0)
+      << slurp(d / "log3");
+  EXPECT_TRUE(fs::exists(d / "other" / "energy.csv"));
+  EXPECT_FALSE(fs::exists(d / "out"));
+  const auto used = slurp(d / "other" / "parameters_used.prm");
+  const auto at = used.find("set Snapshots");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_EQ(used.substr(at, used.find('\n', at) - at).find("= 10"), std::string::npos) << used;
+  EXPECT_NE(used.substr(at, used.find('\n', at) - at).find("= 0"), std::string::npos) << used;
 }
 
 TEST(DemCommandLine, FreeMotionOfTwoDisksConservesEnergy)
