@@ -27,8 +27,13 @@ void declare_run_parameters(ParameterHandler& prm)
                     "(2.2.2, forces on boundary balls), simple shear (2.2.3, rotating side "
                     "walls), free motion (particles from a CSV file, no loading)");
   prm.declare_entry("Threads", "2", Integer(1, 256), "Threads of the force loop [-]");
-  prm.declare_entry("Time step safety factor", "0.2", Double(1e-4, 1.0),
-                    "Time step over the critical time step of eqs. 2.12-2.13 [-]");
+  std::ostringstream safety;
+  safety << default_time_step_safety;
+  prm.declare_entry("Time step safety factor", safety.str(),
+                    Double(1e-4, 1.0),
+                    "Time step over the critical time step of eqs. 2.12-2.13 of one pair [-]; "
+                    "the default conserves energy in dense undamped packings (docs/dem.md); "
+                    "Hertz free motion also resolves an impact by 50 steps");
 
   prm.enter_subsection("Contact");
   prm.declare_entry("Normal law", "linear", Selection("linear|hertz"),

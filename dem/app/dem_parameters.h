@@ -87,7 +87,7 @@ struct RunParameters
   ContactParameters contact;
   ExperimentParameters experiment;
   std::string particle_file; ///< free motion: particles from CSV
-  double time_step_safety = 0.2;
+  double time_step_safety = default_time_step_safety;
   FreeMotionParameters free_motion;
   OutputParameters output;
   CalibrationParameters calibration;

@@ -32,7 +32,7 @@ struct GenerationParameters
   double kinetic_energy_threshold = 1e-2;
   unsigned int max_relaxation_steps = 20000;
   /// Time step over the critical time step (2.12) of the final sample [-].
-  double time_step_safety = 0.2;
+  double time_step_safety = default_time_step_safety;
   /// Seed of the random generator (positions and radii).
   std::uint64_t seed = 12345;
 };

@@ -270,7 +270,8 @@ double Simulation<dim>::critical_time_step(double reference_overlap) const
 
 double hertz_contact_duration(double k_hz, double m, double v)
 {
-  return 3.2145 * std::pow(m / k_hz, 0.4) * std::pow(v, -0.2);
+  // Duration of an elastic Hertz impact: t_c = 2.94328 delta_max / v.
+  return 2.94328 * hertz_max_overlap(k_hz, m, v) / v;
 }
 
 double hertz_max_overlap(double k_hz, double m, double v)

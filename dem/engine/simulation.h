@@ -111,11 +111,22 @@ struct TimeStepEstimate
   std::string critical_reason; ///< which contact set the critical step
 };
 
-/// Steps that resolve a Hertz impact at the automatic time step [-].
-inline constexpr double hertz_steps_per_contact = 50;
+/**
+ * Default time step over the critical step of eqs. 2.12-2.13 [-]. The
+ * critical step is that of one isolated pair; a particle with C contacts
+ * vibrates up to sqrt(C) times faster (Gershgorin bound, O'Sullivan & Bray
+ * 2004), and energy is conserved to 1e-3 over 1e4 steps of a dense undamped
+ * packing only well inside the stability limit: see docs/dem.md.
+ */
+inline constexpr double default_time_step_safety = 0.05;
+
+/// Steps per theoretical Hertz contact duration at the automatic time step:
+/// 55, so that the integrated impact (about 2 % shorter at this resolution)
+/// is resolved by at least 50 steps [-].
+inline constexpr double hertz_steps_per_contact = 55;
 
 /// Duration of a Hertz impact, F = k_hz delta^{3/2}, of reduced mass m at
-/// relative normal speed v: 3.2145 (m/k_hz)^{2/5} v^{-1/5} [s].
+/// relative normal speed v: 2.94328 delta_max / v = 3.218 (m/k_hz)^{2/5} v^{-1/5} [s].
 double hertz_contact_duration(double k_hz, double m, double v);
 /// Largest overlap of that impact: (5 m v^2 / (4 k_hz))^{2/5} [m].
 double hertz_max_overlap(double k_hz, double m, double v);

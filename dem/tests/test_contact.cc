@@ -91,6 +91,39 @@ TEST(DemContact, HertzImpactOfSpheresMatchesHertzTheory)
   EXPECT_NEAR(rec.v_after / v, 1.0, 1e-3); // elastic: the spheres separate at 2 v0
 }
 
+// The automatic step for Hertz resolves the impact of test 1 by >= 50 steps,
+// so overlap, force, duration and restitution match Hertz theory to 1 %
+// (the former step, 0.2 t_crit at 1e-3 r, gave 3 steps and e = 1.05).
+TEST(DemContact, AutomaticStepResolvesAHertzImpact)
+{
+  ContactParameters p;
+  p.normal_law = NormalLaw::hertz;
+  p.youngs_modulus = 48e9;
+  p.poisson_ratio = 0.2;
+  p.density = 2800;
+  p.restitution = 1.0;
+  p.friction = 0.0;
+  const double R = 0.01, v0 = 10.0, v = 2 * v0;
+  Simulation<3> probe(p);
+  probe.add_particle({{-R, 0, 0}}, R, {{v0, 0, 0}});
+  probe.add_particle({{R + 1e-3, 0, 0}}, R, {{-v0, 0, 0}});
+  const auto est = probe.automatic_time_step(default_time_step_safety, v);
+  EXPECT_NE(est.reason.find("Hertz contact duration"), std::string::npos) << est.reason;
+  const double e_star = p.youngs_modulus / (2 * (1 - 0.04));
+  const double m_star = 0.5 * 2800 * 4.0 / 3.0 * M_PI * R * R * R;
+  const double k_hz = 4.0 / 3.0 * e_star * std::sqrt(R / 2);
+  const double delta_max = std::pow(5.0 * m_star * v * v / (4.0 * k_hz), 0.4);
+  const double t_c = 2.9432 * delta_max / v;
+  EXPECT_NEAR(est.contact_duration / t_c, 1.0, 1e-3);
+  EXPECT_NEAR(hertz_max_overlap(k_hz, m_star, v) / delta_max, 1.0, 1e-12);
+  const auto rec = head_on<3>(p, R, v0, est.dt);
+  EXPECT_GE(rec.duration / est.dt, 50);
+  EXPECT_NEAR(rec.max_overlap / delta_max, 1.0, 0.01);
+  EXPECT_NEAR(rec.max_force / (k_hz * std::pow(delta_max, 1.5)), 1.0, 0.01);
+  EXPECT_NEAR(rec.duration / t_c, 1.0, 0.025); // one step of 50, from the interpolated ends
+  EXPECT_NEAR(rec.v_after / v, 1.0, 0.01);
+}
+
 TEST(DemContact, LinearImpactOfDisksMatchesHarmonicOscillator)
 {
   ContactParameters p;

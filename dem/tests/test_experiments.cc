@@ -30,6 +30,10 @@ ExperimentParameters small_test(unsigned int n)
   p.generation.expansion_stages = 10;
   p.generation.steps_per_stage = 100;
   p.generation.max_relaxation_steps = 5000;
+  // Quasi-static, locally damped tests: 0.2 (as the shipped biaxial input
+  // files) is stable here and four times faster than the energy-conserving
+  // default, which undamped free motion needs (docs/dem.md, time step).
+  p.generation.time_step_safety = 0.2;
   p.generation_friction = 0.0;
   p.confining_stress = 1e6;
   p.strain_rate = 10.0;

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <iostream>
 
 using namespace cosserat::dem;
 
@@ -230,4 +232,76 @@ TEST(DemReproducibility, OneAndTwoThreadsAgreeWithinRoundOff)
   EXPECT_LT(dmax, 1e-9 * 0.5e-3);
   EXPECT_LT(vmax, 1e-9 * vref);
   EXPECT_GT(a.n_contacts(), 1000u);
+}
+
+namespace
+{
+/// Relative drift of kinetic plus elastic energy over @p steps steps in a dense,
+/// frictionless, undamped packing of @p n disks at @p safety times the critical step.
+double dense_packing_drift(unsigned int n, double safety, unsigned int steps, double kinetic)
+{
+  ContactParameters p;
+  p.normal_stiffness = 1e8;
+  p.local_damping = 0.7;
+  p.friction = 0.0;
+  p.wall_friction = 0.0;
+  Simulation<2> sim(p);
+  sim.set_threads(1);
+  GenerationParameters g;
+  g.n_particles = n;
+  g.mean_radius = 0.5e-3;
+  g.pore_ratio = 0.18;
+  g.expansion_stages = 10;
+  g.steps_per_stage = 100;
+  g.max_relaxation_steps = 1000;
+  g.time_step_safety = 0.05;
+  double solid = 0;
+  {
+    SeededRandom rng(g.seed);
+    const double rmin = 2 * g.mean_radius / (1 + g.radius_ratio);
+    for (unsigned int i = 0; i < n; ++i)
+      solid += ball_volume<2>(rng.uniform(rmin, g.radius_ratio * rmin));
+  }
+  const Vec<2> size = box_size_for<2>(solid, g.pore_ratio, {{1.0, 1.0}});
+  add_box_walls<2>(sim, {{0, 0}}, size);
+  generate_by_radius_expansion<2>(sim, {{0, 0}}, size, g);
+  // Undamped and frictionless from here on, with random velocities that make
+  // the kinetic energy comparable to the elastic one.
+  sim.contact.local_damping = 0.0;
+  sim.contact.restitution = 1.0;
+  sim.compute_forces();
+  const double ee = sim.elastic_energy();
+  SeededRandom rng(3);
+  double ke = 0;
+  for (std::size_t i = 0; i < sim.n_particles(); ++i)
+  {
+    sim.v[i] = Vec<2>{{rng.uniform(-1, 1), rng.uniform(-1, 1)}};
+    ke += 0.5 * sim.m[i] * norm_squared(sim.v[i]);
+  }
+  for (auto& v : sim.v) v *= std::sqrt(kinetic * ee / ke);
+  sim.set_time_step(safety * sim.critical_time_step());
+  const double e0 = sim.kinetic_energy() + sim.elastic_energy();
+  sim.step(steps);
+  const double e1 = sim.kinetic_energy() + sim.elastic_energy();
+  return std::abs(e1 - e0) / e0;
+}
+} // namespace
+
+// The check: a dense, frictionless, undamped packing conserves its
+// energy to 1e-3 over 1e4 steps at the default safety factor; the former
+// default 0.2 gained 40 % here.
+TEST(DemTimeStep, DefaultSafetyFactorConservesEnergyInADensePacking)
+{
+  EXPECT_LT(dense_packing_drift(1000, default_time_step_safety, 10000, 0.01), 1e-3);
+  EXPECT_GT(dense_packing_drift(1000, 0.2, 10000, 0.01), 0.1);
+}
+
+TEST(DemTimeStep, DenseFrictionlessPackingDriftStudy)
+{
+  const char* n = std::getenv("DEM_DRIFT_N");
+  if (!n) GTEST_SKIP() << "study: set DEM_DRIFT_N";
+  for (double kin : {0.0, 0.01, 1.0})
+    for (double f : {0.2, 0.15, 0.1, 0.08, 0.07, 0.06, 0.05, 0.03})
+      std::cout << "N = " << n << ", kinetic/elastic " << kin << ", safety " << f << ": drift "
+                << dense_packing_drift(std::atoi(n), f, 10000, kin) << std::endl;
 }

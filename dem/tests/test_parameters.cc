@@ -176,6 +176,32 @@ TEST(DemCommandLine, ExplicitTimeStepAboveTheCriticalOneIsRefused)
   EXPECT_FALSE(fs::exists(d / "out"));
 }
 
+TEST(DemCommandLine, AutomaticHertzStepIsSetByTheContactDuration)
+{
+  // Chung & Ooi test 1 (parameters/dem_impact.prm) at the automatic step: the
+  // log names the limit, and the elastic impact returns the speed to 1 %
+  // (the former automatic step gave 3 steps per contact and e = 1.05).
+  const auto d = scratch("hertz_step");
+  const std::string prm = std::string(COSSERAT_DEM_PARAMETER_DIR) + "/dem_impact.prm";
+  ASSERT_EQ(run("'" + prm + "' --set 'Free motion/Time step=0' --set 'Free motion/Snapshots=0'" +
+                    " --set 'Output/Directory=" + (d / "out").string() + "'",
+                d / "log"),
+            0)
+      << slurp(d / "log");
+  const auto log = slurp(d / "log");
+  EXPECT_NE(log.find("Hertz contact duration"), std::string::npos) << log;
+  EXPECT_NE(log.find("resolved by 55 steps"), std::string::npos) << log;
+  std::ifstream in(d / "out" / "particles_final.csv");
+  std::string line;
+  std::getline(in, line);
+  std::getline(in, line);
+  std::stringstream cells(line);
+  std::string cell;
+  for (int k = 0; k < 5; ++k)
+    std::getline(cells, cell, ',');
+  EXPECT_NEAR(std::stod(cell), -10.0, 0.02) << line; // vx of the left sphere, reversed
+}
+
 TEST(DemCommandLine, MisspeltEntriesAndSubsectionsAreRefused)
 {
   const auto d = scratch("typo");
@@ -327,7 +353,7 @@ TEST(DemCommandLine, SmallBiaxialRunWritesResultsAndCalibrates)
 {
   const auto d = scratch("biaxial");
   write(d / "run.prm",
-        "set Threads = 1\n"
+        "set Threads = 1\nset Time step safety factor = 0.2\n"
         "subsection Contact\n set Normal stiffness = 2e8\nend\n"
         "subsection Sample\n set Number of particles = 300\n set Expansion stages = 10\n"
         " set Steps per stage = 100\nend\n"

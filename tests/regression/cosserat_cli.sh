@@ -58,6 +58,12 @@ sed 's/set Platens            = smooth/set Platens = sticky/' "$prm" > "$work/ba
 expect_error "selection" "sticky" -- "$exe" "$work/bad2.prm" "${keep[@]}"
 [ "$(cat "$work/keep/response.csv")" = precious ] || fail "output directory was touched"
 [ "$(ls "$work/keep")" = response.csv ] || fail "files written into the output directory"
+: > "$work/empty.prm"
+expect_error "empty file" "is empty" -- "$exe" "$work/empty.prm"
+mkdir -p "$work/dir.prm"
+expect_error "directory" "is a directory" -- "$exe" "$work/dir.prm"
+grep -q "^cosserat [0-9.]* (commit " <<<"$("$exe" --version)" || fail "--version: $("$exe" --version 2>&1)"
+grep -q "subsection" <<<"$("$exe" --parameters)" || fail "--parameters lists no parameters"
 
 if [ "$failures" -eq 0 ]; then echo "cosserat CLI: all checks passed"; exit 0; fi
 echo "cosserat CLI: $failures check(s) failed"; exit 1

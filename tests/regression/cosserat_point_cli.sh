@@ -121,6 +121,12 @@ grep -q "bad.prm" <<<"$("$exe" run "$work/bad.prm" 2>&1)" || fail "file not name
 expect_error "missing file" "no_such.prm" -- "$exe" run "$work/no_such.prm"
 expect_error "bad override" "Internal lenght" -- "$exe" run "$work/run.prm" --set "Material/Internal lenght=1"
 [ "$(cat "$work/keep/response.csv")" = precious ] || fail "output overwritten"
+: > "$work/empty.prm"
+expect_error "empty file" "is empty" -- "$exe" run "$work/empty.prm"
+mkdir -p "$work/dir.prm"
+expect_error "directory" "is a directory" -- "$exe" run "$work/dir.prm"
+grep -q "^cosserat-point [0-9.]* (commit " <<<"$("$exe" --version)" || fail "--version: $("$exe" --version 2>&1)"
+grep -q "subsection" <<<"$("$exe" --parameters)" || fail "--parameters lists no parameters"
 
 if [ "$failures" -eq 0 ]; then echo "cosserat-point CLI: all checks passed"; exit 0; fi
 echo "cosserat-point CLI: $failures check(s) failed"; exit 1
