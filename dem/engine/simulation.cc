@@ -19,6 +19,65 @@ double damping_ratio(double e)
   return -l / std::sqrt(M_PI * M_PI + l * l);
 }
 
+double hertz_restitution(double alpha)
+{
+  // x'' = -x^{3/2} - alpha x^{1/4} x', x(0) = 0, x'(0) = 1 (overlap in units of
+  // the impact's scale, time in the matching unit), RK4 until x returns to 0.
+  auto acc = [alpha](double x, double v)
+  {
+    const double xp = x > 0 ? x : 0.0;
+    return -xp * std::sqrt(xp) - alpha * std::sqrt(std::sqrt(xp)) * v;
+  };
+  const double h = 2e-4;
+  double x = 0, v = 1;
+  for (int k = 0; k < 10000000; ++k)
+  {
+    const double k1x = v, k1v = acc(x, v);
+    const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+    const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+    const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
+    const double xn = x + h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    const double vn = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    if (k > 0 && xn <= 0)
+    {
+      // Separation between the two states: interpolate the speed in x.
+      const double s = x / (x - xn);
+      return -(v + s * (vn - v));
+    }
+    x = xn;
+    v = vn;
+  }
+  return 0.0;
+}
+
+double hertz_damping_ratio(double e)
+{
+  if (e >= 1.0) return 0.0;
+  // Cache: the same restitution is asked for at every force evaluation.
+  static thread_local double last_e = -1, last_zeta = 0;
+  if (e == last_e) return last_zeta;
+  // alpha of the Tsuji form b = alpha sqrt(m k_hz) delta^{1/4}; e(alpha) falls
+  // monotonically from 1: bracket, then bisect.
+  double lo = 0, hi = 1;
+  while (hertz_restitution(hi) > e && hi < 1e6) hi *= 2;
+  for (int it = 0; it < 60 && hi - lo > 1e-12 * hi; ++it)
+  {
+    const double mid = 0.5 * (lo + hi);
+    (hertz_restitution(mid) > e ? lo : hi) = mid;
+  }
+  const double alpha = 0.5 * (lo + hi);
+  // The kernel's dashpot is 2 zeta sqrt(m k) with the tangent stiffness
+  // k = 3/2 k_hz delta^{1/2}: alpha = 2 zeta sqrt(3/2).
+  last_e = e;
+  last_zeta = alpha / (2 * std::sqrt(1.5));
+  return last_zeta;
+}
+
+double contact_damping_ratio(NormalLaw law, double e)
+{
+  return law == NormalLaw::hertz ? hertz_damping_ratio(e) : damping_ratio(e);
+}
+
 namespace
 {
 /// Remove the normal part of a spring and keep its length: the spring
@@ -223,7 +282,7 @@ unsigned int Simulation<dim>::threads() const
 template <int dim>
 double Simulation<dim>::critical_time_step(double reference_overlap) const
 {
-  const double zeta = damping_ratio(contact.restitution);
+  const double zeta = contact_damping_ratio(contact.normal_law, contact.restitution);
   auto t_of = [&](double k, double mass) {
     const double b = 2.0 * zeta * std::sqrt(mass * k);
     const double om = std::sqrt(k / mass + (b / (2 * mass)) * (b / (2 * mass))); // eq. 2.13
@@ -546,7 +605,7 @@ void Simulation<dim>::evaluate_forces(const double h)
     wall_contact_force.assign(n * nw, V{});
     wall_normal_force.assign(n * nw, 0.0);
   }
-  const double zeta = damping_ratio(contact.restitution);
+  const double zeta = contact_damping_ratio(contact.normal_law, contact.restitution);
   const unsigned int nt = n >= parallel_threshold ? threads() : 1;
   if (thread_f.size() != nt)
   {

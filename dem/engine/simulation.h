@@ -304,4 +304,22 @@ private:
 /// Damping ratio zeta of a linear spring-dashpot with restitution e.
 double damping_ratio(double restitution);
 
+/**
+ * Restitution of a Hertz contact with the dashpot b = alpha sqrt(m k_hz)
+ * delta^{1/4} (Tsuji et al. 1992): e depends on alpha only (not on speed,
+ * mass or stiffness); computed by integrating the dimensionless impact.
+ */
+double hertz_restitution(double alpha);
+
+/**
+ * Damping ratio zeta of the Hertz dashpot 2 zeta sqrt(m k) (k the tangent
+ * stiffness 3/2 k_hz delta^{1/2}, the Tsuji form with alpha = 2 zeta
+ * sqrt(3/2)) whose restitution is exactly @p restitution (inverse of
+ * hertz_restitution by bisection, cached).
+ */
+double hertz_damping_ratio(double restitution);
+
+/// The damping ratio of the contact law @p law for restitution @p e.
+double contact_damping_ratio(NormalLaw law, double e);
+
 } // namespace cosserat::dem

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
+#include <utility>
 
 using namespace cosserat::dem;
 
@@ -158,6 +160,48 @@ TEST(DemContact, LinearDashpotGivesItsRestitutionCoefficient)
     // Damped half period pi / (omega0 sqrt(1 - zeta^2)).
     EXPECT_NEAR(rec.duration * omega0 * std::sqrt(1 - zeta * zeta) / M_PI, 1.0, 0.01);
   }
+}
+
+// Hertz with the Tsuji dashpot whose alpha is solved for e: the requested
+// restitution within 1 % at the automatic step, for two sphere sizes and
+// speeds (e does not depend on them) and against a wall. The former
+// linear-dashpot ratio gave 12.6 % low at e = 0.3.
+TEST(DemContact, HertzDashpotGivesItsRestitutionCoefficient)
+{
+  for (double e : {0.3, 0.6, 0.9})
+    for (const auto& [R, v0] : {std::pair{0.01, 10.0}, std::pair{0.002, 0.5}})
+    {
+      ContactParameters p;
+      p.normal_law = NormalLaw::hertz;
+      p.youngs_modulus = 48e9;
+      p.poisson_ratio = 0.2;
+      p.density = 2800;
+      p.restitution = e;
+      p.friction = 0.0;
+      Simulation<3> probe(p);
+      probe.add_particle({{-R, 0, 0}}, R);
+      const double dt = probe.automatic_time_step(default_time_step_safety, 2 * v0).dt;
+      const auto rec = head_on<3>(p, R, v0, dt);
+      EXPECT_NEAR(rec.v_after / (2 * v0), e, 0.01 * e) << "e = " << e << ", R = " << R;
+      std::cout << "Hertz e = " << e << ", R = " << R << ", v0 = " << v0
+                << ": pair rebounds at " << rec.v_after / (2 * v0);
+      // The same sphere against a wall (m* = m, R* = R).
+      Simulation<3> sim(p);
+      sim.set_threads(1);
+      Wall<3> wall;
+      wall.normal = {{1, 0, 0}};
+      sim.add_wall(wall);
+      sim.add_particle({{R + 1e-9, 0, 0}}, R, {{-v0, 0, 0}});
+      sim.set_time_step(sim.automatic_time_step(default_time_step_safety, v0).dt);
+      for (int k = 0; k < 100000 && !(sim.v[0][0] > 0 && sim.x[0][0] > R); ++k)
+        sim.step();
+      EXPECT_NEAR(sim.v[0][0] / v0, e, 0.01 * e) << "wall, e = " << e << ", R = " << R;
+      std::cout << ", sphere on a wall at " << sim.v[0][0] / v0 << std::endl;
+    }
+  // The dimensionless relation itself: no damping, e = 1; e falls with alpha.
+  EXPECT_NEAR(hertz_restitution(0.0), 1.0, 1e-6);
+  EXPECT_GT(hertz_restitution(0.5), hertz_restitution(1.0));
+  EXPECT_NEAR(hertz_restitution(2 * std::sqrt(1.5) * hertz_damping_ratio(0.45)), 0.45, 1e-9);
 }
 
 TEST(DemContact, CriticalTimeStepFollowsEq212)
