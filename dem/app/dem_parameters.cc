@@ -48,6 +48,21 @@ void declare_run_parameters(ParameterHandler& prm)
                     "Tangential over normal stiffness [-]");
   prm.declare_entry("Friction coefficient", "0.577", Double(0), "Particle-particle Coulomb friction [-]");
   prm.declare_entry("Wall friction coefficient", "0.0", Double(0), "Particle-wall Coulomb friction [-]");
+  prm.declare_entry("Wall material", "particle", Selection("particle|rigid|own"),
+                    "particle: a wall is a flat particle of the particles' material (Hertz "
+                    "E* = E/(2(1-nu^2)), linear k = k_n); rigid: only the particle is compliant "
+                    "(E* = E/(1-nu^2), k = 2 k_n, the particle's own spring); own: the wall's E, nu "
+                    "(Hertz, 1/E* = (1-nu^2)/E + (1-nu_w^2)/E_w) or stiffness k_w in series with "
+                    "2 k_n (linear)");
+  prm.declare_entry("Wall Young's modulus", "200e9", Double(0),
+                    "Wall material = own, Hertz: the walls' Young's modulus [Pa]");
+  prm.declare_entry("Wall Poisson's ratio", "0.3", Double(-0.99, 0.5),
+                    "Wall material = own, Hertz: the walls' Poisson ratio [-]");
+  prm.declare_entry("Wall normal stiffness", "1e9", Double(0),
+                    "Wall material = own, linear: the walls' spring k_w, in series with the "
+                    "particle's 2 k_n [N/m]");
+  prm.declare_entry("Wall restitution coefficient", "-1", Double(-1, 1.0),
+                    "Restitution of particle-wall contacts [-]; -1 = the particles' value");
   prm.declare_entry("Rolling stiffness ratio", "0.0", Double(0),
                     "Rolling over tangential stiffness (eqs. 2.9-2.10) [-]");
   prm.declare_entry("Rolling friction coefficient", "0.0", Double(0),
@@ -113,7 +128,14 @@ void declare_run_parameters(ParameterHandler& prm)
   prm.declare_entry("Box", "false", Bool(), "Put walls on the faces of [Lower corner, Upper corner]");
   prm.declare_entry("Lower corner", "0, 0, 0", List(Double(), 2, 3), "Box lower corner [m]");
   prm.declare_entry("Upper corner", "1, 1, 1", List(Double(), 2, 3), "Box upper corner [m]");
-  prm.declare_entry("Time step", "0", Double(0), "Time step [s]; 0 = safety factor times critical");
+  prm.declare_entry("Walls", "", Anything(),
+                    "Planar walls, separated by ';': 'point : normal' or 'point : normal : "
+                    "velocity', each a comma-separated vector of Dimension components [m, -, m/s]; "
+                    "the normal points towards the particles, e.g. '0, 0 : 0, 1; 0.01, 0 : -1, 0 : "
+                    "-0.1, 0'");
+  prm.declare_entry("Time step", "0", Double(0),
+                    "Time step [s]; 0 = automatic (safety factor times critical; Hertz: also the "
+                    "contact duration over 55 steps); refused above the critical step");
   prm.declare_entry("Snapshots", "10", Integer(0), "VTU snapshots over the run [-]");
   prm.leave_subsection();
 
@@ -150,6 +172,74 @@ void declare_run_parameters(ParameterHandler& prm)
 
 namespace
 {
+bool linear_law(const ContactParameters& c) { return c.normal_law == NormalLaw::linear; }
+
+std::string trim(const std::string& s)
+{
+  const auto b = s.find_first_not_of(" \t");
+  const auto e = s.find_last_not_of(" \t");
+  return b == std::string::npos ? "" : s.substr(b, e - b + 1);
+}
+
+std::vector<std::string> split(const std::string& s, char sep)
+{
+  std::vector<std::string> out;
+  std::string item;
+  std::istringstream in(s);
+  while (std::getline(in, item, sep)) out.push_back(trim(item));
+  if (!s.empty() && s.back() == sep) out.push_back("");
+  return out;
+}
+
+/// The 'Free motion/Walls' entry: "point : normal [: velocity]; ...".
+std::vector<PlanarWallInput> parse_walls(const std::string& text, int dim, const std::string& file)
+{
+  std::vector<PlanarWallInput> walls;
+  if (trim(text).empty()) return walls;
+  const auto items = split(text, ';');
+  for (std::size_t w = 0; w < items.size(); ++w)
+  {
+    auto bad = [&](const std::string& why) {
+      return InputError(file + ": entry 'Free motion/Walls', wall " + std::to_string(w + 1) +
+                        " ('" + items[w] + "'): " + why +
+                        "; allowed: 'point : normal' or 'point : normal : velocity', each " +
+                        std::to_string(dim) + " comma-separated finite numbers, walls "
+                        "separated by ';', the normal non-zero and pointing to the particles");
+    };
+    const auto parts = split(items[w], ':');
+    if (parts.size() != 2 && parts.size() != 3) throw bad("expected 2 or 3 vectors separated by ':'");
+    std::array<std::array<double, 3>, 3> v{};
+    for (std::size_t k = 0; k < parts.size(); ++k)
+    {
+      const auto comps = split(parts[k], ',');
+      if (static_cast<int>(comps.size()) != dim)
+        throw bad("vector " + std::to_string(k + 1) + " has " + std::to_string(comps.size()) +
+                  " components");
+      for (int d = 0; d < dim; ++d)
+      {
+        std::size_t used = 0;
+        double x = 0;
+        try
+        {
+          x = std::stod(comps[d], &used);
+        }
+        catch (const std::exception&)
+        {
+          used = 0;
+        }
+        if (used == 0 || used != comps[d].size() || !std::isfinite(x))
+          throw bad("'" + comps[d] + "' is not a finite number");
+        v[k][d] = x;
+      }
+    }
+    double n2 = 0;
+    for (int d = 0; d < dim; ++d) n2 += v[1][d] * v[1][d];
+    if (!(n2 > 0)) throw bad("the normal is zero");
+    walls.push_back({v[0], v[1], v[2]});
+  }
+  return walls;
+}
+
 std::array<double, 3> vec3(const std::string& s)
 {
   std::array<double, 3> v{};
@@ -185,6 +275,27 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   c.tangential_stiffness_ratio = prm.get_double("Tangential stiffness ratio");
   c.friction = prm.get_double("Friction coefficient");
   c.wall_friction = prm.get_double("Wall friction coefficient");
+  {
+    const std::string wm = prm.get("Wall material");
+    c.wall_material = wm == "rigid" ? WallMaterial::rigid
+                      : wm == "own" ? WallMaterial::own
+                                    : WallMaterial::particle;
+  }
+  c.wall_youngs_modulus = prm.get_double("Wall Young's modulus");
+  c.wall_poisson_ratio = prm.get_double("Wall Poisson's ratio");
+  c.wall_normal_stiffness = prm.get_double("Wall normal stiffness");
+  c.wall_restitution = prm.get_double("Wall restitution coefficient");
+  if (c.wall_restitution > -1 && c.wall_restitution <= 0)
+    throw bad("Contact/Wall restitution coefficient",
+              "= " + prm.get("Wall restitution coefficient") +
+                  " is not allowed: it must be in (0, 1], or -1 for the particles' value");
+  if (c.wall_material == WallMaterial::own)
+  {
+    if (!linear_law(c) && !(c.wall_youngs_modulus > 0))
+      throw bad("Contact/Wall Young's modulus", "must be > 0 for Wall material = own");
+    if (linear_law(c) && !(c.wall_normal_stiffness > 0))
+      throw bad("Contact/Wall normal stiffness", "must be > 0 for Wall material = own");
+  }
   c.rolling_stiffness_ratio = prm.get_double("Rolling stiffness ratio");
   c.rolling_friction = prm.get_double("Rolling friction coefficient");
   c.torsion_stiffness_ratio = prm.get_double("Torsion stiffness ratio");
@@ -258,6 +369,7 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   fm.upper = vec3(prm.get("Upper corner"));
   fm.time_step = prm.get_double("Time step");
   fm.snapshots = static_cast<unsigned int>(prm.get_integer("Snapshots"));
+  fm.walls = parse_walls(prm.get("Walls"), r.dimension, file);
   if (fm.box)
     for (int d = 0; d < r.dimension; ++d)
       if (!(fm.upper[d] > fm.lower[d]))

@@ -39,9 +39,18 @@ enum class TestKind
   free_motion
 };
 
+/// A planar wall of a free-motion run.
+struct PlanarWallInput
+{
+  std::array<double, 3> point{};    ///< a point of the plane [m]
+  std::array<double, 3> normal{};   ///< normal towards the particles (normalised by the engine)
+  std::array<double, 3> velocity{}; ///< constant velocity [m/s]
+};
+
 /// Controls of the free-motion run (particles from a CSV file).
 struct FreeMotionParameters
 {
+  std::vector<PlanarWallInput> walls; ///< planar walls (besides the box)
   double end_time = 1e-3;           ///< [s]
   std::array<double, 3> gravity{};  ///< [m/s^2]
   bool box = false;                 ///< walls around [lower, upper]

@@ -229,6 +229,18 @@ void add_free_motion_walls(const RunParameters& rp, Simulation<dim>& sim)
     }
     add_box_walls<dim>(sim, lo, hi);
   }
+  for (const auto& pw : rp.free_motion.walls)
+  {
+    Wall<dim> wl;
+    for (int d = 0; d < dim; ++d)
+    {
+      wl.point[d] = pw.point[d];
+      wl.normal[d] = pw.normal[d];
+      wl.velocity[d] = pw.velocity[d];
+    }
+    wl.pivot = wl.point;
+    sim.add_wall(wl);
+  }
 }
 
 /**

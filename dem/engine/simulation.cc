@@ -1,6 +1,7 @@
 #include "dem/engine/simulation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -53,9 +54,16 @@ double hertz_restitution(double alpha)
 double hertz_damping_ratio(double e)
 {
   if (e >= 1.0) return 0.0;
-  // Cache: the same restitution is asked for at every force evaluation.
-  static thread_local double last_e = -1, last_zeta = 0;
-  if (e == last_e) return last_zeta;
+  // Cache: the same few restitutions (particles, walls) are asked for at
+  // every force evaluation.
+  struct Entry
+  {
+    double e = -1, zeta = 0;
+  };
+  static thread_local std::array<Entry, 4> cache;
+  static thread_local unsigned int next = 0;
+  for (const auto& c : cache)
+    if (c.e == e) return c.zeta;
   // alpha of the Tsuji form b = alpha sqrt(m k_hz) delta^{1/4}; e(alpha) falls
   // monotonically from 1: bracket, then bisect.
   double lo = 0, hi = 1;
@@ -68,14 +76,47 @@ double hertz_damping_ratio(double e)
   const double alpha = 0.5 * (lo + hi);
   // The kernel's dashpot is 2 zeta sqrt(m k) with the tangent stiffness
   // k = 3/2 k_hz delta^{1/2}: alpha = 2 zeta sqrt(3/2).
-  last_e = e;
-  last_zeta = alpha / (2 * std::sqrt(1.5));
-  return last_zeta;
+  const double zeta = alpha / (2 * std::sqrt(1.5));
+  cache[next] = {e, zeta};
+  next = (next + 1) % cache.size();
+  return zeta;
 }
 
 double contact_damping_ratio(NormalLaw law, double e)
 {
   return law == NormalLaw::hertz ? hertz_damping_ratio(e) : damping_ratio(e);
+}
+
+NormalCoefficients particle_contact_coefficients(const ContactParameters& p)
+{
+  NormalCoefficients c;
+  c.law = p.normal_law;
+  c.k_lin = p.normal_stiffness;
+  c.e_star = p.youngs_modulus / (2.0 * (1.0 - p.poisson_ratio * p.poisson_ratio));
+  c.zeta = contact_damping_ratio(p.normal_law, p.restitution);
+  return c;
+}
+
+NormalCoefficients wall_contact_coefficients(const ContactParameters& p)
+{
+  NormalCoefficients c = particle_contact_coefficients(p);
+  const double particle_compliance = (1.0 - p.poisson_ratio * p.poisson_ratio) / p.youngs_modulus;
+  switch (p.wall_material)
+  {
+  case WallMaterial::particle:
+    break;
+  case WallMaterial::rigid:
+    c.k_lin = 2.0 * p.normal_stiffness;
+    c.e_star = 1.0 / particle_compliance;
+    break;
+  case WallMaterial::own:
+    c.k_lin = 1.0 / (1.0 / (2.0 * p.normal_stiffness) + 1.0 / p.wall_normal_stiffness);
+    c.e_star = 1.0 / (particle_compliance +
+                      (1.0 - p.wall_poisson_ratio * p.wall_poisson_ratio) / p.wall_youngs_modulus);
+    break;
+  }
+  if (p.wall_restitution >= 0) c.zeta = contact_damping_ratio(p.normal_law, p.wall_restitution);
+  return c;
 }
 
 namespace
@@ -104,18 +145,17 @@ struct KernelResult
 };
 
 /// Normal tangent stiffness and elastic normal force at overlap delta.
-inline void normal_spring(const ContactParameters& p, double r_eff, double delta, double& k,
+inline void normal_spring(const NormalCoefficients& c, double r_eff, double delta, double& k,
                           double& f_el)
 {
-  if (p.normal_law == NormalLaw::linear)
+  if (c.law == NormalLaw::linear)
   {
-    k = p.normal_stiffness;
+    k = c.k_lin;
     f_el = k * delta;
   }
   else
   {
-    const double e_star = p.youngs_modulus / (2.0 * (1.0 - p.poisson_ratio * p.poisson_ratio));
-    const double k_hz = 4.0 / 3.0 * e_star * std::sqrt(r_eff);
+    const double k_hz = 4.0 / 3.0 * c.e_star * std::sqrt(r_eff);
     const double sd = std::sqrt(delta);
     f_el = k_hz * delta * sd;
     k = 1.5 * k_hz * sd;
@@ -127,16 +167,17 @@ inline void normal_spring(const ContactParameters& p, double r_eff, double delta
  * v_ij (eq. 2.8), spins, corrected radii a_i, a_j and the reduced radius.
  */
 template <int dim>
-inline KernelResult<dim> contact_kernel(const ContactParameters& p, double zeta,
+inline KernelResult<dim> contact_kernel(const ContactParameters& p, const NormalCoefficients& nc,
                                         const Vec<dim>& n, double delta, const Vec<dim>& vij,
                                         const Spin<dim>& wi, const Spin<dim>& wj, double a_i,
                                         double a_j, double a_red, double m_eff, double r_eff,
                                         double mu, ContactHistory<dim>& h, double dt)
 {
   KernelResult<dim> out;
+  const double zeta = nc.zeta;
   const double vn = dot(n, vij);
   double k, f_el;
-  normal_spring(p, r_eff, delta, k, f_el);
+  normal_spring(nc, r_eff, delta, k, f_el);
   const double b = zeta > 0 ? 2.0 * zeta * std::sqrt(m_eff * k) : 0.0;
   const double fn = f_el - b * vn; // delta_dot = -vn
   const double fn_cap = fn > 0 ? fn : 0.0;
@@ -282,8 +323,9 @@ unsigned int Simulation<dim>::threads() const
 template <int dim>
 double Simulation<dim>::critical_time_step(double reference_overlap) const
 {
-  const double zeta = contact_damping_ratio(contact.normal_law, contact.restitution);
-  auto t_of = [&](double k, double mass) {
+  const NormalCoefficients pc = particle_contact_coefficients(contact),
+                           wc = wall_contact_coefficients(contact);
+  auto t_of = [&](double k, double mass, double zeta) {
     const double b = 2.0 * zeta * std::sqrt(mass * k);
     const double om = std::sqrt(k / mass + (b / (2 * mass)) * (b / (2 * mass))); // eq. 2.13
     return M_PI / om;                                                          // eq. 2.12
@@ -292,21 +334,25 @@ double Simulation<dim>::critical_time_step(double reference_overlap) const
   if (m.empty()) return t;
   const double m_min = *std::min_element(m.begin(), m.end());
   const double r_min = *std::min_element(r.begin(), r.end());
-  if (contact.normal_law == NormalLaw::linear)
+  const bool with_walls = !walls.empty();
+  const double delta_ref = std::max(reference_overlap, 1e-12);
+  double k, fe;
+  // The lightest pair, and the lightest particle on a wall; for the linear
+  // law (constant stiffness) these bound every contact.
+  normal_spring(pc, 0.5 * r_min, delta_ref, k, fe);
+  t = t_of(k, 0.5 * m_min, pc.zeta);
+  if (with_walls)
   {
-    // Constant stiffness: the lightest pair bounds every contact.
-    t = t_of(contact.normal_stiffness, 0.5 * m_min);
+    normal_spring(wc, r_min, delta_ref, k, fe);
+    t = std::min(t, t_of(k, m_min, wc.zeta));
   }
-  else
-  {
-    double k, fe;
-    normal_spring(contact, 0.5 * r_min, std::max(reference_overlap, 1e-12), k, fe);
-    t = t_of(k, 0.5 * m_min);
+  if (contact.normal_law == NormalLaw::hertz)
     for (const auto& c : contacts())
     {
       const double ri = r[c.i];
       double delta, r_eff, mass;
-      if (c.j >= 0)
+      const bool wall = c.j < 0;
+      if (!wall)
       {
         delta = ri + r[c.j] - norm(x[c.i] - x[c.j]);
         r_eff = ri * r[c.j] / (ri + r[c.j]);
@@ -320,10 +366,9 @@ double Simulation<dim>::critical_time_step(double reference_overlap) const
         mass = m[c.i];
       }
       if (delta <= 0) continue;
-      normal_spring(contact, r_eff, delta, k, fe);
-      t = std::min(t, t_of(k, mass));
+      normal_spring(wall ? wc : pc, r_eff, delta, k, fe);
+      t = std::min(t, t_of(k, mass, (wall ? wc : pc).zeta));
     }
-  }
   return t;
 }
 
@@ -363,17 +408,42 @@ TimeStepEstimate Simulation<dim>::automatic_time_step(double safety, double v_im
     out.reason = s.str();
     return out;
   }
-  // Hertz: the stiffness grows with the overlap. The lightest pair at the
-  // overlap of an impact at v_impact, or at the current contacts.
-  const double m_pair = 0.5 * m_min, r_pair = 0.5 * r_min;
-  double k, fe;
-  normal_spring(contact, r_pair, 1.0, k, fe); // fe = k_hz at unit overlap
-  const double k_hz = fe;
+  // Hertz: the stiffness grows with the overlap. The lightest pair (and the
+  // lightest particle on a wall) at the overlap of an impact at v_impact, or
+  // at the current contacts.
+  struct Impact
+  {
+    const char* what;
+    double k_hz, mass;
+  };
+  std::vector<Impact> impacts;
+  {
+    const NormalCoefficients pc = particle_contact_coefficients(contact);
+    impacts.push_back({"the lightest pair", 4.0 / 3.0 * pc.e_star * std::sqrt(0.5 * r_min),
+                       0.5 * m_min});
+    if (!walls.empty())
+    {
+      const NormalCoefficients wc = wall_contact_coefficients(contact);
+      impacts.push_back({"the lightest particle on a wall",
+                         4.0 / 3.0 * wc.e_star * std::sqrt(r_min), m_min});
+    }
+  }
   const double reference = 1e-3 * r_min;
   double delta = reference;
-  if (v_impact > 0) delta = std::max(delta, hertz_max_overlap(k_hz, m_pair, v_impact));
+  const Impact* governing = &impacts[0];
+  for (const auto& im : impacts)
+  {
+    if (v_impact > 0)
+    {
+      const double d = hertz_max_overlap(im.k_hz, im.mass, v_impact);
+      if (d > delta) delta = d;
+      if (hertz_contact_duration(im.k_hz, im.mass, v_impact) <
+          hertz_contact_duration(governing->k_hz, governing->mass, v_impact))
+        governing = &im;
+    }
+  }
   out.critical = critical_time_step(delta);
-  why << "Hertz, lightest pair at overlap " << delta << " m";
+  why << "Hertz, lightest pair or particle on a wall at overlap " << delta << " m";
   if (v_impact > 0) why << " (largest overlap of an impact at " << v_impact << " m/s)";
   why << ", or the current contacts";
   out.critical_reason = why.str();
@@ -383,14 +453,14 @@ TimeStepEstimate Simulation<dim>::automatic_time_step(double safety, double v_im
     << " s (eqs. 2.12-2.13, " << out.critical_reason << ")";
   if (v_impact > 0)
   {
-    out.contact_duration = hertz_contact_duration(k_hz, m_pair, v_impact);
+    out.contact_duration = hertz_contact_duration(governing->k_hz, governing->mass, v_impact);
     const double resolved = out.contact_duration / hertz_steps_per_contact;
     if (resolved < out.dt)
     {
       out.dt = resolved;
       s.str("");
-      s << "Hertz contact duration " << out.contact_duration << " s of the lightest pair at "
-        << v_impact << " m/s resolved by " << hertz_steps_per_contact
+      s << "Hertz contact duration " << out.contact_duration << " s of " << governing->what
+        << " at " << v_impact << " m/s resolved by " << hertz_steps_per_contact
         << " steps (the safety factor would give " << safety * out.critical << " s)";
     }
     else
@@ -605,7 +675,8 @@ void Simulation<dim>::evaluate_forces(const double h)
     wall_contact_force.assign(n * nw, V{});
     wall_normal_force.assign(n * nw, 0.0);
   }
-  const double zeta = contact_damping_ratio(contact.normal_law, contact.restitution);
+  const NormalCoefficients pc = particle_contact_coefficients(contact),
+                           wc = wall_contact_coefficients(contact);
   const unsigned int nt = n >= parallel_threshold ? threads() : 1;
   if (thread_f.size() != nt)
   {
@@ -650,7 +721,7 @@ void Simulation<dim>::evaluate_forces(const double h)
       const double a_red = ai * aj / (ai + aj);
       const double m_eff = m[i] * m[j] / (m[i] + m[j]);
       const double r_eff = r[i] * r[j] / rs;
-      const auto res = contact_kernel<dim>(p, zeta, nrm, delta, vij, w[i], w[j], ai, aj, a_red,
+      const auto res = contact_kernel<dim>(p, pc, nrm, delta, vij, w[i], w[j], ai, aj, a_red,
                                            m_eff, r_eff, p.friction, pr.history, h);
       pr.force = res.force;
       pr.normal_force = res.normal_force == 0.0 ? 1e-300 : res.normal_force;
@@ -683,7 +754,7 @@ void Simulation<dim>::evaluate_forces(const double h)
           const V cp = x[i] - ai * nrm;
           const V vij = v[i] - wall_velocity(static_cast<unsigned int>(k), cp) + ai * cross(nrm, w[i]);
           const auto res =
-            contact_kernel<dim>(p, zeta, nrm, delta, vij, w[i], wl.angular_velocity, ai, 0.0, ai,
+            contact_kernel<dim>(p, wc, nrm, delta, vij, w[i], wl.angular_velocity, ai, 0.0, ai,
                                 m[i], r[i], p.wall_friction, wall_history[hk], h);
           wall_contact_force[hk] = res.force;
           wall_normal_force[hk] = res.normal_force == 0.0 ? 1e-300 : res.normal_force;
@@ -851,9 +922,12 @@ template <int dim>
 double Simulation<dim>::elastic_energy() const
 {
   double e = 0;
-  auto add = [&](double delta, double r_eff, const ContactHistory<dim>& h) {
+  const NormalCoefficients pc = particle_contact_coefficients(contact),
+                           wc = wall_contact_coefficients(contact);
+  auto add = [&](const NormalCoefficients& nc, double delta, double r_eff,
+                 const ContactHistory<dim>& h) {
     double k, fe;
-    normal_spring(contact, r_eff, delta, k, fe);
+    normal_spring(nc, r_eff, delta, k, fe);
     e += contact.normal_law == NormalLaw::linear ? 0.5 * k * delta * delta : 0.4 * fe * delta;
     const double kt = contact.tangential_stiffness_ratio * k;
     // The tangential spring of a Hertz contact stiffens with overlap; 1/2 k |s|^2 is the usual estimate.
@@ -867,7 +941,7 @@ double Simulation<dim>::elastic_energy() const
   {
     const double rs = r[p.i] + r[p.j];
     const double delta = rs - norm(x[p.i] - x[p.j]);
-    if (delta > 0) add(delta, r[p.i] * r[p.j] / rs, p.history);
+    if (delta > 0) add(pc, delta, r[p.i] * r[p.j] / rs, p.history);
   }
   const std::size_t nw = walls.size();
   for (std::size_t i = 0; i < x.size() && wall_history.size() == x.size() * nw; ++i)
@@ -875,7 +949,7 @@ double Simulation<dim>::elastic_energy() const
     {
       if (!walls[k].active) continue;
       const double delta = r[i] - dot(x[i] - walls[k].point, walls[k].normal);
-      if (delta > 0) add(delta, r[i], wall_history[i * nw + k]);
+      if (delta > 0) add(wc, delta, r[i], wall_history[i * nw + k]);
     }
   return e;
 }

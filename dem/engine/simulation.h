@@ -26,6 +26,14 @@ enum class NormalLaw
   hertz   ///< F_n = k_hz delta^{3/2} + damping (eq. 2.6)
 };
 
+/// What the walls are made of.
+enum class WallMaterial
+{
+  particle, ///< the particles' material: a wall acts as a flat particle (E* = E/(2(1-nu^2)), k = k_n)
+  rigid,    ///< rigid: the particle alone is compliant (E* = E/(1-nu^2), k = 2 k_n)
+  own       ///< own E and nu (Hertz) or own normal stiffness in series with the particle's (linear)
+};
+
 /// Contact parameters shared by all contacts of a run.
 struct ContactParameters
 {
@@ -46,6 +54,17 @@ struct ContactParameters
   double friction = 0.577;
   /// Coulomb friction coefficient between particles and walls [-].
   double wall_friction = 0.0;
+  /// Material of the walls.
+  WallMaterial wall_material = WallMaterial::particle;
+  /// Own walls, Hertz: Young's modulus [Pa] and Poisson's ratio [-] of the walls.
+  double wall_youngs_modulus = 200e9;
+  double wall_poisson_ratio = 0.3;
+  /// Own walls, linear: the wall's normal stiffness [N/m], in series with the
+  /// particle's own stiffness 2 k_n (a particle-particle contact is two
+  /// particle springs 2 k_n in series).
+  double wall_normal_stiffness = 1e9;
+  /// Restitution of particle-wall contacts [-]; < 0: the particles' restitution.
+  double wall_restitution = -1.0;
   /// Rolling stiffness over the tangential stiffness [-].
   double rolling_stiffness_ratio = 0.0;
   /// Rolling friction coefficient mu_r (cap of the rolling quasi-force mu_r F_n) [-].
@@ -59,6 +78,22 @@ struct ContactParameters
   /// Cundall's local (non-viscous) damping coefficient [-], 0 = off.
   double local_damping = 0.0;
 };
+
+/// Effective normal law of one kind of contact (particle-particle or
+/// particle-wall): F = k_lin delta (linear) or 4/3 e_star sqrt(R*) delta^{3/2}
+/// (Hertz), dashpot ratio zeta.
+struct NormalCoefficients
+{
+  NormalLaw law = NormalLaw::linear;
+  double k_lin = 0;  ///< linear contact stiffness [N/m]
+  double e_star = 0; ///< Hertz effective modulus [Pa]
+  double zeta = 0;   ///< damping ratio from the restitution [-]
+};
+
+/// Particle-particle contacts: k_n, E* = E/(2(1-nu^2)), the particles' e.
+NormalCoefficients particle_contact_coefficients(const ContactParameters& p);
+/// Particle-wall contacts from the wall material (see WallMaterial).
+NormalCoefficients wall_contact_coefficients(const ContactParameters& p);
 
 /// A planar wall: the points x with (x - point).normal = 0; particles live
 /// on the side the normal points to.

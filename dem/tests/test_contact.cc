@@ -7,6 +7,7 @@
 #include <cmath>
 #include <iostream>
 #include <utility>
+#include <vector>
 
 using namespace cosserat::dem;
 
@@ -202,6 +203,92 @@ TEST(DemContact, HertzDashpotGivesItsRestitutionCoefficient)
   EXPECT_NEAR(hertz_restitution(0.0), 1.0, 1e-6);
   EXPECT_GT(hertz_restitution(0.5), hertz_restitution(1.0));
   EXPECT_NEAR(hertz_restitution(2 * std::sqrt(1.5) * hertz_damping_ratio(0.45)), 0.45, 1e-9);
+}
+
+namespace
+{
+/// A sphere at v0 onto a fixed wall at x = 0: max overlap, duration, rebound speed.
+ImpactRecord on_wall(const ContactParameters& p, double R, double v0)
+{
+  Simulation<3> sim(p);
+  sim.set_threads(1);
+  Wall<3> wall;
+  wall.normal = {{1, 0, 0}};
+  sim.add_wall(wall);
+  sim.add_particle({{R + 1e-9, 0, 0}}, R, {{-v0, 0, 0}});
+  const double dt = sim.automatic_time_step(default_time_step_safety, v0).dt / 10;
+  sim.set_time_step(dt);
+  ImpactRecord rec;
+  double steps = 0;
+  for (int k = 0; k < 1000000 && !(sim.v[0][0] > 0 && sim.x[0][0] > R); ++k)
+  {
+    sim.step();
+    const double delta = R - sim.x[0][0];
+    if (delta > 0)
+    {
+      ++steps;
+      rec.max_overlap = std::max(rec.max_overlap, delta);
+    }
+  }
+  rec.duration = steps * dt;
+  rec.v_after = sim.v[0][0];
+  return rec;
+}
+} // namespace
+
+// Walls of their own material: the effective modulus (Hertz) or stiffness
+// (linear) of a particle-wall contact sets the overlap and the duration of an
+// impact; the wall restitution sets the rebound.
+TEST(DemContact, WallMaterialSetsTheEffectiveQuantities)
+{
+  const double R = 0.005, v0 = 2.0, E = 48e9, nu = 0.2, Ew = 200e9, nuw = 0.3;
+  const double m = 2800 * 4.0 / 3.0 * M_PI * R * R * R;
+  ContactParameters p;
+  p.normal_law = NormalLaw::hertz;
+  p.youngs_modulus = E;
+  p.poisson_ratio = nu;
+  p.density = 2800;
+  p.restitution = 1.0;
+  p.friction = 0.0;
+  const std::vector<std::pair<WallMaterial, double>> cases = {
+      {WallMaterial::particle, E / (2 * (1 - nu * nu))},
+      {WallMaterial::rigid, E / (1 - nu * nu)},
+      {WallMaterial::own, 1 / ((1 - nu * nu) / E + (1 - nuw * nuw) / Ew)}};
+  for (const auto& [material, e_star] : cases)
+  {
+    p.wall_material = material;
+    p.wall_youngs_modulus = Ew;
+    p.wall_poisson_ratio = nuw;
+    const auto rec = on_wall(p, R, v0);
+    const double k_hz = 4.0 / 3.0 * e_star * std::sqrt(R);
+    const double delta_max = std::pow(5.0 * m * v0 * v0 / (4.0 * k_hz), 0.4);
+    EXPECT_NEAR(rec.max_overlap / delta_max, 1.0, 0.01) << static_cast<int>(material);
+    EXPECT_NEAR(rec.duration / (2.94328 * delta_max / v0), 1.0, 0.01) << static_cast<int>(material);
+    EXPECT_NEAR(rec.v_after / v0, 1.0, 0.01);
+  }
+  // Linear: a rigid wall is the particle's own spring 2 k_n; an own wall
+  // k_w in series with it.
+  p.normal_law = NormalLaw::linear;
+  p.normal_stiffness = 1e6;
+  for (const auto& [material, k] :
+       std::vector<std::pair<WallMaterial, double>>{{WallMaterial::particle, 1e6},
+                                                    {WallMaterial::rigid, 2e6},
+                                                    {WallMaterial::own, 1 / (1 / 2e6 + 1 / 3e6)}})
+  {
+    p.wall_material = material;
+    p.wall_normal_stiffness = 3e6;
+    const auto rec = on_wall(p, R, v0);
+    EXPECT_NEAR(rec.duration / (M_PI * std::sqrt(m / k)), 1.0, 0.01) << static_cast<int>(material);
+  }
+  // Restitution of the wall contacts, Hertz and linear.
+  for (NormalLaw law : {NormalLaw::linear, NormalLaw::hertz})
+  {
+    p.normal_law = law;
+    p.wall_material = WallMaterial::rigid;
+    p.restitution = 0.9;
+    p.wall_restitution = 0.5;
+    EXPECT_NEAR(on_wall(p, R, v0).v_after / v0, 0.5, 0.005);
+  }
 }
 
 TEST(DemContact, CriticalTimeStepFollowsEq212)

@@ -202,6 +202,59 @@ TEST(DemCommandLine, AutomaticHertzStepIsSetByTheContactDuration)
   EXPECT_NEAR(std::stod(cell), -10.0, 0.02) << line; // vx of the left sphere, reversed
 }
 
+TEST(DemCommandLine, FreeMotionWithPlanarWalls)
+{
+  // A sphere at rest and a rigid wall coming at 1 m/s: after the elastic
+  // impact the sphere leaves at 2 m/s (the wall's mass is infinite), and
+  // energy.csv books the kinetic energy gained as wall work.
+  const auto d = scratch("planar_walls");
+  write(d / "p.csv", "0,0.0011,0,0.001,0,0,0,0,0,0\n");
+  const std::string contact = "subsection Contact\n set Normal law = hertz\n"
+                              " set Restitution coefficient = 1\n set Local damping = 0\n"
+                              " set Wall material = rigid\nend\n";
+  write(d / "run.prm",
+        "set Dimension = 3\n" +
+            free_motion_prm(d, contact + "subsection Free motion\n set End time = 2e-4\n"
+                                         " set Snapshots = 0\n"
+                                         " set Walls = 0, 0, 0 : 0, 1, 0 : 0, 1, 0\nend\n"));
+  ASSERT_EQ(run((d / "run.prm").string(), d / "log"), 0) << slurp(d / "log");
+  const auto fin = slurp(d / "out" / "particles_final.csv");
+  std::istringstream rows(fin);
+  std::string line;
+  std::getline(rows, line);
+  std::getline(rows, line);
+  std::stringstream cells(line);
+  std::string cell;
+  for (int k = 0; k < 6; ++k)
+    std::getline(cells, cell, ',');
+  EXPECT_NEAR(std::stod(cell), 2.0, 0.02) << fin; // vy
+  // Last row of energy.csv: kinetic energy = wall work (0.5 m 2^2).
+  const auto energy = slurp(d / "out" / "energy.csv");
+  const auto last = energy.substr(energy.rfind('\n', energy.size() - 2) + 1);
+  std::vector<double> v;
+  std::stringstream lc(last);
+  while (std::getline(lc, cell, ','))
+    v.push_back(std::stod(cell));
+  ASSERT_EQ(v.size(), 8u) << last;
+  const double m = 2650 * 4.0 / 3.0 * M_PI * 1e-9;
+  EXPECT_NEAR(v[2] / (0.5 * m * 4), 1.0, 0.02) << last;
+  EXPECT_NEAR(v[6] / v[2], 1.0, 0.01) << last;
+
+  // Bad wall entries name the entry and the wall.
+  for (const std::string walls : {"0, 0, 0 : 0, 0, 0", "0, 0 : 0, 1", "0, 0, 0 : 0, 1, x"})
+  {
+    write(d / "bad.prm", "set Dimension = 3\n" +
+                             free_motion_prm(d, "subsection Free motion\n set Walls = 1, 1, 1 : "
+                                                "1, 0, 0; " +
+                                                    walls + "\nend\n"));
+    fs::remove_all(d / "out");
+    EXPECT_EQ(run((d / "bad.prm").string(), d / "log2"), 2) << walls;
+    EXPECT_NE(slurp(d / "log2").find("'Free motion/Walls', wall 2"), std::string::npos)
+        << slurp(d / "log2");
+    EXPECT_FALSE(fs::exists(d / "out"));
+  }
+}
+
 TEST(DemCommandLine, MisspeltEntriesAndSubsectionsAreRefused)
 {
   const auto d = scratch("typo");
