@@ -109,6 +109,10 @@ void declare_run_parameters(ParameterHandler& prm)
   prm.declare_entry("Servo relaxation factor", "0.3", Double(1e-6, 1.0),
                     "alpha of eq. 2.14 [-]; the wall corrects this fraction of its stress error per "
                     "step, larger values oscillate in loose 3D samples");
+  prm.declare_entry("Servo integral gain", "0.01", Double(0, 1),
+                    "Integral part of the servo: each step the wall's integral speed grows by this "
+                    "fraction of the speed of eq. 2.14, which removes the lag behind a dilating "
+                    "sample; 0 = the seed's proportional servo [-]");
   prm.declare_entry("Maximum wall velocity", "1.0", Double(0), "Largest servo wall speed [m/s]");
   prm.declare_entry("Stress tolerance", "0.01", Double(0),
                     "Isotropic stage ends at this relative stress error [-]");
@@ -345,6 +349,7 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   auto& e = r.experiment;
   e.confining_stress = 1e3 * prm.get_double("Confining stress");
   e.servo_alpha = prm.get_double("Servo relaxation factor");
+  e.servo_integral_gain = prm.get_double("Servo integral gain");
   e.max_wall_velocity = prm.get_double("Maximum wall velocity");
   e.stress_tolerance = prm.get_double("Stress tolerance");
   e.max_isotropic_steps = static_cast<unsigned int>(prm.get_integer("Maximum isotropic steps"));

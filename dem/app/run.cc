@@ -58,11 +58,11 @@ void write_biaxial_header(std::ostream& out, int dim, const std::string& test)
       << "D); compression negative; stresses in kPa "
       << "(2D: per unit thickness); strains as fractions (engineering, from the wall "
       << "positions); sigma_1/sigma_3 most/least compressive of the axial and lateral "
-         "wall stresses\n"
+         "wall stresses; lateral_stress_error = (|sigma_lateral| - target)/target\n"
       << "stage,step,time_s,eps_axial,eps_lateral,eps_vol,sigma_axial_kPa,sigma_lateral_"
          "kPa,"
          "sigma_plane_kPa,sigma_1_kPa,sigma_3_kPa,stress_ratio,pore_ratio,coordination,"
-         "kinetic_energy_J,unbalanced_ratio\n";
+         "kinetic_energy_J,unbalanced_ratio,lateral_stress_error\n";
 }
 
 void write_biaxial_row(std::ostream& out, const TestRow& r)
@@ -73,7 +73,7 @@ void write_biaxial_row(std::ostream& out, const TestRow& r)
       << r.eps_lateral << ',' << r.eps_vol << ',' << sa << ',' << sl << ','
       << 1e-3 * r.sigma_plane << ',' << s1 << ',' << s3 << ',' << (s3 != 0 ? s1 / s3 : 0)
       << ',' << r.pore_ratio << ',' << r.coordination << ',' << r.kinetic_energy << ','
-      << r.unbalanced_ratio << '\n';
+      << r.unbalanced_ratio << ',' << r.servo_error << '\n';
   out.flush();
 }
 
@@ -84,7 +84,7 @@ void write_shear_header(std::ostream& out, int dim)
       << "gamma = tan(side wall angle); tau = shear stress on the top wall\n"
       << "stage,step,time_s,gamma,eps_vertical,eps_vol,tau_kPa,sigma_vertical_kPa,stress_"
          "ratio,"
-         "pore_ratio,coordination,kinetic_energy_J,unbalanced_ratio\n";
+         "pore_ratio,coordination,kinetic_energy_J,unbalanced_ratio,vertical_stress_error\n";
 }
 
 void write_shear_row(std::ostream& out, const TestRow& r)
@@ -93,7 +93,7 @@ void write_shear_row(std::ostream& out, const TestRow& r)
   out << r.stage << ',' << r.step << ',' << r.time << ',' << r.gamma << ',' << r.eps_axial
       << ',' << r.eps_vol << ',' << t << ',' << sv << ',' << (sv != 0 ? -t / sv : 0)
       << ',' << r.pore_ratio << ',' << r.coordination << ',' << r.kinetic_energy << ','
-      << r.unbalanced_ratio << '\n';
+      << r.unbalanced_ratio << ',' << r.servo_error << '\n';
   out.flush();
 }
 

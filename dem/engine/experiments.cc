@@ -48,7 +48,15 @@ void servo(Simulation<dim>& s, int k, double target, double area, const Experime
   const double sigma = -dot(wl.force, wl.normal) / area;
   double v = p.max_wall_velocity;
   if (wl.stiffness > 0)
-    v = p.servo_alpha * area * (target - sigma) / (wl.stiffness * s.time_step());
+  {
+    // Eq. 2.14 with the gain from the wall's current contact stiffness, plus
+    // an integral part that learns the speed a dilating sample needs.
+    const double proportional =
+        p.servo_alpha * area * (target - sigma) / (wl.stiffness * s.time_step());
+    wl.servo_integral = std::clamp(wl.servo_integral + p.servo_integral_gain * proportional,
+                                   -p.max_wall_velocity, p.max_wall_velocity);
+    v = proportional + wl.servo_integral;
+  }
   v = std::clamp(v, -p.max_wall_velocity, p.max_wall_velocity);
   const Vec<dim> tangential = wl.velocity - dot(wl.velocity, wl.normal) * wl.normal;
   wl.velocity = tangential + v * wl.normal;
@@ -411,6 +419,7 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
     }
     else
       row.sigma_lateral = -0.5 * (box.wall_stress(0, area_lateral) + box.wall_stress(1, area_lateral));
+    row.servo_error = -row.sigma_lateral / p.confining_stress - 1.0;
     row.pore_ratio = volume / solid - 1.0;
     if (obs.row) obs.row(row);
   };
@@ -510,6 +519,7 @@ ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentPa
     const auto& top = sim.walls[2 * a + 1];
     row.sigma_axial = dot(top.force, top.normal) / area_top;
     row.tau = -top.force[0] / area_top;
+    row.servo_error = -row.sigma_axial / p.confining_stress - 1.0;
     double volume = width * hh;
     if constexpr (dim == 3) volume *= box.extent(1);
     row.pore_ratio = volume / solid - 1.0;

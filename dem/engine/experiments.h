@@ -45,6 +45,11 @@ struct ExperimentParameters
   double confining_stress = 6e6;
   /// Relaxation factor alpha of the servo (eq. 2.14), in (0, 1] [-].
   double servo_alpha = 0.3;
+  /// Integral gain of the servo: each step the integral speed grows by this
+  /// fraction of the proportional speed of eq. 2.14, so a steadily dilating
+  /// sample is followed without the constant lag of a proportional servo;
+  /// 0 = the seed's proportional servo [-].
+  double servo_integral_gain = 0.01;
   /// Largest servo wall speed [m/s].
   double max_wall_velocity = 1.0;
   /// Isotropic stage ends when every servo stress is within this relative
@@ -78,6 +83,9 @@ struct TestRow
   double eps_vol = 0;     ///< eps_axial + eps_lateral (plane strain) [-]
   double sigma_axial = 0; ///< wall stress, compression negative [Pa]
   double sigma_lateral = 0;
+  /// Relative error of the controlled stress against its target, (sigma - target)/target
+  /// with both as magnitudes: the lateral stress (biaxial), the vertical (simple shear) [-].
+  double servo_error = 0;
   double sigma_plane = 0; ///< 3D: on the plane-strain walls
   double gamma = 0;       ///< simple shear: shear strain tan(theta) [-]
   double tau = 0;         ///< simple shear: shear stress on the top wall [Pa]

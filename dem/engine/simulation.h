@@ -108,6 +108,8 @@ struct Wall
   Spin<dim> angular_velocity{};
   Vec<dim> pivot{};
   bool active = true;
+  /// Integral part of the servo speed (see servo() in experiments.cc) [m/s].
+  double servo_integral = 0.0;
   // Filled by the force computation (sum over the wall's contacts):
   /// Force exerted by the particles on the wall [N].
   Vec<dim> force{};

@@ -13,6 +13,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <iostream>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -54,6 +57,40 @@ ContactParameters stiff_contacts()
 }
 } // namespace
 
+// Study of the servo's integral gain (docs/dem.md): DEM_SERVO_STUDY=1.
+TEST(DemExperiments, ServoStudy)
+{
+  const char* on = std::getenv("DEM_SERVO_STUDY");
+  if (!on) GTEST_SKIP();
+  for (int dim3 = 0; dim3 < 2; ++dim3)
+  for (double gain : {0.0, 0.001, 0.002, 0.005, 0.01, 0.02})
+  {
+    auto p = small_test(dim3 ? 400 : 300);
+    p.servo_integral_gain = gain;
+    double worst = 0, worst_late = 0;
+    if (!dim3)
+    {
+      Simulation<2> sim(stiff_contacts());
+      sim.set_threads(1);
+      ExperimentObserver<2> obs;
+      obs.row = [&](const TestRow& r) { worst = std::max(worst, std::abs(r.servo_error)); if (-r.eps_axial > 0.005) worst_late = std::max(worst_late, std::abs(r.servo_error)); };
+      run_biaxial_test<2>(sim, p, obs);
+    }
+    else
+    {
+      p.generation.pore_ratio = 0.67;
+      auto c = stiff_contacts();
+      c.normal_stiffness = 5e5;
+      Simulation<3> sim(c);
+      sim.set_threads(1);
+      ExperimentObserver<3> obs;
+      obs.row = [&](const TestRow& r) { worst = std::max(worst, std::abs(r.servo_error)); if (-r.eps_axial > 0.005) worst_late = std::max(worst_late, std::abs(r.servo_error)); };
+      run_biaxial_test<3>(sim, p, obs);
+    }
+    std::cout << (dim3 ? "3D" : "2D") << " gain " << gain << ": worst " << worst << ", after 0.5 % " << worst_late << std::endl;
+  }
+}
+
 TEST(DemExperiments, BiaxialTestWithServoWallsIn2D)
 {
   Simulation<2> sim(stiff_contacts());
@@ -76,6 +113,17 @@ TEST(DemExperiments, BiaxialTestWithServoWallsIn2D)
     peak_ratio = std::max(peak_ratio, r.sigma_axial / r.sigma_lateral);
   }
   EXPECT_GT(peak_ratio, 1.5);
+  // The servo (eq. 2.14 plus its integral part) holds the target within 1 %
+  // through the dilation (6.4 % with the proportional servo alone), and the
+  // row reports that error.
+  double worst = 0;
+  for (const auto& r : rows)
+  {
+    EXPECT_NEAR(r.servo_error, -r.sigma_lateral / 1e6 - 1, 1e-12);
+    worst = std::max(worst, std::abs(r.servo_error));
+  }
+  EXPECT_LT(worst, 0.01);
+  EXPECT_GT(worst, 0.0);
   EXPECT_NEAR(rows.back().eps_axial, -0.03, 0.002);
   EXPECT_GT(rows.back().eps_lateral, 0.0);
 
@@ -219,7 +267,7 @@ TEST(DemExperiments, BiaxialTestIn3DWithPlaneStrainWalls)
   EXPECT_NEAR(rows.front().sigma_lateral / -1e5, 1.0, 0.02);
   EXPECT_NEAR(rows.front().sigma_axial / -1e5, 1.0, 0.02);
   for (const auto& r : rows)
-    EXPECT_NEAR(r.sigma_lateral / -1e5, 1.0, 0.3);
+    EXPECT_NEAR(r.servo_error, 0.0, 0.01) << "eps_axial " << r.eps_axial;
   // Plane strain: the y walls did not move, yet carry stress.
   EXPECT_LT(rows.back().sigma_plane, -0.3e5);
   EXPECT_LT(rows.back().sigma_axial, rows.back().sigma_lateral);
