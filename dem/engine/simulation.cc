@@ -190,6 +190,18 @@ inline KernelResult<dim> contact_kernel(const ContactParameters& p, const Normal
   {
     const Vec<dim> vt = vij - vn * n;
     rotate_into_plane(h.tangential, n);
+    if constexpr (dim == 3)
+    {
+      // Spin the spring with the pair about the normal (the mean spin's
+      // normal component): with the projection above the history follows a
+      // rigid rotation of the contact exactly (objectivity in 3D).
+      const double angle = 0.5 * dt * (dot(n, wi) + dot(n, wj));
+      if (angle != 0.0)
+      {
+        const double c = std::cos(angle), sn = std::sin(angle);
+        h.tangential = c * h.tangential + sn * cross(n, h.tangential);
+      }
+    }
     h.tangential += dt * vt;
     const double bt = (p.tangential_damping && zeta > 0) ? 2.0 * zeta * std::sqrt(m_eff * kt) : 0.0;
     Vec<dim> ft = -kt * h.tangential - bt * vt;

@@ -359,3 +359,46 @@ TEST(DemContact, TangentialSpringRotatesWithTheContactFrame)
   const Vec<2> expected{{-ft0[1], ft0[0]}};
   EXPECT_NEAR(dot(ft, expected) / (t0 * norm(ft)), 1.0, 1e-6);
 }
+
+// 3D: a sheared contact turned rigidly about its normal (both spheres spin at
+// Omega about the line of centres; the positions stay). The tangential force
+// turns with the pair by 90 degrees and keeps its length. Before, the spring
+// was only projected onto the tangent plane and stayed fixed in space.
+TEST(DemContact, TangentialSpringSpinsWithARigidRotationAboutTheNormal)
+{
+  ContactParameters p;
+  p.normal_stiffness = 1e6;
+  p.restitution = 1.0;
+  p.friction = 10.0; // no sliding
+  p.tangential_damping = false;
+  Simulation<3> sim(p);
+  sim.set_threads(1);
+  const double R = 1e-3, delta = 1e-5;
+  sim.add_particle({{0, 0, 0}}, R);
+  sim.add_particle({{2 * R - delta, 0, 0}}, R);
+  sim.fixed[0] = sim.fixed[1] = 1;
+  const double dt = 1e-7;
+  sim.set_time_step(dt);
+  sim.v[1] = {{0, 1e-6 / (100 * dt), 0}};
+  sim.step(100);
+  sim.v[1] = {{0, 0, 0}};
+  sim.step(1);
+  // The line of centres (the spring's loading moved sphere 1 by 1e-6 m in y).
+  Vec<3> n = sim.x[1] - sim.x[0];
+  n *= 1.0 / norm(n);
+  const Vec<3> ft0 = sim.f[1] - dot(sim.f[1], n) * n;
+  const double t0 = norm(ft0);
+  ASSERT_NEAR(t0, 0.5, 0.01);
+  const double omega = 1000.0;
+  const int steps = static_cast<int>(std::round(0.5 * M_PI / omega / dt));
+  for (int i = 0; i < 2; ++i)
+    sim.w[i] = omega * n;
+  sim.step(steps);
+  const Vec<3> ft = sim.f[1] - dot(sim.f[1], n) * n;
+  const double turned = steps * dt * omega; // pi/2 up to one step
+  const Vec<3> expected = std::cos(turned) * ft0 + std::sin(turned) * cross(n, ft0);
+  EXPECT_NEAR(norm(ft) / t0, 1.0, 1e-6);
+  EXPECT_NEAR(dot(ft, expected) / (t0 * t0), 1.0, 1e-6)
+      << ft0[0] << " " << ft0[1] << " " << ft0[2] << " -> " << ft[0] << " " << ft[1] << " "
+      << ft[2];
+}
