@@ -63,6 +63,47 @@ void servo(Simulation<dim>& s, int k, double target, double area, const Experime
 }
 
 template <int dim>
+double boundary_volume_impl(const Simulation<dim>& sim, double lo, double hi)
+{
+  constexpr int a = dim - 1;
+  const std::size_t n = sim.n_particles();
+  if (n == 0 || !(hi > lo)) return 0.0;
+  double d_mean = 0;
+  for (double r : sim.r) d_mean += 2 * r;
+  d_mean /= n;
+  const std::size_t slabs = std::max<std::size_t>(1, std::lround((hi - lo) / d_mean));
+  const double h = (hi - lo) / slabs;
+  std::vector<double> left(slabs, 1e300), right(slabs, -1e300);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    // Every slab the ball reaches into.
+    const double t0 = (sim.x[i][a] - sim.r[i] - lo) / h, t1 = (sim.x[i][a] + sim.r[i] - lo) / h;
+    const std::size_t k0 = std::min(slabs - 1, static_cast<std::size_t>(std::max(0.0, t0)));
+    const std::size_t k1 = std::min(slabs - 1, static_cast<std::size_t>(std::max(0.0, t1)));
+    for (std::size_t k = k0; k <= k1; ++k)
+    {
+      left[k] = std::min(left[k], sim.x[i][0] - sim.r[i]);
+      right[k] = std::max(right[k], sim.x[i][0] + sim.r[i]);
+    }
+  }
+  double area = 0;
+  for (std::size_t k = 0; k < slabs; ++k)
+    if (right[k] > left[k]) area += (right[k] - left[k]) * h;
+  if constexpr (dim == 3)
+    area *= sim.walls[3].point[1] - sim.walls[2].point[1];
+  return area;
+}
+} // namespace
+
+template <int dim>
+double boundary_ball_volume(const Simulation<dim>& sim, double lo, double hi)
+{
+  return boundary_volume_impl<dim>(sim, lo, hi);
+}
+
+namespace
+{
+template <int dim>
 double solid_volume(const Simulation<dim>& s)
 {
   double v = 0;
@@ -393,6 +434,9 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
   };
   const double w_start = width();
   const double solid = solid_volume(sim);
+  // Stress boundary: the volume from the boundary balls (slabs), not from
+  // the outer extent, which counts a sliding block as dilation.
+  const double v_start = balls ? boundary_ball_volume(sim, box.lo(a), box.hi(a)) : 0.0;
   auto record = [&](const std::string& stage) {
     TestRow row = make_row(sim, stage);
     const double hh = box.extent(a), ww = width();
@@ -401,6 +445,14 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
     row.eps_vol = row.eps_axial + row.eps_lateral;
     double area_axial = ww, area_lateral = hh;
     double volume = ww * hh;
+    if (balls)
+    {
+      volume = boundary_ball_volume(sim, box.lo(a), box.hi(a));
+      row.eps_vol = volume / v_start - 1.0;
+      // The mean width change that gives this volume at this height.
+      row.eps_lateral = (1.0 + row.eps_vol) / (1.0 + row.eps_axial) - 1.0;
+      if constexpr (dim == 3) volume /= box.extent(1); // times the depth below
+    }
     if constexpr (dim == 3)
     {
       area_axial *= box.extent(1);
@@ -580,6 +632,8 @@ template ExperimentSummary run_simple_shear_test(Simulation<3>&, const Experimen
                                                  const ExperimentObserver<3>&);
 template std::vector<double> tributary_boundary_forces(const Simulation<2>&, double, double, double);
 template std::vector<double> tributary_boundary_forces(const Simulation<3>&, double, double, double);
+template double boundary_ball_volume(const Simulation<2>&, double, double);
+template double boundary_ball_volume(const Simulation<3>&, double, double);
 template std::vector<int> find_boundary_balls(const Simulation<2>&);
 template std::vector<int> find_boundary_balls(const Simulation<3>&);
 } // namespace cosserat::dem

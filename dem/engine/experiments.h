@@ -136,6 +136,18 @@ template <int dim>
 ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentParameters& p,
                                         const ExperimentObserver<dim>& observer);
 
+/**
+ * Volume of a sample without lateral walls from its boundary balls: the
+ * height [lo, hi] along the axial axis is cut into slabs of about one mean
+ * diameter; in each slab the width runs from the leftmost to the rightmost
+ * ball surface (x - r, x + r of the balls reaching into it), and the volume is
+ * the sum of width times slab height (times the depth between the
+ * plane-strain walls in 3D). A block sliding along a band keeps this volume,
+ * whereas the outer extent of the sample counts the slip as dilation.
+ */
+template <int dim>
+double boundary_ball_volume(const Simulation<dim>& sim, double lo, double hi);
+
 /// Stress boundary by tributary areas: each side (x above or below the
 /// centre) is cut into tiles about half a mean diameter wide between the
 /// axial walls at @p axial_lo and @p axial_hi (3D: also across the depth);

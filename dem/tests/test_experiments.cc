@@ -223,6 +223,47 @@ TEST(DemExperiments, TributaryStressBoundaryCarriesThePressure)
   EXPECT_LT(rows.back().sigma_axial, -1.3e6);
 }
 
+// The stress boundary's volume from the boundary balls: a block sliding along
+// a band keeps it (the outer extent counted 30 % dilation here), and in a
+// wall-bounded biaxial test it follows the walls' volumetric strain.
+TEST(DemExperiments, BoundaryBallVolumeIgnoresASlidingBlock)
+{
+  Simulation<2> lattice;
+  const double r = 0.5e-3;
+  for (int row = 0; row < 20; ++row)
+    for (int col = 0; col < 10; ++col)
+      lattice.add_particle({{(col + 0.5) * 2 * r, (row + 0.5) * 2 * r}}, r);
+  const double W = 20 * r, H = 40 * r;
+  EXPECT_NEAR(boundary_ball_volume<2>(lattice, 0, H) / (W * H), 1.0, 1e-12);
+  for (std::size_t i = 0; i < lattice.n_particles(); ++i)
+    if (lattice.x[i][1] > 0.5 * H) lattice.x[i][0] += 0.3 * W;
+  // Only the slab at the slip plane sees both blocks: 1.5 % of the volume
+  // (the outer extent: 30 %).
+  EXPECT_NEAR(boundary_ball_volume<2>(lattice, 0, H) / (W * H), 1.0, 0.02);
+
+  Simulation<2> sim(stiff_contacts());
+  sim.set_threads(1);
+  std::vector<double> eps_walls, eps_balls;
+  double v0 = 0;
+  ExperimentObserver<2> obs;
+  obs.row = [&](const TestRow& row)
+  {
+    const double v = boundary_ball_volume<2>(sim, sim.walls[2].point[1], sim.walls[3].point[1]);
+    if (v0 == 0) v0 = v;
+    eps_walls.push_back(row.eps_vol);
+    eps_balls.push_back(v / v0 - 1);
+  };
+  run_biaxial_test<2>(sim, small_test(300), obs);
+  ASSERT_GE(eps_walls.size(), 25u);
+  double largest = 0;
+  for (std::size_t k = 0; k < eps_walls.size(); ++k)
+  {
+    EXPECT_NEAR(eps_balls[k], eps_walls[k], 2e-3) << k;
+    largest = std::max(largest, std::abs(eps_walls[k]));
+  }
+  EXPECT_GT(largest, 5e-3); // the sample did change its volume
+}
+
 TEST(DemExperiments, SimpleShearWithRotatingWalls)
 {
   auto c = stiff_contacts();
