@@ -130,7 +130,8 @@ std::vector<CurvePoint> read_biaxial_curve(const std::string& path)
 }
 
 ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& c,
-                                       double initial_fraction, double window)
+                                       double initial_fraction, double window,
+                                       double initial_strain_range)
 {
   if (c.size() < 5)
     throw std::runtime_error("the curve has fewer than 5 points");
@@ -166,7 +167,12 @@ ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& c,
   for (std::size_t k = 0; k <= peak; ++k)
   {
     const double d = c[k].sigma_lateral - c[k].sigma_axial;
-    if (k > 0 && d - q0 > initial_fraction * (q_peak - q0))
+    if (initial_strain_range > 0)
+    {
+      if (k > 0 && c.front().eps_axial - c[k].eps_axial > initial_strain_range + 1e-12)
+        break;
+    }
+    else if (k > 0 && d - q0 > initial_fraction * (q_peak - q0))
       break;
     e1.push_back(-c[k].eps_axial);
     dev.push_back(d);
@@ -181,6 +187,23 @@ ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& c,
   }
   q.n_initial_points = e1.size();
   q.initial_modulus = slope_through(e1, dev, e1.front(), dev.front()); // eq. 3.34
+  // Standard error of the slope through the first point: s^2 / sum (x - x0)^2,
+  // s^2 the residual variance with n - 1 degrees of freedom.
+  {
+    double sxx = 0, ss = 0;
+    for (std::size_t k = 0; k < e1.size(); ++k)
+    {
+      const double dx = e1[k] - e1.front();
+      const double res = dev[k] - dev.front() - q.initial_modulus * dx;
+      sxx += dx * dx;
+      ss += res * res;
+    }
+    q.initial_modulus_error =
+        e1.size() > 2 && sxx > 0 ? std::sqrt(ss / (e1.size() - 2) / sxx) : 0.0;
+  }
+  q.fit_strain_begin = e1.front();
+  q.fit_strain_end = e1.back();
+  q.fit_deviator_begin = dev.front();
   q.stiffness_ratio = q.initial_modulus / std::abs(q.confining_stress);
   // nu_i = -eps3_rate/eps1_rate (eq. 3.35 with compression positive magnitudes).
   q.poisson_ratio = -slope_through(e1, el, e1.front(), el.front());
@@ -216,20 +239,32 @@ ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& c,
 std::string run_calibration_link(const std::vector<CurvePoint>& curve,
                                  const LinkOptions& o, const std::string& dir)
 {
-  const auto q = extract_quantities(curve, o.initial_fraction, o.window);
+  const auto q = extract_quantities(curve, o.initial_fraction, o.window, o.initial_strain_range);
   std::ostringstream report;
   report << std::setprecision(5);
   report << "Table 3.1 quantities from the DEM biaxial curve\n"
          << "  confining stress sigma_c = " << q.confining_stress << " kPa\n"
-         << "  E_i = " << q.initial_modulus << " kPa from " << q.n_initial_points
-         << " points; E_i/|sigma_c| = " << q.stiffness_ratio << "\n"
+         << "  E_i = " << q.initial_modulus << " +- " << q.initial_modulus_error
+         << " kPa (standard error): least squares of the deviator through the first point "
+            "over -eps_axial in ["
+         << q.fit_strain_begin << ", " << q.fit_strain_end << "], " << q.n_initial_points
+         << " points ("
+         << (o.initial_strain_range > 0 ? "the stated initial strain range"
+                                        : "deviator up to the initial fraction of its peak")
+         << "); E_i/|sigma_c| = " << q.stiffness_ratio << " +- "
+         << q.initial_modulus_error / std::abs(q.confining_stress) << "\n"
          << "  nu_i = " << q.poisson_ratio << "\n"
          << "  peak stress ratio R_f = " << q.peak_stress_ratio
          << " at eps_axial = " << q.peak_axial_strain << "; phi = " << q.friction_angle
          << " deg\n"
-         << "  dilation rate -d eps_vol/d eps_axial at the peak = " << q.dilation_rate
-         << " (" << q.n_window_points << " points); psi = " << q.dilatancy_angle
-         << " deg\n";
+         << "  dilation rate d = -d eps_vol/d eps_axial at the peak = " << q.dilation_rate
+         << " (" << q.n_window_points << " points)\n"
+         << "  dilatancy angle, seed's convention (eq. 3.37, nu_f = (1 + tan psi)/2, tan psi "
+            "= d): psi = "
+         << q.dilatancy_angle << " deg\n"
+         << "  dilatancy angle, plane-strain convention (sin psi = eps_v_rate/|eps1_rate - "
+            "eps2_rate| = d/|2 + d|): psi = "
+         << q.plane_strain_dilatancy_angle << " deg\n";
 #ifdef COSSERAT_DEM_WITH_MATERIAL
   // The cosserat-dem biaxial tests (2D disks, 3D between the plane-strain
   // walls) are plane-strain tests: calibrate with the plane-strain conditions
@@ -367,6 +402,14 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve,
             "'material point, plane strain (same test)', "
             "'material_point_triaxial.csv' using (-$1):6 with lines lw 1 dt 3 title "
             "'material point, triaxial compression'";
+    // The E_i fit: deviator q0 + E_i (e - e0) over the fit range, as the
+    // stress ratio (sigma_lateral stays at sigma_c).
+    gp << ", [" << q.fit_strain_begin << ":" << std::max(q.fit_strain_end, 2 * q.fit_strain_end)
+       << "] (" << std::abs(q.confining_stress) << " + " << q.fit_deviator_begin << " + "
+       << q.initial_modulus << " * (x - " << q.fit_strain_begin << ")) / "
+       << std::abs(q.confining_stress)
+       << " with lines lw 2 lc rgb 'black' title 'E_i fit to -eps_1 = " << q.fit_strain_end
+       << ": E_i/|sigma_c| = " << q.stiffness_ratio << "'";
     gp << "\nset autoscale y\nset ylabel 'volumetric strain eps_v (dilation positive)'\n"
        << "plot 'curve_for_calibration.csv' using (-$1):3 with lines lw 2 title 'DEM'";
     if (calibration_available())

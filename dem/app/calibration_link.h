@@ -39,6 +39,12 @@ struct ExtractedQuantities
 {
   double confining_stress; ///< sigma_c [kPa], negative
   double initial_modulus;  ///< E_i [kPa]
+  /// Standard error of E_i from the least-squares fit [kPa].
+  double initial_modulus_error = 0;
+  /// Axial strain range of the fit (compression positive magnitudes) [-].
+  double fit_strain_begin = 0, fit_strain_end = 0;
+  /// Deviator at the first point of the fit [kPa] (the fit line passes through it).
+  double fit_deviator_begin = 0;
   double stiffness_ratio;  ///< E_i/|sigma_c| [-]
   double poisson_ratio; ///< nu_i = -d eps_lateral / d eps_axial at the start, clamped to
                         ///< [0, 0.49] [-]
@@ -59,14 +65,17 @@ struct ExtractedQuantities
 
 /**
  * E_i and nu_i: least-squares slopes through the first point over the
- * points whose deviator is below @p initial_fraction of the peak deviator;
- * phi at the largest stress ratio; the dilation rate: least-squares slope
- * of eps_vol over eps_axial within +-@p window of the peak strain.
+ * points whose deviator is below @p initial_fraction of the peak deviator,
+ * or, if @p initial_strain_range > 0, over the points with -eps_axial within
+ * that range of the first point; E_i with its standard error. phi at the
+ * largest stress ratio; the dilation rate: least-squares slope of eps_vol
+ * over eps_axial within +-@p window of the peak strain.
  * Throws std::runtime_error when the curve has no usable peak.
  */
 ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& curve,
                                        double initial_fraction = 0.3,
-                                       double window = 0.005);
+                                       double window = 0.005,
+                                       double initial_strain_range = 0);
 
 /// Which calibration the link uses.
 enum class LinkTest
@@ -81,6 +90,8 @@ struct LinkOptions
 {
   LinkTest test = LinkTest::automatic;
   double initial_fraction = 0.3;
+  /// > 0: fit E_i and nu_i over -eps_axial in [0, this] instead [-].
+  double initial_strain_range = 0;
   double window = 0.005;
   double internal_length = 1.0; ///< [mm]
   double void_ratio = -1;       ///< < 0: the curve's initial pore ratio (or 0.6)

@@ -146,6 +146,11 @@ void declare_run_parameters(ParameterHandler& prm)
   prm.enter_subsection("Output");
   prm.declare_entry("Directory", "output/dem", Anything(), "Output directory (created)");
   prm.declare_entry("Row strain interval", "0.001", Double(0), "Strain between CSV rows [-]");
+  prm.declare_entry("Dense row strain interval", "0.0001", Double(0),
+                    "Biaxial: strain between CSV rows at the start of loading, for the fit of "
+                    "E_i; 0 = the row strain interval throughout [-]");
+  prm.declare_entry("Dense row strain range", "0.005", Double(0),
+                    "Biaxial: axial strain up to which the dense rows are written [-]");
   prm.declare_entry("Snapshot strain interval", "0.02", Double(0),
                     "Strain between particle/contact VTU files; 0 = start and end only [-]");
   prm.declare_entry("Progress interval", "2", Double(0), "Seconds between progress lines [s]");
@@ -164,7 +169,11 @@ void declare_run_parameters(ParameterHandler& prm)
   prm.declare_entry("Enabled", "true", Bool(),
                     "Biaxial: extract Table 3.1 quantities, calibrate C1..C4 and compare (Fig. 3.2)");
   prm.declare_entry("Initial fraction", "0.3", Double(0.01, 1.0),
-                    "E_i and nu_i from the curve up to this fraction of the peak deviator [-]");
+                    "E_i and nu_i from the curve up to this fraction of the peak deviator, "
+                    "unless an initial strain range is given [-]");
+  prm.declare_entry("Initial strain range", "0", Double(0, 1),
+                    "> 0: E_i and nu_i by least squares over axial strains [0, this] of the "
+                    "loading; 0 = the initial fraction decides [-]");
   prm.declare_entry("Dilatancy window", "0.005", Double(0),
                     "Half width of the axial-strain window around the peak for psi [-]");
   prm.declare_entry("Internal length", "1.0", Double(0),
@@ -385,6 +394,8 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   auto& o = r.output;
   o.directory = prm.get("Directory");
   e.output_strain_interval = prm.get_double("Row strain interval");
+  e.dense_output_strain_interval = prm.get_double("Dense row strain interval");
+  e.dense_output_strain = prm.get_double("Dense row strain range");
   e.snapshot_strain_interval = prm.get_double("Snapshot strain interval");
   e.progress_interval = prm.get_double("Progress interval");
   o.plots = prm.get_bool("Plots");
@@ -400,6 +411,7 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   auto& cal = r.calibration;
   cal.enabled = prm.get_bool("Enabled");
   cal.initial_fraction = prm.get_double("Initial fraction");
+  cal.initial_strain_range = prm.get_double("Initial strain range");
   cal.dilatancy_window = prm.get_double("Dilatancy window");
   cal.internal_length = prm.get_double("Internal length");
   cal.void_ratio = prm.get_double("Void ratio");

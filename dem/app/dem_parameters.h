@@ -78,6 +78,8 @@ struct CalibrationParameters
   bool enabled = true;
   /// Initial part of the curve used for E_i and nu_i: deviator up to this fraction of the peak [-].
   double initial_fraction = 0.3;
+  /// > 0: E_i and nu_i over axial strains [0, this] instead [-].
+  double initial_strain_range = 0;
   /// Half width of the window around the peak for the dilation rate, in axial strain [-].
   double dilatancy_window = 0.005;
   /// Internal length of the written material section [mm].

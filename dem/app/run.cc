@@ -455,6 +455,7 @@ void run_test(const RunParameters& rp, const std::string& dir)
   {
     LinkOptions lo;
     lo.initial_fraction = rp.calibration.initial_fraction;
+    lo.initial_strain_range = rp.calibration.initial_strain_range;
     lo.window = rp.calibration.dilatancy_window;
     lo.internal_length = rp.calibration.internal_length;
     lo.void_ratio = rp.calibration.void_ratio;

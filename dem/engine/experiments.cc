@@ -502,7 +502,14 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
   record("axial");
   prog.new_stage(sim.step_count);
   const unsigned long long start = sim.step_count;
-  double next_row = p.output_strain_interval, next_snap = p.snapshot_strain_interval;
+  // Rows by strain: densely over the start of loading (the initial
+  // stiffness), then every output_strain_interval.
+  auto row_interval = [&](double strain) {
+    return p.dense_output_strain_interval > 0 && strain < p.dense_output_strain - 1e-12
+               ? std::min(p.dense_output_strain_interval, p.output_strain_interval)
+               : p.output_strain_interval;
+  };
+  double next_row = row_interval(0.0), next_snap = p.snapshot_strain_interval;
   unsigned int snap = 1;
   for (;;)
   {
@@ -518,7 +525,7 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
     if (strain >= next_row - 1e-12)
     {
       record("axial");
-      next_row += p.output_strain_interval;
+      next_row += row_interval(next_row);
     }
     if (p.snapshot_strain_interval > 0 && strain >= next_snap && obs.snapshot)
     {

@@ -62,6 +62,10 @@ struct ExperimentParameters
   double final_strain = 0.1;
   /// A row is recorded every this much strain [-].
   double output_strain_interval = 1e-3;
+  /// Dense rows at the start of loading: every this much strain up to
+  /// dense_output_strain, for the fit of the initial stiffness [-].
+  double dense_output_strain_interval = 1e-4;
+  double dense_output_strain = 0.005;
   /// Particle/contact VTU files are written every this much strain (0 = only start and end) [-].
   double snapshot_strain_interval = 0.02;
   LateralBoundary lateral_boundary = LateralBoundary::servo_walls;

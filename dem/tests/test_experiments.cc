@@ -367,6 +367,31 @@ TEST(DemCalibrationLink, ExtractsTable31QuantitiesFromACurve)
   EXPECT_EQ(q.n_window_points, 3u);
   EXPECT_NEAR(q.dilation_rate, 0.35, 1e-9);
   EXPECT_NEAR(q.dilatancy_angle, std::atan(0.35) * 180 / M_PI, 1e-9);
+  EXPECT_NEAR(q.plane_strain_dilatancy_angle, std::asin(0.35 / 2.35) * 180 / M_PI, 1e-9);
+  // An exact line: no uncertainty; the fit range is reported.
+  EXPECT_NEAR(q.initial_modulus_error, 0.0, 1e-6 * E);
+  EXPECT_NEAR(q.fit_strain_end, 0.005, 1e-12);
+
+  // A stated strain range with scatter: E_i by least squares with its standard
+  // error. Deviator E e + 0.2 % of E*0.005 alternating noise on 0 .. 0.3 %.
+  std::vector<CurvePoint> noisy;
+  for (int k = 0; k <= 60; ++k)
+  {
+    const double e = 0.0001 * k;
+    const double q_k = E * e + (k % 2 ? 1 : -1) * (k > 0) * 0.002 * E * 0.005;
+    noisy.push_back({-e, 0.2 * e, -0.8 * e, sc - q_k, sc, 0.6});
+  }
+  for (int k = 1; k <= 100; ++k) // then a peak
+    noisy.push_back({-0.006 - 0.001 * k, 0.2 * 0.006, -0.8 * 0.006,
+                     sc - E * 0.006 * (1 + 0.01 * k), sc, 0.6});
+  const auto qn = extract_quantities(noisy, 0.3, 0.005, 0.003);
+  EXPECT_EQ(qn.n_initial_points, 31u); // 0 .. 0.3 % every 0.01 %
+  EXPECT_NEAR(qn.fit_strain_end, 0.003, 1e-12);
+  EXPECT_NEAR(qn.stiffness_ratio, 90, 0.5);
+  EXPECT_GT(qn.initial_modulus_error, 0.0);
+  EXPECT_LT(qn.initial_modulus_error, 0.01 * E);
+  // A wrong fit would be off by more than its error: the error is meaningful.
+  EXPECT_LT(std::abs(qn.initial_modulus - E), 3 * qn.initial_modulus_error);
 }
 
 #ifdef COSSERAT_DEM_WITH_MATERIAL

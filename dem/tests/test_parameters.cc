@@ -424,6 +424,27 @@ TEST(DemCommandLine, SmallBiaxialRunWritesResultsAndCalibrates)
     EXPECT_TRUE(fs::exists(out / f)) << f;
   const auto csv = slurp(out / "dem_biaxial.csv");
   EXPECT_NE(csv.find("compression negative"), std::string::npos);
+  EXPECT_NE(csv.find("lateral_stress_error"), std::string::npos);
+  // Dense rows over the start of loading (every 1e-4 up to 0.5 %): about 50.
+  {
+    std::istringstream rows(csv);
+    std::string line;
+    int dense = 0;
+    while (std::getline(rows, line))
+      if (line.rfind("axial,", 0) == 0)
+      {
+        std::stringstream cells(line);
+        std::string cell;
+        for (int k = 0; k < 4; ++k)
+          std::getline(cells, cell, ',');
+        dense += std::stod(cell) > -0.005;
+      }
+    EXPECT_GE(dense, 45);
+  }
+  const auto cal = slurp(out / "calibration.txt");
+  EXPECT_NE(cal.find("kPa (standard error)"), std::string::npos) << cal;
+  EXPECT_NE(cal.find("seed's convention"), std::string::npos) << cal;
+  EXPECT_NE(cal.find("plane-strain convention"), std::string::npos) << cal;
   const auto log = slurp(d / "log");
   EXPECT_NE(log.find("steps/s"), std::string::npos) << log; // progress line
   if (std::system("command -v gnuplot > /dev/null 2>&1") == 0)
