@@ -23,7 +23,8 @@ add_library(cosserat_dem_engine STATIC
   engine/generation.cc
   engine/particle_io.cc
   engine/averaging.cc
-  engine/experiments.cc)
+  engine/experiments.cc
+  engine/field_maps.cc)
 target_include_directories(cosserat_dem_engine PUBLIC ${COSSERAT_ROOT})
 target_link_libraries(cosserat_dem_engine PUBLIC OpenMP::OpenMP_CXX PRIVATE CGAL::CGAL)
 target_compile_options(cosserat_dem_engine PRIVATE -O3)

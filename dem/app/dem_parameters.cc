@@ -163,6 +163,14 @@ void declare_run_parameters(ParameterHandler& prm)
                     "Spacing of the grid the averages are mapped on, in mean diameters; 0 = off [-]");
   prm.declare_entry("Grid averaging diameter", "4", Double(0),
                     "Averaging circle/sphere diameter at the grid points, in mean diameters [-]");
+  prm.declare_entry("Map spacing", "2", Double(0),
+                    "Biaxial and simple shear: spacing of the regular grid of "
+                    "pore_ratio_map.csv (x,y,e of the prepared sample) and rotation_map_NNNN.csv "
+                    "(x,y,rotation at each snapshot), in mean diameters; x, y in mm from the "
+                    "sample's lower-left corner; 0 = off [-]");
+  prm.declare_entry("Map cell size", "4", Double(0),
+                    "Side of the square averaging cell centred on each map point (clipped to the "
+                    "sample), in mean diameters [-]");
   prm.leave_subsection();
 
   prm.enter_subsection("Calibration");
@@ -403,6 +411,10 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   o.averaging_study = prm.get_bool("Averaging study");
   o.grid_spacing = prm.get_double("Grid spacing");
   o.grid_averaging_diameter = prm.get_double("Grid averaging diameter");
+  o.map_spacing = prm.get_double("Map spacing");
+  o.map_cell = prm.get_double("Map cell size");
+  if (o.map_spacing > 0 && !(o.map_cell > 0))
+    throw bad("Output/Map cell size", "must be > 0 when the map spacing is > 0");
   if (o.directory.empty()) throw bad("Output/Directory", "must not be empty");
   if (!(e.output_strain_interval > 0)) throw bad("Output/Row strain interval", "must be positive");
   prm.leave_subsection();

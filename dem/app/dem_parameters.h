@@ -70,6 +70,10 @@ struct OutputParameters
   double grid_spacing = 4.0;
   /// Averaging circle/sphere diameter on the grid, in mean diameters.
   double grid_averaging_diameter = 4.0;
+  /// Pore-ratio and rotation maps for the FE model: grid spacing and cell
+  /// side, in mean diameters (spacing 0 = off).
+  double map_spacing = 2.0;
+  double map_cell = 4.0;
 };
 
 /// The DEM -> continuum link.

@@ -7,6 +7,7 @@
 #include "dem/app/dem_parameters.h"
 #include "dem/engine/averaging.h"
 #include "dem/engine/experiments.h"
+#include "dem/engine/field_maps.h"
 #include "dem/engine/particle_io.h"
 
 #include <chrono>
@@ -418,10 +419,33 @@ void run_test(const RunParameters& rp, const std::string& dir)
     shear ? write_shear_row(csv, r) : write_biaxial_row(csv, r);
   };
   obs.progress = progress;
-  obs.snapshot = [&](const Simulation<dim>& s, const std::string&, unsigned int)
+  double d_mean = 2 * rp.experiment.generation.mean_radius;
+  unsigned int rotation_maps = 0;
+  obs.snapshot = [&](const Simulation<dim>& s, const std::string& stage, unsigned int)
   {
     s.check_state();
     snaps.write(s);
+    const double spacing = rp.output.map_spacing * d_mean, cell = rp.output.map_cell * d_mean;
+    if (spacing <= 0)
+      return;
+    if (stage == "isotropic")
+    {
+      // The prepared sample: its pore-ratio map for the FE model, and the
+      // particle rotations measured from here on.
+      write_plane_grid_csv(dir + "/pore_ratio_map.csv", pore_ratio_map<dim>(s, spacing, cell),
+                           "e");
+      for (auto& th : sim.rotation)
+        th = {};
+      std::cout << "pore-ratio map of the prepared sample written to pore_ratio_map.csv"
+                << std::endl;
+    }
+    else if (stage != "generated")
+    {
+      std::ostringstream name;
+      name << "rotation_map_" << std::setw(4) << std::setfill('0') << rotation_maps++ << ".csv";
+      write_plane_grid_csv(dir + "/" + name.str(), rotation_map<dim>(s, spacing, cell),
+                           "rotation");
+    }
   };
   const auto summary = shear ? run_simple_shear_test<dim>(sim, rp.experiment, obs)
                              : run_biaxial_test<dim>(sim, rp.experiment, obs);

@@ -250,6 +250,10 @@ public:
   // State, public for drivers, tests and output (structure of arrays).
   std::vector<V> x, v, f;
   std::vector<S> w, torque;
+  /// Rotation of each particle accumulated from its spin, sum of w dt [rad]
+  /// (2D: about z; 3D: the rotation vector, small-rotation sum). Set to zero
+  /// to measure from a given state.
+  std::vector<S> rotation;
   std::vector<double> r, m, inertia;
   /// External force per particle, added each step [N] (stress boundaries).
   std::vector<V> external_force;

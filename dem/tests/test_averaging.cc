@@ -1,11 +1,14 @@
 // Averaging of seed §2.3: the five-particle rotation example (Figs. 2.20-2.21),
 // stress of eq. 2.16, and strain rates by best fit and Delaunay.
 #include "dem/engine/averaging.h"
+#include "dem/engine/field_maps.h"
 #include "dem/engine/generation.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <string>
 
 using namespace cosserat::dem;
 
@@ -190,4 +193,58 @@ TEST(DemAveraging, SymmetricEigenvalues)
   const auto e2 = symmetric_eigenvalues<2>(Tensor<2>{{{-3, 1}, {1, -3}}});
   EXPECT_NEAR(e2[0], -4, 1e-12);
   EXPECT_NEAR(e2[1], -2, 1e-12);
+}
+
+// The pore-ratio map for the FE model: a square lattice of disks has
+// e = 4/pi - 1 everywhere (cells clipped at the sides included); a lattice
+// twice as sparse on the right half has e = 8/pi - 1 there.
+TEST(DemFieldMaps, PoreRatioAndRotationMapsOfLattices)
+{
+  Simulation<2> sim;
+  const double r = 0.5e-3;
+  for (int row = 0; row < 20; ++row)
+    for (int col = 0; col < 20; ++col)
+      if (col < 10 || col % 2 == 0)
+        sim.add_particle({{(col + 0.5) * 2 * r, (row + 0.5) * 2 * r}}, r);
+  // Right half: columns 10, 12, ..., 18 kept; the right side ends at column 18.
+  const auto g = pore_ratio_map<2>(sim, 2 * r, 4 * r);
+  const double W = 38 * r, H = 40 * r;
+  EXPECT_NEAR((g.nx - 1) * g.hx, W, 1e-12);
+  EXPECT_NEAR((g.ny - 1) * g.hy, H, 1e-12);
+  EXPECT_EQ(g.nx, 20u);
+  EXPECT_EQ(g.ny, 21u);
+  for (std::size_t j = 0; j < g.ny; ++j)
+  {
+    // Left: dense lattice, including the corner and side cells.
+    for (std::size_t i = 0; i <= 6; ++i)
+      EXPECT_NEAR(g.values[j * g.nx + i], 4 / M_PI - 1, 0.01) << i << ' ' << j;
+    // Right, away from the transition: every other column.
+    for (std::size_t i = 13; i + 2 < g.nx; ++i)
+      EXPECT_NEAR(g.values[j * g.nx + i], 8 / M_PI - 1, 0.05) << i << ' ' << j;
+  }
+  // Rotation: particles turned by 0.01 rad on the left, -0.02 on the right.
+  for (std::size_t i = 0; i < sim.n_particles(); ++i)
+    sim.rotation[i] = sim.x[i][0] < 20 * r ? 0.01 : -0.02;
+  const auto rot = rotation_map<2>(sim, 2 * r, 4 * r);
+  EXPECT_NEAR(rot.values[5 * rot.nx + 2], 0.01, 1e-12);
+  EXPECT_NEAR(rot.values[5 * rot.nx + 17], -0.02, 1e-12);
+  // 3D: the FE rotation is about e_x x e_z = -e_y.
+  Simulation<3> s3;
+  s3.add_particle({{r, r, r}}, r);
+  s3.add_particle({{3 * r, r, r}}, r);
+  s3.rotation[0] = s3.rotation[1] = Vec<3>{{0.5, 0.03, 0.7}};
+  const auto r3 = rotation_map<3>(s3, 2 * r, 4 * r);
+  for (double v : r3.values)
+    EXPECT_NEAR(v, -0.03, 1e-12);
+  // The CSV: header x,y,e, mm from the lower-left corner, x fastest.
+  const std::string path = "/tmp/cosserat_dem_pore_ratio_map.csv";
+  write_plane_grid_csv(path, g, "e");
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "x,y,e");
+  std::getline(in, line);
+  EXPECT_EQ(line.substr(0, 4), "0,0,");
+  std::getline(in, line);
+  EXPECT_EQ(line.substr(0, 4), "1,0,"); // 2 r = 1 mm
 }

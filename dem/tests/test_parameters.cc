@@ -441,6 +441,49 @@ TEST(DemCommandLine, SmallBiaxialRunWritesResultsAndCalibrates)
       }
     EXPECT_GE(dense, 45);
   }
+  // The pore-ratio map of the prepared sample (x,y in mm from the lower-left
+  // corner) agrees with the sample's pore ratio on average, and rotation maps
+  // are written at the snapshots.
+  {
+    std::ifstream map(out / "pore_ratio_map.csv");
+    std::string line;
+    std::getline(map, line);
+    EXPECT_EQ(line, "x,y,e");
+    double phi_sum = 0, x_max = 0, y_max = 0;
+    int n = 0;
+    bool origin = false;
+    while (std::getline(map, line))
+    {
+      std::stringstream cells(line);
+      std::string x, y, e;
+      std::getline(cells, x, ',');
+      std::getline(cells, y, ',');
+      std::getline(cells, e, ',');
+      origin = origin || (std::stod(x) == 0 && std::stod(y) == 0);
+      x_max = std::max(x_max, std::stod(x));
+      y_max = std::max(y_max, std::stod(y));
+      phi_sum += 1 / (1 + std::stod(e));
+      ++n;
+    }
+    EXPECT_TRUE(origin);
+    EXPECT_GT(n, 50);
+    EXPECT_GT(y_max, 1.5 * x_max); // aspect ratio 2
+    // First axial row of the CSV: the sample's pore ratio.
+    std::istringstream rows(csv);
+    double e_sample = -1;
+    while (std::getline(rows, line) && e_sample < 0)
+      if (line.rfind("axial,", 0) == 0)
+      {
+        std::stringstream cells(line);
+        std::string cell;
+        for (int k = 0; k < 13; ++k)
+          std::getline(cells, cell, ',');
+        e_sample = std::stod(cell);
+      }
+    EXPECT_NEAR(phi_sum / n, 1 / (1 + e_sample), 0.05) << e_sample;
+    EXPECT_TRUE(fs::exists(out / "rotation_map_0000.csv"));
+    EXPECT_EQ(slurp(out / "rotation_map_0000.csv").substr(0, 15), "x,y,rotation\n0,");
+  }
   const auto cal = slurp(out / "calibration.txt");
   EXPECT_NE(cal.find("kPa (standard error)"), std::string::npos) << cal;
   EXPECT_NE(cal.find("seed's convention"), std::string::npos) << cal;
