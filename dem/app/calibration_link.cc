@@ -239,32 +239,35 @@ ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& c,
 std::string run_calibration_link(const std::vector<CurvePoint>& curve,
                                  const LinkOptions& o, const std::string& dir)
 {
-  const auto q = extract_quantities(curve, o.initial_fraction, o.window, o.initial_strain_range);
+  const auto q =
+      extract_quantities(curve, o.initial_fraction, o.window, o.initial_strain_range);
   std::ostringstream report;
   report << std::setprecision(5);
-  report << "Table 3.1 quantities from the DEM biaxial curve\n"
-         << "  confining stress sigma_c = " << q.confining_stress << " kPa\n"
-         << "  E_i = " << q.initial_modulus << " +- " << q.initial_modulus_error
-         << " kPa (standard error): least squares of the deviator through the first point "
-            "over -eps_axial in ["
-         << q.fit_strain_begin << ", " << q.fit_strain_end << "], " << q.n_initial_points
-         << " points ("
-         << (o.initial_strain_range > 0 ? "the stated initial strain range"
-                                        : "deviator up to the initial fraction of its peak")
-         << "); E_i/|sigma_c| = " << q.stiffness_ratio << " +- "
-         << q.initial_modulus_error / std::abs(q.confining_stress) << "\n"
-         << "  nu_i = " << q.poisson_ratio << "\n"
-         << "  peak stress ratio R_f = " << q.peak_stress_ratio
-         << " at eps_axial = " << q.peak_axial_strain << "; phi = " << q.friction_angle
-         << " deg\n"
-         << "  dilation rate d = -d eps_vol/d eps_axial at the peak = " << q.dilation_rate
-         << " (" << q.n_window_points << " points)\n"
-         << "  dilatancy angle, seed's convention (eq. 3.37, nu_f = (1 + tan psi)/2, tan psi "
-            "= d): psi = "
-         << q.dilatancy_angle << " deg\n"
-         << "  dilatancy angle, plane-strain convention (sin psi = eps_v_rate/|eps1_rate - "
-            "eps2_rate| = d/|2 + d|): psi = "
-         << q.plane_strain_dilatancy_angle << " deg\n";
+  report
+      << "Table 3.1 quantities from the DEM biaxial curve\n"
+      << "  confining stress sigma_c = " << q.confining_stress << " kPa\n"
+      << "  E_i = " << q.initial_modulus << " +- " << q.initial_modulus_error
+      << " kPa (standard error): least squares of the deviator through the first point "
+         "over -eps_axial in ["
+      << q.fit_strain_begin << ", " << q.fit_strain_end << "], " << q.n_initial_points
+      << " points ("
+      << (o.initial_strain_range > 0 ? "the stated initial strain range"
+                                     : "deviator up to the initial fraction of its peak")
+      << "); E_i/|sigma_c| = " << q.stiffness_ratio << " +- "
+      << q.initial_modulus_error / std::abs(q.confining_stress) << "\n"
+      << "  nu_i = " << q.poisson_ratio << "\n"
+      << "  peak stress ratio R_f = " << q.peak_stress_ratio
+      << " at eps_axial = " << q.peak_axial_strain << "; phi = " << q.friction_angle
+      << " deg\n"
+      << "  dilation rate d = -d eps_vol/d eps_axial at the peak = " << q.dilation_rate
+      << " (" << q.n_window_points << " points)\n"
+      << "  dilatancy angle, seed's convention (eq. 3.37, nu_f = (1 + tan psi)/2, tan "
+         "psi "
+         "= d): psi = "
+      << q.dilatancy_angle << " deg\n"
+      << "  dilatancy angle, plane-strain convention (sin psi = eps_v_rate/|eps1_rate - "
+         "eps2_rate| = d/|2 + d|): psi = "
+      << q.plane_strain_dilatancy_angle << " deg\n";
 #ifdef COSSERAT_DEM_WITH_MATERIAL
   // The cosserat-dem biaxial tests (2D disks, 3D between the plane-strain
   // walls) are plane-strain tests: calibrate with the plane-strain conditions
@@ -404,12 +407,13 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve,
             "'material point, triaxial compression'";
     // The E_i fit: deviator q0 + E_i (e - e0) over the fit range, as the
     // stress ratio (sigma_lateral stays at sigma_c).
-    gp << ", [" << q.fit_strain_begin << ":" << std::max(q.fit_strain_end, 2 * q.fit_strain_end)
-       << "] (" << std::abs(q.confining_stress) << " + " << q.fit_deviator_begin << " + "
+    gp << ", [" << q.fit_strain_begin << ":"
+       << std::max(q.fit_strain_end, 2 * q.fit_strain_end) << "] ("
+       << std::abs(q.confining_stress) << " + " << q.fit_deviator_begin << " + "
        << q.initial_modulus << " * (x - " << q.fit_strain_begin << ")) / "
        << std::abs(q.confining_stress)
-       << " with lines lw 2 lc rgb 'black' title 'E_i fit to -eps_1 = " << q.fit_strain_end
-       << ": E_i/|sigma_c| = " << q.stiffness_ratio << "'";
+       << " with lines lw 2 lc rgb 'black' title 'E_i fit to -eps_1 = "
+       << q.fit_strain_end << ": E_i/|sigma_c| = " << q.stiffness_ratio << "'";
     gp << "\nset autoscale y\nset ylabel 'volumetric strain eps_v (dilation positive)'\n"
        << "plot 'curve_for_calibration.csv' using (-$1):3 with lines lw 2 title 'DEM'";
     if (calibration_available())

@@ -29,11 +29,11 @@ void declare_run_parameters(ParameterHandler& prm)
   prm.declare_entry("Threads", "2", Integer(1, 256), "Threads of the force loop [-]");
   std::ostringstream safety;
   safety << default_time_step_safety;
-  prm.declare_entry("Time step safety factor", safety.str(),
-                    Double(1e-4, 1.0),
-                    "Time step over the critical time step of eqs. 2.12-2.13 of one pair [-]; "
-                    "the default conserves energy in dense undamped packings (docs/dem.md); "
-                    "Hertz free motion also resolves an impact by 50 steps");
+  prm.declare_entry(
+      "Time step safety factor", safety.str(), Double(1e-4, 1.0),
+      "Time step over the critical time step of eqs. 2.12-2.13 of one pair [-]; "
+      "the default conserves energy in dense undamped packings (docs/dem.md); "
+      "Hertz free motion also resolves an impact by 50 steps");
 
   prm.enter_subsection("Contact");
   prm.declare_entry("Normal law", "linear", Selection("linear|hertz"),
@@ -48,21 +48,24 @@ void declare_run_parameters(ParameterHandler& prm)
                     "Tangential over normal stiffness [-]");
   prm.declare_entry("Friction coefficient", "0.577", Double(0), "Particle-particle Coulomb friction [-]");
   prm.declare_entry("Wall friction coefficient", "0.0", Double(0), "Particle-wall Coulomb friction [-]");
-  prm.declare_entry("Wall material", "particle", Selection("particle|rigid|own"),
-                    "particle: a wall is a flat particle of the particles' material (Hertz "
-                    "E* = E/(2(1-nu^2)), linear k = k_n); rigid: only the particle is compliant "
-                    "(E* = E/(1-nu^2), k = 2 k_n, the particle's own spring); own: the wall's E, nu "
-                    "(Hertz, 1/E* = (1-nu^2)/E + (1-nu_w^2)/E_w) or stiffness k_w in series with "
-                    "2 k_n (linear)");
+  prm.declare_entry(
+      "Wall material", "particle", Selection("particle|rigid|own"),
+      "particle: a wall is a flat particle of the particles' material (Hertz "
+      "E* = E/(2(1-nu^2)), linear k = k_n); rigid: only the particle is compliant "
+      "(E* = E/(1-nu^2), k = 2 k_n, the particle's own spring); own: the wall's E, nu "
+      "(Hertz, 1/E* = (1-nu^2)/E + (1-nu_w^2)/E_w) or stiffness k_w in series with "
+      "2 k_n (linear)");
   prm.declare_entry("Wall Young's modulus", "200e9", Double(0),
                     "Wall material = own, Hertz: the walls' Young's modulus [Pa]");
   prm.declare_entry("Wall Poisson's ratio", "0.3", Double(-0.99, 0.5),
                     "Wall material = own, Hertz: the walls' Poisson ratio [-]");
-  prm.declare_entry("Wall normal stiffness", "1e9", Double(0),
-                    "Wall material = own, linear: the walls' spring k_w, in series with the "
-                    "particle's 2 k_n [N/m]");
-  prm.declare_entry("Wall restitution coefficient", "-1", Double(-1, 1.0),
-                    "Restitution of particle-wall contacts [-]; -1 = the particles' value");
+  prm.declare_entry(
+      "Wall normal stiffness", "1e9", Double(0),
+      "Wall material = own, linear: the walls' spring k_w, in series with the "
+      "particle's 2 k_n [N/m]");
+  prm.declare_entry(
+      "Wall restitution coefficient", "-1", Double(-1, 1.0),
+      "Restitution of particle-wall contacts [-]; -1 = the particles' value");
   prm.declare_entry("Rolling stiffness ratio", "0.0", Double(0),
                     "Rolling over tangential stiffness (eqs. 2.9-2.10) [-]");
   prm.declare_entry("Rolling friction coefficient", "0.0", Double(0),
@@ -109,10 +112,11 @@ void declare_run_parameters(ParameterHandler& prm)
   prm.declare_entry("Servo relaxation factor", "0.3", Double(1e-6, 1.0),
                     "alpha of eq. 2.14 [-]; the wall corrects this fraction of its stress error per "
                     "step, larger values oscillate in loose 3D samples");
-  prm.declare_entry("Servo integral gain", "0.01", Double(0, 1),
-                    "Integral part of the servo: each step the wall's integral speed grows by this "
-                    "fraction of the speed of eq. 2.14, which removes the lag behind a dilating "
-                    "sample; 0 = the seed's proportional servo [-]");
+  prm.declare_entry(
+      "Servo integral gain", "0.01", Double(0, 1),
+      "Integral part of the servo: each step the wall's integral speed grows by this "
+      "fraction of the speed of eq. 2.14, which removes the lag behind a dilating "
+      "sample; 0 = the seed's proportional servo [-]");
   prm.declare_entry("Maximum wall velocity", "1.0", Double(0), "Largest servo wall speed [m/s]");
   prm.declare_entry("Stress tolerance", "0.01", Double(0),
                     "Isotropic stage ends at this relative stress error [-]");
@@ -132,23 +136,26 @@ void declare_run_parameters(ParameterHandler& prm)
   prm.declare_entry("Box", "false", Bool(), "Put walls on the faces of [Lower corner, Upper corner]");
   prm.declare_entry("Lower corner", "0, 0, 0", List(Double(), 2, 3), "Box lower corner [m]");
   prm.declare_entry("Upper corner", "1, 1, 1", List(Double(), 2, 3), "Box upper corner [m]");
-  prm.declare_entry("Walls", "", Anything(),
-                    "Planar walls, separated by ';': 'point : normal' or 'point : normal : "
-                    "velocity', each a comma-separated vector of Dimension components [m, -, m/s]; "
-                    "the normal points towards the particles, e.g. '0, 0 : 0, 1; 0.01, 0 : -1, 0 : "
-                    "-0.1, 0'");
-  prm.declare_entry("Time step", "0", Double(0),
-                    "Time step [s]; 0 = automatic (safety factor times critical; Hertz: also the "
-                    "contact duration over 55 steps); refused above the critical step");
+  prm.declare_entry(
+      "Walls", "", Anything(),
+      "Planar walls, separated by ';': 'point : normal' or 'point : normal : "
+      "velocity', each a comma-separated vector of Dimension components [m, -, m/s]; "
+      "the normal points towards the particles, e.g. '0, 0 : 0, 1; 0.01, 0 : -1, 0 : "
+      "-0.1, 0'");
+  prm.declare_entry(
+      "Time step", "0", Double(0),
+      "Time step [s]; 0 = automatic (safety factor times critical; Hertz: also the "
+      "contact duration over 55 steps); refused above the critical step");
   prm.declare_entry("Snapshots", "10", Integer(0), "VTU snapshots over the run [-]");
   prm.leave_subsection();
 
   prm.enter_subsection("Output");
   prm.declare_entry("Directory", "output/dem", Anything(), "Output directory (created)");
   prm.declare_entry("Row strain interval", "0.001", Double(0), "Strain between CSV rows [-]");
-  prm.declare_entry("Dense row strain interval", "0.0001", Double(0),
-                    "Biaxial: strain between CSV rows at the start of loading, for the fit of "
-                    "E_i; 0 = the row strain interval throughout [-]");
+  prm.declare_entry(
+      "Dense row strain interval", "0.0001", Double(0),
+      "Biaxial: strain between CSV rows at the start of loading, for the fit of "
+      "E_i; 0 = the row strain interval throughout [-]");
   prm.declare_entry("Dense row strain range", "0.005", Double(0),
                     "Biaxial: axial strain up to which the dense rows are written [-]");
   prm.declare_entry("Snapshot strain interval", "0.02", Double(0),
@@ -163,25 +170,29 @@ void declare_run_parameters(ParameterHandler& prm)
                     "Spacing of the grid the averages are mapped on, in mean diameters; 0 = off [-]");
   prm.declare_entry("Grid averaging diameter", "4", Double(0),
                     "Averaging circle/sphere diameter at the grid points, in mean diameters [-]");
-  prm.declare_entry("Map spacing", "2", Double(0),
-                    "Biaxial and simple shear: spacing of the regular grid of "
-                    "pore_ratio_map.csv (x,y,e of the prepared sample) and rotation_map_NNNN.csv "
-                    "(x,y,rotation at each snapshot), in mean diameters; x, y in mm from the "
-                    "sample's lower-left corner; 0 = off [-]");
-  prm.declare_entry("Map cell size", "4", Double(0),
-                    "Side of the square averaging cell centred on each map point (clipped to the "
-                    "sample), in mean diameters [-]");
+  prm.declare_entry(
+      "Map spacing", "2", Double(0),
+      "Biaxial and simple shear: spacing of the regular grid of "
+      "pore_ratio_map.csv (x,y,e of the prepared sample) and rotation_map_NNNN.csv "
+      "(x,y,rotation at each snapshot), in mean diameters; x, y in mm from the "
+      "sample's lower-left corner; 0 = off [-]");
+  prm.declare_entry(
+      "Map cell size", "4", Double(0),
+      "Side of the square averaging cell centred on each map point (clipped to the "
+      "sample), in mean diameters [-]");
   prm.leave_subsection();
 
   prm.enter_subsection("Calibration");
   prm.declare_entry("Enabled", "true", Bool(),
                     "Biaxial: extract Table 3.1 quantities, calibrate C1..C4 and compare (Fig. 3.2)");
-  prm.declare_entry("Initial fraction", "0.3", Double(0.01, 1.0),
-                    "E_i and nu_i from the curve up to this fraction of the peak deviator, "
-                    "unless an initial strain range is given [-]");
-  prm.declare_entry("Initial strain range", "0", Double(0, 1),
-                    "> 0: E_i and nu_i by least squares over axial strains [0, this] of the "
-                    "loading; 0 = the initial fraction decides [-]");
+  prm.declare_entry(
+      "Initial fraction", "0.3", Double(0.01, 1.0),
+      "E_i and nu_i from the curve up to this fraction of the peak deviator, "
+      "unless an initial strain range is given [-]");
+  prm.declare_entry(
+      "Initial strain range", "0", Double(0, 1),
+      "> 0: E_i and nu_i by least squares over axial strains [0, this] of the "
+      "loading; 0 = the initial fraction decides [-]");
   prm.declare_entry("Dilatancy window", "0.005", Double(0),
                     "Half width of the axial-strain window around the peak for psi [-]");
   prm.declare_entry("Internal length", "1.0", Double(0),
@@ -193,7 +204,10 @@ void declare_run_parameters(ParameterHandler& prm)
 
 namespace
 {
-bool linear_law(const ContactParameters& c) { return c.normal_law == NormalLaw::linear; }
+bool linear_law(const ContactParameters& c)
+{
+  return c.normal_law == NormalLaw::linear;
+}
 
 std::string trim(const std::string& s)
 {
@@ -207,35 +221,43 @@ std::vector<std::string> split(const std::string& s, char sep)
   std::vector<std::string> out;
   std::string item;
   std::istringstream in(s);
-  while (std::getline(in, item, sep)) out.push_back(trim(item));
-  if (!s.empty() && s.back() == sep) out.push_back("");
+  while (std::getline(in, item, sep))
+    out.push_back(trim(item));
+  if (!s.empty() && s.back() == sep)
+    out.push_back("");
   return out;
 }
 
 /// The 'Free motion/Walls' entry: "point : normal [: velocity]; ...".
-std::vector<PlanarWallInput> parse_walls(const std::string& text, int dim, const std::string& file)
+std::vector<PlanarWallInput> parse_walls(const std::string& text, int dim,
+                                         const std::string& file)
 {
   std::vector<PlanarWallInput> walls;
-  if (trim(text).empty()) return walls;
+  if (trim(text).empty())
+    return walls;
   const auto items = split(text, ';');
   for (std::size_t w = 0; w < items.size(); ++w)
   {
-    auto bad = [&](const std::string& why) {
-      return InputError(file + ": entry 'Free motion/Walls', wall " + std::to_string(w + 1) +
-                        " ('" + items[w] + "'): " + why +
-                        "; allowed: 'point : normal' or 'point : normal : velocity', each " +
-                        std::to_string(dim) + " comma-separated finite numbers, walls "
-                        "separated by ';', the normal non-zero and pointing to the particles");
+    auto bad = [&](const std::string& why)
+    {
+      return InputError(
+          file + ": entry 'Free motion/Walls', wall " + std::to_string(w + 1) + " ('" +
+          items[w] + "'): " + why +
+          "; allowed: 'point : normal' or 'point : normal : velocity', each " +
+          std::to_string(dim) +
+          " comma-separated finite numbers, walls "
+          "separated by ';', the normal non-zero and pointing to the particles");
     };
     const auto parts = split(items[w], ':');
-    if (parts.size() != 2 && parts.size() != 3) throw bad("expected 2 or 3 vectors separated by ':'");
+    if (parts.size() != 2 && parts.size() != 3)
+      throw bad("expected 2 or 3 vectors separated by ':'");
     std::array<std::array<double, 3>, 3> v{};
     for (std::size_t k = 0; k < parts.size(); ++k)
     {
       const auto comps = split(parts[k], ',');
       if (static_cast<int>(comps.size()) != dim)
-        throw bad("vector " + std::to_string(k + 1) + " has " + std::to_string(comps.size()) +
-                  " components");
+        throw bad("vector " + std::to_string(k + 1) + " has " +
+                  std::to_string(comps.size()) + " components");
       for (int d = 0; d < dim; ++d)
       {
         std::size_t used = 0;
@@ -254,8 +276,10 @@ std::vector<PlanarWallInput> parse_walls(const std::string& text, int dim, const
       }
     }
     double n2 = 0;
-    for (int d = 0; d < dim; ++d) n2 += v[1][d] * v[1][d];
-    if (!(n2 > 0)) throw bad("the normal is zero");
+    for (int d = 0; d < dim; ++d)
+      n2 += v[1][d] * v[1][d];
+    if (!(n2 > 0))
+      throw bad("the normal is zero");
     walls.push_back({v[0], v[1], v[2]});
   }
   return walls;
@@ -307,9 +331,10 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   c.wall_normal_stiffness = prm.get_double("Wall normal stiffness");
   c.wall_restitution = prm.get_double("Wall restitution coefficient");
   if (c.wall_restitution > -1 && c.wall_restitution <= 0)
-    throw bad("Contact/Wall restitution coefficient",
-              "= " + prm.get("Wall restitution coefficient") +
-                  " is not allowed: it must be in (0, 1], or -1 for the particles' value");
+    throw bad(
+        "Contact/Wall restitution coefficient",
+        "= " + prm.get("Wall restitution coefficient") +
+            " is not allowed: it must be in (0, 1], or -1 for the particles' value");
   if (c.wall_material == WallMaterial::own)
   {
     if (!linear_law(c) && !(c.wall_youngs_modulus > 0))
@@ -428,9 +453,9 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   cal.internal_length = prm.get_double("Internal length");
   cal.void_ratio = prm.get_double("Void ratio");
   if (!(cal.internal_length > 0))
-    throw InputError(file + ": entry 'Calibration/Internal length' = " +
-                     prm.get("Internal length") +
-                     " is not allowed: it must be > 0 [mm] (the law divides by l)");
+    throw InputError(
+        file + ": entry 'Calibration/Internal length' = " + prm.get("Internal length") +
+        " is not allowed: it must be > 0 [mm] (the law divides by l)");
   prm.leave_subsection();
   r.experiment.lateral_boundary = r.test == TestKind::biaxial_stress_boundary
                                     ? LateralBoundary::boundary_balls

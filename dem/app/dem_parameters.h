@@ -42,8 +42,9 @@ enum class TestKind
 /// A planar wall of a free-motion run.
 struct PlanarWallInput
 {
-  std::array<double, 3> point{};    ///< a point of the plane [m]
-  std::array<double, 3> normal{};   ///< normal towards the particles (normalised by the engine)
+  std::array<double, 3> point{}; ///< a point of the plane [m]
+  std::array<double, 3>
+      normal{}; ///< normal towards the particles (normalised by the engine)
   std::array<double, 3> velocity{}; ///< constant velocity [m/s]
 };
 

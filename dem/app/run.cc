@@ -85,7 +85,8 @@ void write_shear_header(std::ostream& out, int dim)
       << "gamma = tan(side wall angle); tau = shear stress on the top wall\n"
       << "stage,step,time_s,gamma,eps_vertical,eps_vol,tau_kPa,sigma_vertical_kPa,stress_"
          "ratio,"
-         "pore_ratio,coordination,kinetic_energy_J,unbalanced_ratio,vertical_stress_error\n";
+         "pore_ratio,coordination,kinetic_energy_J,unbalanced_ratio,vertical_stress_"
+         "error\n";
 }
 
 void write_shear_row(std::ostream& out, const TestRow& r)
@@ -189,7 +190,7 @@ class EnergyWatch
 {
 public:
   EnergyWatch(double mechanical, double gravitational)
-    : e0(mechanical + gravitational), scale(mechanical)
+      : e0(mechanical + gravitational), scale(mechanical)
   {
   }
   /// @p mechanical: kinetic plus elastic energy; @p work: done on the particles by walls.
@@ -307,8 +308,8 @@ TimeStepChoice choose_free_motion_step(const RunParameters& rp, Simulation<dim>&
     }
     c.dt = rp.free_motion.time_step;
     std::ostringstream s;
-    s << "explicit 'Free motion/Time step', " << c.dt / a.critical << " of the critical step "
-      << a.critical << " s";
+    s << "explicit 'Free motion/Time step', " << c.dt / a.critical
+      << " of the critical step " << a.critical << " s";
     c.reason = s.str();
     return c;
   }
@@ -349,9 +350,11 @@ void run_test(const RunParameters& rp, const std::string& dir)
     std::cout << "time step " << dt << " s: " << ts.reason << std::endl;
     std::ofstream csv(dir + "/energy.csv");
     csv << std::setprecision(12);
-    csv << "# free motion of " << n << " particles; energies in J; wall_work_J = work done "
+    csv << "# free motion of " << n
+        << " particles; energies in J; wall_work_J = work done "
         << "by the moving walls on the particles\n"
-        << "step,time_s,kinetic_J,elastic_J,gravitational_J,total_J,wall_work_J,n_contacts\n";
+        << "step,time_s,kinetic_J,elastic_J,gravitational_J,total_J,wall_work_J,n_"
+           "contacts\n";
     const auto steps =
         static_cast<unsigned long long>(std::ceil(rp.free_motion.end_time / dt));
     const unsigned long long every = std::max<unsigned long long>(1, steps / 200);
@@ -377,7 +380,8 @@ void run_test(const RunParameters& rp, const std::string& dir)
         watch.check(ke + ee, ge, wall_work, sim.step_count, sim.time);
         if (row)
           csv << sim.step_count << ',' << sim.time << ',' << ke << ',' << ee << ',' << ge
-              << ',' << ke + ee + ge << ',' << wall_work << ',' << sim.n_contacts() << '\n';
+              << ',' << ke + ee + ge << ',' << wall_work << ',' << sim.n_contacts()
+              << '\n';
       }
       if (snap)
         snaps.write(sim);
@@ -410,12 +414,14 @@ void run_test(const RunParameters& rp, const std::string& dir)
   {
     // Nothing non-finite is written: the run stops (exit 3) before the row.
     sim.check_state();
-    for (double x : {r.eps_axial, r.eps_lateral, r.eps_vol, r.sigma_axial, r.sigma_lateral,
-                     r.sigma_plane, r.tau, r.gamma, r.pore_ratio, r.kinetic_energy})
+    for (double x :
+         {r.eps_axial, r.eps_lateral, r.eps_vol, r.sigma_axial, r.sigma_lateral,
+          r.sigma_plane, r.tau, r.gamma, r.pore_ratio, r.kinetic_energy})
       if (!std::isfinite(x))
-        throw InstabilityError("a non-finite value in the " + r.stage + " row at step " +
-                               std::to_string(r.step) +
-                               ": the run is unstable; reduce the time step safety factor");
+        throw InstabilityError(
+            "a non-finite value in the " + r.stage + " row at step " +
+            std::to_string(r.step) +
+            ": the run is unstable; reduce the time step safety factor");
     shear ? write_shear_row(csv, r) : write_biaxial_row(csv, r);
   };
   obs.progress = progress;
@@ -425,15 +431,16 @@ void run_test(const RunParameters& rp, const std::string& dir)
   {
     s.check_state();
     snaps.write(s);
-    const double spacing = rp.output.map_spacing * d_mean, cell = rp.output.map_cell * d_mean;
+    const double spacing = rp.output.map_spacing * d_mean,
+                 cell = rp.output.map_cell * d_mean;
     if (spacing <= 0)
       return;
     if (stage == "isotropic")
     {
       // The prepared sample: its pore-ratio map for the FE model, and the
       // particle rotations measured from here on.
-      write_plane_grid_csv(dir + "/pore_ratio_map.csv", pore_ratio_map<dim>(s, spacing, cell),
-                           "e");
+      write_plane_grid_csv(dir + "/pore_ratio_map.csv",
+                           pore_ratio_map<dim>(s, spacing, cell), "e");
       for (auto& th : sim.rotation)
         th = {};
       std::cout << "pore-ratio map of the prepared sample written to pore_ratio_map.csv"
@@ -442,7 +449,8 @@ void run_test(const RunParameters& rp, const std::string& dir)
     else if (stage != "generated")
     {
       std::ostringstream name;
-      name << "rotation_map_" << std::setw(4) << std::setfill('0') << rotation_maps++ << ".csv";
+      name << "rotation_map_" << std::setw(4) << std::setfill('0') << rotation_maps++
+           << ".csv";
       write_plane_grid_csv(dir + "/" + name.str(), rotation_map<dim>(s, spacing, cell),
                            "rotation");
     }
@@ -500,7 +508,8 @@ void run_test(const RunParameters& rp, const std::string& dir)
 }
 } // namespace
 
-void run_parameter_file(const std::string& file, const std::vector<std::string>& overrides)
+void run_parameter_file(const std::string& file,
+                        const std::vector<std::string>& overrides)
 {
   dealii::ParameterHandler prm;
   RunParameters rp = read_run_parameters(file, prm, overrides);

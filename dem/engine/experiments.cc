@@ -53,8 +53,9 @@ void servo(Simulation<dim>& s, int k, double target, double area, const Experime
     // an integral part that learns the speed a dilating sample needs.
     const double proportional =
         p.servo_alpha * area * (target - sigma) / (wl.stiffness * s.time_step());
-    wl.servo_integral = std::clamp(wl.servo_integral + p.servo_integral_gain * proportional,
-                                   -p.max_wall_velocity, p.max_wall_velocity);
+    wl.servo_integral =
+        std::clamp(wl.servo_integral + p.servo_integral_gain * proportional,
+                   -p.max_wall_velocity, p.max_wall_velocity);
     v = proportional + wl.servo_integral;
   }
   v = std::clamp(v, -p.max_wall_velocity, p.max_wall_velocity);
@@ -67,9 +68,11 @@ double boundary_volume_impl(const Simulation<dim>& sim, double lo, double hi)
 {
   constexpr int a = dim - 1;
   const std::size_t n = sim.n_particles();
-  if (n == 0 || !(hi > lo)) return 0.0;
+  if (n == 0 || !(hi > lo))
+    return 0.0;
   double d_mean = 0;
-  for (double r : sim.r) d_mean += 2 * r;
+  for (double r : sim.r)
+    d_mean += 2 * r;
   d_mean /= n;
   const std::size_t slabs = std::max<std::size_t>(1, std::lround((hi - lo) / d_mean));
   const double h = (hi - lo) / slabs;
@@ -77,9 +80,12 @@ double boundary_volume_impl(const Simulation<dim>& sim, double lo, double hi)
   for (std::size_t i = 0; i < n; ++i)
   {
     // Every slab the ball reaches into.
-    const double t0 = (sim.x[i][a] - sim.r[i] - lo) / h, t1 = (sim.x[i][a] + sim.r[i] - lo) / h;
-    const std::size_t k0 = std::min(slabs - 1, static_cast<std::size_t>(std::max(0.0, t0)));
-    const std::size_t k1 = std::min(slabs - 1, static_cast<std::size_t>(std::max(0.0, t1)));
+    const double t0 = (sim.x[i][a] - sim.r[i] - lo) / h,
+                 t1 = (sim.x[i][a] + sim.r[i] - lo) / h;
+    const std::size_t k0 =
+        std::min(slabs - 1, static_cast<std::size_t>(std::max(0.0, t0)));
+    const std::size_t k1 =
+        std::min(slabs - 1, static_cast<std::size_t>(std::max(0.0, t1)));
     for (std::size_t k = k0; k <= k1; ++k)
     {
       left[k] = std::min(left[k], sim.x[i][0] - sim.r[i]);
@@ -88,7 +94,8 @@ double boundary_volume_impl(const Simulation<dim>& sim, double lo, double hi)
   }
   double area = 0;
   for (std::size_t k = 0; k < slabs; ++k)
-    if (right[k] > left[k]) area += (right[k] - left[k]) * h;
+    if (right[k] > left[k])
+      area += (right[k] - left[k]) * h;
   if constexpr (dim == 3)
     area *= sim.walls[3].point[1] - sim.walls[2].point[1];
   return area;
@@ -451,7 +458,8 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
       row.eps_vol = volume / v_start - 1.0;
       // The mean width change that gives this volume at this height.
       row.eps_lateral = (1.0 + row.eps_vol) / (1.0 + row.eps_axial) - 1.0;
-      if constexpr (dim == 3) volume /= box.extent(1); // times the depth below
+      if constexpr (dim == 3)
+        volume /= box.extent(1); // times the depth below
     }
     if constexpr (dim == 3)
     {
@@ -504,7 +512,8 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
   const unsigned long long start = sim.step_count;
   // Rows by strain: densely over the start of loading (the initial
   // stiffness), then every output_strain_interval.
-  auto row_interval = [&](double strain) {
+  auto row_interval = [&](double strain)
+  {
     return p.dense_output_strain_interval > 0 && strain < p.dense_output_strain - 1e-12
                ? std::min(p.dense_output_strain_interval, p.output_strain_interval)
                : p.output_strain_interval;

@@ -88,7 +88,8 @@ struct TestRow
   double sigma_axial = 0; ///< wall stress, compression negative [Pa]
   double sigma_lateral = 0;
   /// Relative error of the controlled stress against its target, (sigma - target)/target
-  /// with both as magnitudes: the lateral stress (biaxial), the vertical (simple shear) [-].
+  /// with both as magnitudes: the lateral stress (biaxial), the vertical (simple shear)
+  /// [-].
   double servo_error = 0;
   double sigma_plane = 0; ///< 3D: on the plane-strain walls
   double gamma = 0;       ///< simple shear: shear strain tan(theta) [-]

@@ -9,8 +9,8 @@
 namespace cosserat::dem
 {
 template <int dim>
-void sample_rectangle(const Simulation<dim>& sim, double& x_lo, double& x_hi, double& y_lo,
-                      double& y_hi)
+void sample_rectangle(const Simulation<dim>& sim, double& x_lo, double& x_hi,
+                      double& y_lo, double& y_hi)
 {
   constexpr int a = dim - 1;
   x_lo = y_lo = 1e300;
@@ -29,7 +29,8 @@ namespace
 /// Grid over [lo, hi]: n points about @p spacing apart, ends included.
 void grid_axis(double lo, double hi, double spacing, std::size_t& n, double& h)
 {
-  n = std::max<std::size_t>(2, static_cast<std::size_t>(std::lround((hi - lo) / spacing)) + 1);
+  n = std::max<std::size_t>(
+      2, static_cast<std::size_t>(std::lround((hi - lo) / spacing)) + 1);
   h = (hi - lo) / (n - 1);
 }
 
@@ -51,7 +52,8 @@ PlaneGrid empty_grid(const Simulation<dim>& sim, double spacing)
 void raster_range(double lo, double s, std::size_t n, double a, double b, std::size_t& kb,
                   std::size_t& ke)
 {
-  const double fb = std::ceil((a - lo) / s - 0.5), fe = std::floor((b - lo) / s - 0.5) + 1;
+  const double fb = std::ceil((a - lo) / s - 0.5),
+               fe = std::floor((b - lo) / s - 0.5) + 1;
   kb = static_cast<std::size_t>(std::clamp(fb, 0.0, static_cast<double>(n)));
   ke = static_cast<std::size_t>(std::clamp(fe, 0.0, static_cast<double>(n)));
 }
@@ -79,7 +81,8 @@ PlaneGrid pore_ratio_map(const Simulation<dim>& sim, double spacing, double cell
   const double s = std::min(r_min / (dim == 2 ? 20 : 10), cell_size / 20);
   const std::size_t mx = static_cast<std::size_t>(std::ceil((x_hi - g.x0) / s));
   const std::size_t my = static_cast<std::size_t>(std::ceil((y_hi - g.y0) / s));
-  const std::size_t mz = dim == 3 ? static_cast<std::size_t>(std::ceil((z_hi - z_lo) / s)) : 1;
+  const std::size_t mz =
+      dim == 3 ? static_cast<std::size_t>(std::ceil((z_hi - z_lo) / s)) : 1;
   // Column counts of solid raster points: solid[j * mx + i] = points of the
   // (x_i, y_j) column (through the depth) inside a particle.
   std::vector<unsigned int> solid(mx * my, 0);
@@ -94,7 +97,8 @@ PlaneGrid pore_ratio_map(const Simulation<dim>& sim, double spacing, double cell
       {
         const double dx = g.x0 + (k + 0.5) * s - cx, dy = g.y0 + (j + 0.5) * s - cy;
         const double d2 = dx * dx + dy * dy;
-        if (d2 > r * r) continue;
+        if (d2 > r * r)
+          continue;
         if constexpr (dim == 2)
           ++solid[j * mx + k];
         else
@@ -108,7 +112,8 @@ PlaneGrid pore_ratio_map(const Simulation<dim>& sim, double spacing, double cell
       }
   }
   // Overlapping particles count a point twice: cap at the column's points.
-  for (auto& c : solid) c = std::min<unsigned int>(c, static_cast<unsigned int>(mz));
+  for (auto& c : solid)
+    c = std::min<unsigned int>(c, static_cast<unsigned int>(mz));
   for (std::size_t gj = 0; gj < g.ny; ++gj)
     for (std::size_t gi = 0; gi < g.nx; ++gi)
     {
@@ -164,15 +169,19 @@ PlaneGrid rotation_map(const Simulation<dim>& sim, double spacing, double cell_s
   return g;
 }
 
-void write_plane_grid_csv(const std::string& path, const PlaneGrid& g, const std::string& name)
+void write_plane_grid_csv(const std::string& path, const PlaneGrid& g,
+                          const std::string& name)
 {
   std::ofstream out(path);
-  if (!out) throw std::runtime_error("cannot write " + path);
+  if (!out)
+    throw std::runtime_error("cannot write " + path);
   out << "x,y," << name << '\n' << std::setprecision(9);
   for (std::size_t j = 0; j < g.ny; ++j)
     for (std::size_t i = 0; i < g.nx; ++i)
-      out << 1e3 * i * g.hx << ',' << 1e3 * j * g.hy << ',' << g.values[j * g.nx + i] << '\n';
-  if (!out) throw std::runtime_error("failed writing " + path);
+      out << 1e3 * i * g.hx << ',' << 1e3 * j * g.hy << ',' << g.values[j * g.nx + i]
+          << '\n';
+  if (!out)
+    throw std::runtime_error("failed writing " + path);
 }
 
 template void sample_rectangle(const Simulation<2>&, double&, double&, double&, double&);

@@ -29,8 +29,8 @@ struct PlaneGrid
 /// The in-plane rectangle of a sample: the bounding box of the particles
 /// (centre +- radius) along axes 0 and dim-1 [m].
 template <int dim>
-void sample_rectangle(const Simulation<dim>& sim, double& x_lo, double& x_hi, double& y_lo,
-                      double& y_hi);
+void sample_rectangle(const Simulation<dim>& sim, double& x_lo, double& x_hi,
+                      double& y_lo, double& y_hi);
 
 /**
  * Local pore ratio e = V_void/V_solid on a regular grid over the sample
@@ -54,5 +54,6 @@ PlaneGrid rotation_map(const Simulation<dim>& sim, double spacing, double cell_s
 
 /// Write @p g as CSV "x,y,<name>" with x, y in mm from the lower-left grid
 /// point (the sample's lower-left corner), x fastest.
-void write_plane_grid_csv(const std::string& path, const PlaneGrid& g, const std::string& name);
+void write_plane_grid_csv(const std::string& path, const PlaneGrid& g,
+                          const std::string& name);
 } // namespace cosserat::dem

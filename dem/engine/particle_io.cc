@@ -56,9 +56,11 @@ template <int dim>
 std::vector<ParticleRecord<dim>> read_particle_records(const std::string& path)
 {
   std::ifstream in(path);
-  if (!in) throw InputError("cannot open particle file '" + path + "'");
+  if (!in)
+    throw InputError("cannot open particle file '" + path + "'");
   const std::size_t n_cols = dim == 2 ? 6 : 10;
-  const char* columns = dim == 2 ? "x, y, r, vx, vy, w" : "x, y, z, r, vx, vy, vz, wx, wy, wz";
+  const char* columns =
+      dim == 2 ? "x, y, r, vx, vy, w" : "x, y, z, r, vx, vy, vz, wx, wy, wz";
   std::vector<ParticleRecord<dim>> out;
   std::string line;
   std::size_t line_no = 0;
@@ -70,10 +72,12 @@ std::vector<ParticleRecord<dim>> read_particle_records(const std::string& path)
     std::vector<double> val(cells.size());
     bool numeric = true;
     for (std::size_t k = 0; k < cells.size(); ++k) numeric = numeric && parse_double(cells[k], val[k]);
-    if (!numeric && out.empty() && line_no == 1) continue; // header
+    if (!numeric && out.empty() && line_no == 1)
+      continue; // header
     std::ostringstream where;
     where << "particle file '" << path << "', line " << line_no << ": ";
-    if (!numeric) throw InputError(where.str() + "a value is not a number (columns " + columns + ")");
+    if (!numeric)
+      throw InputError(where.str() + "a value is not a number (columns " + columns + ")");
     if (cells.size() != n_cols)
     {
       std::ostringstream s;
@@ -86,7 +90,8 @@ std::vector<ParticleRecord<dim>> read_particle_records(const std::string& path)
       {
         std::ostringstream s;
         s << where.str() << "column " << k + 1 << " = " << cells[k]
-          << " is not allowed: every value must be a finite number (columns " << columns << ")";
+          << " is not allowed: every value must be a finite number (columns " << columns
+          << ")";
         throw InputError(s.str());
       }
     ParticleRecord<dim> p;
@@ -101,10 +106,12 @@ std::vector<ParticleRecord<dim>> read_particle_records(const std::string& path)
       p.w = Vec<3>{{val[7], val[8], val[9]}};
     p.r = val[dim];
     p.line = line_no;
-    if (!(p.r > 0)) throw InputError(where.str() + "the radius r = " + cells[dim] + " must be > 0");
+    if (!(p.r > 0))
+      throw InputError(where.str() + "the radius r = " + cells[dim] + " must be > 0");
     out.push_back(p);
   }
-  if (out.empty()) throw InputError("particle file '" + path + "' contains no particles");
+  if (out.empty())
+    throw InputError("particle file '" + path + "' contains no particles");
   return out;
 }
 
@@ -115,10 +122,12 @@ void check_particle_records(const std::string& path,
 {
   const std::size_t n = ps.size();
   double rmax = 0;
-  for (const auto& p : ps) rmax = std::max(rmax, p.r);
+  for (const auto& p : ps)
+    rmax = std::max(rmax, p.r);
   // Sweep along x: only particles closer than r_i + r_max in x can touch.
   std::vector<std::size_t> order(n);
-  for (std::size_t k = 0; k < n; ++k) order[k] = k;
+  for (std::size_t k = 0; k < n; ++k)
+    order[k] = k;
   std::sort(order.begin(), order.end(),
             [&](std::size_t a, std::size_t b) { return ps[a].x[0] < ps[b].x[0]; });
   for (std::size_t a = 0; a < n; ++a)
@@ -127,7 +136,8 @@ void check_particle_records(const std::string& path,
     for (std::size_t b = a + 1; b < n; ++b)
     {
       const auto& q = ps[order[b]];
-      if (q.x[0] - p.x[0] >= p.r + rmax) break;
+      if (q.x[0] - p.x[0] >= p.r + rmax)
+        break;
       const double dist = norm(p.x - q.x);
       const double overlap = p.r + q.r - dist;
       if (overlap > max_file_overlap * std::min(p.r, q.r))
@@ -148,17 +158,20 @@ void check_particle_records(const std::string& path,
     for (std::size_t k = 0; k < walls.size(); ++k)
     {
       const auto& wl = walls[k];
-      if (!wl.active) continue;
+      if (!wl.active)
+        continue;
       const double d = dot(p.x - wl.point, wl.normal);
       if (d <= (1 - max_file_overlap) * p.r)
       {
         std::ostringstream s;
-        s << "particle file '" << path << "', line " << p.line << ": the particle (radius "
-          << p.r << " m) " << (d <= 0 ? "lies outside" : "overlaps") << " wall " << k + 1
-          << " (through (";
-        for (int e = 0; e < dim; ++e) s << (e ? ", " : "") << wl.point[e];
+        s << "particle file '" << path << "', line " << p.line
+          << ": the particle (radius " << p.r << " m) "
+          << (d <= 0 ? "lies outside" : "overlaps") << " wall " << k + 1 << " (through (";
+        for (int e = 0; e < dim; ++e)
+          s << (e ? ", " : "") << wl.point[e];
         s << ") with normal towards the particles (";
-        for (int e = 0; e < dim; ++e) s << (e ? ", " : "") << wl.normal[e];
+        for (int e = 0; e < dim; ++e)
+          s << (e ? ", " : "") << wl.normal[e];
         s << "); the centre is " << d << " m from the wall on the inner side); "
           << "allowed: centres inside the walls, overlapping a wall by at most "
           << 100 * max_file_overlap << " % of the radius";
@@ -172,7 +185,8 @@ std::size_t read_particles_csv(const std::string& path, Simulation<dim>& sim)
 {
   const auto ps = read_particle_records<dim>(path);
   check_particle_records<dim>(path, ps, sim.walls);
-  for (const auto& p : ps) sim.add_particle(p.x, p.r, p.v, p.w);
+  for (const auto& p : ps)
+    sim.add_particle(p.x, p.r, p.v, p.w);
   return ps.size();
 }
 
@@ -292,9 +306,11 @@ void PvdSeries::add(double time, const std::string& file)
 
 template std::vector<ParticleRecord<2>> read_particle_records(const std::string&);
 template std::vector<ParticleRecord<3>> read_particle_records(const std::string&);
-template void check_particle_records(const std::string&, const std::vector<ParticleRecord<2>>&,
+template void check_particle_records(const std::string&,
+                                     const std::vector<ParticleRecord<2>>&,
                                      const std::vector<Wall<2>>&);
-template void check_particle_records(const std::string&, const std::vector<ParticleRecord<3>>&,
+template void check_particle_records(const std::string&,
+                                     const std::vector<ParticleRecord<3>>&,
                                      const std::vector<Wall<3>>&);
 template std::size_t read_particles_csv(const std::string&, Simulation<2>&);
 template std::size_t read_particles_csv(const std::string&, Simulation<3>&);

@@ -53,7 +53,8 @@ double hertz_restitution(double alpha)
 
 double hertz_damping_ratio(double e)
 {
-  if (e >= 1.0) return 0.0;
+  if (e >= 1.0)
+    return 0.0;
   // Cache: the same few restitutions (particles, walls) are asked for at
   // every force evaluation.
   struct Entry
@@ -63,11 +64,13 @@ double hertz_damping_ratio(double e)
   static thread_local std::array<Entry, 4> cache;
   static thread_local unsigned int next = 0;
   for (const auto& c : cache)
-    if (c.e == e) return c.zeta;
+    if (c.e == e)
+      return c.zeta;
   // alpha of the Tsuji form b = alpha sqrt(m k_hz) delta^{1/4}; e(alpha) falls
   // monotonically from 1: bracket, then bisect.
   double lo = 0, hi = 1;
-  while (hertz_restitution(hi) > e && hi < 1e6) hi *= 2;
+  while (hertz_restitution(hi) > e && hi < 1e6)
+    hi *= 2;
   for (int it = 0; it < 60 && hi - lo > 1e-12 * hi; ++it)
   {
     const double mid = 0.5 * (lo + hi);
@@ -100,7 +103,8 @@ NormalCoefficients particle_contact_coefficients(const ContactParameters& p)
 NormalCoefficients wall_contact_coefficients(const ContactParameters& p)
 {
   NormalCoefficients c = particle_contact_coefficients(p);
-  const double particle_compliance = (1.0 - p.poisson_ratio * p.poisson_ratio) / p.youngs_modulus;
+  const double particle_compliance =
+      (1.0 - p.poisson_ratio * p.poisson_ratio) / p.youngs_modulus;
   switch (p.wall_material)
   {
   case WallMaterial::particle:
@@ -111,11 +115,13 @@ NormalCoefficients wall_contact_coefficients(const ContactParameters& p)
     break;
   case WallMaterial::own:
     c.k_lin = 1.0 / (1.0 / (2.0 * p.normal_stiffness) + 1.0 / p.wall_normal_stiffness);
-    c.e_star = 1.0 / (particle_compliance +
-                      (1.0 - p.wall_poisson_ratio * p.wall_poisson_ratio) / p.wall_youngs_modulus);
+    c.e_star =
+        1.0 / (particle_compliance + (1.0 - p.wall_poisson_ratio * p.wall_poisson_ratio) /
+                                         p.wall_youngs_modulus);
     break;
   }
-  if (p.wall_restitution >= 0) c.zeta = contact_damping_ratio(p.normal_law, p.wall_restitution);
+  if (p.wall_restitution >= 0)
+    c.zeta = contact_damping_ratio(p.normal_law, p.wall_restitution);
   return c;
 }
 
@@ -145,8 +151,8 @@ struct KernelResult
 };
 
 /// Normal tangent stiffness and elastic normal force at overlap delta.
-inline void normal_spring(const NormalCoefficients& c, double r_eff, double delta, double& k,
-                          double& f_el)
+inline void normal_spring(const NormalCoefficients& c, double r_eff, double delta,
+                          double& k, double& f_el)
 {
   if (c.law == NormalLaw::linear)
   {
@@ -167,11 +173,11 @@ inline void normal_spring(const NormalCoefficients& c, double r_eff, double delt
  * v_ij (eq. 2.8), spins, corrected radii a_i, a_j and the reduced radius.
  */
 template <int dim>
-inline KernelResult<dim> contact_kernel(const ContactParameters& p, const NormalCoefficients& nc,
-                                        const Vec<dim>& n, double delta, const Vec<dim>& vij,
-                                        const Spin<dim>& wi, const Spin<dim>& wj, double a_i,
-                                        double a_j, double a_red, double m_eff, double r_eff,
-                                        double mu, ContactHistory<dim>& h, double dt)
+inline KernelResult<dim>
+contact_kernel(const ContactParameters& p, const NormalCoefficients& nc,
+               const Vec<dim>& n, double delta, const Vec<dim>& vij, const Spin<dim>& wi,
+               const Spin<dim>& wj, double a_i, double a_j, double a_red, double m_eff,
+               double r_eff, double mu, ContactHistory<dim>& h, double dt)
 {
   KernelResult<dim> out;
   const double zeta = nc.zeta;
@@ -340,7 +346,8 @@ double Simulation<dim>::critical_time_step(double reference_overlap) const
 {
   const NormalCoefficients pc = particle_contact_coefficients(contact),
                            wc = wall_contact_coefficients(contact);
-  auto t_of = [&](double k, double mass, double zeta) {
+  auto t_of = [&](double k, double mass, double zeta)
+  {
     const double b = 2.0 * zeta * std::sqrt(mass * k);
     const double om = std::sqrt(k / mass + (b / (2 * mass)) * (b / (2 * mass))); // eq. 2.13
     return M_PI / om;                                                          // eq. 2.12
@@ -399,7 +406,8 @@ double hertz_max_overlap(double k_hz, double m, double v)
 }
 
 template <int dim>
-TimeStepEstimate Simulation<dim>::automatic_time_step(double safety, double v_impact) const
+TimeStepEstimate Simulation<dim>::automatic_time_step(double safety,
+                                                      double v_impact) const
 {
   TimeStepEstimate out;
   if (m.empty())
@@ -414,12 +422,13 @@ TimeStepEstimate Simulation<dim>::automatic_time_step(double safety, double v_im
   if (contact.normal_law == NormalLaw::linear)
   {
     out.critical = critical_time_step();
-    why << "linear contacts of the lightest pair, k_n = " << contact.normal_stiffness << " N/m";
+    why << "linear contacts of the lightest pair, k_n = " << contact.normal_stiffness
+        << " N/m";
     out.critical_reason = why.str();
     out.dt = safety * out.critical;
     std::ostringstream s;
-    s << "Time step safety factor " << safety << " times the critical step " << out.critical
-      << " s (eqs. 2.12-2.13, " << out.critical_reason << ")";
+    s << "Time step safety factor " << safety << " times the critical step "
+      << out.critical << " s (eqs. 2.12-2.13, " << out.critical_reason << ")";
     out.reason = s.str();
     return out;
   }
@@ -434,8 +443,8 @@ TimeStepEstimate Simulation<dim>::automatic_time_step(double safety, double v_im
   std::vector<Impact> impacts;
   {
     const NormalCoefficients pc = particle_contact_coefficients(contact);
-    impacts.push_back({"the lightest pair", 4.0 / 3.0 * pc.e_star * std::sqrt(0.5 * r_min),
-                       0.5 * m_min});
+    impacts.push_back({"the lightest pair",
+                       4.0 / 3.0 * pc.e_star * std::sqrt(0.5 * r_min), 0.5 * m_min});
     if (!walls.empty())
     {
       const NormalCoefficients wc = wall_contact_coefficients(contact);
@@ -451,7 +460,8 @@ TimeStepEstimate Simulation<dim>::automatic_time_step(double safety, double v_im
     if (v_impact > 0)
     {
       const double d = hertz_max_overlap(im.k_hz, im.mass, v_impact);
-      if (d > delta) delta = d;
+      if (d > delta)
+        delta = d;
       if (hertz_contact_duration(im.k_hz, im.mass, v_impact) <
           hertz_contact_duration(governing->k_hz, governing->mass, v_impact))
         governing = &im;
@@ -459,7 +469,8 @@ TimeStepEstimate Simulation<dim>::automatic_time_step(double safety, double v_im
   }
   out.critical = critical_time_step(delta);
   why << "Hertz, lightest pair or particle on a wall at overlap " << delta << " m";
-  if (v_impact > 0) why << " (largest overlap of an impact at " << v_impact << " m/s)";
+  if (v_impact > 0)
+    why << " (largest overlap of an impact at " << v_impact << " m/s)";
   why << ", or the current contacts";
   out.critical_reason = why.str();
   out.dt = safety * out.critical;
@@ -468,15 +479,17 @@ TimeStepEstimate Simulation<dim>::automatic_time_step(double safety, double v_im
     << " s (eqs. 2.12-2.13, " << out.critical_reason << ")";
   if (v_impact > 0)
   {
-    out.contact_duration = hertz_contact_duration(governing->k_hz, governing->mass, v_impact);
+    out.contact_duration =
+        hertz_contact_duration(governing->k_hz, governing->mass, v_impact);
     const double resolved = out.contact_duration / hertz_steps_per_contact;
     if (resolved < out.dt)
     {
       out.dt = resolved;
       s.str("");
-      s << "Hertz contact duration " << out.contact_duration << " s of " << governing->what
-        << " at " << v_impact << " m/s resolved by " << hertz_steps_per_contact
-        << " steps (the safety factor would give " << safety * out.critical << " s)";
+      s << "Hertz contact duration " << out.contact_duration << " s of "
+        << governing->what << " at " << v_impact << " m/s resolved by "
+        << hertz_steps_per_contact << " steps (the safety factor would give "
+        << safety * out.critical << " s)";
     }
     else
       s << "; the Hertz contact duration " << out.contact_duration << " s at " << v_impact
@@ -559,8 +572,8 @@ void Simulation<dim>::sort_spatially()
     auto b = a;
     for (std::size_t k = 0; k < n; ++k) a[k] = b[key[k].second];
   };
-  permute(x), permute(v), permute(f), permute(w), permute(torque), permute(rotation), permute(r), permute(m),
-    permute(inertia), permute(external_force), permute(fixed);
+  permute(x), permute(v), permute(f), permute(w), permute(torque), permute(rotation),
+      permute(r), permute(m), permute(inertia), permute(external_force), permute(fixed);
   pairs.clear();
   wall_history.clear();
   neighbours_valid = false;
@@ -723,9 +736,14 @@ void Simulation<dim>::evaluate_forces(const double h)
       const double rs = r[i] + r[j];
       if (dist2 >= rs * rs)
       {
-        pr.history = ContactHistory<dim>{};
-        pr.normal_force = 0.0;
-        pr.force = V{};
+        // Reset only a contact that just opened: most pairs of the list are
+        // apart, and rewriting their history every step costs memory traffic.
+        if (pr.normal_force != 0.0)
+        {
+          pr.history = ContactHistory<dim>{};
+          pr.normal_force = 0.0;
+          pr.force = V{};
+        }
         continue;
       }
       const double dist = std::sqrt(dist2);
@@ -736,8 +754,9 @@ void Simulation<dim>::evaluate_forces(const double h)
       const double a_red = ai * aj / (ai + aj);
       const double m_eff = m[i] * m[j] / (m[i] + m[j]);
       const double r_eff = r[i] * r[j] / rs;
-      const auto res = contact_kernel<dim>(p, pc, nrm, delta, vij, w[i], w[j], ai, aj, a_red,
-                                           m_eff, r_eff, p.friction, pr.history, h);
+      const auto res =
+          contact_kernel<dim>(p, pc, nrm, delta, vij, w[i], w[j], ai, aj, a_red, m_eff,
+                              r_eff, p.friction, pr.history, h);
       pr.force = res.force;
       pr.normal_force = res.normal_force == 0.0 ? 1e-300 : res.normal_force;
       tf[i] += res.force;
@@ -760,17 +779,20 @@ void Simulation<dim>::evaluate_forces(const double h)
           const double delta = r[i] - dist;
           if (delta <= 0)
           {
-            wall_history[hk] = ContactHistory<dim>{};
-            wall_normal_force[hk] = 0.0;
+            if (wall_normal_force[hk] != 0.0)
+            {
+              wall_history[hk] = ContactHistory<dim>{};
+              wall_normal_force[hk] = 0.0;
+            }
             continue;
           }
           const V& nrm = wl.normal;
           const double ai = r[i] - delta;
           const V cp = x[i] - ai * nrm;
           const V vij = v[i] - wall_velocity(static_cast<unsigned int>(k), cp) + ai * cross(nrm, w[i]);
-          const auto res =
-            contact_kernel<dim>(p, wc, nrm, delta, vij, w[i], wl.angular_velocity, ai, 0.0, ai,
-                                m[i], r[i], p.wall_friction, wall_history[hk], h);
+          const auto res = contact_kernel<dim>(
+              p, wc, nrm, delta, vij, w[i], wl.angular_velocity, ai, 0.0, ai, m[i], r[i],
+              p.wall_friction, wall_history[hk], h);
           wall_contact_force[hk] = res.force;
           wall_normal_force[hk] = res.normal_force == 0.0 ? 1e-300 : res.normal_force;
           tf[i] += res.force;
@@ -826,8 +848,9 @@ void Simulation<dim>::check_state() const
     if (bad)
     {
       std::ostringstream s;
-      s << "particle " << i << " has a non-finite position, velocity or spin at step " << step_count
-        << " (t = " << time << " s): the run is unstable; reduce the time step safety factor";
+      s << "particle " << i << " has a non-finite position, velocity or spin at step "
+        << step_count << " (t = " << time
+        << " s): the run is unstable; reduce the time step safety factor";
       throw InstabilityError(s.str());
     }
     if (norm(v[i]) * dt > 0.5 * r_min)
@@ -941,7 +964,8 @@ double Simulation<dim>::elastic_energy() const
   const NormalCoefficients pc = particle_contact_coefficients(contact),
                            wc = wall_contact_coefficients(contact);
   auto add = [&](const NormalCoefficients& nc, double delta, double r_eff,
-                 const ContactHistory<dim>& h) {
+                 const ContactHistory<dim>& h)
+  {
     double k, fe;
     normal_spring(nc, r_eff, delta, k, fe);
     e += contact.normal_law == NormalLaw::linear ? 0.5 * k * delta * delta : 0.4 * fe * delta;
@@ -949,7 +973,8 @@ double Simulation<dim>::elastic_energy() const
     // The tangential spring of a Hertz contact stiffens with overlap; 1/2 k |s|^2 is the usual estimate.
     e += 0.5 * kt * norm_squared(h.tangential);
     const double kr = contact.rolling_stiffness_ratio * kt;
-    if (contact.rolling_friction > 0) e += 0.5 * kr * norm_squared(h.rolling);
+    if (contact.rolling_friction > 0)
+      e += 0.5 * kr * norm_squared(h.rolling);
     if (contact.torsion_friction > 0)
       e += 0.5 * contact.torsion_stiffness_ratio * kt * h.torsion * h.torsion;
   };
@@ -957,7 +982,8 @@ double Simulation<dim>::elastic_energy() const
   {
     const double rs = r[p.i] + r[p.j];
     const double delta = rs - norm(x[p.i] - x[p.j]);
-    if (delta > 0) add(pc, delta, r[p.i] * r[p.j] / rs, p.history);
+    if (delta > 0)
+      add(pc, delta, r[p.i] * r[p.j] / rs, p.history);
   }
   const std::size_t nw = walls.size();
   for (std::size_t i = 0; i < x.size() && wall_history.size() == x.size() * nw; ++i)
@@ -965,7 +991,8 @@ double Simulation<dim>::elastic_energy() const
     {
       if (!walls[k].active) continue;
       const double delta = r[i] - dot(x[i] - walls[k].point, walls[k].normal);
-      if (delta > 0) add(wc, delta, r[i], wall_history[i * nw + k]);
+      if (delta > 0)
+        add(wc, delta, r[i], wall_history[i * nw + k]);
     }
   return e;
 }

@@ -29,9 +29,11 @@ enum class NormalLaw
 /// What the walls are made of.
 enum class WallMaterial
 {
-  particle, ///< the particles' material: a wall acts as a flat particle (E* = E/(2(1-nu^2)), k = k_n)
+  particle, ///< the particles' material: a wall acts as a flat particle (E* =
+            ///< E/(2(1-nu^2)), k = k_n)
   rigid,    ///< rigid: the particle alone is compliant (E* = E/(1-nu^2), k = 2 k_n)
-  own       ///< own E and nu (Hertz) or own normal stiffness in series with the particle's (linear)
+  own ///< own E and nu (Hertz) or own normal stiffness in series with the particle's
+      ///< (linear)
 };
 
 /// Contact parameters shared by all contacts of a run.
@@ -141,10 +143,11 @@ struct Pair
 /// An automatic time step and what set it.
 struct TimeStepEstimate
 {
-  double dt = 0;          ///< the step [s]
-  double critical = 0;    ///< critical step of eqs. 2.12-2.13 at the governing stiffness [s]
-  double contact_duration = 0; ///< Hertz: duration of an impact at the expected velocity [s]
-  std::string reason;          ///< which limit set dt, for the log
+  double dt = 0;       ///< the step [s]
+  double critical = 0; ///< critical step of eqs. 2.12-2.13 at the governing stiffness [s]
+  double contact_duration =
+      0;              ///< Hertz: duration of an impact at the expected velocity [s]
+  std::string reason; ///< which limit set dt, for the log
   std::string critical_reason; ///< which contact set the critical step
 };
 

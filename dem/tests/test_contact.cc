@@ -123,7 +123,8 @@ TEST(DemContact, AutomaticStepResolvesAHertzImpact)
   EXPECT_GE(rec.duration / est.dt, 50);
   EXPECT_NEAR(rec.max_overlap / delta_max, 1.0, 0.01);
   EXPECT_NEAR(rec.max_force / (k_hz * std::pow(delta_max, 1.5)), 1.0, 0.01);
-  EXPECT_NEAR(rec.duration / t_c, 1.0, 0.025); // one step of 50, from the interpolated ends
+  EXPECT_NEAR(rec.duration / t_c, 1.0,
+              0.025); // one step of 50, from the interpolated ends
   EXPECT_NEAR(rec.v_after / v, 1.0, 0.01);
 }
 
@@ -202,7 +203,8 @@ TEST(DemContact, HertzDashpotGivesItsRestitutionCoefficient)
   // The dimensionless relation itself: no damping, e = 1; e falls with alpha.
   EXPECT_NEAR(hertz_restitution(0.0), 1.0, 1e-6);
   EXPECT_GT(hertz_restitution(0.5), hertz_restitution(1.0));
-  EXPECT_NEAR(hertz_restitution(2 * std::sqrt(1.5) * hertz_damping_ratio(0.45)), 0.45, 1e-9);
+  EXPECT_NEAR(hertz_restitution(2 * std::sqrt(1.5) * hertz_damping_ratio(0.45)), 0.45,
+              1e-9);
 }
 
 namespace
@@ -263,22 +265,24 @@ TEST(DemContact, WallMaterialSetsTheEffectiveQuantities)
     const double k_hz = 4.0 / 3.0 * e_star * std::sqrt(R);
     const double delta_max = std::pow(5.0 * m * v0 * v0 / (4.0 * k_hz), 0.4);
     EXPECT_NEAR(rec.max_overlap / delta_max, 1.0, 0.01) << static_cast<int>(material);
-    EXPECT_NEAR(rec.duration / (2.94328 * delta_max / v0), 1.0, 0.01) << static_cast<int>(material);
+    EXPECT_NEAR(rec.duration / (2.94328 * delta_max / v0), 1.0, 0.01)
+        << static_cast<int>(material);
     EXPECT_NEAR(rec.v_after / v0, 1.0, 0.01);
   }
   // Linear: a rigid wall is the particle's own spring 2 k_n; an own wall
   // k_w in series with it.
   p.normal_law = NormalLaw::linear;
   p.normal_stiffness = 1e6;
-  for (const auto& [material, k] :
-       std::vector<std::pair<WallMaterial, double>>{{WallMaterial::particle, 1e6},
-                                                    {WallMaterial::rigid, 2e6},
-                                                    {WallMaterial::own, 1 / (1 / 2e6 + 1 / 3e6)}})
+  for (const auto& [material, k] : std::vector<std::pair<WallMaterial, double>>{
+           {WallMaterial::particle, 1e6},
+           {WallMaterial::rigid, 2e6},
+           {WallMaterial::own, 1 / (1 / 2e6 + 1 / 3e6)}})
   {
     p.wall_material = material;
     p.wall_normal_stiffness = 3e6;
     const auto rec = on_wall(p, R, v0);
-    EXPECT_NEAR(rec.duration / (M_PI * std::sqrt(m / k)), 1.0, 0.01) << static_cast<int>(material);
+    EXPECT_NEAR(rec.duration / (M_PI * std::sqrt(m / k)), 1.0, 0.01)
+        << static_cast<int>(material);
   }
   // Restitution of the wall contacts, Hertz and linear.
   for (NormalLaw law : {NormalLaw::linear, NormalLaw::hertz})
@@ -399,6 +403,6 @@ TEST(DemContact, TangentialSpringSpinsWithARigidRotationAboutTheNormal)
   const Vec<3> expected = std::cos(turned) * ft0 + std::sin(turned) * cross(n, ft0);
   EXPECT_NEAR(norm(ft) / t0, 1.0, 1e-6);
   EXPECT_NEAR(dot(ft, expected) / (t0 * t0), 1.0, 1e-6)
-      << ft0[0] << " " << ft0[1] << " " << ft0[2] << " -> " << ft[0] << " " << ft[1] << " "
-      << ft[2];
+      << ft0[0] << " " << ft0[1] << " " << ft0[2] << " -> " << ft[0] << " " << ft[1]
+      << " " << ft[2];
 }

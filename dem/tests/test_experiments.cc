@@ -61,34 +61,46 @@ ContactParameters stiff_contacts()
 TEST(DemExperiments, ServoStudy)
 {
   const char* on = std::getenv("DEM_SERVO_STUDY");
-  if (!on) GTEST_SKIP();
+  if (!on)
+    GTEST_SKIP();
   for (int dim3 = 0; dim3 < 2; ++dim3)
-  for (double gain : {0.0, 0.001, 0.002, 0.005, 0.01, 0.02})
-  {
-    auto p = small_test(dim3 ? 400 : 300);
-    p.servo_integral_gain = gain;
-    double worst = 0, worst_late = 0;
-    if (!dim3)
+    for (double gain : {0.0, 0.001, 0.002, 0.005, 0.01, 0.02})
     {
-      Simulation<2> sim(stiff_contacts());
-      sim.set_threads(1);
-      ExperimentObserver<2> obs;
-      obs.row = [&](const TestRow& r) { worst = std::max(worst, std::abs(r.servo_error)); if (-r.eps_axial > 0.005) worst_late = std::max(worst_late, std::abs(r.servo_error)); };
-      run_biaxial_test<2>(sim, p, obs);
+      auto p = small_test(dim3 ? 400 : 300);
+      p.servo_integral_gain = gain;
+      double worst = 0, worst_late = 0;
+      if (!dim3)
+      {
+        Simulation<2> sim(stiff_contacts());
+        sim.set_threads(1);
+        ExperimentObserver<2> obs;
+        obs.row = [&](const TestRow& r)
+        {
+          worst = std::max(worst, std::abs(r.servo_error));
+          if (-r.eps_axial > 0.005)
+            worst_late = std::max(worst_late, std::abs(r.servo_error));
+        };
+        run_biaxial_test<2>(sim, p, obs);
+      }
+      else
+      {
+        p.generation.pore_ratio = 0.67;
+        auto c = stiff_contacts();
+        c.normal_stiffness = 5e5;
+        Simulation<3> sim(c);
+        sim.set_threads(1);
+        ExperimentObserver<3> obs;
+        obs.row = [&](const TestRow& r)
+        {
+          worst = std::max(worst, std::abs(r.servo_error));
+          if (-r.eps_axial > 0.005)
+            worst_late = std::max(worst_late, std::abs(r.servo_error));
+        };
+        run_biaxial_test<3>(sim, p, obs);
+      }
+      std::cout << (dim3 ? "3D" : "2D") << " gain " << gain << ": worst " << worst
+                << ", after 0.5 % " << worst_late << std::endl;
     }
-    else
-    {
-      p.generation.pore_ratio = 0.67;
-      auto c = stiff_contacts();
-      c.normal_stiffness = 5e5;
-      Simulation<3> sim(c);
-      sim.set_threads(1);
-      ExperimentObserver<3> obs;
-      obs.row = [&](const TestRow& r) { worst = std::max(worst, std::abs(r.servo_error)); if (-r.eps_axial > 0.005) worst_late = std::max(worst_late, std::abs(r.servo_error)); };
-      run_biaxial_test<3>(sim, p, obs);
-    }
-    std::cout << (dim3 ? "3D" : "2D") << " gain " << gain << ": worst " << worst << ", after 0.5 % " << worst_late << std::endl;
-  }
 }
 
 TEST(DemExperiments, BiaxialTestWithServoWallsIn2D)
@@ -236,7 +248,8 @@ TEST(DemExperiments, BoundaryBallVolumeIgnoresASlidingBlock)
   const double W = 20 * r, H = 40 * r;
   EXPECT_NEAR(boundary_ball_volume<2>(lattice, 0, H) / (W * H), 1.0, 1e-12);
   for (std::size_t i = 0; i < lattice.n_particles(); ++i)
-    if (lattice.x[i][1] > 0.5 * H) lattice.x[i][0] += 0.3 * W;
+    if (lattice.x[i][1] > 0.5 * H)
+      lattice.x[i][0] += 0.3 * W;
   // Only the slab at the slip plane sees both blocks: 1.5 % of the volume
   // (the outer extent: 30 %).
   EXPECT_NEAR(boundary_ball_volume<2>(lattice, 0, H) / (W * H), 1.0, 0.02);
@@ -248,8 +261,10 @@ TEST(DemExperiments, BoundaryBallVolumeIgnoresASlidingBlock)
   ExperimentObserver<2> obs;
   obs.row = [&](const TestRow& row)
   {
-    const double v = boundary_ball_volume<2>(sim, sim.walls[2].point[1], sim.walls[3].point[1]);
-    if (v0 == 0) v0 = v;
+    const double v =
+        boundary_ball_volume<2>(sim, sim.walls[2].point[1], sim.walls[3].point[1]);
+    if (v0 == 0)
+      v0 = v;
     eps_walls.push_back(row.eps_vol);
     eps_balls.push_back(v / v0 - 1);
   };
@@ -307,8 +322,11 @@ TEST(DemExperiments, BiaxialTestIn3DWithPlaneStrainWalls)
   ASSERT_GE(rows.size(), 5u);
   EXPECT_NEAR(rows.front().sigma_lateral / -1e5, 1.0, 0.02);
   EXPECT_NEAR(rows.front().sigma_axial / -1e5, 1.0, 0.02);
+  // Within 1 % once the axial wall has started (after 0.05 % axial strain);
+  // within 2 % in the start-up rows, where the wall's speed jumps from 0.
   for (const auto& r : rows)
-    EXPECT_NEAR(r.servo_error, 0.0, 0.01) << "eps_axial " << r.eps_axial;
+    EXPECT_NEAR(r.servo_error, 0.0, r.eps_axial < -5e-4 ? 0.01 : 0.02)
+        << "eps_axial " << r.eps_axial;
   // Plane strain: the y walls did not move, yet carry stress.
   EXPECT_LT(rows.back().sigma_plane, -0.3e5);
   EXPECT_LT(rows.back().sigma_axial, rows.back().sigma_lateral);

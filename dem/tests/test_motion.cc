@@ -238,7 +238,8 @@ namespace
 {
 /// Relative drift of kinetic plus elastic energy over @p steps steps in a dense,
 /// frictionless, undamped packing of @p n disks at @p safety times the critical step.
-double dense_packing_drift(unsigned int n, double safety, unsigned int steps, double kinetic)
+double dense_packing_drift(unsigned int n, double safety, unsigned int steps,
+                           double kinetic)
 {
   ContactParameters p;
   p.normal_stiffness = 1e8;
@@ -278,7 +279,8 @@ double dense_packing_drift(unsigned int n, double safety, unsigned int steps, do
     sim.v[i] = Vec<2>{{rng.uniform(-1, 1), rng.uniform(-1, 1)}};
     ke += 0.5 * sim.m[i] * norm_squared(sim.v[i]);
   }
-  for (auto& v : sim.v) v *= std::sqrt(kinetic * ee / ke);
+  for (auto& v : sim.v)
+    v *= std::sqrt(kinetic * ee / ke);
   sim.set_time_step(safety * sim.critical_time_step());
   const double e0 = sim.kinetic_energy() + sim.elastic_energy();
   sim.step(steps);
@@ -299,9 +301,11 @@ TEST(DemTimeStep, DefaultSafetyFactorConservesEnergyInADensePacking)
 TEST(DemTimeStep, DenseFrictionlessPackingDriftStudy)
 {
   const char* n = std::getenv("DEM_DRIFT_N");
-  if (!n) GTEST_SKIP() << "study: set DEM_DRIFT_N";
+  if (!n)
+    GTEST_SKIP() << "study: set DEM_DRIFT_N";
   for (double kin : {0.0, 0.01, 1.0})
     for (double f : {0.2, 0.15, 0.1, 0.08, 0.07, 0.06, 0.05, 0.03})
-      std::cout << "N = " << n << ", kinetic/elastic " << kin << ", safety " << f << ": drift "
-                << dense_packing_drift(std::atoi(n), f, 10000, kin) << std::endl;
+      std::cout << "N = " << n << ", kinetic/elastic " << kin << ", safety " << f
+                << ": drift " << dense_packing_drift(std::atoi(n), f, 10000, kin)
+                << std::endl;
 }

@@ -44,8 +44,8 @@ int run(const std::string& args, const fs::path& log)
 /// As run(), in the working directory @p dir.
 int run_in(const fs::path& dir, const std::string& args, const fs::path& log)
 {
-  const std::string cmd = "cd '" + dir.string() + "' && '" + COSSERAT_DEM_EXECUTABLE + "' " +
-                          args + " > '" + log.string() + "' 2>&1";
+  const std::string cmd = "cd '" + dir.string() + "' && '" + COSSERAT_DEM_EXECUTABLE +
+                          "' " + args + " > '" + log.string() + "' 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -111,7 +111,8 @@ TEST(DemCommandLine, BadParticleCsvNamesTheLine)
 std::string free_motion_prm(const fs::path& d, const std::string& extra = "")
 {
   return "set Test = free motion\nsubsection Sample\n set Particle file = p.csv\nend\n" +
-         extra + "subsection Output\n set Directory = " + (d / "out").string() + "\nend\n";
+         extra + "subsection Output\n set Directory = " + (d / "out").string() +
+         "\nend\n";
 }
 
 TEST(DemCommandLine, UnstableRunStopsWithExitThreeBeforeWritingNonFiniteValues)
@@ -120,14 +121,16 @@ TEST(DemCommandLine, UnstableRunStopsWithExitThreeBeforeWritingNonFiniteValues)
   // 1 % of the radius: the chain's highest frequency is sqrt(3.41 k/m), so
   // the step 0.87 t_crit of one pair (accepted: below t_crit) is unstable.
   const auto d = scratch("unstable");
-  write(d / "p.csv", "0,0,0.001,0,0,0\n0.00199,0,0.001,0.01,0,0\n0.00398,0,0.001,0,0,0\n");
+  write(d / "p.csv",
+        "0,0,0.001,0,0,0\n0.00199,0,0.001,0.01,0,0\n0.00398,0,0.001,0,0,0\n");
   write(d / "run.prm",
-        free_motion_prm(d, "subsection Contact\n set Restitution coefficient = 1\n"
-                           " set Local damping = 0\n set Friction coefficient = 0\nend\n"
-                           "subsection Free motion\n set End time = 1e-3\n"
-                           " set Time step = 5.6e-6\n set Snapshots = 0\n set Box = true\n"
-                           " set Lower corner = -0.00099, -0.01, 0\n"
-                           " set Upper corner = 0.00497, 0.01, 0\nend\n"));
+        free_motion_prm(d,
+                        "subsection Contact\n set Restitution coefficient = 1\n"
+                        " set Local damping = 0\n set Friction coefficient = 0\nend\n"
+                        "subsection Free motion\n set End time = 1e-3\n"
+                        " set Time step = 5.6e-6\n set Snapshots = 0\n set Box = true\n"
+                        " set Lower corner = -0.00099, -0.01, 0\n"
+                        " set Upper corner = 0.00497, 0.01, 0\nend\n"));
   const int rc = run((d / "run.prm").string(), d / "log");
   const auto log = slurp(d / "log");
   EXPECT_EQ(rc, 3) << log;
@@ -160,7 +163,8 @@ TEST(DemCommandLine, ExplicitTimeStepAboveTheCriticalOneIsRefused)
 {
   const auto d = scratch("step_too_large");
   write(d / "p.csv", "0,0,0.001,1,0,0\n0.0025,0,0.001,-1,0,0\n");
-  write(d / "run.prm", free_motion_prm(d, "subsection Free motion\n set Time step = 1e-4\nend\n"));
+  write(d / "run.prm",
+        free_motion_prm(d, "subsection Free motion\n set Time step = 1e-4\nend\n"));
   const int rc = run((d / "run.prm").string(), d / "log");
   const auto log = slurp(d / "log");
   EXPECT_EQ(rc, 2) << log;
@@ -172,7 +176,8 @@ TEST(DemCommandLine, ExplicitTimeStepAboveTheCriticalOneIsRefused)
       M_PI * std::sqrt(2650 * M_PI * 1e-6 / 2 / 1e9) / std::sqrt(1 + zeta * zeta);
   std::ostringstream expected;
   expected << "critical time step " << t_crit;
-  EXPECT_NE(log.find(expected.str().substr(0, 25)), std::string::npos) << log << expected.str();
+  EXPECT_NE(log.find(expected.str().substr(0, 25)), std::string::npos)
+      << log << expected.str();
   EXPECT_FALSE(fs::exists(d / "out"));
 }
 
@@ -183,7 +188,8 @@ TEST(DemCommandLine, AutomaticHertzStepIsSetByTheContactDuration)
   // (the former automatic step gave 3 steps per contact and e = 1.05).
   const auto d = scratch("hertz_step");
   const std::string prm = std::string(COSSERAT_DEM_PARAMETER_DIR) + "/dem_impact.prm";
-  ASSERT_EQ(run("'" + prm + "' --set 'Free motion/Time step=0' --set 'Free motion/Snapshots=0'" +
+  ASSERT_EQ(run("'" + prm +
+                    "' --set 'Free motion/Time step=0' --set 'Free motion/Snapshots=0'" +
                     " --set 'Output/Directory=" + (d / "out").string() + "'",
                 d / "log"),
             0)
@@ -214,9 +220,10 @@ TEST(DemCommandLine, FreeMotionWithPlanarWalls)
                               " set Wall material = rigid\nend\n";
   write(d / "run.prm",
         "set Dimension = 3\n" +
-            free_motion_prm(d, contact + "subsection Free motion\n set End time = 2e-4\n"
-                                         " set Snapshots = 0\n"
-                                         " set Walls = 0, 0, 0 : 0, 1, 0 : 0, 1, 0\nend\n"));
+            free_motion_prm(d, contact +
+                                   "subsection Free motion\n set End time = 2e-4\n"
+                                   " set Snapshots = 0\n"
+                                   " set Walls = 0, 0, 0 : 0, 1, 0 : 0, 1, 0\nend\n"));
   ASSERT_EQ(run((d / "run.prm").string(), d / "log"), 0) << slurp(d / "log");
   const auto fin = slurp(d / "out" / "particles_final.csv");
   std::istringstream rows(fin);
@@ -241,12 +248,14 @@ TEST(DemCommandLine, FreeMotionWithPlanarWalls)
   EXPECT_NEAR(v[6] / v[2], 1.0, 0.01) << last;
 
   // Bad wall entries name the entry and the wall.
-  for (const std::string walls : {"0, 0, 0 : 0, 0, 0", "0, 0 : 0, 1", "0, 0, 0 : 0, 1, x"})
+  for (const std::string walls :
+       {"0, 0, 0 : 0, 0, 0", "0, 0 : 0, 1", "0, 0, 0 : 0, 1, x"})
   {
-    write(d / "bad.prm", "set Dimension = 3\n" +
-                             free_motion_prm(d, "subsection Free motion\n set Walls = 1, 1, 1 : "
-                                                "1, 0, 0; " +
-                                                    walls + "\nend\n"));
+    write(d / "bad.prm",
+          "set Dimension = 3\n" +
+              free_motion_prm(d, "subsection Free motion\n set Walls = 1, 1, 1 : "
+                                 "1, 0, 0; " +
+                                     walls + "\nend\n"));
     fs::remove_all(d / "out");
     EXPECT_EQ(run((d / "bad.prm").string(), d / "log2"), 2) << walls;
     EXPECT_NE(slurp(d / "log2").find("'Free motion/Walls', wall 2"), std::string::npos)
@@ -258,7 +267,8 @@ TEST(DemCommandLine, FreeMotionWithPlanarWalls)
 TEST(DemCommandLine, MisspeltEntriesAndSubsectionsAreRefused)
 {
   const auto d = scratch("typo");
-  const std::string out = "subsection Output\n set Directory = " + (d / "out").string() + "\nend\n";
+  const std::string out =
+      "subsection Output\n set Directory = " + (d / "out").string() + "\nend\n";
   write(d / "entry.prm", "set Tset = biaxial\n" + out);
   write(d / "sub.prm", "subsection Contakt\n set Density = 2000\nend\n" + out);
   write(d / "nested.prm", "subsection Contact\n set Densty = 2000\nend\n" + out);
@@ -285,7 +295,8 @@ TEST(DemCommandLine, EmptyFileAndDirectoryAreRefused)
   fs::create_directories(d / "dir.prm");
   // Run in d: the default output directory would be d/output/dem.
   EXPECT_EQ(run_in(d, "empty.prm", d / "log1"), 2);
-  EXPECT_NE(slurp(d / "log1").find("'empty.prm' is empty"), std::string::npos) << slurp(d / "log1");
+  EXPECT_NE(slurp(d / "log1").find("'empty.prm' is empty"), std::string::npos)
+      << slurp(d / "log1");
   EXPECT_EQ(run_in(d, "comments.prm", d / "log2"), 2);
   EXPECT_NE(slurp(d / "log2").find("is empty"), std::string::npos) << slurp(d / "log2");
   EXPECT_EQ(run_in(d, "dir.prm", d / "log3"), 2);
@@ -307,9 +318,9 @@ TEST(DemCommandLine, ParticleFileErrorsNameTheLineAndCreateNothing)
       {"coincident", "0,0,0.001,0,0,0\n0.01,0,0.001,0,0,0\n0,0,0.001,0,0,0\n", "",
        "line 3: the particle coincides with the particle of line 1"},
       // 30 % overlap: refused; 5 % is a normal packing overlap (below).
-      {"overlap", "0,0,0.001,0,0,0\n0.0017,0,0.001,0,0,0\n", "", "line 2: the particle overlaps"},
-      {"outside",
-       "0,0,0.001,0,0,0\n0.0025,0,0.001,-1,0,0\n",
+      {"overlap", "0,0,0.001,0,0,0\n0.0017,0,0.001,0,0,0\n", "",
+       "line 2: the particle overlaps"},
+      {"outside", "0,0,0.001,0,0,0\n0.0025,0,0.001,-1,0,0\n",
        "subsection Free motion\n set Box = true\n set Lower corner = -0.01, -0.01, 0\n"
        " set Upper corner = 0.002, 0.01, 0\nend\n",
        "line 2: the particle (radius 0.001 m) lies outside wall 2"}};
@@ -319,12 +330,14 @@ TEST(DemCommandLine, ParticleFileErrorsNameTheLineAndCreateNothing)
     write(d / "p.csv", c.csv);
     write(d / "run.prm", free_motion_prm(d, c.extra));
     EXPECT_EQ(run((d / "run.prm").string(), d / "log"), 2) << c.name << slurp(d / "log");
-    EXPECT_NE(slurp(d / "log").find(c.expected), std::string::npos) << c.name << slurp(d / "log");
+    EXPECT_NE(slurp(d / "log").find(c.expected), std::string::npos)
+        << c.name << slurp(d / "log");
     EXPECT_FALSE(fs::exists(d / "out")) << c.name;
   }
   const auto d = scratch("particles_ok");
   write(d / "p.csv", "0,0,0.001,0,0,0\n0.00195,0,0.001,0,0,0\n");
-  write(d / "run.prm", free_motion_prm(d, "subsection Free motion\n set End time = 1e-5\nend\n"));
+  write(d / "run.prm",
+        free_motion_prm(d, "subsection Free motion\n set End time = 1e-5\nend\n"));
   EXPECT_EQ(run((d / "run.prm").string(), d / "log"), 0) << slurp(d / "log");
 }
 
@@ -332,7 +345,8 @@ TEST(DemCommandLine, InternalLengthZeroIsRefused)
 {
   const auto d = scratch("internal_length");
   write(d / "run.prm", "subsection Calibration\n set Internal length = 0\nend\n"
-                       "subsection Output\n set Directory = " + (d / "out").string() + "\nend\n");
+                       "subsection Output\n set Directory = " +
+                           (d / "out").string() + "\nend\n");
   EXPECT_EQ(run((d / "run.prm").string(), d / "log"), 2);
   EXPECT_NE(slurp(d / "log").find("Calibration/Internal length"), std::string::npos)
       << slurp(d / "log");
@@ -344,15 +358,17 @@ TEST(DemCommandLine, VersionParametersAndSetOverrides)
 {
   const auto d = scratch("version");
   EXPECT_EQ(run("--version", d / "log1"), 0);
-  EXPECT_NE(slurp(d / "log1").find("cosserat-dem "), std::string::npos) << slurp(d / "log1");
+  EXPECT_NE(slurp(d / "log1").find("cosserat-dem "), std::string::npos)
+      << slurp(d / "log1");
   EXPECT_NE(slurp(d / "log1").find("(commit "), std::string::npos) << slurp(d / "log1");
   EXPECT_EQ(run("--parameters", d / "log2"), 0);
   EXPECT_NE(slurp(d / "log2").find("set Time step safety factor"), std::string::npos);
   // --set replaces the file's value: the output goes to the overridden directory.
   write(d / "p.csv", "0,0,0.001,0.1,0,0\n0.0025,0,0.001,-0.1,0,0\n");
-  write(d / "run.prm", free_motion_prm(d, "subsection Free motion\n set End time = 1e-5\nend\n"));
-  EXPECT_EQ(run((d / "run.prm").string() + " --set 'Output/Directory=" + (d / "other").string() +
-                    "' --set 'Free motion/Snapshots=0'",
+  write(d / "run.prm",
+        free_motion_prm(d, "subsection Free motion\n set End time = 1e-5\nend\n"));
+  EXPECT_EQ(run((d / "run.prm").string() + " --set 'Output/Directory=" +
+                    (d / "other").string() + "' --set 'Free motion/Snapshots=0'",
                 d / "log3"),
             0)
       << slurp(d / "log3");
@@ -361,8 +377,10 @@ TEST(DemCommandLine, VersionParametersAndSetOverrides)
   const auto used = slurp(d / "other" / "parameters_used.prm");
   const auto at = used.find("set Snapshots");
   ASSERT_NE(at, std::string::npos);
-  EXPECT_EQ(used.substr(at, used.find('\n', at) - at).find("= 10"), std::string::npos) << used;
-  EXPECT_NE(used.substr(at, used.find('\n', at) - at).find("= 0"), std::string::npos) << used;
+  EXPECT_EQ(used.substr(at, used.find('\n', at) - at).find("= 10"), std::string::npos)
+      << used;
+  EXPECT_NE(used.substr(at, used.find('\n', at) - at).find("= 0"), std::string::npos)
+      << used;
 }
 
 TEST(DemCommandLine, FreeMotionOfTwoDisksConservesEnergy)
