@@ -533,10 +533,7 @@ void run_parameter_file(const std::string& file,
   }
   // Everything is validated: now write.
   fs::create_directories(rp.output.directory);
-  {
-    std::ofstream used(rp.output.directory + "/parameters_used.prm");
-    prm.print_parameters(used, dealii::ParameterHandler::PRM);
-  }
+  write_used_parameters(prm, rp.output.directory + "/parameters_used.prm");
   std::cout << "cosserat-dem: " << rp.test_name << " in " << rp.dimension
             << "D, output in " << rp.output.directory << std::endl;
   if (rp.dimension == 2)
