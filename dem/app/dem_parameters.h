@@ -16,20 +16,19 @@
  * Every entry has a pattern, a unit and a help text; see docs/dem.md.
  */
 
+#include "common/input_error.h"
 #include "dem/engine/experiments.h"
 
 #include <deal.II/base/parameter_handler.h>
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace cosserat::dem
 {
-/// Bad input: the message names the entry and the file.
-struct InputError : std::runtime_error
-{
-  using std::runtime_error::runtime_error;
-};
+/// Bad input (exit 2): the message names the entry and the file.
+using cosserat::InputError;
 
 /// Which test a run performs.
 enum class TestKind
@@ -40,9 +39,19 @@ enum class TestKind
   free_motion
 };
 
+/// A planar wall of a free-motion run.
+struct PlanarWallInput
+{
+  std::array<double, 3> point{}; ///< a point of the plane [m]
+  std::array<double, 3>
+      normal{}; ///< normal towards the particles (normalised by the engine)
+  std::array<double, 3> velocity{}; ///< constant velocity [m/s]
+};
+
 /// Controls of the free-motion run (particles from a CSV file).
 struct FreeMotionParameters
 {
+  std::vector<PlanarWallInput> walls; ///< planar walls (besides the box)
   double end_time = 1e-3;           ///< [s]
   std::array<double, 3> gravity{};  ///< [m/s^2]
   bool box = false;                 ///< walls around [lower, upper]
@@ -62,6 +71,10 @@ struct OutputParameters
   double grid_spacing = 4.0;
   /// Averaging circle/sphere diameter on the grid, in mean diameters.
   double grid_averaging_diameter = 4.0;
+  /// Pore-ratio and rotation maps for the FE model: grid spacing and cell
+  /// side, in mean diameters (spacing 0 = off).
+  double map_spacing = 2.0;
+  double map_cell = 4.0;
 };
 
 /// The DEM -> continuum link.
@@ -70,6 +83,8 @@ struct CalibrationParameters
   bool enabled = true;
   /// Initial part of the curve used for E_i and nu_i: deviator up to this fraction of the peak [-].
   double initial_fraction = 0.3;
+  /// > 0: E_i and nu_i over axial strains [0, this] instead [-].
+  double initial_strain_range = 0;
   /// Half width of the window around the peak for the dilation rate, in axial strain [-].
   double dilatancy_window = 0.005;
   /// Internal length of the written material section [mm].
@@ -88,7 +103,7 @@ struct RunParameters
   ContactParameters contact;
   ExperimentParameters experiment;
   std::string particle_file; ///< free motion: particles from CSV
-  double time_step_safety = 0.2;
+  double time_step_safety = default_time_step_safety;
   FreeMotionParameters free_motion;
   OutputParameters output;
   CalibrationParameters calibration;
@@ -98,6 +113,9 @@ struct RunParameters
 void declare_run_parameters(dealii::ParameterHandler& prm);
 /// Read the entries into a RunParameters; throws InputError naming the entry and @p file.
 RunParameters parse_run_parameters(dealii::ParameterHandler& prm, const std::string& file);
-/// Read and validate a parameter file; throws InputError naming the entry and the file.
-RunParameters read_run_parameters(const std::string& file, dealii::ParameterHandler& prm);
+/// Read and validate a parameter file, then apply the command-line overrides
+/// ("Subsection/Entry=value"); throws InputError naming the entry and the file.
+/// Unknown entries and subsections, an empty file and a directory are refused.
+RunParameters read_run_parameters(const std::string& file, dealii::ParameterHandler& prm,
+                                  const std::vector<std::string>& overrides = {});
 } // namespace cosserat::dem

@@ -48,12 +48,68 @@ void servo(Simulation<dim>& s, int k, double target, double area, const Experime
   const double sigma = -dot(wl.force, wl.normal) / area;
   double v = p.max_wall_velocity;
   if (wl.stiffness > 0)
-    v = p.servo_alpha * area * (target - sigma) / (wl.stiffness * s.time_step());
+  {
+    // Eq. 2.14 with the gain from the wall's current contact stiffness, plus
+    // an integral part that learns the speed a dilating sample needs.
+    const double proportional =
+        p.servo_alpha * area * (target - sigma) / (wl.stiffness * s.time_step());
+    wl.servo_integral =
+        std::clamp(wl.servo_integral + p.servo_integral_gain * proportional,
+                   -p.max_wall_velocity, p.max_wall_velocity);
+    v = proportional + wl.servo_integral;
+  }
   v = std::clamp(v, -p.max_wall_velocity, p.max_wall_velocity);
   const Vec<dim> tangential = wl.velocity - dot(wl.velocity, wl.normal) * wl.normal;
   wl.velocity = tangential + v * wl.normal;
 }
 
+template <int dim>
+double boundary_volume_impl(const Simulation<dim>& sim, double lo, double hi)
+{
+  constexpr int a = dim - 1;
+  const std::size_t n = sim.n_particles();
+  if (n == 0 || !(hi > lo))
+    return 0.0;
+  double d_mean = 0;
+  for (double r : sim.r)
+    d_mean += 2 * r;
+  d_mean /= n;
+  const std::size_t slabs = std::max<std::size_t>(1, std::lround((hi - lo) / d_mean));
+  const double h = (hi - lo) / slabs;
+  std::vector<double> left(slabs, 1e300), right(slabs, -1e300);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    // Every slab the ball reaches into.
+    const double t0 = (sim.x[i][a] - sim.r[i] - lo) / h,
+                 t1 = (sim.x[i][a] + sim.r[i] - lo) / h;
+    const std::size_t k0 =
+        std::min(slabs - 1, static_cast<std::size_t>(std::max(0.0, t0)));
+    const std::size_t k1 =
+        std::min(slabs - 1, static_cast<std::size_t>(std::max(0.0, t1)));
+    for (std::size_t k = k0; k <= k1; ++k)
+    {
+      left[k] = std::min(left[k], sim.x[i][0] - sim.r[i]);
+      right[k] = std::max(right[k], sim.x[i][0] + sim.r[i]);
+    }
+  }
+  double area = 0;
+  for (std::size_t k = 0; k < slabs; ++k)
+    if (right[k] > left[k])
+      area += (right[k] - left[k]) * h;
+  if constexpr (dim == 3)
+    area *= sim.walls[3].point[1] - sim.walls[2].point[1];
+  return area;
+}
+} // namespace
+
+template <int dim>
+double boundary_ball_volume(const Simulation<dim>& sim, double lo, double hi)
+{
+  return boundary_volume_impl<dim>(sim, lo, hi);
+}
+
+namespace
+{
 template <int dim>
 double solid_volume(const Simulation<dim>& s)
 {
@@ -385,6 +441,9 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
   };
   const double w_start = width();
   const double solid = solid_volume(sim);
+  // Stress boundary: the volume from the boundary balls (slabs), not from
+  // the outer extent, which counts a sliding block as dilation.
+  const double v_start = balls ? boundary_ball_volume(sim, box.lo(a), box.hi(a)) : 0.0;
   auto record = [&](const std::string& stage) {
     TestRow row = make_row(sim, stage);
     const double hh = box.extent(a), ww = width();
@@ -393,6 +452,15 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
     row.eps_vol = row.eps_axial + row.eps_lateral;
     double area_axial = ww, area_lateral = hh;
     double volume = ww * hh;
+    if (balls)
+    {
+      volume = boundary_ball_volume(sim, box.lo(a), box.hi(a));
+      row.eps_vol = volume / v_start - 1.0;
+      // The mean width change that gives this volume at this height.
+      row.eps_lateral = (1.0 + row.eps_vol) / (1.0 + row.eps_axial) - 1.0;
+      if constexpr (dim == 3)
+        volume /= box.extent(1); // times the depth below
+    }
     if constexpr (dim == 3)
     {
       area_axial *= box.extent(1);
@@ -411,6 +479,7 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
     }
     else
       row.sigma_lateral = -0.5 * (box.wall_stress(0, area_lateral) + box.wall_stress(1, area_lateral));
+    row.servo_error = -row.sigma_lateral / p.confining_stress - 1.0;
     row.pore_ratio = volume / solid - 1.0;
     if (obs.row) obs.row(row);
   };
@@ -441,7 +510,15 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
   record("axial");
   prog.new_stage(sim.step_count);
   const unsigned long long start = sim.step_count;
-  double next_row = p.output_strain_interval, next_snap = p.snapshot_strain_interval;
+  // Rows by strain: densely over the start of loading (the initial
+  // stiffness), then every output_strain_interval.
+  auto row_interval = [&](double strain)
+  {
+    return p.dense_output_strain_interval > 0 && strain < p.dense_output_strain - 1e-12
+               ? std::min(p.dense_output_strain_interval, p.output_strain_interval)
+               : p.output_strain_interval;
+  };
+  double next_row = row_interval(0.0), next_snap = p.snapshot_strain_interval;
   unsigned int snap = 1;
   for (;;)
   {
@@ -457,7 +534,7 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
     if (strain >= next_row - 1e-12)
     {
       record("axial");
-      next_row += p.output_strain_interval;
+      next_row += row_interval(next_row);
     }
     if (p.snapshot_strain_interval > 0 && strain >= next_snap && obs.snapshot)
     {
@@ -510,6 +587,7 @@ ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentPa
     const auto& top = sim.walls[2 * a + 1];
     row.sigma_axial = dot(top.force, top.normal) / area_top;
     row.tau = -top.force[0] / area_top;
+    row.servo_error = -row.sigma_axial / p.confining_stress - 1.0;
     double volume = width * hh;
     if constexpr (dim == 3) volume *= box.extent(1);
     row.pore_ratio = volume / solid - 1.0;
@@ -570,6 +648,8 @@ template ExperimentSummary run_simple_shear_test(Simulation<3>&, const Experimen
                                                  const ExperimentObserver<3>&);
 template std::vector<double> tributary_boundary_forces(const Simulation<2>&, double, double, double);
 template std::vector<double> tributary_boundary_forces(const Simulation<3>&, double, double, double);
+template double boundary_ball_volume(const Simulation<2>&, double, double);
+template double boundary_ball_volume(const Simulation<3>&, double, double);
 template std::vector<int> find_boundary_balls(const Simulation<2>&);
 template std::vector<int> find_boundary_balls(const Simulation<3>&);
 } // namespace cosserat::dem

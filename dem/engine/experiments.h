@@ -45,6 +45,11 @@ struct ExperimentParameters
   double confining_stress = 6e6;
   /// Relaxation factor alpha of the servo (eq. 2.14), in (0, 1] [-].
   double servo_alpha = 0.3;
+  /// Integral gain of the servo: each step the integral speed grows by this
+  /// fraction of the proportional speed of eq. 2.14, so a steadily dilating
+  /// sample is followed without the constant lag of a proportional servo;
+  /// 0 = the seed's proportional servo [-].
+  double servo_integral_gain = 0.01;
   /// Largest servo wall speed [m/s].
   double max_wall_velocity = 1.0;
   /// Isotropic stage ends when every servo stress is within this relative
@@ -57,6 +62,10 @@ struct ExperimentParameters
   double final_strain = 0.1;
   /// A row is recorded every this much strain [-].
   double output_strain_interval = 1e-3;
+  /// Dense rows at the start of loading: every this much strain up to
+  /// dense_output_strain, for the fit of the initial stiffness [-].
+  double dense_output_strain_interval = 1e-4;
+  double dense_output_strain = 0.005;
   /// Particle/contact VTU files are written every this much strain (0 = only start and end) [-].
   double snapshot_strain_interval = 0.02;
   LateralBoundary lateral_boundary = LateralBoundary::servo_walls;
@@ -78,6 +87,10 @@ struct TestRow
   double eps_vol = 0;     ///< eps_axial + eps_lateral (plane strain) [-]
   double sigma_axial = 0; ///< wall stress, compression negative [Pa]
   double sigma_lateral = 0;
+  /// Relative error of the controlled stress against its target, (sigma - target)/target
+  /// with both as magnitudes: the lateral stress (biaxial), the vertical (simple shear)
+  /// [-].
+  double servo_error = 0;
   double sigma_plane = 0; ///< 3D: on the plane-strain walls
   double gamma = 0;       ///< simple shear: shear strain tan(theta) [-]
   double tau = 0;         ///< simple shear: shear stress on the top wall [Pa]
@@ -127,6 +140,18 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
 template <int dim>
 ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentParameters& p,
                                         const ExperimentObserver<dim>& observer);
+
+/**
+ * Volume of a sample without lateral walls from its boundary balls: the
+ * height [lo, hi] along the axial axis is cut into slabs of about one mean
+ * diameter; in each slab the width runs from the leftmost to the rightmost
+ * ball surface (x - r, x + r of the balls reaching into it), and the volume is
+ * the sum of width times slab height (times the depth between the
+ * plane-strain walls in 3D). A block sliding along a band keeps this volume,
+ * whereas the outer extent of the sample counts the slip as dilation.
+ */
+template <int dim>
+double boundary_ball_volume(const Simulation<dim>& sim, double lo, double hi);
 
 /// Stress boundary by tributary areas: each side (x above or below the
 /// centre) is cut into tiles about half a mean diameter wide between the

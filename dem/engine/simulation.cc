@@ -1,6 +1,7 @@
 #include "dem/engine/simulation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -17,6 +18,111 @@ double damping_ratio(double e)
   if (e <= 0.0) return 1.0;
   const double l = std::log(e);
   return -l / std::sqrt(M_PI * M_PI + l * l);
+}
+
+double hertz_restitution(double alpha)
+{
+  // x'' = -x^{3/2} - alpha x^{1/4} x', x(0) = 0, x'(0) = 1 (overlap in units of
+  // the impact's scale, time in the matching unit), RK4 until x returns to 0.
+  auto acc = [alpha](double x, double v)
+  {
+    const double xp = x > 0 ? x : 0.0;
+    return -xp * std::sqrt(xp) - alpha * std::sqrt(std::sqrt(xp)) * v;
+  };
+  const double h = 2e-4;
+  double x = 0, v = 1;
+  for (int k = 0; k < 10000000; ++k)
+  {
+    const double k1x = v, k1v = acc(x, v);
+    const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+    const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+    const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
+    const double xn = x + h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    const double vn = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    if (k > 0 && xn <= 0)
+    {
+      // Separation between the two states: interpolate the speed in x.
+      const double s = x / (x - xn);
+      return -(v + s * (vn - v));
+    }
+    x = xn;
+    v = vn;
+  }
+  return 0.0;
+}
+
+double hertz_damping_ratio(double e)
+{
+  if (e >= 1.0)
+    return 0.0;
+  // Cache: the same few restitutions (particles, walls) are asked for at
+  // every force evaluation.
+  struct Entry
+  {
+    double e = -1, zeta = 0;
+  };
+  static thread_local std::array<Entry, 4> cache;
+  static thread_local unsigned int next = 0;
+  for (const auto& c : cache)
+    if (c.e == e)
+      return c.zeta;
+  // alpha of the Tsuji form b = alpha sqrt(m k_hz) delta^{1/4}; e(alpha) falls
+  // monotonically from 1: bracket, then bisect.
+  double lo = 0, hi = 1;
+  while (hertz_restitution(hi) > e && hi < 1e6)
+    hi *= 2;
+  for (int it = 0; it < 60 && hi - lo > 1e-12 * hi; ++it)
+  {
+    const double mid = 0.5 * (lo + hi);
+    (hertz_restitution(mid) > e ? lo : hi) = mid;
+  }
+  const double alpha = 0.5 * (lo + hi);
+  // The kernel's dashpot is 2 zeta sqrt(m k) with the tangent stiffness
+  // k = 3/2 k_hz delta^{1/2}: alpha = 2 zeta sqrt(3/2).
+  const double zeta = alpha / (2 * std::sqrt(1.5));
+  cache[next] = {e, zeta};
+  next = (next + 1) % cache.size();
+  return zeta;
+}
+
+double contact_damping_ratio(NormalLaw law, double e)
+{
+  return law == NormalLaw::hertz ? hertz_damping_ratio(e) : damping_ratio(e);
+}
+
+NormalCoefficients particle_contact_coefficients(const ContactParameters& p)
+{
+  NormalCoefficients c;
+  c.law = p.normal_law;
+  c.k_lin = p.normal_stiffness;
+  c.e_star = p.youngs_modulus / (2.0 * (1.0 - p.poisson_ratio * p.poisson_ratio));
+  c.zeta = contact_damping_ratio(p.normal_law, p.restitution);
+  return c;
+}
+
+NormalCoefficients wall_contact_coefficients(const ContactParameters& p)
+{
+  NormalCoefficients c = particle_contact_coefficients(p);
+  const double particle_compliance =
+      (1.0 - p.poisson_ratio * p.poisson_ratio) / p.youngs_modulus;
+  switch (p.wall_material)
+  {
+  case WallMaterial::particle:
+    break;
+  case WallMaterial::rigid:
+    c.k_lin = 2.0 * p.normal_stiffness;
+    c.e_star = 1.0 / particle_compliance;
+    break;
+  case WallMaterial::own:
+    c.k_lin = 1.0 / (1.0 / (2.0 * p.normal_stiffness) + 1.0 / p.wall_normal_stiffness);
+    c.e_star =
+        1.0 / (particle_compliance + (1.0 - p.wall_poisson_ratio * p.wall_poisson_ratio) /
+                                         p.wall_youngs_modulus);
+    break;
+  }
+  if (p.wall_restitution >= 0)
+    c.zeta = contact_damping_ratio(p.normal_law, p.wall_restitution);
+  return c;
 }
 
 namespace
@@ -45,18 +151,17 @@ struct KernelResult
 };
 
 /// Normal tangent stiffness and elastic normal force at overlap delta.
-inline void normal_spring(const ContactParameters& p, double r_eff, double delta, double& k,
-                          double& f_el)
+inline void normal_spring(const NormalCoefficients& c, double r_eff, double delta,
+                          double& k, double& f_el)
 {
-  if (p.normal_law == NormalLaw::linear)
+  if (c.law == NormalLaw::linear)
   {
-    k = p.normal_stiffness;
+    k = c.k_lin;
     f_el = k * delta;
   }
   else
   {
-    const double e_star = p.youngs_modulus / (2.0 * (1.0 - p.poisson_ratio * p.poisson_ratio));
-    const double k_hz = 4.0 / 3.0 * e_star * std::sqrt(r_eff);
+    const double k_hz = 4.0 / 3.0 * c.e_star * std::sqrt(r_eff);
     const double sd = std::sqrt(delta);
     f_el = k_hz * delta * sd;
     k = 1.5 * k_hz * sd;
@@ -68,16 +173,17 @@ inline void normal_spring(const ContactParameters& p, double r_eff, double delta
  * v_ij (eq. 2.8), spins, corrected radii a_i, a_j and the reduced radius.
  */
 template <int dim>
-inline KernelResult<dim> contact_kernel(const ContactParameters& p, double zeta,
-                                        const Vec<dim>& n, double delta, const Vec<dim>& vij,
-                                        const Spin<dim>& wi, const Spin<dim>& wj, double a_i,
-                                        double a_j, double a_red, double m_eff, double r_eff,
-                                        double mu, ContactHistory<dim>& h, double dt)
+inline KernelResult<dim>
+contact_kernel(const ContactParameters& p, const NormalCoefficients& nc,
+               const Vec<dim>& n, double delta, const Vec<dim>& vij, const Spin<dim>& wi,
+               const Spin<dim>& wj, double a_i, double a_j, double a_red, double m_eff,
+               double r_eff, double mu, ContactHistory<dim>& h, double dt)
 {
   KernelResult<dim> out;
+  const double zeta = nc.zeta;
   const double vn = dot(n, vij);
   double k, f_el;
-  normal_spring(p, r_eff, delta, k, f_el);
+  normal_spring(nc, r_eff, delta, k, f_el);
   const double b = zeta > 0 ? 2.0 * zeta * std::sqrt(m_eff * k) : 0.0;
   const double fn = f_el - b * vn; // delta_dot = -vn
   const double fn_cap = fn > 0 ? fn : 0.0;
@@ -90,6 +196,20 @@ inline KernelResult<dim> contact_kernel(const ContactParameters& p, double zeta,
   {
     const Vec<dim> vt = vij - vn * n;
     rotate_into_plane(h.tangential, n);
+    if constexpr (dim == 3)
+    {
+      // Spin the spring with the pair about the normal (the mean spin's
+      // normal component): with the projection above the history follows a
+      // rigid rotation of the contact exactly (objectivity in 3D).
+      const double angle = 0.5 * dt * (dot(n, wi) + dot(n, wj));
+      if (angle != 0.0)
+      {
+        // Angles per step are tiny (|angle| < 1e-2 at any stable step):
+        // cos, sin to second order, error below 1e-8 per step.
+        const double c = 1.0 - 0.5 * angle * angle;
+        h.tangential = c * h.tangential + angle * cross(n, h.tangential);
+      }
+    }
     h.tangential += dt * vt;
     const double bt = (p.tangential_damping && zeta > 0) ? 2.0 * zeta * std::sqrt(m_eff * kt) : 0.0;
     Vec<dim> ft = -kt * h.tangential - bt * vt;
@@ -175,6 +295,7 @@ std::uint32_t Simulation<dim>::add_particle(const V& xx, double radius, const V&
   inertia.push_back(inertia_factor<dim>() * mass * radius * radius);
   external_force.push_back(V{});
   fixed.push_back(0);
+  rotation.push_back(S{});
   neighbours_valid = false;
   forces_valid = false;
   return static_cast<std::uint32_t>(x.size() - 1);
@@ -223,8 +344,10 @@ unsigned int Simulation<dim>::threads() const
 template <int dim>
 double Simulation<dim>::critical_time_step(double reference_overlap) const
 {
-  const double zeta = damping_ratio(contact.restitution);
-  auto t_of = [&](double k, double mass) {
+  const NormalCoefficients pc = particle_contact_coefficients(contact),
+                           wc = wall_contact_coefficients(contact);
+  auto t_of = [&](double k, double mass, double zeta)
+  {
     const double b = 2.0 * zeta * std::sqrt(mass * k);
     const double om = std::sqrt(k / mass + (b / (2 * mass)) * (b / (2 * mass))); // eq. 2.13
     return M_PI / om;                                                          // eq. 2.12
@@ -233,21 +356,25 @@ double Simulation<dim>::critical_time_step(double reference_overlap) const
   if (m.empty()) return t;
   const double m_min = *std::min_element(m.begin(), m.end());
   const double r_min = *std::min_element(r.begin(), r.end());
-  if (contact.normal_law == NormalLaw::linear)
+  const bool with_walls = !walls.empty();
+  const double delta_ref = std::max(reference_overlap, 1e-12);
+  double k, fe;
+  // The lightest pair, and the lightest particle on a wall; for the linear
+  // law (constant stiffness) these bound every contact.
+  normal_spring(pc, 0.5 * r_min, delta_ref, k, fe);
+  t = t_of(k, 0.5 * m_min, pc.zeta);
+  if (with_walls)
   {
-    // Constant stiffness: the lightest pair bounds every contact.
-    t = t_of(contact.normal_stiffness, 0.5 * m_min);
+    normal_spring(wc, r_min, delta_ref, k, fe);
+    t = std::min(t, t_of(k, m_min, wc.zeta));
   }
-  else
-  {
-    double k, fe;
-    normal_spring(contact, 0.5 * r_min, std::max(reference_overlap, 1e-12), k, fe);
-    t = t_of(k, 0.5 * m_min);
+  if (contact.normal_law == NormalLaw::hertz)
     for (const auto& c : contacts())
     {
       const double ri = r[c.i];
       double delta, r_eff, mass;
-      if (c.j >= 0)
+      const bool wall = c.j < 0;
+      if (!wall)
       {
         delta = ri + r[c.j] - norm(x[c.i] - x[c.j]);
         r_eff = ri * r[c.j] / (ri + r[c.j]);
@@ -261,11 +388,115 @@ double Simulation<dim>::critical_time_step(double reference_overlap) const
         mass = m[c.i];
       }
       if (delta <= 0) continue;
-      normal_spring(contact, r_eff, delta, k, fe);
-      t = std::min(t, t_of(k, mass));
+      normal_spring(wall ? wc : pc, r_eff, delta, k, fe);
+      t = std::min(t, t_of(k, mass, (wall ? wc : pc).zeta));
+    }
+  return t;
+}
+
+double hertz_contact_duration(double k_hz, double m, double v)
+{
+  // Duration of an elastic Hertz impact: t_c = 2.94328 delta_max / v.
+  return 2.94328 * hertz_max_overlap(k_hz, m, v) / v;
+}
+
+double hertz_max_overlap(double k_hz, double m, double v)
+{
+  return std::pow(1.25 * m * v * v / k_hz, 0.4);
+}
+
+template <int dim>
+TimeStepEstimate Simulation<dim>::automatic_time_step(double safety,
+                                                      double v_impact) const
+{
+  TimeStepEstimate out;
+  if (m.empty())
+  {
+    out.dt = out.critical = std::numeric_limits<double>::max();
+    out.reason = "no particles";
+    return out;
+  }
+  const double m_min = *std::min_element(m.begin(), m.end());
+  const double r_min = *std::min_element(r.begin(), r.end());
+  std::ostringstream why;
+  if (contact.normal_law == NormalLaw::linear)
+  {
+    out.critical = critical_time_step();
+    why << "linear contacts of the lightest pair, k_n = " << contact.normal_stiffness
+        << " N/m";
+    out.critical_reason = why.str();
+    out.dt = safety * out.critical;
+    std::ostringstream s;
+    s << "Time step safety factor " << safety << " times the critical step "
+      << out.critical << " s (eqs. 2.12-2.13, " << out.critical_reason << ")";
+    out.reason = s.str();
+    return out;
+  }
+  // Hertz: the stiffness grows with the overlap. The lightest pair (and the
+  // lightest particle on a wall) at the overlap of an impact at v_impact, or
+  // at the current contacts.
+  struct Impact
+  {
+    const char* what;
+    double k_hz, mass;
+  };
+  std::vector<Impact> impacts;
+  {
+    const NormalCoefficients pc = particle_contact_coefficients(contact);
+    impacts.push_back({"the lightest pair",
+                       4.0 / 3.0 * pc.e_star * std::sqrt(0.5 * r_min), 0.5 * m_min});
+    if (!walls.empty())
+    {
+      const NormalCoefficients wc = wall_contact_coefficients(contact);
+      impacts.push_back({"the lightest particle on a wall",
+                         4.0 / 3.0 * wc.e_star * std::sqrt(r_min), m_min});
     }
   }
-  return t;
+  const double reference = 1e-3 * r_min;
+  double delta = reference;
+  const Impact* governing = &impacts[0];
+  for (const auto& im : impacts)
+  {
+    if (v_impact > 0)
+    {
+      const double d = hertz_max_overlap(im.k_hz, im.mass, v_impact);
+      if (d > delta)
+        delta = d;
+      if (hertz_contact_duration(im.k_hz, im.mass, v_impact) <
+          hertz_contact_duration(governing->k_hz, governing->mass, v_impact))
+        governing = &im;
+    }
+  }
+  out.critical = critical_time_step(delta);
+  why << "Hertz, lightest pair or particle on a wall at overlap " << delta << " m";
+  if (v_impact > 0)
+    why << " (largest overlap of an impact at " << v_impact << " m/s)";
+  why << ", or the current contacts";
+  out.critical_reason = why.str();
+  out.dt = safety * out.critical;
+  std::ostringstream s;
+  s << "Time step safety factor " << safety << " times the critical step " << out.critical
+    << " s (eqs. 2.12-2.13, " << out.critical_reason << ")";
+  if (v_impact > 0)
+  {
+    out.contact_duration =
+        hertz_contact_duration(governing->k_hz, governing->mass, v_impact);
+    const double resolved = out.contact_duration / hertz_steps_per_contact;
+    if (resolved < out.dt)
+    {
+      out.dt = resolved;
+      s.str("");
+      s << "Hertz contact duration " << out.contact_duration << " s of "
+        << governing->what << " at " << v_impact << " m/s resolved by "
+        << hertz_steps_per_contact << " steps (the safety factor would give "
+        << safety * out.critical << " s)";
+    }
+    else
+      s << "; the Hertz contact duration " << out.contact_duration << " s at " << v_impact
+        << " m/s is resolved by " << out.contact_duration / out.dt << " steps";
+  }
+  out.reason = s.str();
+  return out;
 }
 
 template <int dim>
@@ -341,8 +572,8 @@ void Simulation<dim>::sort_spatially()
     auto b = a;
     for (std::size_t k = 0; k < n; ++k) a[k] = b[key[k].second];
   };
-  permute(x), permute(v), permute(f), permute(w), permute(torque), permute(r), permute(m),
-    permute(inertia), permute(external_force), permute(fixed);
+  permute(x), permute(v), permute(f), permute(w), permute(torque), permute(rotation),
+      permute(r), permute(m), permute(inertia), permute(external_force), permute(fixed);
   pairs.clear();
   wall_history.clear();
   neighbours_valid = false;
@@ -472,7 +703,8 @@ void Simulation<dim>::evaluate_forces(const double h)
     wall_contact_force.assign(n * nw, V{});
     wall_normal_force.assign(n * nw, 0.0);
   }
-  const double zeta = damping_ratio(contact.restitution);
+  const NormalCoefficients pc = particle_contact_coefficients(contact),
+                           wc = wall_contact_coefficients(contact);
   const unsigned int nt = n >= parallel_threshold ? threads() : 1;
   if (thread_f.size() != nt)
   {
@@ -504,9 +736,14 @@ void Simulation<dim>::evaluate_forces(const double h)
       const double rs = r[i] + r[j];
       if (dist2 >= rs * rs)
       {
-        pr.history = ContactHistory<dim>{};
-        pr.normal_force = 0.0;
-        pr.force = V{};
+        // Reset only a contact that just opened: most pairs of the list are
+        // apart, and rewriting their history every step costs memory traffic.
+        if (pr.normal_force != 0.0)
+        {
+          pr.history = ContactHistory<dim>{};
+          pr.normal_force = 0.0;
+          pr.force = V{};
+        }
         continue;
       }
       const double dist = std::sqrt(dist2);
@@ -517,8 +754,9 @@ void Simulation<dim>::evaluate_forces(const double h)
       const double a_red = ai * aj / (ai + aj);
       const double m_eff = m[i] * m[j] / (m[i] + m[j]);
       const double r_eff = r[i] * r[j] / rs;
-      const auto res = contact_kernel<dim>(p, zeta, nrm, delta, vij, w[i], w[j], ai, aj, a_red,
-                                           m_eff, r_eff, p.friction, pr.history, h);
+      const auto res =
+          contact_kernel<dim>(p, pc, nrm, delta, vij, w[i], w[j], ai, aj, a_red, m_eff,
+                              r_eff, p.friction, pr.history, h);
       pr.force = res.force;
       pr.normal_force = res.normal_force == 0.0 ? 1e-300 : res.normal_force;
       tf[i] += res.force;
@@ -541,17 +779,20 @@ void Simulation<dim>::evaluate_forces(const double h)
           const double delta = r[i] - dist;
           if (delta <= 0)
           {
-            wall_history[hk] = ContactHistory<dim>{};
-            wall_normal_force[hk] = 0.0;
+            if (wall_normal_force[hk] != 0.0)
+            {
+              wall_history[hk] = ContactHistory<dim>{};
+              wall_normal_force[hk] = 0.0;
+            }
             continue;
           }
           const V& nrm = wl.normal;
           const double ai = r[i] - delta;
           const V cp = x[i] - ai * nrm;
           const V vij = v[i] - wall_velocity(static_cast<unsigned int>(k), cp) + ai * cross(nrm, w[i]);
-          const auto res =
-            contact_kernel<dim>(p, zeta, nrm, delta, vij, w[i], wl.angular_velocity, ai, 0.0, ai,
-                                m[i], r[i], p.wall_friction, wall_history[hk], h);
+          const auto res = contact_kernel<dim>(
+              p, wc, nrm, delta, vij, w[i], wl.angular_velocity, ai, 0.0, ai, m[i], r[i],
+              p.wall_friction, wall_history[hk], h);
           wall_contact_force[hk] = res.force;
           wall_normal_force[hk] = res.normal_force == 0.0 ? 1e-300 : res.normal_force;
           tf[i] += res.force;
@@ -603,11 +844,13 @@ void Simulation<dim>::check_state() const
     bool bad = false;
     for (int d = 0; d < dim; ++d)
       bad = bad || !std::isfinite(x[i][d]) || !std::isfinite(v[i][d]);
+    bad = bad || !std::isfinite(spin_dot(w[i], w[i]));
     if (bad)
     {
       std::ostringstream s;
-      s << "particle " << i << " has a non-finite position or velocity at step " << step_count
-        << " (t = " << time << " s): the run is unstable; reduce the time step safety factor";
+      s << "particle " << i << " has a non-finite position, velocity or spin at step "
+        << step_count << " (t = " << time
+        << " s): the run is unstable; reduce the time step safety factor";
       throw InstabilityError(s.str());
     }
     if (norm(v[i]) * dt > 0.5 * r_min)
@@ -651,6 +894,7 @@ void Simulation<dim>::step(unsigned int n_steps)
         kick(i, 0.5 * dt);
       }
       x[i] += dt * v[i]; // fixed particles keep their prescribed velocity
+      rotation[i] += dt * w[i];
     }
     half_kick_pending = true;
     move_walls(dt);
@@ -717,15 +961,20 @@ template <int dim>
 double Simulation<dim>::elastic_energy() const
 {
   double e = 0;
-  auto add = [&](double delta, double r_eff, const ContactHistory<dim>& h) {
+  const NormalCoefficients pc = particle_contact_coefficients(contact),
+                           wc = wall_contact_coefficients(contact);
+  auto add = [&](const NormalCoefficients& nc, double delta, double r_eff,
+                 const ContactHistory<dim>& h)
+  {
     double k, fe;
-    normal_spring(contact, r_eff, delta, k, fe);
+    normal_spring(nc, r_eff, delta, k, fe);
     e += contact.normal_law == NormalLaw::linear ? 0.5 * k * delta * delta : 0.4 * fe * delta;
     const double kt = contact.tangential_stiffness_ratio * k;
     // The tangential spring of a Hertz contact stiffens with overlap; 1/2 k |s|^2 is the usual estimate.
     e += 0.5 * kt * norm_squared(h.tangential);
     const double kr = contact.rolling_stiffness_ratio * kt;
-    if (contact.rolling_friction > 0) e += 0.5 * kr * norm_squared(h.rolling);
+    if (contact.rolling_friction > 0)
+      e += 0.5 * kr * norm_squared(h.rolling);
     if (contact.torsion_friction > 0)
       e += 0.5 * contact.torsion_stiffness_ratio * kt * h.torsion * h.torsion;
   };
@@ -733,7 +982,8 @@ double Simulation<dim>::elastic_energy() const
   {
     const double rs = r[p.i] + r[p.j];
     const double delta = rs - norm(x[p.i] - x[p.j]);
-    if (delta > 0) add(delta, r[p.i] * r[p.j] / rs, p.history);
+    if (delta > 0)
+      add(pc, delta, r[p.i] * r[p.j] / rs, p.history);
   }
   const std::size_t nw = walls.size();
   for (std::size_t i = 0; i < x.size() && wall_history.size() == x.size() * nw; ++i)
@@ -741,7 +991,8 @@ double Simulation<dim>::elastic_energy() const
     {
       if (!walls[k].active) continue;
       const double delta = r[i] - dot(x[i] - walls[k].point, walls[k].normal);
-      if (delta > 0) add(delta, r[i], wall_history[i * nw + k]);
+      if (delta > 0)
+        add(wc, delta, r[i], wall_history[i * nw + k]);
     }
   return e;
 }

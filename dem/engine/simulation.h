@@ -26,6 +26,16 @@ enum class NormalLaw
   hertz   ///< F_n = k_hz delta^{3/2} + damping (eq. 2.6)
 };
 
+/// What the walls are made of.
+enum class WallMaterial
+{
+  particle, ///< the particles' material: a wall acts as a flat particle (E* =
+            ///< E/(2(1-nu^2)), k = k_n)
+  rigid,    ///< rigid: the particle alone is compliant (E* = E/(1-nu^2), k = 2 k_n)
+  own ///< own E and nu (Hertz) or own normal stiffness in series with the particle's
+      ///< (linear)
+};
+
 /// Contact parameters shared by all contacts of a run.
 struct ContactParameters
 {
@@ -46,6 +56,17 @@ struct ContactParameters
   double friction = 0.577;
   /// Coulomb friction coefficient between particles and walls [-].
   double wall_friction = 0.0;
+  /// Material of the walls.
+  WallMaterial wall_material = WallMaterial::particle;
+  /// Own walls, Hertz: Young's modulus [Pa] and Poisson's ratio [-] of the walls.
+  double wall_youngs_modulus = 200e9;
+  double wall_poisson_ratio = 0.3;
+  /// Own walls, linear: the wall's normal stiffness [N/m], in series with the
+  /// particle's own stiffness 2 k_n (a particle-particle contact is two
+  /// particle springs 2 k_n in series).
+  double wall_normal_stiffness = 1e9;
+  /// Restitution of particle-wall contacts [-]; < 0: the particles' restitution.
+  double wall_restitution = -1.0;
   /// Rolling stiffness over the tangential stiffness [-].
   double rolling_stiffness_ratio = 0.0;
   /// Rolling friction coefficient mu_r (cap of the rolling quasi-force mu_r F_n) [-].
@@ -60,6 +81,22 @@ struct ContactParameters
   double local_damping = 0.0;
 };
 
+/// Effective normal law of one kind of contact (particle-particle or
+/// particle-wall): F = k_lin delta (linear) or 4/3 e_star sqrt(R*) delta^{3/2}
+/// (Hertz), dashpot ratio zeta.
+struct NormalCoefficients
+{
+  NormalLaw law = NormalLaw::linear;
+  double k_lin = 0;  ///< linear contact stiffness [N/m]
+  double e_star = 0; ///< Hertz effective modulus [Pa]
+  double zeta = 0;   ///< damping ratio from the restitution [-]
+};
+
+/// Particle-particle contacts: k_n, E* = E/(2(1-nu^2)), the particles' e.
+NormalCoefficients particle_contact_coefficients(const ContactParameters& p);
+/// Particle-wall contacts from the wall material (see WallMaterial).
+NormalCoefficients wall_contact_coefficients(const ContactParameters& p);
+
 /// A planar wall: the points x with (x - point).normal = 0; particles live
 /// on the side the normal points to.
 template <int dim>
@@ -73,6 +110,8 @@ struct Wall
   Spin<dim> angular_velocity{};
   Vec<dim> pivot{};
   bool active = true;
+  /// Integral part of the servo speed (see servo() in experiments.cc) [m/s].
+  double servo_integral = 0.0;
   // Filled by the force computation (sum over the wall's contacts):
   /// Force exerted by the particles on the wall [N].
   Vec<dim> force{};
@@ -100,6 +139,37 @@ struct Pair
   Vec<dim> force{};
   double normal_force = 0.0;
 };
+
+/// An automatic time step and what set it.
+struct TimeStepEstimate
+{
+  double dt = 0;       ///< the step [s]
+  double critical = 0; ///< critical step of eqs. 2.12-2.13 at the governing stiffness [s]
+  double contact_duration =
+      0;              ///< Hertz: duration of an impact at the expected velocity [s]
+  std::string reason; ///< which limit set dt, for the log
+  std::string critical_reason; ///< which contact set the critical step
+};
+
+/**
+ * Default time step over the critical step of eqs. 2.12-2.13 [-]. The
+ * critical step is that of one isolated pair; a particle with C contacts
+ * vibrates up to sqrt(C) times faster (Gershgorin bound, O'Sullivan & Bray
+ * 2004), and energy is conserved to 1e-3 over 1e4 steps of a dense undamped
+ * packing only well inside the stability limit: see docs/dem.md.
+ */
+inline constexpr double default_time_step_safety = 0.05;
+
+/// Steps per theoretical Hertz contact duration at the automatic time step:
+/// 55, so that the integrated impact (about 2 % shorter at this resolution)
+/// is resolved by at least 50 steps [-].
+inline constexpr double hertz_steps_per_contact = 55;
+
+/// Duration of a Hertz impact, F = k_hz delta^{3/2}, of reduced mass m at
+/// relative normal speed v: 2.94328 delta_max / v = 3.218 (m/k_hz)^{2/5} v^{-1/5} [s].
+double hertz_contact_duration(double k_hz, double m, double v);
+/// Largest overlap of that impact: (5 m v^2 / (4 k_hz))^{2/5} [m].
+double hertz_max_overlap(double k_hz, double m, double v);
 
 /// Raised when a run becomes unstable or produces invalid numbers.
 struct InstabilityError : std::runtime_error
@@ -146,6 +216,14 @@ public:
   /// Critical time step of eqs. 2.12-2.13 over the current contacts (or, without
   /// contacts, for the lightest particle pair at @p reference_overlap for Hertz) [s].
   double critical_time_step(double reference_overlap = 0.0) const;
+  /**
+   * The automatic step: @p safety times the critical step (eqs. 2.12-2.13)
+   * over the current contacts and the lightest pair; for Hertz also at the
+   * largest overlap of an impact at @p impact_velocity, and at most the
+   * Hertz contact duration at that velocity over hertz_steps_per_contact.
+   * The reason names the limit that set the step.
+   */
+  TimeStepEstimate automatic_time_step(double safety, double impact_velocity) const;
   /// Set the time step [s].
   void set_time_step(double dt_) { dt = dt_; }
   double time_step() const { return dt; }
@@ -156,6 +234,7 @@ public:
 
   /// Gravity [m/s^2].
   void set_gravity(const V& g) { gravity = g; }
+  const V& gravity_vector() const { return gravity; }
 
   /// Extra distance of the neighbour list [m] (default: 0.3 of the smallest radius).
   void set_skin(double s) { skin = s; }
@@ -174,6 +253,10 @@ public:
   // State, public for drivers, tests and output (structure of arrays).
   std::vector<V> x, v, f;
   std::vector<S> w, torque;
+  /// Rotation of each particle accumulated from its spin, sum of w dt [rad]
+  /// (2D: about z; 3D: the rotation vector, small-rotation sum). Set to zero
+  /// to measure from a given state.
+  std::vector<S> rotation;
   std::vector<double> r, m, inertia;
   /// External force per particle, added each step [N] (stress boundaries).
   std::vector<V> external_force;
@@ -215,6 +298,11 @@ public:
     has_limits = true;
   }
 
+  /// Throw an InstabilityError if a position, velocity or spin is not finite,
+  /// a particle moves more than half the smallest radius per step or leaves
+  /// the domain limits. step() checks every 64 steps; call it before output.
+  void check_state() const;
+
   /// Force a rebuild of the neighbour list at the next step.
   void invalidate_neighbours() { neighbours_valid = false; }
 
@@ -234,7 +322,6 @@ private:
   bool forces_valid = false;
   bool half_kick_pending = false;
   std::size_t parallel_threshold = 512;
-  void check_state() const;
   bool needs_rebuild() const;
 
   double dt = 1e-6;
@@ -260,5 +347,23 @@ private:
 
 /// Damping ratio zeta of a linear spring-dashpot with restitution e.
 double damping_ratio(double restitution);
+
+/**
+ * Restitution of a Hertz contact with the dashpot b = alpha sqrt(m k_hz)
+ * delta^{1/4} (Tsuji et al. 1992): e depends on alpha only (not on speed,
+ * mass or stiffness); computed by integrating the dimensionless impact.
+ */
+double hertz_restitution(double alpha);
+
+/**
+ * Damping ratio zeta of the Hertz dashpot 2 zeta sqrt(m k) (k the tangent
+ * stiffness 3/2 k_hz delta^{1/2}, the Tsuji form with alpha = 2 zeta
+ * sqrt(3/2)) whose restitution is exactly @p restitution (inverse of
+ * hertz_restitution by bisection, cached).
+ */
+double hertz_damping_ratio(double restitution);
+
+/// The damping ratio of the contact law @p law for restitution @p e.
+double contact_damping_ratio(NormalLaw law, double e);
 
 } // namespace cosserat::dem

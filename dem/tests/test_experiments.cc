@@ -13,6 +13,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <iostream>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -30,6 +33,10 @@ ExperimentParameters small_test(unsigned int n)
   p.generation.expansion_stages = 10;
   p.generation.steps_per_stage = 100;
   p.generation.max_relaxation_steps = 5000;
+  // Quasi-static, locally damped tests: 0.2 (as the shipped biaxial input
+  // files) is stable here and four times faster than the energy-conserving
+  // default, which undamped free motion needs (docs/dem.md, time step).
+  p.generation.time_step_safety = 0.2;
   p.generation_friction = 0.0;
   p.confining_stress = 1e6;
   p.strain_rate = 10.0;
@@ -49,6 +56,52 @@ ContactParameters stiff_contacts()
   return c;
 }
 } // namespace
+
+// Study of the servo's integral gain (docs/dem.md): DEM_SERVO_STUDY=1.
+TEST(DemExperiments, ServoStudy)
+{
+  const char* on = std::getenv("DEM_SERVO_STUDY");
+  if (!on)
+    GTEST_SKIP();
+  for (int dim3 = 0; dim3 < 2; ++dim3)
+    for (double gain : {0.0, 0.001, 0.002, 0.005, 0.01, 0.02})
+    {
+      auto p = small_test(dim3 ? 400 : 300);
+      p.servo_integral_gain = gain;
+      double worst = 0, worst_late = 0;
+      if (!dim3)
+      {
+        Simulation<2> sim(stiff_contacts());
+        sim.set_threads(1);
+        ExperimentObserver<2> obs;
+        obs.row = [&](const TestRow& r)
+        {
+          worst = std::max(worst, std::abs(r.servo_error));
+          if (-r.eps_axial > 0.005)
+            worst_late = std::max(worst_late, std::abs(r.servo_error));
+        };
+        run_biaxial_test<2>(sim, p, obs);
+      }
+      else
+      {
+        p.generation.pore_ratio = 0.67;
+        auto c = stiff_contacts();
+        c.normal_stiffness = 5e5;
+        Simulation<3> sim(c);
+        sim.set_threads(1);
+        ExperimentObserver<3> obs;
+        obs.row = [&](const TestRow& r)
+        {
+          worst = std::max(worst, std::abs(r.servo_error));
+          if (-r.eps_axial > 0.005)
+            worst_late = std::max(worst_late, std::abs(r.servo_error));
+        };
+        run_biaxial_test<3>(sim, p, obs);
+      }
+      std::cout << (dim3 ? "3D" : "2D") << " gain " << gain << ": worst " << worst
+                << ", after 0.5 % " << worst_late << std::endl;
+    }
+}
 
 TEST(DemExperiments, BiaxialTestWithServoWallsIn2D)
 {
@@ -72,6 +125,17 @@ TEST(DemExperiments, BiaxialTestWithServoWallsIn2D)
     peak_ratio = std::max(peak_ratio, r.sigma_axial / r.sigma_lateral);
   }
   EXPECT_GT(peak_ratio, 1.5);
+  // The servo (eq. 2.14 plus its integral part) holds the target within 1 %
+  // through the dilation (6.4 % with the proportional servo alone), and the
+  // row reports that error.
+  double worst = 0;
+  for (const auto& r : rows)
+  {
+    EXPECT_NEAR(r.servo_error, -r.sigma_lateral / 1e6 - 1, 1e-12);
+    worst = std::max(worst, std::abs(r.servo_error));
+  }
+  EXPECT_LT(worst, 0.01);
+  EXPECT_GT(worst, 0.0);
   EXPECT_NEAR(rows.back().eps_axial, -0.03, 0.002);
   EXPECT_GT(rows.back().eps_lateral, 0.0);
 
@@ -171,6 +235,50 @@ TEST(DemExperiments, TributaryStressBoundaryCarriesThePressure)
   EXPECT_LT(rows.back().sigma_axial, -1.3e6);
 }
 
+// The stress boundary's volume from the boundary balls: a block sliding along
+// a band keeps it (the outer extent counted 30 % dilation here), and in a
+// wall-bounded biaxial test it follows the walls' volumetric strain.
+TEST(DemExperiments, BoundaryBallVolumeIgnoresASlidingBlock)
+{
+  Simulation<2> lattice;
+  const double r = 0.5e-3;
+  for (int row = 0; row < 20; ++row)
+    for (int col = 0; col < 10; ++col)
+      lattice.add_particle({{(col + 0.5) * 2 * r, (row + 0.5) * 2 * r}}, r);
+  const double W = 20 * r, H = 40 * r;
+  EXPECT_NEAR(boundary_ball_volume<2>(lattice, 0, H) / (W * H), 1.0, 1e-12);
+  for (std::size_t i = 0; i < lattice.n_particles(); ++i)
+    if (lattice.x[i][1] > 0.5 * H)
+      lattice.x[i][0] += 0.3 * W;
+  // Only the slab at the slip plane sees both blocks: 1.5 % of the volume
+  // (the outer extent: 30 %).
+  EXPECT_NEAR(boundary_ball_volume<2>(lattice, 0, H) / (W * H), 1.0, 0.02);
+
+  Simulation<2> sim(stiff_contacts());
+  sim.set_threads(1);
+  std::vector<double> eps_walls, eps_balls;
+  double v0 = 0;
+  ExperimentObserver<2> obs;
+  obs.row = [&](const TestRow& row)
+  {
+    const double v =
+        boundary_ball_volume<2>(sim, sim.walls[2].point[1], sim.walls[3].point[1]);
+    if (v0 == 0)
+      v0 = v;
+    eps_walls.push_back(row.eps_vol);
+    eps_balls.push_back(v / v0 - 1);
+  };
+  run_biaxial_test<2>(sim, small_test(300), obs);
+  ASSERT_GE(eps_walls.size(), 25u);
+  double largest = 0;
+  for (std::size_t k = 0; k < eps_walls.size(); ++k)
+  {
+    EXPECT_NEAR(eps_balls[k], eps_walls[k], 2e-3) << k;
+    largest = std::max(largest, std::abs(eps_walls[k]));
+  }
+  EXPECT_GT(largest, 5e-3); // the sample did change its volume
+}
+
 TEST(DemExperiments, SimpleShearWithRotatingWalls)
 {
   auto c = stiff_contacts();
@@ -214,8 +322,11 @@ TEST(DemExperiments, BiaxialTestIn3DWithPlaneStrainWalls)
   ASSERT_GE(rows.size(), 5u);
   EXPECT_NEAR(rows.front().sigma_lateral / -1e5, 1.0, 0.02);
   EXPECT_NEAR(rows.front().sigma_axial / -1e5, 1.0, 0.02);
+  // Within 1 % once the axial wall has started (after 0.05 % axial strain);
+  // within 2 % in the start-up rows, where the wall's speed jumps from 0.
   for (const auto& r : rows)
-    EXPECT_NEAR(r.sigma_lateral / -1e5, 1.0, 0.3);
+    EXPECT_NEAR(r.servo_error, 0.0, r.eps_axial < -5e-4 ? 0.01 : 0.02)
+        << "eps_axial " << r.eps_axial;
   // Plane strain: the y walls did not move, yet carry stress.
   EXPECT_LT(rows.back().sigma_plane, -0.3e5);
   EXPECT_LT(rows.back().sigma_axial, rows.back().sigma_lateral);
@@ -274,6 +385,31 @@ TEST(DemCalibrationLink, ExtractsTable31QuantitiesFromACurve)
   EXPECT_EQ(q.n_window_points, 3u);
   EXPECT_NEAR(q.dilation_rate, 0.35, 1e-9);
   EXPECT_NEAR(q.dilatancy_angle, std::atan(0.35) * 180 / M_PI, 1e-9);
+  EXPECT_NEAR(q.plane_strain_dilatancy_angle, std::asin(0.35 / 2.35) * 180 / M_PI, 1e-9);
+  // An exact line: no uncertainty; the fit range is reported.
+  EXPECT_NEAR(q.initial_modulus_error, 0.0, 1e-6 * E);
+  EXPECT_NEAR(q.fit_strain_end, 0.005, 1e-12);
+
+  // A stated strain range with scatter: E_i by least squares with its standard
+  // error. Deviator E e + 0.2 % of E*0.005 alternating noise on 0 .. 0.3 %.
+  std::vector<CurvePoint> noisy;
+  for (int k = 0; k <= 60; ++k)
+  {
+    const double e = 0.0001 * k;
+    const double q_k = E * e + (k % 2 ? 1 : -1) * (k > 0) * 0.002 * E * 0.005;
+    noisy.push_back({-e, 0.2 * e, -0.8 * e, sc - q_k, sc, 0.6});
+  }
+  for (int k = 1; k <= 100; ++k) // then a peak
+    noisy.push_back({-0.006 - 0.001 * k, 0.2 * 0.006, -0.8 * 0.006,
+                     sc - E * 0.006 * (1 + 0.01 * k), sc, 0.6});
+  const auto qn = extract_quantities(noisy, 0.3, 0.005, 0.003);
+  EXPECT_EQ(qn.n_initial_points, 31u); // 0 .. 0.3 % every 0.01 %
+  EXPECT_NEAR(qn.fit_strain_end, 0.003, 1e-12);
+  EXPECT_NEAR(qn.stiffness_ratio, 90, 0.5);
+  EXPECT_GT(qn.initial_modulus_error, 0.0);
+  EXPECT_LT(qn.initial_modulus_error, 0.01 * E);
+  // A wrong fit would be off by more than its error: the error is meaningful.
+  EXPECT_LT(std::abs(qn.initial_modulus - E), 3 * qn.initial_modulus_error);
 }
 
 #ifdef COSSERAT_DEM_WITH_MATERIAL
