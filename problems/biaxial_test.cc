@@ -3,6 +3,7 @@
 // constant rate, the sides under constant pressure.
 #include "common/input_error.h"
 #include "problems/problem.h"
+#include "problems/rectangle.h"
 
 #include <deal.II/base/patterns.h>
 #include <deal.II/grid/grid_generator.h>
@@ -17,14 +18,6 @@ namespace
 {
 using dealii::ParameterHandler;
 namespace Patterns = dealii::Patterns;
-
-enum Boundary : dealii::types::boundary_id
-{
-  left = 0,
-  right = 1,
-  bottom = 2,
-  top = 3
-};
 
 class BiaxialTest : public Problem
 {
@@ -81,12 +74,7 @@ public:
     if (eps <= -0.5)
       throw_bad_entry(s + "Axial strain", prm.get("Axial strain"), "> -0.5");
     auto multiple = [&](const std::string& name, double x)
-    {
-      const double n = x / h;
-      if (std::abs(n - std::round(n)) > 1e-8 * std::max(1.0, n))
-        throw_bad_entry(s + name, prm.get(name),
-                        "a multiple of the mesh size h = " + prm.get("Mesh size"));
-    };
+    { require_multiple_of_mesh_size(s + name, prm.get(name), x, h, prm.get("Mesh size"), 0); };
     multiple("Width", W);
     multiple("Height", H);
     require_finite(s + "Soft zone size", soft_size);
@@ -105,33 +93,18 @@ public:
   /// or the one left of the middle when width/h is odd.
   double fixed_node_x() const { return std::floor(0.5 * std::round(W / h)) * h; }
 
-  /// Cells per direction of the coarse mesh and the number of global
-  /// refinements: halving while both counts are even keeps the number of
-  /// p4est trees small.
-  std::array<unsigned int, 3> coarse_layout() const
-  {
-    unsigned int nx = static_cast<unsigned int>(std::lround(W / h));
-    unsigned int ny = static_cast<unsigned int>(std::lround(H / h));
-    unsigned int refinements = 0;
-    while (refinements < 4 && nx % 2 == 0 && ny % 2 == 0)
-    {
-      nx /= 2;
-      ny /= 2;
-      ++refinements;
-    }
-    return {nx, ny, refinements};
-  }
+  std::array<unsigned int, 3> layout() const { return coarse_layout(W, H, h); }
 
   void
   make_coarse_grid(dealii::parallel::distributed::Triangulation<2>& tria) const override
   {
-    const auto layout = coarse_layout();
+    const auto layout = this->layout();
     dealii::GridGenerator::subdivided_hyper_rectangle(tria, {layout[0], layout[1]},
                                                       dealii::Point<2>(0, 0),
                                                       dealii::Point<2>(W, H), true);
   }
 
-  unsigned int n_global_refinements() const override { return coarse_layout()[2]; }
+  unsigned int n_global_refinements() const override { return layout()[2]; }
 
   unsigned int material_id(const dealii::Point<2>& c) const override
   {

@@ -5,6 +5,7 @@
 // under a constant normal pressure.
 #include "common/input_error.h"
 #include "problems/problem.h"
+#include "problems/rectangle.h"
 
 #include <deal.II/base/patterns.h>
 #include <deal.II/grid/grid_generator.h>
@@ -18,14 +19,6 @@ namespace
 {
 using dealii::ParameterHandler;
 namespace Patterns = dealii::Patterns;
-
-enum Boundary : dealii::types::boundary_id
-{
-  left = 0,
-  right = 1,
-  bottom = 2,
-  top = 3
-};
 
 class PeriodicShear : public Problem
 {
@@ -73,12 +66,7 @@ public:
     if (std::abs(gamma) > 2)
       throw_bad_entry(s + "Shear strain", prm.get("Shear strain"), "in [-2, 2]");
     for (auto [name, x] : {std::pair{"Height", H}, {"Width", W}})
-    {
-      const double n = x / h;
-      if (std::abs(n - std::round(n)) > 1e-8 * std::max(1.0, n) || std::round(n) < 1)
-        throw_bad_entry(s + name, prm.get(name),
-                        "a multiple of the mesh size h = " + prm.get("Mesh size"));
-    }
+      require_multiple_of_mesh_size(s + name, prm.get(name), x, h, prm.get("Mesh size"));
   }
 
   void

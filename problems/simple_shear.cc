@@ -5,6 +5,7 @@
 // on every boundary.
 #include "common/input_error.h"
 #include "problems/problem.h"
+#include "problems/rectangle.h"
 
 #include <deal.II/base/patterns.h>
 #include <deal.II/grid/grid_generator.h>
@@ -19,14 +20,6 @@ namespace
 {
 using dealii::ParameterHandler;
 namespace Patterns = dealii::Patterns;
-
-enum Boundary : dealii::types::boundary_id
-{
-  left = 0,
-  right = 1,
-  bottom = 2,
-  top = 3
-};
 
 class SimpleShear : public Problem
 {
@@ -68,38 +61,20 @@ public:
     if (std::abs(gamma) > 1)
       throw_bad_entry(s + "Shear strain", prm.get("Shear strain"), "in [-1, 1]");
     for (auto [name, x] : {std::pair{"Length", L}, {"Height", H}})
-    {
-      const double n = x / h;
-      if (std::abs(n - std::round(n)) > 1e-8 * std::max(1.0, n) || std::round(n) < 1)
-        throw_bad_entry(s + name, prm.get(name),
-                        "a multiple of the mesh size h = " + prm.get("Mesh size"));
-    }
+      require_multiple_of_mesh_size(s + name, prm.get(name), x, h, prm.get("Mesh size"));
   }
 
-  /// Cells per direction of the coarse mesh and the global refinements.
-  std::array<unsigned int, 3> coarse_layout() const
-  {
-    unsigned int nx = static_cast<unsigned int>(std::lround(L / h));
-    unsigned int ny = static_cast<unsigned int>(std::lround(H / h));
-    unsigned int refinements = 0;
-    while (refinements < 4 && nx % 2 == 0 && ny % 2 == 0)
-    {
-      nx /= 2;
-      ny /= 2;
-      ++refinements;
-    }
-    return {nx, ny, refinements};
-  }
+  std::array<unsigned int, 3> layout() const { return coarse_layout(L, H, h); }
 
   void
   make_coarse_grid(dealii::parallel::distributed::Triangulation<2>& tria) const override
   {
-    const auto layout = coarse_layout();
+    const auto layout = this->layout();
     dealii::GridGenerator::subdivided_hyper_rectangle(
         tria, {layout[0], layout[1]}, dealii::Point<2>(0, 0), dealii::Point<2>(L, H),
         true);
   }
-  unsigned int n_global_refinements() const override { return coarse_layout()[2]; }
+  unsigned int n_global_refinements() const override { return layout()[2]; }
 
   std::vector<std::string> material_sections() const override { return {"Material"}; }
 
