@@ -19,8 +19,8 @@
  */
 
 #include <array>
-#include <memory>
 #include <limits>
+#include <memory>
 #include <string>
 #include <utility>
 

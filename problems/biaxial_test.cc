@@ -74,7 +74,10 @@ public:
     if (eps <= -0.5)
       throw_bad_entry(s + "Axial strain", prm.get("Axial strain"), "> -0.5");
     auto multiple = [&](const std::string& name, double x)
-    { require_multiple_of_mesh_size(s + name, prm.get(name), x, h, prm.get("Mesh size"), 0); };
+    {
+      require_multiple_of_mesh_size(s + name, prm.get(name), x, h, prm.get("Mesh size"),
+                                    0);
+    };
     multiple("Width", W);
     multiple("Height", H);
     require_finite(s + "Soft zone size", soft_size);

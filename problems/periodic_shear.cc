@@ -123,8 +123,9 @@ public:
 
   std::vector<double> response_row(const ResponseData& r) const override
   {
-    auto get = [&r](const auto& map, unsigned int c)
-    { return map.count({top, c}) ? map.at({top, c}) : 0.0; };
+    auto get = [&r](const auto& map, unsigned int c) {
+      return map.count({top, c}) ? map.at({top, c}) : 0.0;
+    };
     return {static_cast<double>(r.step), r.lambda * gamma, get(r.reactions, u1) / W,
             get(r.reactions, u2) / W, get(r.mean_values, u2) / H};
   }

@@ -70,9 +70,9 @@ public:
   make_coarse_grid(dealii::parallel::distributed::Triangulation<2>& tria) const override
   {
     const auto layout = this->layout();
-    dealii::GridGenerator::subdivided_hyper_rectangle(
-        tria, {layout[0], layout[1]}, dealii::Point<2>(0, 0), dealii::Point<2>(L, H),
-        true);
+    dealii::GridGenerator::subdivided_hyper_rectangle(tria, {layout[0], layout[1]},
+                                                      dealii::Point<2>(0, 0),
+                                                      dealii::Point<2>(L, H), true);
   }
   unsigned int n_global_refinements() const override { return layout()[2]; }
 
@@ -113,11 +113,12 @@ public:
 
   std::vector<double> response_row(const ResponseData& r) const override
   {
-    auto get = [&r](const auto& map, unsigned int c)
-    { return map.count({top, c}) ? map.at({top, c}) : 0.0; };
+    auto get = [&r](const auto& map, unsigned int c) {
+      return map.count({top, c}) ? map.at({top, c}) : 0.0;
+    };
     const double force = get(r.reactions, u1);
-    return {static_cast<double>(r.step), r.lambda * gamma, force, force / L,
-            get(r.reactions, u2) / L, get(r.mean_values, u2) / H};
+    return {static_cast<double>(r.step), r.lambda * gamma,          force, force / L,
+            get(r.reactions, u2) / L,    get(r.mean_values, u2) / H};
   }
 
   std::string progress_text(double lambda) const override

@@ -129,7 +129,8 @@ std::vector<unsigned char> base64_decode(const std::string& text)
   if (!ready)
   {
     std::fill(table, table + 256, -1);
-    const char* chars = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    const char* chars =
+        "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     for (int i = 0; i < 64; ++i)
       table[static_cast<unsigned char>(chars[i])] = i;
     ready = true;
@@ -388,8 +389,9 @@ std::vector<VoidRatioSample> read_vtu(const std::string& path)
   {
     const auto e = decode_array(tag, body, compressed, header64, where);
     if (e.size() != n_points)
-      throw InputError(where + ": point field void_ratio has " + std::to_string(e.size()) +
-                       " values for " + std::to_string(n_points) + " points");
+      throw InputError(where + ": point field void_ratio has " +
+                       std::to_string(e.size()) + " values for " +
+                       std::to_string(n_points) + " points");
     // a point field constant on every cell is a cell field written per point
     // (deal.II's DataOut writes cell data so): one sample per cell centre
     bool per_cell = !cell_points.empty();
@@ -440,7 +442,8 @@ std::vector<double> distinct(std::vector<double> v)
 
 std::size_t index_of(const std::vector<double>& axis, double x)
 {
-  const auto it = std::lower_bound(axis.begin(), axis.end(), x - 1e-9 * (1.0 + std::abs(x)));
+  const auto it =
+      std::lower_bound(axis.begin(), axis.end(), x - 1e-9 * (1.0 + std::abs(x)));
   return std::size_t(it - axis.begin());
 }
 } // namespace
@@ -488,7 +491,7 @@ std::shared_ptr<const VoidRatioField> VoidRatioField::parse(ParameterHandler& pr
   {
     const std::string s = section + "/";
     const std::string type = prm.get("Type");
-    field->type = type == "constant" ? Kind::constant
+    field->type = type == "constant"  ? Kind::constant
                   : type == "regions" ? Kind::regions
                   : type == "file"    ? Kind::file
                                       : Kind::material;
@@ -550,16 +553,16 @@ std::shared_ptr<const VoidRatioField> VoidRatioField::parse(ParameterHandler& pr
                                     "y1 x2 y2 thickness e' with finite numbers");
         if (!(r.value > 0))
           throw InputError(origin + ": the void ratio must be > 0");
-        const Point<2> centre = r.layer ? Point<2>(0.5 * (r.a[0] + r.a[2]),
-                                                   0.5 * (r.a[1] + r.a[3]))
-                                        : Point<2>(0.5 * (r.a[0] + r.a[2]),
-                                                   0.5 * (r.a[1] + r.a[3]));
+        const Point<2> centre =
+            r.layer ? Point<2>(0.5 * (r.a[0] + r.a[2]), 0.5 * (r.a[1] + r.a[3]))
+                    : Point<2>(0.5 * (r.a[0] + r.a[2]), 0.5 * (r.a[1] + r.a[3]));
         field->samples.push_back({centre, r.value, origin});
         field->regions.push_back(r);
       }
       if (field->regions.empty())
-        throw_bad_entry(s + "Regions", prm.get("Regions"),
-                        "at least one 'rectangle ...' or 'layer ...' when Type = regions");
+        throw_bad_entry(
+            s + "Regions", prm.get("Regions"),
+            "at least one 'rectangle ...' or 'layer ...' when Type = regions");
     }
     if (field->type == Kind::file)
     {
@@ -681,8 +684,10 @@ double VoidRatioField::scattered(const Point<2>& x) const
 {
   const unsigned int want =
       inverse_distance ? std::min<unsigned int>(neighbours, samples.size()) : 1u;
-  const int ci = std::clamp(int(std::floor((x[0] - x_min) / bucket_size)), 0, int(nbx) - 1);
-  const int cj = std::clamp(int(std::floor((x[1] - y_min) / bucket_size)), 0, int(nby) - 1);
+  const int ci =
+      std::clamp(int(std::floor((x[0] - x_min) / bucket_size)), 0, int(nbx) - 1);
+  const int cj =
+      std::clamp(int(std::floor((x[1] - y_min) / bucket_size)), 0, int(nby) - 1);
   // rings of buckets until the want-th nearest is closer than the next ring
   std::vector<std::pair<double, unsigned int>> found;
   for (int ring = 0;; ++ring)
@@ -740,8 +745,8 @@ double VoidRatioField::value(const Point<2>& x) const
     const double py = std::clamp(x[1], grid_y.front(), grid_y.back());
     auto cell = [](const std::vector<double>& axis, double p)
     {
-      std::size_t i = std::size_t(std::upper_bound(axis.begin(), axis.end(), p) -
-                                  axis.begin());
+      std::size_t i =
+          std::size_t(std::upper_bound(axis.begin(), axis.end(), p) - axis.begin());
       return std::min(std::max<std::size_t>(i, 1), axis.size() - 1) - 1;
     };
     const std::size_t i = cell(grid_x, px), j = cell(grid_y, py);
@@ -749,7 +754,8 @@ double VoidRatioField::value(const Point<2>& x) const
     const double ty = (py - grid_y[j]) / (grid_y[j + 1] - grid_y[j]);
     const std::size_t nx = grid_x.size();
     const double v00 = grid_values[j * nx + i], v10 = grid_values[j * nx + i + 1];
-    const double v01 = grid_values[(j + 1) * nx + i], v11 = grid_values[(j + 1) * nx + i + 1];
+    const double v01 = grid_values[(j + 1) * nx + i],
+                 v11 = grid_values[(j + 1) * nx + i + 1];
     return (1 - ty) * ((1 - tx) * v00 + tx * v10) + ty * ((1 - tx) * v01 + tx * v11);
   }
   return scattered(x);

@@ -79,10 +79,9 @@ public:
 
   /// Refuse defining values outside (limits(x).first, limits(x).second *
   /// (1 + margin)), naming the value, the point and its origin.
-  void check(const std::function<std::pair<double, double>(const dealii::Point<2>&)>&
-                 limits,
-             const std::function<std::string(const dealii::Point<2>&)>& material_name)
-      const;
+  void
+  check(const std::function<std::pair<double, double>(const dealii::Point<2>&)>& limits,
+        const std::function<std::string(const dealii::Point<2>&)>& material_name) const;
 
 private:
   struct Region

@@ -184,10 +184,10 @@ void CosseratSolver::setup()
       {
         material::State s =
             problem.initial_state(fe_values.quadrature_point(q), cell->material_id());
-        s.void_ratio = settings.void_ratio_field &&
-                               settings.void_ratio_field->overrides_materials()
-                           ? settings.void_ratio_field->value(fe_values.quadrature_point(q))
-                           : settings.initial_void_ratio.at(cell->material_id());
+        s.void_ratio =
+            settings.void_ratio_field && settings.void_ratio_field->overrides_materials()
+                ? settings.void_ratio_field->value(fe_values.quadrature_point(q))
+                : settings.initial_void_ratio.at(cell->material_id());
         data[q]->committed = s;
         data[q]->trial = s;
       }
@@ -610,8 +610,8 @@ std::vector<CosseratSolver::CellSummary> CosseratSolver::cell_summaries() const
   return out;
 }
 
-std::vector<std::array<double, 4>>
-CosseratSolver::profile(types::boundary_id id, unsigned int coordinate) const
+std::vector<std::array<double, 4>> CosseratSolver::profile(types::boundary_id id,
+                                                           unsigned int coordinate) const
 {
   // vertices of the locally owned cells' faces on the boundary, once each
   std::map<types::global_dof_index, std::array<double, 4>> rows;
@@ -623,7 +623,8 @@ CosseratSolver::profile(types::boundary_id id, unsigned int coordinate) const
           {
             const auto face = cell->face(f);
             const types::global_dof_index key = face->vertex_dof_index(v, 0);
-            rows[key] = {face->vertex(v)[coordinate], committed[face->vertex_dof_index(v, 0)],
+            rows[key] = {face->vertex(v)[coordinate],
+                         committed[face->vertex_dof_index(v, 0)],
                          committed[face->vertex_dof_index(v, 1)],
                          committed[face->vertex_dof_index(v, 2)]};
           }

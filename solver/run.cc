@@ -201,7 +201,8 @@ int CosseratSolver::run(const std::string& used_parameters_text)
         << std::defaultfloat;
   timer.print_summary();
   pcout << "Results in " << dir << "/: solution.pvd (open in ParaView), response.csv, "
-        << "response.png, " << (problem.profile().enabled ? "profile.csv, profile.png, " : "")
+        << "response.png, "
+        << (problem.profile().enabled ? "profile.csv, profile.png, " : "")
         << "steps.csv, used_parameters.prm\n";
   return status;
 }

@@ -25,8 +25,8 @@ namespace
 {
 /// The application read from @p text (a parameter file written to a
 /// temporary folder) with @p overrides.
-solver::Application read(const std::string& text, const std::vector<std::string>& overrides,
-                         ParameterHandler& prm)
+solver::Application read(const std::string& text,
+                         const std::vector<std::string>& overrides, ParameterHandler& prm)
 {
   const std::string dir = testing::TempDir() + "/cosserat_problems";
   std::filesystem::create_directories(dir);
@@ -138,7 +138,7 @@ TEST(PeriodicShear, ElasticLayerWithFreeRotationIsHomogeneous)
   const double gamma = 0.01;
   for (const auto& r : fe.profile(0, 1))
   {
-    EXPECT_NEAR(r[1], gamma * r[0], 1e-8);  // u1 linear
+    EXPECT_NEAR(r[1], gamma * r[0], 1e-8); // u1 linear
     EXPECT_NEAR(r[3], -0.5 * gamma, 1e-8); // omega = the continuum rotation
   }
   for (const auto& s : fe.local_states())
@@ -352,8 +352,10 @@ TEST(VoidRatioField, BadFilesAndValuesAreRefusedWithThePlace)
   };
   EXPECT_NE(message(write("bad_number.csv", "x,y,e\n0,0,0.6\n1,0,abc\n")).find("line 3"),
             std::string::npos);
-  EXPECT_NE(message(write("no_header.csv", "0,0,0.6\n")).find("header"), std::string::npos);
-  EXPECT_NE(message(write("nan.csv", "x,y,e\n0,0,nan\n")).find("line 2"), std::string::npos);
+  EXPECT_NE(message(write("no_header.csv", "0,0,0.6\n")).find("header"),
+            std::string::npos);
+  EXPECT_NE(message(write("nan.csv", "x,y,e\n0,0,nan\n")).find("line 2"),
+            std::string::npos);
   EXPECT_NE(message("/nonexistent/map.csv").find("does not exist"), std::string::npos);
   EXPECT_NE(message(write("no_field.vtu", "<VTKFile type=\"UnstructuredGrid\">"
                                           "<Points><DataArray type=\"Float64\" "
@@ -372,7 +374,8 @@ TEST(VoidRatioField, BadFilesAndValuesAreRefusedWithThePlace)
 set Problem = biaxial
 subsection Void ratio field
   set Type = file
-  set File = )" + map + R"(
+  set File = )" +
+             map + R"(
 end
 subsection Material normal
   set Law = micropolar hypoplastic void ratio
