@@ -41,7 +41,10 @@ else()
     include(${COSSERAT_ROOT}/cmake/version.cmake)
   endif()
   target_sources(cosserat_dem_app PRIVATE ${COSSERAT_ROOT}/common/input_error.cc
-                                          ${COSSERAT_ROOT}/common/parameter_file.cc)
+                                          ${COSSERAT_ROOT}/common/parameter_file.cc
+                                          ${COSSERAT_ROOT}/common/run_directory.cc
+                                          ${COSSERAT_ROOT}/common/interrupt.cc
+                                          ${COSSERAT_ROOT}/common/memory.cc)
   target_link_libraries(cosserat_dem_app cosserat_version)
 endif()
 deal_ii_setup_target(cosserat_dem_app)

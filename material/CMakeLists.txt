@@ -17,7 +17,10 @@ add_library(cosserat_material SHARED
   builtin_laws.cc
   material_parameters.cc
   ${PROJECT_SOURCE_DIR}/common/input_error.cc
-  ${PROJECT_SOURCE_DIR}/common/parameter_file.cc)
+  ${PROJECT_SOURCE_DIR}/common/parameter_file.cc
+  ${PROJECT_SOURCE_DIR}/common/run_directory.cc
+  ${PROJECT_SOURCE_DIR}/common/interrupt.cc
+  ${PROJECT_SOURCE_DIR}/common/memory.cc)
 target_include_directories(cosserat_material PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cosserat_material cosserat_material_core cosserat_version)
 cosserat_setup_target(cosserat_material)
