@@ -1,5 +1,8 @@
 #include "material/material_parameters.h"
 
+#include <cmath>
+#include <sstream>
+
 #include "common/input_error.h"
 #include "material/hypoplastic_law.h"
 #include "material/law_registry.h"
@@ -97,7 +100,25 @@ MaterialSection parse_material_section(ParameterHandler& prm,
                           : given == "biaxial quantities" ? CalibrationTest::biaxial
                                                           : CalibrationTest::none;
       if (m.calibrated_test != CalibrationTest::none)
+      {
         m.calibrated_friction_angle = prm.get_double("Friction angle");
+        const double psi = prm.get_double("Dilatancy angle");
+        if (psi > m.calibrated_friction_angle)
+          m.warnings.push_back("'" + section_path + "/" + law_subsection(entry->name) +
+                               "/Dilatancy angle' = " + prm.get("Dilatancy angle") +
+                               " exceeds the friction angle " +
+                               prm.get("Friction angle") +
+                               " deg: legal, but no sand dilates that much");
+      }
+    }
+    const auto limits = m.law->void_ratio_limits();
+    if (std::isfinite(limits.second) && m.initial_void_ratio > limits.second)
+    {
+      std::ostringstream w;
+      w << "'" << section_path << "/Initial void ratio' = " << m.initial_void_ratio
+        << " is above the critical void ratio e_c = " << limits.second
+        << " of the law: the material is looser than critical and only contracts";
+      m.warnings.push_back(w.str());
     }
   }
   catch (...)

@@ -21,6 +21,7 @@
 
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 namespace cosserat::material
 {
@@ -67,6 +68,8 @@ struct MaterialSection
   HypoplasticConstants constants;
   CalibrationTest calibrated_test = CalibrationTest::none;
   double calibrated_friction_angle = 0; ///< [deg]
+  /// Legal but doubtful input (psi > phi, e0 above e_c), for the programs to print.
+  std::vector<std::string> warnings;
 };
 
 /// Declare the entries of a material section; call inside the section.

@@ -107,6 +107,8 @@ public:
                                                       dealii::Point<2>(W, H), true);
   }
 
+  double estimated_cells() const override { return (W / h) * (H / h); }
+  std::string mesh_size_entry() const override { return "Biaxial test/Mesh size"; }
   unsigned int n_global_refinements() const override { return layout()[2]; }
 
   unsigned int material_id(const dealii::Point<2>& c) const override

@@ -78,6 +78,11 @@ public:
         tria, {nx, ny}, dealii::Point<2>(0, 0), dealii::Point<2>(W, H), true);
   }
 
+  double estimated_cells() const override
+  {
+    return std::round(W / h) * std::round(H / h);
+  }
+  std::string mesh_size_entry() const override { return "Periodic shear/Mesh size"; }
   std::vector<std::string> material_sections() const override { return {"Material"}; }
 
   material::State initial_state(const dealii::Point<2>&, unsigned int) const override

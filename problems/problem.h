@@ -109,6 +109,11 @@ public:
   virtual void
   make_coarse_grid(dealii::parallel::distributed::Triangulation<2>& tria) const = 0;
   virtual unsigned int n_global_refinements() const { return 0; }
+  /// Number of cells the mesh will have, known without building it, for the
+  /// memory estimate made before any allocation (0: unknown).
+  virtual double estimated_cells() const { return 0; }
+  /// The parameter entry that sets the cell count, e.g. "Biaxial test/Mesh size".
+  virtual std::string mesh_size_entry() const { return ""; }
   /// Material id (index into material_sections()) of the cell with this centre.
   virtual unsigned int material_id(const dealii::Point<2>& cell_center) const
   {

@@ -74,6 +74,8 @@ public:
                                                       dealii::Point<2>(0, 0),
                                                       dealii::Point<2>(L, H), true);
   }
+  double estimated_cells() const override { return (L / h) * (H / h); }
+  std::string mesh_size_entry() const override { return "Simple shear/Mesh size"; }
   unsigned int n_global_refinements() const override { return layout()[2]; }
 
   std::vector<std::string> material_sections() const override { return {"Material"}; }

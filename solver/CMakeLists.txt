@@ -13,6 +13,7 @@ add_library(cosserat_fe SHARED
   cosserat_solver.cc
   fe_output.cc
   run.cc
+  checkpoint.cc
   fe_application.cc)
 find_package(ZLIB REQUIRED)
 target_link_libraries(cosserat_fe cosserat_material ZLIB::ZLIB)

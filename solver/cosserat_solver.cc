@@ -110,7 +110,7 @@ CosseratSolver::~CosseratSolver()
   dof_handler.clear();
 }
 
-void CosseratSolver::setup()
+void CosseratSolver::setup(const std::string& checkpoint)
 {
   TimerOutput::Scope t(timer, "setup");
   problem.make_coarse_grid(triangulation);
@@ -124,7 +124,10 @@ void CosseratSolver::setup()
     if (!pairs.empty())
       triangulation.add_periodicity(pairs);
   }
-  triangulation.refine_global(problem.n_global_refinements());
+  if (checkpoint.empty())
+    triangulation.refine_global(problem.n_global_refinements());
+  else
+    triangulation.load(checkpoint + "/mesh"); // the refinement and attached data
   for (const auto& cell : triangulation.active_cell_iterators())
     if (!cell->is_artificial())
       cell->set_material_id(problem.material_id(cell->center()));
@@ -193,6 +196,12 @@ void CosseratSolver::setup()
       }
     }
 
+  if (!checkpoint.empty())
+  {
+    deserialize_checkpoint();
+    read_checkpoint_archive(checkpoint);
+  }
+
   // owned DoFs per (boundary, component), for the reactions
   owned_boundary_dofs.clear();
   for (const auto id : triangulation.get_boundary_ids())
@@ -216,7 +225,8 @@ void CosseratSolver::setup()
   initial_area = Utilities::MPI::sum(area, comm);
 
   assemble(AssemblyMode::committed_forces);
-  committed_load = load_of_forces();
+  if (checkpoint.empty())
+    committed_load = load_of_forces(); // a checkpoint holds the step's own value
   is_setup = true;
 }
 
@@ -458,6 +468,11 @@ double CosseratSolver::relative_correction(double alpha) const
 
 NewtonOutcome CosseratSolver::solve_step(const StepTarget& target)
 {
+  return solve_step(target, log_stream(comm));
+}
+
+NewtonOutcome CosseratSolver::solve_step(const StepTarget& target, std::ostream& log)
+{
   // predictor: the last converged step, scaled to this step's target
   double scale = 0;
   if (have_previous)
@@ -485,7 +500,7 @@ NewtonOutcome CosseratSolver::solve_step(const StepTarget& target)
   set_load_direction(h != 0 ? h : 1e-3);
   linear_solver->new_step();
   NewtonOutcome out =
-      solve_bordered(*this, target, newton_settings(settings.newton), log_stream(comm));
+      solve_bordered(*this, target, newton_settings(settings.newton), log);
   return out;
 }
 

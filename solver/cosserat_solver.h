@@ -67,6 +67,32 @@ StepControllerSettings step_controller_settings(const SolverSettings& s);
 /// The settings of the Newton loop from the parameter subsection.
 NewtonSettings newton_settings(const NewtonParameters& p);
 
+/// How run() starts and reports.
+struct RunOptions
+{
+  /// Text written to used_parameters.prm (a new run) and into checkpoints.
+  std::string used_parameters;
+  /// Checkpoint folder to continue from; empty for a new run.
+  std::string checkpoint;
+  /// Only the progress lines and the summary on standard output.
+  bool quiet = false;
+};
+
+/// What a checkpoint says about itself, readable without a solver.
+struct CheckpointInfo
+{
+  std::string folder;     ///< the folder read (checkpoint/ or checkpoint.old/)
+  std::string parameters; ///< the used parameters of the run
+  unsigned int step = 0;
+  unsigned int n_ranks = 0;
+  double lambda = 0;
+};
+
+/// Find and read the checkpoint of the run in @p run_directory (its
+/// checkpoint/ folder, or checkpoint.old/ when a kill hit the swap of the
+/// two). Throws InputError if there is none or it is unreadable.
+CheckpointInfo read_checkpoint_info(const std::string& run_directory);
+
 /// The solver. One object per run.
 class CosseratSolver
 {
@@ -75,17 +101,25 @@ public:
                  problems::Problem& problem);
   ~CosseratSolver();
 
-  /// Set up mesh, DoFs and history. Called by run(); public for tests.
-  void setup();
+  /// Set up mesh, DoFs and history; from the checkpoint in folder
+  /// @p checkpoint if given. Called by run(); public for tests.
+  void setup(const std::string& checkpoint = "");
 
-  /// Run the whole loading programme; returns the process exit status
-  /// (0 done, 3 stopped without convergence). @p used_parameters is
-  /// written into the output directory by rank 0.
-  int run(const std::string& used_parameters_text);
+  /// Run the whole loading programme (or its rest, from a checkpoint) into
+  /// the output directory, which the caller has prepared. Returns the
+  /// process exit status: 0 done, 3 stopped without convergence, 128 + the
+  /// signal after SIGINT/SIGTERM.
+  int run(const RunOptions& options);
+
+  /// Write a checkpoint of the committed state into the output directory's
+  /// checkpoint/ folder (collective). Public for tests.
+  void write_checkpoint();
 
   /// Solve one step from the committed state to @p target, starting from the
   /// extrapolated predictor.
   NewtonOutcome solve_step(const StepTarget& target);
+  /// The same, with Newton's log on @p log.
+  NewtonOutcome solve_step(const StepTarget& target, std::ostream& log);
   /// Load-controlled step from the committed load factor to @p lambda_new.
   NewtonOutcome solve_step(double lambda_old, double lambda_new);
   /// Accept the last solved step / go back to the committed state.
@@ -190,6 +224,26 @@ private:
   void write_profile(unsigned int step);
   void set_trial(const dealii::TrilinosWrappers::MPI::Vector& owned_values);
 
+  /// State of the loading programme outside the mechanics, kept in
+  /// checkpoints so a restart continues the files where they were.
+  struct Progress
+  {
+    unsigned int step = 0;
+    double path_total = 0;
+    std::string response_text, steps_text; ///< the CSV files' whole texts
+    bool fields_current = true;
+    double wall_time_before = 0; ///< of earlier run segments [s]
+    unsigned int restarts = 0;
+    double peak_load = -1e300;
+    std::vector<double> peak_row, last_row; ///< response rows at the peak, last
+  };
+  /// The rank-0 archive of a checkpoint: scalars, controller, progress.
+  std::string checkpoint_archive() const;
+  void read_checkpoint_archive(const std::string& folder);
+  /// Restore the committed solution and history after triangulation.load().
+  void deserialize_checkpoint();
+  void write_csv_files() const;
+
   MPI_Comm comm;
   SolverSettings settings;
   problems::Problem& problem;
@@ -229,5 +283,8 @@ private:
   double initial_area = 0;
   double moment_scale_length = 1.0;
   bool is_setup = false;
+  Progress progress;
+  std::unique_ptr<StepController> control;
+  std::string used_parameters_text;
 };
 } // namespace cosserat::solver

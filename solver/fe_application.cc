@@ -3,7 +3,10 @@
 #include "material/admissibility.h"
 
 #include "common/input_error.h"
+#include "common/memory.h"
 #include "common/parameter_file.h"
+#include "common/run_directory.h"
+#include "common/version.h"
 #include "material/material_parameters.h"
 
 #include <deal.II/base/patterns.h>
@@ -29,8 +32,90 @@ std::vector<std::string> all_material_sections()
   return names;
 }
 
-const char* usage = "usage: cosserat FILE.prm [--set \"Subsection/Entry=value\"]...\n"
-                    "       cosserat --parameters   (print every entry with its help)\n";
+const char* usage =
+    "usage: cosserat FILE.prm [--set \"Subsection/Entry=value\"]... [--overwrite] "
+    "[--quiet]\n"
+    "                         [--force] [--restart DIR]\n"
+    "       cosserat --parameters   (print every entry with its help)\n"
+    "       cosserat --version\n"
+    "  --overwrite    replace the results of an earlier run in Output/Directory\n"
+    "  --restart DIR  continue the run in DIR from its last checkpoint\n"
+    "  --quiet        print only the progress lines and the summary\n"
+    "  --force        run even if the memory estimate exceeds the available memory\n"
+    "exit status: 0 done, 1 internal error, 2 bad input, 3 stopped without "
+    "convergence, 130/143 interrupted (SIGINT/SIGTERM)\n";
+
+/// Bytes per cell of a run, measured (docs/performance.md) with a margin.
+constexpr double bytes_per_cell = 16e3;
+
+/// The used parameters without comments and the Output subsection, which a
+/// restart may change.
+std::vector<std::string> lines_outside_output(const std::string& text)
+{
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  std::string line;
+  int depth = 0;
+  bool in_output = false;
+  while (std::getline(in, line))
+  {
+    std::istringstream words(line);
+    std::string word, t;
+    while (words >> word)
+      t += (t.empty() ? "" : " ") + word;
+    if (t.empty() || t[0] == '#')
+      continue;
+    if (t.rfind("subsection ", 0) == 0)
+    {
+      if (depth == 0 && t == "subsection Output")
+        in_output = true;
+      ++depth;
+    }
+    else if (t == "end" && --depth == 0 && in_output)
+    {
+      in_output = false;
+      continue;
+    }
+    if (!in_output)
+      out.push_back(t);
+  }
+  return out;
+}
+
+/// The value of "Subsection/Sub/Entry" in @p prm, for placeholders.
+std::string parameter_value(ParameterHandler& prm, const std::string& path)
+{
+  std::vector<std::string> parts;
+  std::size_t begin = 0;
+  while (true)
+  {
+    const auto slash = path.find('/', begin);
+    parts.push_back(path.substr(begin, slash - begin));
+    if (slash == std::string::npos)
+      break;
+    begin = slash + 1;
+  }
+  unsigned int entered = 0;
+  std::string value;
+  try
+  {
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i)
+    {
+      prm.enter_subsection(parts[i]);
+      ++entered;
+    }
+    value = prm.get(parts.back());
+  }
+  catch (const std::exception& e)
+  {
+    for (; entered > 0; --entered)
+      prm.leave_subsection();
+    throw std::runtime_error("no such entry");
+  }
+  for (; entered > 0; --entered)
+    prm.leave_subsection();
+  return value;
+}
 } // namespace
 
 void declare_application_parameters(ParameterHandler& prm)
@@ -99,6 +184,7 @@ Application read_application(ParameterHandler& prm, const std::string& file,
       try
       {
         const auto m = material::parse_material_section(prm, section);
+        app.warnings.insert(app.warnings.end(), m.warnings.begin(), m.warnings.end());
         s.laws.push_back(m.law);
         s.initial_void_ratio.push_back(m.initial_void_ratio);
         if (m.hypoplastic)
@@ -132,22 +218,48 @@ Application read_application(ParameterHandler& prm, const std::string& file,
   }
   catch (const InputError& e)
   {
-    throw InputError("in parameter file '" + file + "': " + e.what());
+    // name the origin of the value: a --set override or the file
+    const std::string what = e.what();
+    for (const auto& o : overrides)
+    {
+      const std::string path = o.substr(0, o.find('='));
+      if (what.find("'" + path + "'") != std::string::npos)
+        throw InputError("in --set \"" + o + "\": " + what);
+    }
+    throw InputError("in parameter file '" + file + "': " + what);
   }
+  app.settings.output.directory = expand_placeholders(
+      app.settings.output.directory, "Output/Directory",
+      [&](const std::string& path) { return parameter_value(prm, path); });
   return app;
 }
 
 int run_application(MPI_Comm comm, const std::vector<std::string>& args)
 {
-  std::string file;
+  const bool root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
+  std::string file, restart;
   std::vector<std::string> overrides;
+  bool overwrite = false, quiet = false, force = false;
+  auto flag = [&](bool& f, const std::string& name)
+  {
+    if (f)
+      throw InputError("option " + name + " is given twice\n" + usage);
+    f = true;
+  };
   for (std::size_t i = 0; i < args.size(); ++i)
   {
     if (take_override(args, i, overrides))
+    {
+      const std::string path = overrides.back().substr(0, overrides.back().find('='));
+      for (std::size_t k = 0; k + 1 < overrides.size(); ++k)
+        if (overrides[k].substr(0, overrides[k].find('=')) == path)
+          throw InputError("--set gives '" + path + "' twice (\"" + overrides[k] +
+                           "\" and \"" + overrides.back() + "\"): give it once");
       continue;
+    }
     if (args[i] == "--help" || args[i] == "-h")
     {
-      if (dealii::Utilities::MPI::this_mpi_process(comm) == 0)
+      if (root)
         std::cout << usage;
       return 0;
     }
@@ -155,28 +267,123 @@ int run_application(MPI_Comm comm, const std::vector<std::string>& args)
     {
       ParameterHandler prm;
       declare_application_parameters(prm);
-      if (dealii::Utilities::MPI::this_mpi_process(comm) == 0)
+      if (root)
         prm.print_parameters(std::cout, ParameterHandler::PRM);
       return 0;
     }
+    else if (args[i] == "--version")
+    {
+      if (root)
+        std::cout << version_text("cosserat") << "\n";
+      return 0;
+    }
+    else if (args[i] == "--overwrite")
+      flag(overwrite, args[i]);
+    else if (args[i] == "--quiet")
+      flag(quiet, args[i]);
+    else if (args[i] == "--force")
+      flag(force, args[i]);
+    else if (args[i] == "--restart")
+    {
+      if (!restart.empty())
+        throw InputError("option --restart is given twice\n" + std::string(usage));
+      if (i + 1 >= args.size() || args[i + 1].rfind("--", 0) == 0)
+        throw InputError("--restart needs the directory of the run to continue\n" +
+                         std::string(usage));
+      restart = args[++i];
+    }
+    else if (args[i].rfind("--", 0) == 0)
+      throw InputError("unknown option '" + args[i] + "'\n" + usage);
     else if (file.empty())
       file = args[i];
     else
-      throw InputError("unexpected argument '" + args[i] + "'\n" + usage);
+      throw InputError("unexpected argument '" + args[i] + "' (the parameter file is '" +
+                       file + "')\n" + usage);
   }
   if (file.empty())
     throw InputError(std::string("no parameter file given\n") + usage);
+  if (!restart.empty() && overwrite)
+    throw InputError("--restart continues a run and --overwrite replaces one: give only "
+                     "one of them");
 
   ParameterHandler prm;
   declare_application_parameters(prm);
   Application app = read_application(prm, file, overrides);
+  overwrite = overwrite || app.settings.output.overwrite;
   std::ostringstream used;
+  used << "# " << version_text("cosserat") << "; see run_info.txt\n";
   prm.print_parameters(used, ParameterHandler::PRM);
-  if (dealii::Utilities::MPI::this_mpi_process(comm) == 0)
+
+  // Everything below is checked before anything is written.
+  RunOptions options;
+  options.used_parameters = used.str();
+  options.quiet = quiet;
+  if (!restart.empty())
+  {
+    if (app.settings.output.overwrite)
+      throw InputError("--restart continues a run, but 'Output/Overwrite' = true in '" +
+                       file + "' would replace it: set it to false");
+    const CheckpointInfo info = read_checkpoint_info(restart);
+    const auto now = lines_outside_output(used.str());
+    const auto then = lines_outside_output(info.parameters);
+    for (std::size_t k = 0; k < std::max(now.size(), then.size()); ++k)
+      if (k >= now.size() || k >= then.size() || now[k] != then[k])
+        throw InputError(
+            "--restart " + restart + ": the parameters differ from those of the run (" +
+            (k < then.size() ? "run: '" + then[k] + "'" : std::string("run: -")) + ", " +
+            file + ": " + (k < now.size() ? "'" + now[k] + "'" : std::string("-")) +
+            "); only the Output subsection may change");
+    options.checkpoint = info.folder;
+    app.settings.output.directory = restart;
+    if (root && info.n_ranks != dealii::Utilities::MPI::n_mpi_processes(comm))
+      std::cout << "cosserat: the checkpoint was written by " << info.n_ranks
+                << " rank(s), this run has "
+                << dealii::Utilities::MPI::n_mpi_processes(comm)
+                << ": the mesh is repartitioned, and the results agree to round-off\n";
+  }
+  else
+  {
+    const double cells = app.problem->estimated_cells();
+    const double need = cells * bytes_per_cell;
+    const double have = double(available_memory_bytes());
+    if (root && !quiet && cells > 0)
+      std::cout << "cosserat: about " << cells << " cells, memory estimate "
+                << format_bytes(need) << " (available " << format_bytes(have) << ")\n";
+    if (have > 0 && need > have && !force)
+      throw InputError("the job needs about " + format_bytes(need) + " for " +
+                       std::to_string(static_cast<long long>(cells)) +
+                       " cells, set by '" + app.problem->mesh_size_entry() + "', but " +
+                       format_bytes(have) +
+                       " is available: choose a larger mesh size, or give --force to run "
+                       "anyway");
+    // rank 0 checks and creates the folder; every rank learns whether that worked
+    std::string failure;
+    if (root)
+      try
+      {
+        std::vector<std::string> command_line = {"cosserat"};
+        command_line.insert(command_line.end(), args.begin(), args.end());
+        prepare_output_directory(app.settings.output.directory, "Output/Directory",
+                                 overwrite, "cosserat", command_line);
+      }
+      catch (const InputError& e)
+      {
+        failure = e.what();
+      }
+    failure = dealii::Utilities::MPI::broadcast(comm, failure, 0);
+    if (!failure.empty())
+      throw InputError(failure);
+  }
+  if (root)
+  {
     for (const auto& [line, warning] : app.material_summaries)
-      (warning ? std::cerr : std::cout)
-          << (warning ? "cosserat: warning: " : "cosserat: ") << line << "\n";
+      if (warning || !quiet)
+        (warning ? std::cerr : std::cout)
+            << (warning ? "cosserat: warning: " : "cosserat: ") << line << "\n";
+    for (const auto& w : app.warnings)
+      std::cerr << "cosserat: warning: " << w << "\n";
+  }
   CosseratSolver solver(comm, app.settings, *app.problem);
-  return solver.run(used.str());
+  return solver.run(options);
 }
 } // namespace cosserat::solver

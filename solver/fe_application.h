@@ -25,6 +25,8 @@ struct Application
   /// One line per material section: what its constants do along triaxial
   /// and plane-strain paths (material/admissibility.h), and whether to warn.
   std::vector<std::pair<std::string, bool>> material_summaries;
+  /// Legal but doubtful input, printed as warnings.
+  std::vector<std::string> warnings;
 };
 
 /// Parse @p file with @p overrides; throws InputError naming the entry and

@@ -2,6 +2,8 @@
 // quadrature-point quantities, as pvtu pieces indexed by one pvd file.
 #include "solver/cosserat_solver.h"
 
+#include "common/run_directory.h"
+
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/numerics/data_out.h>
@@ -85,15 +87,38 @@ void CosseratSolver::write_fields(unsigned int step, double lambda)
   for (unsigned int i = 0; i < n_fields; ++i)
     data_out.add_data_vector(cell_data[i], cell_names[i], DataOut<2>::type_cell_data);
   data_out.build_patches();
-  const std::string name =
-      data_out.write_vtu_with_pvtu_record(dir + "/", "solution", step, comm, 5, 0);
-  // the pvd time axis is the load factor
-  pvd_records.emplace_back(lambda, name);
+  // Every piece is complete (temporary name, rename) before rank 0 names it
+  // in the pvtu, and the pvtu before the pvd names it.
+  const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(comm);
+  const std::string base = "solution_" + Utilities::int_to_string(step, 5);
+  auto piece_name = [&](unsigned int r)
+  {
+    return base + "." +
+           Utilities::int_to_string(r, Utilities::needed_digits(n_ranks - 1)) + ".vtu";
+  };
+  {
+    std::ostringstream piece;
+    data_out.write_vtu(piece);
+    write_file_atomically(dir + "/" + piece_name(Utilities::MPI::this_mpi_process(comm)),
+                          piece.str());
+  }
+  MPI_Barrier(comm);
   if (Utilities::MPI::this_mpi_process(comm) == 0)
   {
-    std::ofstream pvd(dir + "/solution.pvd");
-    DataOutBase::write_pvd_record(pvd, pvd_records);
+    std::vector<std::string> pieces;
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      pieces.push_back(piece_name(r));
+    std::ostringstream pvtu;
+    data_out.write_pvtu_record(pvtu, pieces);
+    write_file_atomically(dir + "/" + base + ".pvtu", pvtu.str());
+    // the pvd time axis is the load factor
+    auto records = pvd_records;
+    records.emplace_back(lambda, base + ".pvtu");
+    std::ostringstream pvd;
+    DataOutBase::write_pvd_record(pvd, records);
+    write_file_atomically(dir + "/solution.pvd", pvd.str());
   }
+  pvd_records.emplace_back(lambda, base + ".pvtu");
   write_profile(step);
 }
 
@@ -115,13 +140,6 @@ void CosseratSolver::write_profile(unsigned int step)
     text << r[0] << "," << r[1] << "," << r[2] << "," << r[3] << "\n";
   // profile.csv is always the latest complete profile
   for (const std::string& file : {name.str(), std::string("profile.csv")})
-  {
-    const std::string path = dir + "/" + file;
-    {
-      std::ofstream out(path + ".tmp");
-      out << text.str();
-    }
-    std::filesystem::rename(path + ".tmp", path);
-  }
+    write_file_atomically(dir + "/" + file, text.str());
 }
 } // namespace cosserat::solver

@@ -249,15 +249,28 @@ void PathFollowingParameters::parse_parameters(ParameterHandler& prm)
 void OutputParameters::declare_parameters(ParameterHandler& prm)
 {
   prm.enter_subsection("Output");
-  prm.declare_entry(
-      "Directory", "results/biaxial", Patterns::Anything(),
-      "Directory for fields (solution.pvd), response.csv/png, steps.csv and "
-      "used_parameters.prm.");
+  prm.declare_entry("Directory", "results/biaxial", Patterns::Anything(),
+                    "Directory for fields (solution.pvd), response.csv/png, steps.csv, "
+                    "summary.txt, run_info.txt, used_parameters.prm and checkpoint/. "
+                    "{Subsection/Entry} is replaced by that entry's value, e.g. "
+                    "results/biaxial_l{Material normal/Internal length}.");
   prm.declare_entry(
       "Every", "5", Patterns::Integer(0),
       "Write the fields every this many converged steps, and always the last "
       "one (0: only the first and the last) [-].");
   prm.declare_entry("Plot", "true", Patterns::Bool(), "Make response.png with gnuplot.");
+  prm.declare_entry(
+      "Overwrite", "false", Patterns::Bool(),
+      "Replace the results of an earlier run in Directory (it must hold that run's "
+      "run_info.txt; everything in it is removed first). Without it a non-empty "
+      "Directory is refused. Same as --overwrite.");
+  prm.declare_entry("Checkpoint every steps", "0", Patterns::Integer(0),
+                    "Write a checkpoint (Directory/checkpoint/) every this many "
+                    "converged steps, for --restart (0: not by steps) [-].");
+  prm.declare_entry("Checkpoint every minutes", "30", Patterns::Double(0),
+                    "Write a checkpoint when this much wall time has passed since the "
+                    "last one (0: not by time) [min]. A run stopped by SIGINT or "
+                    "SIGTERM always writes one.");
   prm.leave_subsection();
 }
 
@@ -267,6 +280,9 @@ void OutputParameters::parse_parameters(ParameterHandler& prm)
   directory = prm.get("Directory");
   every = prm.get_integer("Every");
   plot = prm.get_bool("Plot");
+  overwrite = prm.get_bool("Overwrite");
+  checkpoint_every_steps = prm.get_integer("Checkpoint every steps");
+  checkpoint_every_minutes = prm.get_double("Checkpoint every minutes");
   prm.leave_subsection();
   if (directory.find_first_not_of(" \t") == std::string::npos)
     throw_bad_entry("Output/Directory", "''", "a non-empty path");

@@ -86,6 +86,9 @@ struct OutputParameters
   std::string directory = "results/biaxial";
   unsigned int every = 5;
   bool plot = true;
+  bool overwrite = false;
+  unsigned int checkpoint_every_steps = 0;
+  double checkpoint_every_minutes = 30;
   static void declare_parameters(dealii::ParameterHandler& prm);
   void parse_parameters(dealii::ParameterHandler& prm);
 };

@@ -1,6 +1,10 @@
 // The loading programme: step control with the switch to path following,
-// the response and step logs, fields, plot and summary.
+// the response and step logs, fields, checkpoints, interrupts, plot and
+// summary.
 #include "solver/cosserat_solver.h"
+
+#include "common/interrupt.h"
+#include "common/run_directory.h"
 
 #include <chrono>
 #include <cstdlib>
@@ -8,6 +12,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <regex>
 #include <sstream>
 
 namespace cosserat::solver
@@ -20,76 +25,157 @@ double seconds_since(std::chrono::steady_clock::time_point t0)
 {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
-} // namespace
 
-int CosseratSolver::run(const std::string& used_parameters_text)
+std::vector<std::string> split_header(const std::string& header)
+{
+  std::vector<std::string> names;
+  std::stringstream s(header);
+  std::string name;
+  while (std::getline(s, name, ','))
+    names.push_back(name);
+  return names;
+}
+
+/// "name = value, ..." of a response row.
+std::string named_row(const std::vector<std::string>& names,
+                      const std::vector<double>& row)
+{
+  std::ostringstream s;
+  s << std::setprecision(6);
+  for (std::size_t i = 0; i < row.size() && i < names.size(); ++i)
+    s << (i ? ", " : "") << names[i] << " = " << row[i];
+  return s.str();
+}
+
+/// Remove the fields and profiles of steps after @p step that a killed run
+/// left: the restarted run writes its own.
+void remove_outputs_after(const std::string& dir, unsigned int step)
 {
   namespace fs = std::filesystem;
+  const std::regex numbered("(solution|profile)_([0-9]+)[.].*");
+  std::error_code ec;
+  for (const auto& item : fs::directory_iterator(dir, ec))
+  {
+    std::smatch m;
+    const std::string name = item.path().filename().string();
+    if (std::regex_match(name, m, numbered) && std::stoul(m[2].str()) > step)
+      fs::remove(item.path(), ec);
+  }
+}
+} // namespace
+
+void CosseratSolver::write_csv_files() const
+{
+  if (Utilities::MPI::this_mpi_process(comm) != 0)
+    return;
+  const std::string dir = settings.output.directory;
+  write_file_atomically(dir + "/response.csv", progress.response_text);
+  write_file_atomically(dir + "/steps.csv", progress.steps_text);
+}
+
+int CosseratSolver::run(const RunOptions& options)
+{
   const bool root = Utilities::MPI::this_mpi_process(comm) == 0;
   const std::string dir = settings.output.directory;
-  if (root)
-  {
-    fs::create_directories(dir);
-    std::ofstream(dir + "/used_parameters.prm") << used_parameters_text;
-  }
-  MPI_Barrier(comm);
+  const bool restart = !options.checkpoint.empty();
+  used_parameters_text = options.used_parameters;
+  install_interrupt_handlers();
+  static std::ostream discard(nullptr);
+  std::ostream& detail = options.quiet || !root ? discard : std::cout;
+  if (root && !restart)
+    write_file_atomically(dir + "/used_parameters.prm", options.used_parameters);
   const auto t_start = std::chrono::steady_clock::now();
-  setup();
+  setup(options.checkpoint);
   pcout << "cosserat: " << triangulation.n_global_active_cells() << " cells, "
         << dof_handler.n_dofs() << " DoFs, " << Utilities::MPI::n_mpi_processes(comm)
         << " MPI rank(s), linear solver " << settings.linear.type << ", control "
         << settings.path.control << "\n";
 
-  std::ofstream response_csv, steps_csv;
-  if (root)
+  const auto names = split_header(problem.response_header());
+  if (restart)
   {
-    response_csv.open(dir + "/response.csv");
-    response_csv << problem.response_header() << ",control,path_measure\n"
-                 << std::setprecision(10);
-    steps_csv.open(dir + "/steps.csv");
-    steps_csv << "step,lambda,control,increment,newton_iterations,line_search_halvings,"
-                 "linear_iterations,force_residual,moment_residual,cutbacks,wall_time\n"
-              << std::setprecision(8);
-  }
-  double path_total = 0;
-  auto write_response = [&](unsigned int step, bool path_control)
-  {
-    const auto row = problem.response_row(response(step));
+    ++progress.restarts;
     if (root)
+      remove_outputs_after(dir, progress.step);
+    pcout << "cosserat: restart " << progress.restarts << " from " << options.checkpoint
+          << " at step " << progress.step << ", load " << lambda_committed << " ("
+          << problem.progress_text(lambda_committed) << ")\n";
+  }
+  else
+  {
+    std::ostringstream r, st;
+    r << problem.response_header() << ",control,path_measure\n";
+    st << "step,lambda,control,increment,newton_iterations,line_search_halvings,"
+          "linear_iterations,force_residual,moment_residual,cutbacks,wall_time\n";
+    progress = Progress();
+    progress.response_text = r.str();
+    progress.steps_text = st.str();
+  }
+  auto add_response = [&](bool path_control)
+  {
+    const auto row = problem.response_row(response(progress.step));
+    std::ostringstream line;
+    line << std::setprecision(10);
+    for (std::size_t i = 0; i < row.size(); ++i)
+      line << (i ? "," : "") << row[i];
+    line << "," << (path_control ? 1 : 0) << "," << progress.path_total << "\n";
+    progress.response_text += line.str();
+    progress.last_row = row;
+    if (committed_load > progress.peak_load)
     {
-      for (std::size_t i = 0; i < row.size(); ++i)
-        response_csv << (i ? "," : "") << row[i];
-      response_csv << "," << (path_control ? 1 : 0) << "," << path_total << "\n"
-                   << std::flush;
+      progress.peak_load = committed_load;
+      progress.peak_row = row;
     }
   };
-  write_response(0, false);
-  write_fields(0, 0.0);
-
-  StepController control(step_controller_settings(settings));
-  control.start(committed_load);
-  bool fields_current = true;
-  unsigned int step = 0;
-  while (control.stop_reason() == StopReason::none)
+  if (!restart)
   {
-    const StepTarget target = control.next();
+    add_response(false);
+    write_csv_files();
+    write_fields(0, 0.0);
+    control = std::make_unique<StepController>(step_controller_settings(settings));
+    control->start(committed_load);
+  }
+  else
+    write_csv_files(); // the rows up to the checkpoint, none after it
+
+  auto t_checkpoint = std::chrono::steady_clock::now();
+  auto checkpoint_due = [&]()
+  {
+    const auto& o = settings.output;
+    bool due =
+        o.checkpoint_every_steps > 0 && progress.step % o.checkpoint_every_steps == 0;
+    // the decision of rank 0, so that all ranks take part
+    double minutes = seconds_since(t_checkpoint) / 60.0;
+    MPI_Bcast(&minutes, 1, MPI_DOUBLE, 0, comm);
+    due =
+        due || (o.checkpoint_every_minutes > 0 && minutes >= o.checkpoint_every_minutes);
+    return due;
+  };
+  int signal = 0;
+  while (control->stop_reason() == StopReason::none)
+  {
+    signal = Utilities::MPI::max(interrupt_signal(), comm);
+    if (signal != 0)
+      break;
+    const StepTarget target = control->next();
     const auto t_step = std::chrono::steady_clock::now();
     if (target.kind == ControlKind::load)
-      pcout << "  step " << step + 1 << ": load " << lambda_committed << " -> "
-            << target.lambda << " (" << problem.progress_text(target.lambda) << ")\n";
+      detail << "  step " << progress.step + 1 << ": load " << lambda_committed << " -> "
+             << target.lambda << " (" << problem.progress_text(target.lambda) << ")\n";
     else
-      pcout << "  step " << step + 1 << ": arc length, path increment " << std::scientific
-            << std::setprecision(3) << target.path_increment << std::defaultfloat
-            << std::setprecision(6) << " mm^2 from load " << lambda_committed << "\n";
-    NewtonOutcome outcome = solve_step(target);
+      detail << "  step " << progress.step + 1 << ": arc length, path increment "
+             << std::scientific << std::setprecision(3) << target.path_increment
+             << std::defaultfloat << std::setprecision(6) << " mm^2 from load "
+             << lambda_committed << "\n";
+    NewtonOutcome outcome = solve_step(target, detail);
     if (outcome.converged && target.kind == ControlKind::path)
     {
-      if (lambda_trial > 1.0 + 1e-12 && !control.overshoot_allowed())
+      if (lambda_trial > 1.0 + 1e-12 && !control->overshoot_allowed())
       {
-        pcout << "    the step passed the target (load " << lambda_trial
-              << "): the last step goes to load 1 under displacement control\n";
+        detail << "    the step passed the target (load " << lambda_trial
+               << "): the last step goes to load 1 under displacement control\n";
         revert();
-        control.overshoot();
+        control->overshoot();
         continue;
       }
       const double alignment = path_alignment();
@@ -106,20 +192,21 @@ int CosseratSolver::run(const std::string& used_parameters_text)
     if (!outcome.converged)
     {
       revert();
-      const double before = control.increment();
-      if (!control.rejected(outcome))
+      const double before = control->increment();
+      if (!control->rejected(outcome))
         break;
-      pcout << "    cut back (" << outcome.reason
-            << "): " << (control.path_active() ? "path increment " : "increment ")
-            << before << " -> " << control.increment() << "\n";
+      detail << "    cut back (" << outcome.reason
+             << "): " << (control->path_active() ? "path increment " : "increment ")
+             << before << " -> " << control->increment() << "\n";
       continue;
     }
-    path_total += outcome.path;
+    progress.path_total += outcome.path;
     commit();
-    control.accepted(outcome, lambda_committed, committed_load, outcome.path);
-    ++step;
+    control->accepted(outcome, lambda_committed, committed_load, outcome.path);
+    ++progress.step;
+    const unsigned int step = progress.step;
     log.push_back(outcome);
-    const double elapsed = seconds_since(t_start);
+    const double elapsed = progress.wall_time_before + seconds_since(t_start);
     pcout << "  step " << std::setw(4) << step << "  "
           << problem.progress_text(lambda_committed)
           << (target.kind == ControlKind::path ? "  [arc length]" : "") << "  iterations "
@@ -130,80 +217,116 @@ int CosseratSolver::run(const std::string& used_parameters_text)
       pcout << "  remaining <~" << elapsed / lambda_committed * (1.0 - lambda_committed)
             << " s";
     pcout << std::defaultfloat << std::setprecision(6) << std::endl;
-    if (control.switch_step() == step)
-      pcout << "  the response softens (dP/dlambda <= "
-            << settings.path.switch_stiffness_ratio
-            << " x initial): arc-length control from the next step on\n";
-    write_response(step, target.kind == ControlKind::path);
-    if (root)
-      steps_csv << step << "," << lambda_committed << ","
-                << (target.kind == ControlKind::path ? "arc_length" : "displacement")
-                << ","
-                << (target.kind == ControlKind::path
-                        ? target.path_increment
-                        : target.lambda - target.lambda_start)
-                << "," << outcome.iterations << "," << outcome.halvings << ","
-                << outcome.linear_iterations << "," << outcome.force_residual << ","
-                << outcome.moment_residual << "," << control.cutbacks_in_row() << ","
-                << seconds_since(t_step) << "\n"
-                << std::flush;
-    fields_current = false;
+    if (control->switch_step() == step)
+      detail << "  the response softens (dP/dlambda <= "
+             << settings.path.switch_stiffness_ratio
+             << " x initial): arc-length control from the next step on\n";
+    add_response(target.kind == ControlKind::path);
+    {
+      std::ostringstream line;
+      line << std::setprecision(8) << step << "," << lambda_committed << ","
+           << (target.kind == ControlKind::path ? "arc_length" : "displacement") << ","
+           << (target.kind == ControlKind::path ? target.path_increment
+                                                : target.lambda - target.lambda_start)
+           << "," << outcome.iterations << "," << outcome.halvings << ","
+           << outcome.linear_iterations << "," << outcome.force_residual << ","
+           << outcome.moment_residual << "," << control->cutbacks_in_row() << ","
+           << seconds_since(t_step) << "\n";
+      progress.steps_text += line.str();
+    }
+    write_csv_files();
+    progress.fields_current = false;
     if (settings.output.every > 0 && step % settings.output.every == 0)
     {
       write_fields(step, lambda_committed);
-      fields_current = true;
+      progress.fields_current = true;
     }
-  }
-  if (!fields_current)
-    write_fields(step, lambda_committed);
-  if (root)
-  {
-    response_csv.close();
-    if (settings.output.plot)
+    if (control->stop_reason() == StopReason::none && checkpoint_due())
     {
-      const std::string gp = dir + "/response.gp";
-      std::ofstream(gp) << problem.plot_script(dir + "/response.csv",
-                                               dir + "/response.png");
-      if (std::system("command -v gnuplot >/dev/null 2>&1") == 0 &&
-          std::system(("gnuplot '" + gp + "' 2>/dev/null").c_str()) != 0)
-        pcout << "cosserat: gnuplot failed on " << gp << "\n";
-      const std::string profile_script =
-          problem.profile_plot_script(dir + "/profile.csv", dir + "/profile.png");
-      if (!profile_script.empty())
-      {
-        const std::string pgp = dir + "/profile.gp";
-        std::ofstream(pgp) << profile_script;
-        if (std::system("command -v gnuplot >/dev/null 2>&1") == 0 &&
-            std::system(("gnuplot '" + pgp + "' 2>/dev/null").c_str()) != 0)
-          pcout << "cosserat: gnuplot failed on " << pgp << "\n";
-      }
+      progress.wall_time_before += seconds_since(t_start);
+      write_checkpoint();
+      progress.wall_time_before -= seconds_since(t_start);
+      t_checkpoint = std::chrono::steady_clock::now();
+      detail << "  checkpoint at step " << step << " in " << dir << "/checkpoint\n";
     }
   }
-  const StopReason reason = control.stop_reason();
+  const unsigned int step = progress.step;
+  if (!progress.fields_current)
+  {
+    write_fields(step, lambda_committed);
+    progress.fields_current = true;
+  }
+  const double wall = progress.wall_time_before + seconds_since(t_start);
+  if (signal != 0)
+  {
+    progress.wall_time_before = wall;
+    write_checkpoint();
+    std::ostringstream text;
+    text << "cosserat: interrupted at step " << step << " ("
+         << problem.progress_text(lambda_committed) << ") by " << interrupt_name(signal)
+         << "; the output holds the last converged step, and 'cosserat FILE.prm "
+            "--restart "
+         << dir << "' continues the run";
+    pcout << text.str() << std::endl;
+    if (root)
+      std::cerr << text.str() << std::endl;
+    return interrupt_exit_status(signal);
+  }
+  if (root && settings.output.plot)
+  {
+    const std::string gp = dir + "/response.gp";
+    std::ofstream(gp) << problem.plot_script(dir + "/response.csv",
+                                             dir + "/response.png");
+    if (std::system("command -v gnuplot >/dev/null 2>&1") == 0 &&
+        std::system(("gnuplot '" + gp + "' 2>/dev/null").c_str()) != 0)
+      pcout << "cosserat: gnuplot failed on " << gp << "\n";
+    const std::string profile_script =
+        problem.profile_plot_script(dir + "/profile.csv", dir + "/profile.png");
+    if (!profile_script.empty())
+    {
+      const std::string pgp = dir + "/profile.gp";
+      std::ofstream(pgp) << profile_script;
+      if (std::system("command -v gnuplot >/dev/null 2>&1") == 0 &&
+          std::system(("gnuplot '" + pgp + "' 2>/dev/null").c_str()) != 0)
+        pcout << "cosserat: gnuplot failed on " << pgp << "\n";
+    }
+  }
+  const StopReason reason = control->stop_reason();
   const int status = reason == StopReason::no_convergence ? 3 : 0;
   std::ostringstream summary;
   summary << "cosserat: " << to_string(reason) << " at step " << step << ", load "
           << lambda_committed << " (" << problem.progress_text(lambda_committed)
-          << "): " << control.message();
+          << "): " << control->message();
   if (status != 0)
     summary << ". The output holds the last converged step.";
-  pcout << summary.str() << "\n";
+  summary << "\n";
   if (status != 0 && root)
-    std::cerr << summary.str() << "\n";
-  pcout << "cosserat: " << step << " steps, " << control.total_cutbacks() << " cutbacks";
-  if (control.switch_step() > 0)
-    pcout << ", arc-length control from step " << control.switch_step() + 1;
-  pcout << ", peak of the generalized load at load " << control.peak_lambda() << " ("
-        << problem.progress_text(control.peak_lambda()) << "), "
-        << linear_solver->n_hierarchies() << " multigrid hierarchies, "
-        << linear_solver->n_fallbacks() << " direct fall-backs, " << std::fixed
-        << std::setprecision(1) << seconds_since(t_start) << " s\n"
-        << std::defaultfloat;
-  timer.print_summary();
-  pcout << "Results in " << dir << "/: solution.pvd (open in ParaView), response.csv, "
-        << "response.png, "
-        << (problem.profile().enabled ? "profile.csv, profile.png, " : "")
-        << "steps.csv, used_parameters.prm\n";
+    std::cerr << summary.str();
+  summary << "cosserat: " << step << " steps, " << control->total_cutbacks()
+          << " cutbacks";
+  if (control->switch_step() > 0)
+    summary << ", arc-length control from step " << control->switch_step() + 1;
+  summary << ", " << linear_solver->n_hierarchies() << " multigrid hierarchies, "
+          << linear_solver->n_fallbacks() << " direct fall-backs";
+  if (progress.restarts > 0)
+    summary << ", " << progress.restarts << " restart(s)";
+  summary << ", " << std::fixed << std::setprecision(1) << wall << " s wall time\n"
+          << std::defaultfloat;
+  summary << "cosserat: peak of the generalized load at load " << control->peak_lambda()
+          << " (" << problem.progress_text(control->peak_lambda())
+          << "): " << named_row(names, progress.peak_row) << "\n";
+  summary << "cosserat: last step: " << named_row(names, progress.last_row) << "\n";
+  summary << "cosserat: results in " << dir
+          << "/: solution.pvd (open in ParaView; its time is the load factor), "
+             "response.csv, "
+          << (settings.output.plot ? "response.png, " : "")
+          << (problem.profile().enabled ? "profile.csv, profile.png, " : "")
+          << "steps.csv, summary.txt, used_parameters.prm, run_info.txt\n";
+  pcout << summary.str();
+  if (root)
+    write_file_atomically(dir + "/summary.txt", summary.str());
+  if (!options.quiet)
+    timer.print_summary();
   return status;
 }
 } // namespace cosserat::solver

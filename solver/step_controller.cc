@@ -1,5 +1,7 @@
 #include "solver/step_controller.h"
 
+#include "solver/binary_io.h"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -191,5 +193,52 @@ bool StepController::rejected(const NewtonOutcome& outcome)
 void StepController::overshoot()
 {
   final_load_step = true;
+}
+void StepController::save(std::ostream& out) const
+{
+  using binary::put;
+  put(out, path_mode);
+  put(out, final_load_step);
+  put(out, final_load_failed);
+  put(out, lambda_committed);
+  put(out, dlambda);
+  put(out, tau);
+  put(out, tau_at_switch);
+  put(out, n_steps);
+  put(out, n_cutbacks);
+  put(out, n_cutbacks_in_row);
+  put(out, step_of_switch);
+  put(out, initial_slope);
+  put(out, peak);
+  put(out, lambda_at_peak);
+  put(out, lambdas);
+  put(out, loads);
+  put(out, int(reason));
+  put(out, stop_message);
+}
+
+void StepController::load(std::istream& in)
+{
+  using binary::get;
+  get(in, path_mode);
+  get(in, final_load_step);
+  get(in, final_load_failed);
+  get(in, lambda_committed);
+  get(in, dlambda);
+  get(in, tau);
+  get(in, tau_at_switch);
+  get(in, n_steps);
+  get(in, n_cutbacks);
+  get(in, n_cutbacks_in_row);
+  get(in, step_of_switch);
+  get(in, initial_slope);
+  get(in, peak);
+  get(in, lambda_at_peak);
+  get(in, lambdas);
+  get(in, loads);
+  int r = 0;
+  get(in, r);
+  reason = StopReason(r);
+  get(in, stop_message);
 }
 } // namespace cosserat::solver

@@ -10,6 +10,8 @@
 
 #include "solver/bordered_newton.h"
 
+#include <istream>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -99,6 +101,11 @@ public:
   double peak_lambda() const { return lambda_at_peak; }
   /// Step at which path following took over (0: not yet).
   unsigned int switch_step() const { return step_of_switch; }
+
+  /// Write / read the whole state (not the settings) for a checkpoint; a
+  /// controller restored from save() continues exactly as the saved one.
+  void save(std::ostream& out) const;
+  void load(std::istream& in);
 
 private:
   void check_residual_state();

@@ -22,3 +22,7 @@ set_tests_properties(cosserat_problems PROPERTIES PROCESSORS 2
 add_test(NAME band_analysis_synthetic
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/band_analysis_synthetic.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(band_analysis_synthetic PROPERTIES LABELS regression TIMEOUT 900)
+add_test(NAME cosserat_restart
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_restart.sh
+          $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cosserat_restart PROPERTIES PROCESSORS 2 LABELS regression TIMEOUT 900)
