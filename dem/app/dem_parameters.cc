@@ -150,7 +150,26 @@ void declare_run_parameters(ParameterHandler& prm)
   prm.leave_subsection();
 
   prm.enter_subsection("Output");
-  prm.declare_entry("Directory", "output/dem", Anything(), "Output directory (created)");
+  prm.declare_entry(
+      "Directory", "output/dem", Anything(),
+      "Output directory, created; it must be absent or empty unless Overwrite is set. "
+      "{Subsection/Entry} is replaced by that entry's value, e.g. "
+      "results/dem_{Sample/Number of particles} (characters unsafe in file names become "
+      "'_')");
+  prm.declare_entry(
+      "Overwrite", "false", Bool(),
+      "Replace the results of an earlier run in Directory (same as --overwrite): the "
+      "directory must hold a run_info.txt and is emptied first; a non-empty directory "
+      "without run_info.txt is never emptied");
+  prm.declare_entry(
+      "Checkpoint every steps", "0", Integer(0),
+      "Biaxial and simple shear: write checkpoint/checkpoint.bin in Directory at every "
+      "step count that is a multiple of this, during the isotropic and loading stages "
+      "(--restart continues from the last one); 0 = off [-]");
+  prm.declare_entry(
+      "Checkpoint every minutes", "30", Double(0),
+      "Biaxial and simple shear: also write the checkpoint when this much wall time has "
+      "passed since the last one; 0 = off [min]");
   prm.declare_entry("Row strain interval", "0.001", Double(0), "Strain between CSV rows [-]");
   prm.declare_entry(
       "Dense row strain interval", "0.0001", Double(0),
@@ -426,6 +445,9 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   prm.enter_subsection("Output");
   auto& o = r.output;
   o.directory = prm.get("Directory");
+  o.overwrite = prm.get_bool("Overwrite");
+  o.checkpoint_steps = static_cast<unsigned long long>(prm.get_integer("Checkpoint every steps"));
+  o.checkpoint_minutes = prm.get_double("Checkpoint every minutes");
   e.output_strain_interval = prm.get_double("Row strain interval");
   e.dense_output_strain_interval = prm.get_double("Dense row strain interval");
   e.dense_output_strain = prm.get_double("Dense row strain range");

@@ -64,6 +64,12 @@ struct FreeMotionParameters
 struct OutputParameters
 {
   std::string directory = "output/dem";
+  /// Replace an earlier run in the directory (see common/run_directory.h).
+  bool overwrite = false;
+  /// Checkpoint at step counts that are multiples of this (0 = off) [-].
+  unsigned long long checkpoint_steps = 0;
+  /// Checkpoint after this much wall time since the last one (0 = off) [min].
+  double checkpoint_minutes = 30;
   bool plots = true;
   bool vtu = true;
   bool averaging_study = true;

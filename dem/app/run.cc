@@ -1,26 +1,132 @@
 #include "dem/app/run.h"
 
+#include "common/interrupt.h"
+#include "common/memory.h"
 #include "common/parameter_file.h"
+#include "common/run_directory.h"
 #include "common/version.h"
 
 #include "dem/app/calibration_link.h"
 #include "dem/app/dem_parameters.h"
+#include "dem/engine/atomic_file.h"
 #include "dem/engine/averaging.h"
+#include "dem/engine/binary_io.h"
 #include "dem/engine/experiments.h"
 #include "dem/engine/field_maps.h"
 #include "dem/engine/particle_io.h"
 
 #include <chrono>
 #include <cmath>
+#include <csignal>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 namespace cosserat::dem
 {
 namespace fs = std::filesystem;
+
+namespace
+{
+using Clock = std::chrono::steady_clock;
+
+/**
+ * The run's messages: stdout (unless --quiet) and <Output/Directory>/log.txt.
+ * Lines before the directory exists are kept and written when it opens.
+ * With --quiet only progress lines (at most one per progress interval),
+ * warnings, errors and the summary are printed.
+ */
+class Log
+{
+public:
+  bool quiet = false;
+  double progress_interval = 2;
+  void open(const std::string& path)
+  {
+    file.open(path, std::ios::app);
+    file << pending;
+    pending.clear();
+    file.flush();
+  }
+  void info(const std::string& s)
+  {
+    if (!quiet)
+      std::cout << s << std::endl;
+    to_file(s);
+  }
+  void progress(const std::string& s)
+  {
+    const auto now = Clock::now();
+    if (!quiet || !printed ||
+        std::chrono::duration<double>(now - last).count() >= progress_interval)
+    {
+      std::cout << s << std::endl;
+      last = now;
+      printed = true;
+    }
+    to_file(s);
+  }
+  /// Printed even with --quiet.
+  void always(const std::string& s)
+  {
+    std::cout << s << std::flush;
+    to_file(s, false);
+  }
+  void warning(const std::string& s)
+  {
+    std::cerr << "cosserat-dem: warning: " << s << std::endl;
+    to_file("warning: " + s);
+  }
+  /// To stderr and the log file.
+  void error(const std::string& s)
+  {
+    std::cerr << s << std::endl;
+    to_file(s);
+  }
+
+private:
+  void to_file(const std::string& s, bool newline = true)
+  {
+    const std::string text = newline ? s + "\n" : s;
+    if (file.is_open())
+      file << text << std::flush;
+    else
+      pending += text;
+  }
+  std::ofstream file;
+  std::string pending;
+  Clock::time_point last{};
+  bool printed = false;
+};
+
+Log& run_log()
+{
+  static Log log;
+  return log;
+}
+
+std::string to_string_stream(const std::function<void(std::ostream&)>& f)
+{
+  std::ostringstream s;
+  f(s);
+  return s.str();
+}
+} // namespace
+
+/// SIGINT or SIGTERM at a safe point: the message is printed by
+/// cosserat_dem_main, which exits with 128 + the signal.
+struct Interrupted : std::runtime_error
+{
+  Interrupted(int signal, const std::string& message)
+      : std::runtime_error(message), signal(signal)
+  {
+  }
+  int signal;
+};
 
 namespace
 {
@@ -53,9 +159,15 @@ struct Snapshots
   }
 };
 
+/// "cosserat-dem VERSION (commit C)" for the first comment line of the CSVs.
+std::string csv_origin()
+{
+  return version_text("cosserat-dem");
+}
+
 void write_biaxial_header(std::ostream& out, int dim, const std::string& test)
 {
-  out << "# cosserat-dem " << test << " (" << dim
+  out << "# " << csv_origin() << ": " << test << " (" << dim
       << "D); compression negative; stresses in kPa "
       << "(2D: per unit thickness); strains as fractions (engineering, from the wall "
       << "positions); sigma_1/sigma_3 most/least compressive of the axial and lateral "
@@ -75,12 +187,11 @@ void write_biaxial_row(std::ostream& out, const TestRow& r)
       << 1e-3 * r.sigma_plane << ',' << s1 << ',' << s3 << ',' << (s3 != 0 ? s1 / s3 : 0)
       << ',' << r.pore_ratio << ',' << r.coordination << ',' << r.kinetic_energy << ','
       << r.unbalanced_ratio << ',' << r.servo_error << '\n';
-  out.flush();
 }
 
 void write_shear_header(std::ostream& out, int dim)
 {
-  out << "# cosserat-dem simple shear (" << dim
+  out << "# " << csv_origin() << ": simple shear (" << dim
       << "D); compression negative; stresses in kPa; "
       << "gamma = tan(side wall angle); tau = shear stress on the top wall\n"
       << "stage,step,time_s,gamma,eps_vertical,eps_vol,tau_kPa,sigma_vertical_kPa,stress_"
@@ -96,7 +207,6 @@ void write_shear_row(std::ostream& out, const TestRow& r)
       << ',' << r.eps_vol << ',' << t << ',' << sv << ',' << (sv != 0 ? -t / sv : 0)
       << ',' << r.pore_ratio << ',' << r.coordination << ',' << r.kinetic_energy << ','
       << r.unbalanced_ratio << ',' << r.servo_error << '\n';
-  out.flush();
 }
 
 void plot_biaxial(const std::string& dir, const std::string& csv, bool shear)
@@ -121,7 +231,7 @@ void plot_biaxial(const std::string& dir, const std::string& csv, bool shear)
   gp << "unset multiplot\n";
   gp.close();
   if (!run_gnuplot(dir, "stress_strain.gp"))
-    std::cout << "gnuplot not available: stress_strain.gp written, no PNG\n";
+    run_log().info("gnuplot not available: stress_strain.gp written, no PNG");
 }
 
 template <int dim>
@@ -153,7 +263,7 @@ void post_process(const RunParameters& rp, Simulation<dim>& sim, const std::stri
       alo[1] = ahi[1] = 0.5 * (lo[1] + hi[1]);
     }
     const auto rows = stress_asymmetry_study<dim>(sim, alo, ahi);
-    std::ofstream out(dir + "/stress_asymmetry.csv");
+    AtomicFile out(dir + "/stress_asymmetry.csv");
     out << "# Table 2.1: median skew stress over principal stresses, inside and outside "
            "the band "
            "(band = highest fifth of the local spin magnitude)\n"
@@ -163,7 +273,8 @@ void post_process(const RunParameters& rp, Simulation<dim>& sim, const std::stri
       out << r.diameter_over_d50 << ',' << r.inside_s_sigma1 << ',' << r.inside_s_sigma3
           << ',' << r.outside_s_sigma1 << ',' << r.outside_s_sigma3 << ',' << r.n_inside
           << ',' << r.n_outside << '\n';
-    std::cout << "stress asymmetry (Table 2.1) written to stress_asymmetry.csv\n";
+    out.commit();
+    run_log().info("stress asymmetry (Table 2.1) written to stress_asymmetry.csv");
   }
   if (rp.output.grid_spacing > 0)
   {
@@ -179,8 +290,8 @@ void post_process(const RunParameters& rp, Simulation<dim>& sim, const std::stri
     const auto g = map_to_grid<dim>(sim, glo, ghi, rp.output.grid_spacing * d50, D);
     write_grid_csv<dim>(dir + "/grid_averages.csv", g);
     write_grid_vtu<dim>(dir + "/grid_averages.vtu", g);
-    std::cout << "averages on " << g.size()
-              << " grid points written to grid_averages.csv/.vtu\n";
+    run_log().info("averages on " + std::to_string(g.size()) +
+                   " grid points written to grid_averages.csv/.vtu");
   }
 }
 
@@ -320,95 +431,421 @@ TimeStepChoice choose_free_motion_step(const RunParameters& rp, Simulation<dim>&
 
 /// Everything a free-motion run reads, checked before anything is written.
 template <int dim>
-void validate_free_motion(const RunParameters& rp)
+std::size_t validate_free_motion(const RunParameters& rp)
 {
   Simulation<dim> sim(rp.contact);
   add_free_motion_walls<dim>(rp, sim);
-  read_particles_csv<dim>(rp.particle_file, sim);
+  const std::size_t n = read_particles_csv<dim>(rp.particle_file, sim);
   choose_free_motion_step<dim>(rp, sim);
+  return n;
+}
+
+/// The parameters as "Subsection/Entry" -> value, in the handler's order.
+std::vector<std::pair<std::string, std::string>>
+flatten_parameters(const dealii::ParameterHandler& prm)
+{
+  std::ostringstream text;
+  prm.print_parameters(text, dealii::ParameterHandler::ShortPRM);
+  std::vector<std::pair<std::string, std::string>> out;
+  std::vector<std::string> path;
+  std::istringstream in(text.str());
+  std::string line;
+  auto trim = [](const std::string& s)
+  {
+    const auto b = s.find_first_not_of(" \t");
+    const auto e = s.find_last_not_of(" \t");
+    return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+  };
+  while (std::getline(in, line))
+  {
+    const std::string t = trim(line);
+    if (t.rfind("subsection ", 0) == 0)
+      path.push_back(trim(t.substr(11)));
+    else if (t == "end" && !path.empty())
+      path.pop_back();
+    else if (t.rfind("set ", 0) == 0)
+    {
+      const auto eq = t.find('=');
+      std::string name;
+      for (const auto& p : path)
+        name += p + "/";
+      name += trim(t.substr(4, eq == std::string::npos ? std::string::npos : eq - 4));
+      out.emplace_back(name, eq == std::string::npos ? "" : trim(t.substr(eq + 1)));
+    }
+  }
+  return out;
+}
+
+/// The entries a restart must keep: all but the Output subsection, one
+/// "Subsection/Entry = value" line each.
+std::string run_defining_parameters(const dealii::ParameterHandler& prm)
+{
+  std::string s;
+  for (const auto& [name, value] : flatten_parameters(prm))
+    if (name.rfind("Output/", 0) != 0)
+      s += name + " = " + value + "\n";
+  return s;
+}
+
+/// The first entry in which @p now differs from @p then (texts of
+/// run_defining_parameters), as a message, or "".
+std::string first_difference(const std::string& then, const std::string& now)
+{
+  auto entries = [](const std::string& text)
+  {
+    std::vector<std::pair<std::string, std::string>> v;
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line))
+    {
+      const auto eq = line.find(" = ");
+      v.emplace_back(line.substr(0, eq),
+                     eq == std::string::npos ? "" : line.substr(eq + 3));
+    }
+    return v;
+  };
+  const auto a = entries(then), b = entries(now);
+  std::map<std::string, std::string> old(a.begin(), a.end());
+  for (const auto& [name, value] : b)
+  {
+    const auto it = old.find(name);
+    if (it == old.end())
+      return "entry '" + name + "' = " + value + " is not in the checkpointed run";
+    if (it->second != value)
+      return "entry '" + name + "' = " + value + " differs from the checkpointed run's " +
+             it->second;
+  }
+  if (a.size() != b.size())
+    return "the checkpointed run has entries this program does not know";
+  return "";
+}
+
+// ---------------------------------------------------------------------------
+// Checkpoints: <Output/Directory>/checkpoint/checkpoint.bin, written through a
+// temporary file and a rename (write_file_atomically), so a kill while it is
+// written leaves the previous one.
+
+constexpr std::uint64_t checkpoint_magic = 0x434f5353444d434bULL; // "COSSDMCK"
+constexpr std::uint32_t checkpoint_version = 1;
+
+std::string checkpoint_path(const std::string& dir)
+{
+  return dir + "/checkpoint/checkpoint.bin";
+}
+
+/// The output state of a biaxial or simple shear run that a restart needs.
+struct OutputState
+{
+  std::string csv;                   ///< the main CSV so far
+  unsigned int snapshots = 0;        ///< VTU files written
+  std::vector<std::pair<double, std::string>> particles_pvd, contacts_pvd;
+  unsigned int rotation_maps = 0;    ///< rotation_map_NNNN.csv written
+  double wall_seconds = 0;           ///< wall time of the earlier processes [s]
+};
+
+void write_pvd_entries(std::ostream& out,
+                       const std::vector<std::pair<double, std::string>>& e)
+{
+  write_raw(out, static_cast<std::uint64_t>(e.size()));
+  for (const auto& [t, f] : e)
+  {
+    write_raw(out, t);
+    write_raw(out, f);
+  }
+}
+
+void read_pvd_entries(std::istream& in, std::vector<std::pair<double, std::string>>& e)
+{
+  std::uint64_t n = 0;
+  read_raw(in, n);
+  if (n > 100000000)
+    throw std::runtime_error("the checkpoint is damaged");
+  e.resize(n);
+  for (auto& [t, f] : e)
+  {
+    read_raw(in, t);
+    read_raw(in, f);
+  }
+}
+
+/// The parts of a checkpoint before the simulation state.
+struct CheckpointHeader
+{
+  std::string build;      ///< version_text of the writer
+  std::string parameters; ///< run_defining_parameters of the run
+  std::int32_t dim = 0, test = 0;
+};
+
+void write_checkpoint_header(std::ostream& out, const CheckpointHeader& h)
+{
+  write_raw(out, checkpoint_magic);
+  write_raw(out, checkpoint_version);
+  write_raw(out, h.build);
+  write_raw(out, h.parameters);
+  write_raw(out, h.dim);
+  write_raw(out, h.test);
+}
+
+CheckpointHeader read_checkpoint_header(std::istream& in)
+{
+  std::uint64_t magic = 0;
+  std::uint32_t version = 0;
+  read_raw(in, magic);
+  read_raw(in, version);
+  if (magic != checkpoint_magic || version != checkpoint_version)
+    throw std::runtime_error("not a cosserat-dem checkpoint of this format");
+  CheckpointHeader h;
+  read_raw(in, h.build);
+  read_raw(in, h.parameters);
+  read_raw(in, h.dim);
+  read_raw(in, h.test);
+  return h;
+}
+
+/// What run_test needs besides the parameters.
+struct RunContext
+{
+  const RunOptions* options = nullptr;
+  std::string parameters; ///< run_defining_parameters, stored in checkpoints
+  /// A restart: the whole checkpoint file.
+  const std::string* checkpoint = nullptr;
+};
+
+/// "interrupted at step N (ε1 = ...)" and where the checkpoint is.
+std::string interrupted_message(int sig, std::uint64_t step, const std::string& strain,
+                                const std::string& where)
+{
+  std::ostringstream s;
+  s << "cosserat-dem: interrupted at step " << step << " (" << strain << ") by "
+    << interrupt_name(sig) << where;
+  return s.str();
+}
+
+/// Peak and residual values of the main CSV, for the summary.
+std::string curve_summary(const std::string& csv, bool shear)
+{
+  std::istringstream in(csv);
+  std::string line;
+  std::map<std::string, std::size_t> col;
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line))
+  {
+    if (line.empty() || line[0] == '#')
+      continue;
+    const auto cells = split_csv_line(line);
+    if (col.empty())
+    {
+      for (std::size_t k = 0; k < cells.size(); ++k)
+        col[cells[k]] = k;
+      continue;
+    }
+    std::vector<double> v(cells.size(), 0.0);
+    for (std::size_t k = 1; k < cells.size(); ++k)
+      v[k] = std::strtod(cells[k].c_str(), nullptr);
+    rows.push_back(v);
+  }
+  if (rows.empty())
+    return "no rows\n";
+  std::ostringstream s;
+  s << std::setprecision(6);
+  auto at = [&](const std::vector<double>& r, const char* name)
+  {
+    const auto it = col.find(name);
+    return it == col.end() || it->second >= r.size() ? 0.0 : r[it->second];
+  };
+  const auto& last = rows.back();
+  if (!shear)
+  {
+    std::size_t peak = 0;
+    auto q = [&](const std::vector<double>& r)
+    { return std::abs(at(r, "sigma_1_kPa") - at(r, "sigma_3_kPa")); };
+    for (std::size_t k = 0; k < rows.size(); ++k)
+      if (q(rows[k]) > q(rows[peak]))
+        peak = k;
+    s << "peak deviatoric stress |sigma_1 - sigma_3|: " << q(rows[peak])
+      << " kPa at eps_axial " << at(rows[peak], "eps_axial") << " (stress ratio "
+      << at(rows[peak], "stress_ratio") << ", eps_vol " << at(rows[peak], "eps_vol")
+      << ")\n"
+      << "at the end: eps_axial " << at(last, "eps_axial") << ", |sigma_1 - sigma_3| "
+      << q(last) << " kPa, stress ratio " << at(last, "stress_ratio") << ", eps_vol "
+      << at(last, "eps_vol") << "\n";
+  }
+  else
+  {
+    std::size_t peak = 0;
+    for (std::size_t k = 0; k < rows.size(); ++k)
+      if (std::abs(at(rows[k], "tau_kPa")) > std::abs(at(rows[peak], "tau_kPa")))
+        peak = k;
+    s << "peak shear stress tau: " << at(rows[peak], "tau_kPa") << " kPa at gamma "
+      << at(rows[peak], "gamma") << " (tau/sigma_v " << at(rows[peak], "stress_ratio")
+      << ")\n"
+      << "at the end: gamma " << at(last, "gamma") << ", tau " << at(last, "tau_kPa")
+      << " kPa, tau/sigma_v " << at(last, "stress_ratio") << ", eps_vol "
+      << at(last, "eps_vol") << "\n";
+  }
+  s << "rows: " << rows.size() << "\n";
+  return s.str();
 }
 
 template <int dim>
-void run_test(const RunParameters& rp, const std::string& dir)
+void run_free_motion(const RunParameters& rp, const std::string& dir)
 {
+  Log& log = run_log();
+  const auto wall_start = Clock::now();
   Simulation<dim> sim(rp.contact);
   sim.set_threads(rp.threads);
   Snapshots<dim> snaps{dir, rp.output.vtu};
-  auto progress = [](const std::string& s) { std::cout << s << std::endl; };
-
-  if (rp.test == TestKind::free_motion)
+  add_free_motion_walls<dim>(rp, sim);
+  const std::size_t n = read_particles_csv<dim>(rp.particle_file, sim);
+  Vec<dim> g;
+  for (int d = 0; d < dim; ++d)
+    g[d] = rp.free_motion.gravity[d];
+  sim.set_gravity(g);
+  const TimeStepChoice ts = choose_free_motion_step<dim>(rp, sim);
+  sim.set_time_step(ts.dt);
+  const double dt = ts.dt;
+  log.info(to_string_stream([&](std::ostream& o)
+                            { o << "time step " << dt << " s: " << ts.reason; }));
+  // The CSV is kept in memory and rewritten whole at each row: the file on
+  // disk is always complete.
+  std::ostringstream csv;
+  csv << std::setprecision(12);
+  csv << "# " << csv_origin() << ": free motion of " << n
+      << " particles; energies in J; wall_work_J = work done "
+      << "by the moving walls on the particles\n"
+      << "step,time_s,kinetic_J,elastic_J,gravitational_J,total_J,wall_work_J,n_"
+         "contacts\n";
+  const std::string csv_path = dir + "/energy.csv";
+  write_file_atomically(csv_path, csv.str());
+  const auto steps =
+      static_cast<unsigned long long>(std::ceil(rp.free_motion.end_time / dt));
+  const unsigned long long every = std::max<unsigned long long>(1, steps / 200);
+  const unsigned long long snap_every =
+      rp.free_motion.snapshots
+          ? std::max<unsigned long long>(1, steps / rp.free_motion.snapshots)
+          : 0;
+  sim.compute_forces();
+  EnergyWatch watch(sim.kinetic_energy() + sim.elastic_energy(),
+                    sim.gravitational_energy());
+  snaps.write(sim);
+  double wall_work = 0, first_total = 0, last_total = 0;
+  bool first_row = true;
+  for (unsigned long long s = 0; s <= steps; ++s)
   {
-    add_free_motion_walls<dim>(rp, sim);
-    const std::size_t n = read_particles_csv<dim>(rp.particle_file, sim);
-    Vec<dim> g;
-    for (int d = 0; d < dim; ++d)
-      g[d] = rp.free_motion.gravity[d];
-    sim.set_gravity(g);
-    const TimeStepChoice ts = choose_free_motion_step<dim>(rp, sim);
-    sim.set_time_step(ts.dt);
-    const double dt = ts.dt;
-    std::cout << "time step " << dt << " s: " << ts.reason << std::endl;
-    std::ofstream csv(dir + "/energy.csv");
-    csv << std::setprecision(12);
-    csv << "# free motion of " << n
-        << " particles; energies in J; wall_work_J = work done "
-        << "by the moving walls on the particles\n"
-        << "step,time_s,kinetic_J,elastic_J,gravitational_J,total_J,wall_work_J,n_"
-           "contacts\n";
-    const auto steps =
-        static_cast<unsigned long long>(std::ceil(rp.free_motion.end_time / dt));
-    const unsigned long long every = std::max<unsigned long long>(1, steps / 200);
-    const unsigned long long snap_every =
-        rp.free_motion.snapshots
-            ? std::max<unsigned long long>(1, steps / rp.free_motion.snapshots)
-            : 0;
-    sim.compute_forces();
-    EnergyWatch watch(sim.kinetic_energy() + sim.elastic_energy(),
-                      sim.gravitational_energy());
-    snaps.write(sim);
-    double wall_work = 0;
-    for (unsigned long long s = 0; s <= steps; ++s)
+    const bool row = s % every == 0 || s == steps;
+    const bool snap = snap_every && s > 0 && s % snap_every == 0;
+    if (row || snap || s % 32 == 0)
     {
-      const bool row = s % every == 0 || s == steps;
-      const bool snap = snap_every && s > 0 && s % snap_every == 0;
-      if (row || snap || s % 32 == 0)
+      // Nothing non-finite and no energy created from nothing is written.
+      sim.check_state();
+      const double ke = sim.kinetic_energy(), ee = sim.elastic_energy(),
+                   ge = sim.gravitational_energy();
+      watch.check(ke + ee, ge, wall_work, sim.step_count, sim.time);
+      if (row)
       {
-        // Nothing non-finite and no energy created from nothing is written.
-        sim.check_state();
-        const double ke = sim.kinetic_energy(), ee = sim.elastic_energy(),
-                     ge = sim.gravitational_energy();
-        watch.check(ke + ee, ge, wall_work, sim.step_count, sim.time);
-        if (row)
-          csv << sim.step_count << ',' << sim.time << ',' << ke << ',' << ee << ',' << ge
-              << ',' << ke + ee + ge << ',' << wall_work << ',' << sim.n_contacts()
-              << '\n';
-      }
-      if (snap)
-        snaps.write(sim);
-      if (s < steps)
-      {
-        sim.step();
-        // Work of the walls on the particles: -F_wall . v_wall dt (walls translate).
-        for (const auto& wl : sim.walls)
-          wall_work -= dot(wl.force, wl.velocity) * dt;
+        csv << sim.step_count << ',' << sim.time << ',' << ke << ',' << ee << ',' << ge
+            << ',' << ke + ee + ge << ',' << wall_work << ',' << sim.n_contacts() << '\n';
+        write_file_atomically(csv_path, csv.str());
+        (first_row ? first_total : last_total) = ke + ee + ge;
+        first_row = false;
+        if (const int sig = interrupt_signal())
+          throw Interrupted(
+              sig, interrupted_message(sig, sim.step_count,
+                                       to_string_stream([&](std::ostream& o)
+                                                        { o << "t = " << sim.time << " s"; }),
+                                       "; energy.csv holds the rows so far (a free-motion "
+                                       "run has no checkpoint: run it again)"));
       }
     }
-    write_particles_csv<dim>(dir + "/particles_final.csv", sim);
-    std::cout << "free motion: " << steps << " steps of " << dt
-              << " s; energy.csv, particles_final.csv\n";
+    if (snap)
+      snaps.write(sim);
+    if (s < steps)
+    {
+      sim.step();
+      // Work of the walls on the particles: -F_wall . v_wall dt (walls translate).
+      for (const auto& wl : sim.walls)
+        wall_work -= dot(wl.force, wl.velocity) * dt;
+    }
+  }
+  write_particles_csv<dim>(dir + "/particles_final.csv", sim);
+  const double wall = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  const std::string summary = to_string_stream(
+      [&](std::ostream& o)
+      {
+        o << "test: free motion (" << dim << "D)\n"
+          << "particles: " << n << "\n"
+          << "time step: " << dt << " s\n"
+          << "steps: " << steps << "\n"
+          << "total energy: " << first_total << " J at the start, " << last_total
+          << " J at the end, wall work " << wall_work << " J\n"
+          << "threads: " << sim.threads() << "\n"
+          << "wall time: " << wall << " s\n"
+          << "files: " << dir << "/energy.csv, particles_final.csv"
+          << (rp.output.vtu ? ", particles.pvd, contacts.pvd" : "") << ", log.txt\n";
+      });
+  write_file_atomically(dir + "/summary.txt", summary);
+  log.always(summary);
+}
+
+template <int dim>
+void run_test(const RunParameters& rp, const std::string& dir, const RunContext& ctx)
+{
+  if (rp.test == TestKind::free_motion)
+  {
+    run_free_motion<dim>(rp, dir);
     return;
   }
-
+  Log& log = run_log();
+  const auto wall_start = Clock::now();
+  Simulation<dim> sim(rp.contact);
+  sim.set_threads(rp.threads);
+  Snapshots<dim> snaps{dir, rp.output.vtu};
+  OutputState out;
+  unsigned int& rotation_maps = out.rotation_maps;
   const bool shear = rp.test == TestKind::simple_shear;
   const std::string csv_name = shear ? "dem_simple_shear.csv" : "dem_biaxial.csv";
-  std::ofstream csv(dir + "/" + csv_name);
-  if (!csv)
-    throw std::runtime_error("cannot write " + dir + "/" + csv_name);
-  csv << std::setprecision(9);
-  if (shear)
-    write_shear_header(csv, dim);
+  const std::string csv_path = dir + "/" + csv_name;
+  ExperimentState resume_state;
+  if (ctx.checkpoint)
+  {
+    std::istringstream in(*ctx.checkpoint);
+    read_checkpoint_header(in);
+    read_raw(in, resume_state);
+    sim.load_state(in);
+    read_raw(in, out.csv);
+    read_raw(in, out.snapshots);
+    read_pvd_entries(in, out.particles_pvd);
+    read_pvd_entries(in, out.contacts_pvd);
+    read_raw(in, out.rotation_maps);
+    read_raw(in, out.wall_seconds);
+    std::uint64_t magic = 0;
+    read_raw(in, magic);
+    if (magic != checkpoint_magic)
+      throw std::runtime_error("the checkpoint is damaged");
+    snaps.count = out.snapshots;
+    if (rp.output.vtu)
+    {
+      snaps.particles.restore(out.particles_pvd);
+      snaps.contacts.restore(out.contacts_pvd);
+    }
+    log.info(to_string_stream(
+        [&](std::ostream& o)
+        {
+          o << "restarted from the checkpoint at step " << sim.step_count << " ("
+            << (resume_state.phase == ExperimentPhase::isotropic ? "isotropic stage"
+                                                                 : "loading stage")
+            << ")";
+        }));
+  }
   else
-    write_biaxial_header(csv, dim, rp.test_name);
+  {
+    std::ostringstream h;
+    shear ? write_shear_header(h, dim) : write_biaxial_header(h, dim, rp.test_name);
+    out.csv = h.str();
+  }
+  // The rows of a killed run after its checkpoint are dropped here.
+  write_file_atomically(csv_path, out.csv);
+
   ExperimentObserver<dim> obs;
   obs.row = [&](const TestRow& r)
   {
@@ -422,11 +859,15 @@ void run_test(const RunParameters& rp, const std::string& dir)
             "a non-finite value in the " + r.stage + " row at step " +
             std::to_string(r.step) +
             ": the run is unstable; reduce the time step safety factor");
-    shear ? write_shear_row(csv, r) : write_biaxial_row(csv, r);
+    std::ostringstream row;
+    row << std::setprecision(9);
+    shear ? write_shear_row(row, r) : write_biaxial_row(row, r);
+    out.csv += row.str();
+    // Whole file through a rename: complete rows only, whatever happens.
+    write_file_atomically(csv_path, out.csv);
   };
-  obs.progress = progress;
+  obs.progress = [&](const std::string& s) { log.progress(s); };
   double d_mean = 2 * rp.experiment.generation.mean_radius;
-  unsigned int rotation_maps = 0;
   obs.snapshot = [&](const Simulation<dim>& s, const std::string& stage, unsigned int)
   {
     s.check_state();
@@ -443,8 +884,7 @@ void run_test(const RunParameters& rp, const std::string& dir)
                            pore_ratio_map<dim>(s, spacing, cell), "e");
       for (auto& th : sim.rotation)
         th = {};
-      std::cout << "pore-ratio map of the prepared sample written to pore_ratio_map.csv"
-                << std::endl;
+      log.info("pore-ratio map of the prepared sample written to pore_ratio_map.csv");
     }
     else if (stage != "generated")
     {
@@ -455,34 +895,109 @@ void run_test(const RunParameters& rp, const std::string& dir)
                            "rotation");
     }
   };
-  const auto summary = shear ? run_simple_shear_test<dim>(sim, rp.experiment, obs)
-                             : run_biaxial_test<dim>(sim, rp.experiment, obs);
-  csv.close();
+  auto strain_text = [&](const ExperimentState& st)
+  {
+    std::ostringstream s;
+    const double e = st.phase == ExperimentPhase::loading ? st.strain : 0.0;
+    if (shear)
+      s << "γ = " << e;
+    else
+      s << "ε1 = " << (e == 0 ? 0.0 : -e);
+    if (st.phase == ExperimentPhase::isotropic)
+      s << ", isotropic stage";
+    return s.str();
+  };
+  auto last_checkpoint = Clock::now();
+  const double checkpoint_seconds = 60 * rp.output.checkpoint_minutes;
+  obs.safe_point = [&](const Simulation<dim>& s, const ExperimentState& st)
+  {
+    const int sig = interrupt_signal();
+    const auto now = Clock::now();
+    const bool due =
+        sig != 0 ||
+        (rp.output.checkpoint_steps > 0 && s.step_count % rp.output.checkpoint_steps == 0) ||
+        (checkpoint_seconds > 0 &&
+         std::chrono::duration<double>(now - last_checkpoint).count() >= checkpoint_seconds);
+    if (!due)
+      return;
+    // Everything a restart needs; writing it does not touch the simulation.
+    std::ostringstream c(std::ios::binary);
+    write_checkpoint_header(c, {version_text("cosserat-dem"), ctx.parameters, dim,
+                                static_cast<std::int32_t>(rp.test)});
+    write_raw(c, st);
+    s.save_state(c);
+    write_raw(c, out.csv);
+    write_raw(c, snaps.count);
+    write_pvd_entries(c, snaps.particles.files());
+    write_pvd_entries(c, snaps.contacts.files());
+    write_raw(c, out.rotation_maps);
+    write_raw(c, out.wall_seconds +
+                     std::chrono::duration<double>(now - wall_start).count());
+    write_raw(c, checkpoint_magic);
+    std::filesystem::create_directories(dir + "/checkpoint");
+    write_file_atomically(checkpoint_path(dir), c.str());
+    last_checkpoint = now;
+    if (sig)
+      throw Interrupted(sig, interrupted_message(
+                                 sig, s.step_count, strain_text(st),
+                                 "; " + csv_name + " holds the rows so far; continue with: "
+                                     "cosserat-dem " + ctx.options->file + " --restart " +
+                                     dir));
+  };
+  obs.poll = [&]()
+  {
+    if (const int sig = interrupt_signal())
+      throw Interrupted(sig, interrupted_message(
+                                 sig, sim.step_count, "sample generation",
+                                 "; the generation cannot be resumed, no checkpoint: run "
+                                 "it again"));
+  };
+  const ExperimentState* resume = ctx.checkpoint ? &resume_state : nullptr;
+  const auto summary = shear ? run_simple_shear_test<dim>(sim, rp.experiment, obs, resume)
+                             : run_biaxial_test<dim>(sim, rp.experiment, obs, resume);
   write_particles_csv<dim>(dir + "/particles_final.csv", sim);
-  {
-    std::ofstream s(dir + "/summary.txt");
-    s << "test: " << rp.test_name << " (" << dim << "D)\n"
-      << "particles: " << summary.n_particles << "\n"
-      << "time step: " << summary.time_step << " s\n"
-      << "generation: pore ratio " << summary.generation.pore_ratio
-      << ", relaxation steps " << summary.generation.relaxation_steps
-      << (summary.generation.relaxed ? " (static)" : " (step limit)") << "\n"
-      << "isotropic stage: " << summary.isotropic_steps << " steps"
-      << (summary.isotropic_converged ? " (converged)" : " (step limit reached)") << "\n"
-      << "loading stage: " << summary.loading_steps << " steps\n"
-      << "threads: " << sim.threads() << "\n"
-      << "wall time: " << summary.wall_seconds << " s\n";
-  }
-  {
-    std::ifstream in(dir + "/summary.txt");
-    std::cout << in.rdbuf();
-  }
+  const double wall = out.wall_seconds +
+                      std::chrono::duration<double>(Clock::now() - wall_start).count();
+  const std::string text = to_string_stream(
+      [&](std::ostream& s)
+      {
+        s << "test: " << rp.test_name << " (" << dim << "D)\n"
+          << "particles: " << summary.n_particles << "\n"
+          << "time step: " << summary.time_step << " s\n"
+          << "generation: pore ratio " << summary.generation.pore_ratio
+          << ", relaxation steps " << summary.generation.relaxation_steps
+          << (summary.generation.relaxed ? " (static)" : " (step limit)") << "\n"
+          << "isotropic stage: " << summary.isotropic_steps << " steps"
+          << (summary.isotropic_converged ? " (converged)" : " (step limit reached)")
+          << "\n"
+          << "loading stage: " << summary.loading_steps << " steps\n"
+          << "steps: " << sim.step_count << " in all\n"
+          << curve_summary(out.csv, shear) << "threads: " << sim.threads() << "\n"
+          << "wall time: " << wall << " s"
+          << (ctx.checkpoint ? " (over the restarts)" : "") << "\n"
+          << "files: " << dir << "/" << csv_name
+          << ", summary.txt, particles_final.csv, log.txt"
+          << (rp.output.vtu ? ", particles.pvd, contacts.pvd" : "") << "\n";
+      });
+  write_file_atomically(dir + "/summary.txt", text);
+  log.always(text);
   if (!summary.isotropic_converged)
-    std::cout << "warning: the isotropic stage reached its step limit before the stress "
-                 "tolerance\n";
+    log.warning("the isotropic stage reached its step limit before the stress tolerance");
+  // A signal during the post-processing: the test's results are complete.
+  auto stop_if_interrupted = [&]()
+  {
+    if (const int sig = interrupt_signal())
+      throw Interrupted(sig, interrupted_message(
+                                 sig, sim.step_count, "after the loading",
+                                 "; the results of the test are complete, the "
+                                 "post-processing (plots, maps, calibration) was not done"));
+  };
+  stop_if_interrupted();
   if (rp.output.plots)
     plot_biaxial(dir, csv_name, shear);
+  stop_if_interrupted();
   post_process<dim>(rp, sim, dir);
+  stop_if_interrupted();
   if (!shear && rp.calibration.enabled)
   {
     LinkOptions lo;
@@ -494,25 +1009,68 @@ void run_test(const RunParameters& rp, const std::string& dir)
     lo.plots = rp.output.plots;
     try
     {
-      std::cout << run_calibration_link(read_biaxial_curve(dir + "/" + csv_name), lo,
-                                        dir);
+      log.info(run_calibration_link(read_biaxial_curve(csv_path), lo, dir));
     }
     catch (const std::exception& e)
     {
       // The DEM results stand on their own; report why the link failed.
-      std::cout << "calibration link not possible for this curve: " << e.what() << "\n";
-      std::ofstream(dir + "/calibration.txt")
-          << "calibration link not possible: " << e.what() << "\n";
+      log.info(std::string("calibration link not possible for this curve: ") + e.what());
+      write_file_atomically(dir + "/calibration.txt",
+                            std::string("calibration link not possible: ") + e.what() +
+                                "\n");
     }
   }
+}
+
+/// Estimated memory of the run [bytes]: the simulation, the generation's
+/// scratch arrays and the contact lists of the output.
+template <int dim>
+double estimate_run_memory(double n, unsigned int n_walls, unsigned int threads)
+{
+  return Simulation<dim>::estimate_memory_bytes(n, n_walls, threads) +
+         n * (2 * sizeof(double) + sizeof(Vec<dim>) + 28) // generation
+         + n * 4 * sizeof(ContactInfo<dim>);               // contacts() at output
 }
 } // namespace
 
 void run_parameter_file(const std::string& file,
                         const std::vector<std::string>& overrides)
 {
+  RunOptions o;
+  o.file = file;
+  o.overrides = overrides;
+  o.command_line = {"cosserat-dem", file};
+  run_parameter_file(o);
+}
+
+void run_parameter_file(const RunOptions& options)
+{
+  const std::string& file = options.file;
+  Log& log = run_log();
+  log.quiet = options.quiet;
   dealii::ParameterHandler prm;
-  RunParameters rp = read_run_parameters(file, prm, overrides);
+  RunParameters rp = read_run_parameters(file, prm, options.overrides);
+  log.progress_interval = std::max(rp.experiment.progress_interval, 0.1);
+  const bool restart = !options.restart.empty();
+  const bool overwrite = options.overwrite || rp.output.overwrite;
+  // {Subsection/Entry} in the directory name, from the values of this run.
+  {
+    const auto entries = flatten_parameters(prm);
+    const std::map<std::string, std::string> values(entries.begin(), entries.end());
+    rp.output.directory = expand_placeholders(
+        rp.output.directory, "Output/Directory",
+        [&](const std::string& name)
+        {
+          const auto it = values.find(name);
+          if (it == values.end())
+            throw std::runtime_error("no such entry");
+          return it->second;
+        });
+    if (rp.output.directory.empty())
+      throw InputError(file + ": entry 'Output/Directory' is empty after its placeholders");
+  }
+  if (restart)
+    rp.output.directory = options.restart;
   // Relative particle files are taken from the parameter file's directory.
   if (!rp.particle_file.empty() && fs::path(rp.particle_file).is_relative())
   {
@@ -524,28 +1082,121 @@ void run_parameter_file(const std::string& file,
   if (rp.test == TestKind::free_motion && !fs::exists(rp.particle_file))
     throw InputError(file + ": entry 'Sample/Particle file': cannot find '" +
                      rp.particle_file + "'");
+  std::size_t n_particles = rp.experiment.generation.n_particles;
   if (rp.test == TestKind::free_motion)
   {
-    if (rp.dimension == 2)
-      validate_free_motion<2>(rp);
-    else
-      validate_free_motion<3>(rp);
+    n_particles = rp.dimension == 2 ? validate_free_motion<2>(rp)
+                                    : validate_free_motion<3>(rp);
   }
-  // Everything is validated: now write.
-  fs::create_directories(rp.output.directory);
-  write_used_parameters(prm, rp.output.directory + "/parameters_used.prm");
-  std::cout << "cosserat-dem: " << rp.test_name << " in " << rp.dimension
-            << "D, output in " << rp.output.directory << std::endl;
-  if (rp.dimension == 2)
-    run_test<2>(rp, rp.output.directory);
+  else if (n_particles < 10)
+    log.warning(file + ": entry 'Sample/Number of particles' = " +
+                std::to_string(n_particles) + ": a " + rp.test_name +
+                " test of so few particles runs, but its stresses and strains say little "
+                "about a granular material (use hundreds or more)");
+  // A job that cannot fit is refused before anything is allocated or written.
+  {
+    const unsigned int walls =
+        rp.test == TestKind::free_motion
+            ? static_cast<unsigned int>(rp.free_motion.walls.size() +
+                                        (rp.free_motion.box ? 2 * rp.dimension : 0))
+            : 2 * rp.dimension;
+    const double need = rp.dimension == 2
+                            ? estimate_run_memory<2>(n_particles, walls, rp.threads)
+                            : estimate_run_memory<3>(n_particles, walls, rp.threads);
+    const std::uint64_t available = available_memory_bytes();
+    log.info("memory estimate: " + format_bytes(need) + " for " +
+             std::to_string(n_particles) + " particles (available: " +
+             (available ? format_bytes(available) : std::string("unknown")) + ")");
+    if (available > 0 && need > static_cast<double>(available))
+    {
+      const std::string entry = rp.test == TestKind::free_motion
+                                    ? "Sample/Particle file"
+                                    : "Sample/Number of particles";
+      const std::string message =
+          file + ": entry '" + entry + "' = " +
+          (rp.test == TestKind::free_motion ? rp.particle_file
+                                            : std::to_string(n_particles)) +
+          ": the job needs about " + format_bytes(need) + " of memory, but only " +
+          format_bytes(available) +
+          " are available; use fewer particles, or give --force to run anyway";
+      if (!options.force)
+        throw InputError(message);
+      log.warning(message + " (--force: running anyway)");
+    }
+  }
+  RunContext ctx;
+  ctx.options = &options;
+  ctx.parameters = run_defining_parameters(prm);
+  std::string checkpoint;
+  const std::string& dir = rp.output.directory;
+  if (restart)
+  {
+    const std::string path = checkpoint_path(dir);
+    if (!fs::is_regular_file(path))
+      throw InputError(
+          "--restart " + dir + ": no checkpoint (" + path +
+          "); a biaxial or simple shear run writes one as 'Output/Checkpoint every steps' "
+          "and 'Output/Checkpoint every minutes' say, and when it is interrupted by "
+          "SIGINT or SIGTERM after the sample generation");
+    {
+      std::ifstream in(path, std::ios::binary);
+      std::ostringstream s;
+      s << in.rdbuf();
+      checkpoint = s.str();
+    }
+    CheckpointHeader h;
+    try
+    {
+      std::istringstream in(checkpoint);
+      h = read_checkpoint_header(in);
+    }
+    catch (const std::exception& e)
+    {
+      throw InputError("--restart " + dir + ": " + path + ": " + e.what());
+    }
+    if (h.build != version_text("cosserat-dem"))
+      log.warning("the checkpoint was written by " + h.build + ", this is " +
+                  version_text("cosserat-dem") +
+                  ": the continuation is exact only with the same build");
+    const std::string diff = first_difference(h.parameters, ctx.parameters);
+    if (!diff.empty())
+      throw InputError(file + ": " + diff +
+                       "; a restart continues the same run, only entries of the Output "
+                       "subsection may change (--restart " +
+                       dir + ")");
+    ctx.checkpoint = &checkpoint;
+  }
   else
-    run_test<3>(rp, rp.output.directory);
+    check_output_directory(dir, "Output/Directory", overwrite);
+
+  // Everything is validated: now write.
+  if (restart)
+  {
+    std::ofstream info(dir + "/" + run_info_file, std::ios::app);
+    info << "--- restart\n" << run_info_text("cosserat-dem", options.command_line);
+  }
+  else
+    prepare_output_directory(dir, "Output/Directory", overwrite, "cosserat-dem",
+                             options.command_line);
+  log.open(dir + "/log.txt");
+  write_used_parameters(prm, dir + "/parameters_used.prm");
+  log.info("cosserat-dem: " + rp.test_name + " in " + std::to_string(rp.dimension) +
+           "D, output in " + dir);
+  if (rp.dimension == 2)
+    run_test<2>(rp, dir, ctx);
+  else
+    run_test<3>(rp, dir, ctx);
 }
 
 int cosserat_dem_main(int argc, char** argv)
 {
   const std::string usage =
-      "usage: cosserat-dem FILE.prm [--set \"Subsection/Entry=value\"]...\n"
+      "usage: cosserat-dem FILE.prm [--set \"Subsection/Entry=value\"]... [--overwrite]\n"
+      "           [--restart DIR] [--force] [--quiet]\n"
+      "           --overwrite   replace the earlier run in Output/Directory\n"
+      "           --restart DIR continue the run in DIR from its checkpoint\n"
+      "           --force       run even if the memory estimate exceeds the available\n"
+      "           --quiet       only progress lines and the summary\n"
       "       cosserat-dem calibrate RESULT.csv [OUTPUT_DIR] [--test biaxial|triaxial]\n"
       "           (default biaxial: the DEM biaxial tests are plane strain)\n"
       "       cosserat-dem --parameters   (every entry with its default and help)\n"
@@ -555,7 +1206,7 @@ int cosserat_dem_main(int argc, char** argv)
     if (argc < 2)
     {
       std::cerr << usage;
-      return 1;
+      return 2;
     }
     const std::string a1 = argv[1];
     if (a1 == "--help" || a1 == "-h")
@@ -580,7 +1231,7 @@ int cosserat_dem_main(int argc, char** argv)
       if (argc < 3)
       {
         std::cerr << usage;
-        return 1;
+        return 2;
       }
       // RESULT.csv [OUTPUT_DIR] [--test biaxial|triaxial], in any order after RESULT.csv
       std::string csv, out_dir;
@@ -620,7 +1271,7 @@ int cosserat_dem_main(int argc, char** argv)
       if (csv.empty())
       {
         std::cerr << usage;
-        return 1;
+        return 2;
       }
       std::vector<CurvePoint> curve;
       try
@@ -661,34 +1312,60 @@ int cosserat_dem_main(int argc, char** argv)
       }
       return 0;
     }
-    // FILE.prm [--set "Subsection/Entry=value"]...
+    // FILE.prm [--set "Subsection/Entry=value"]... [--overwrite] [--restart DIR] ...
     const std::vector<std::string> args(argv + 1, argv + argc);
-    std::string file;
-    std::vector<std::string> overrides;
+    RunOptions options;
+    options.command_line.assign(argv, argv + argc);
     for (std::size_t i = 0; i < args.size(); ++i)
     {
-      if (take_override(args, i, overrides))
+      if (take_override(args, i, options.overrides))
         continue;
-      if (args[i].rfind("--", 0) == 0 || !file.empty())
+      if (args[i] == "--overwrite")
+        options.overwrite = true;
+      else if (args[i] == "--force")
+        options.force = true;
+      else if (args[i] == "--quiet")
+        options.quiet = true;
+      else if (args[i] == "--restart")
+      {
+        if (i + 1 >= args.size() || args[i + 1].empty())
+          throw InputError("--restart needs the directory of the run to continue\n" +
+                           usage);
+        options.restart = args[++i];
+      }
+      else if (args[i].rfind("--", 0) == 0 || !options.file.empty())
         throw InputError("unexpected argument '" + args[i] + "'\n" + usage);
-      file = args[i];
+      else
+        options.file = args[i];
     }
-    run_parameter_file(file, overrides);
+    if (options.file.empty())
+      throw InputError("no parameter file\n" + usage);
+    if (options.restart.size() && options.overwrite)
+      throw InputError("--restart continues a run and --overwrite replaces it: give one");
+    // SIGINT/SIGTERM stop the run at the next safe point (see Interrupted).
+    install_interrupt_handlers();
+    run_parameter_file(options);
     return 0;
+  }
+  catch (const Interrupted& e)
+  {
+    run_log().error(e.what());
+    return interrupt_exit_status(e.signal);
   }
   catch (const InputError& e)
   {
-    std::cerr << "cosserat-dem: bad input: " << e.what() << "\n";
+    run_log().error(std::string("cosserat-dem: bad input: ") + e.what());
     return 2;
   }
   catch (const InstabilityError& e)
   {
-    std::cerr << "cosserat-dem: run stopped: " << e.what() << "\n";
+    // The stop reason goes to stderr and the log file of the run.
+    run_log().error(std::string("cosserat-dem: run stopped: ") + e.what());
     return 3;
   }
   catch (const std::exception& e)
   {
-    std::cerr << "cosserat-dem: error: " << e.what() << "\n";
+    run_log().error(std::string("cosserat-dem: error: ") + e.what());
     return 1;
   }
 }

@@ -1,5 +1,7 @@
 #include "dem/engine/averaging.h"
 
+#include "dem/engine/atomic_file.h"
+
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Delaunay_triangulation_3.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -340,7 +342,7 @@ std::vector<GridAverage<dim>> map_to_grid(const Simulation<dim>& sim, const Vec<
 template <int dim>
 void write_grid_csv(const std::string& path, const std::vector<GridAverage<dim>>& g)
 {
-  std::ofstream out(path);
+  AtomicFile out(path);
   if (!out) throw std::runtime_error("cannot write " + path);
   out << "# averages at grid points; stress in kPa, compression negative; velocity gradient "
          "L_ij = dv_i/dx_j [1/s]; rotation = averaged angular velocity [rad/s]\n";
@@ -372,7 +374,7 @@ void write_grid_csv(const std::string& path, const std::vector<GridAverage<dim>>
 template <int dim>
 void write_grid_vtu(const std::string& path, const std::vector<GridAverage<dim>>& g)
 {
-  std::ofstream out(path);
+  AtomicFile out(path);
   if (!out) throw std::runtime_error("cannot write " + path);
   const std::size_t n = g.size();
   out << std::setprecision(8);

@@ -171,12 +171,14 @@ Vec<dim> unit(int d)
   return e;
 }
 
-/// Generation and isotropic servo loading, common to both tests.
+/// Sample generation, common to both tests: the box, the radius expansion
+/// and the start of the isotropic stage in @p st.
 template <int dim>
-void prepare_sample(Simulation<dim>& sim, const ExperimentParameters& p,
-                    const ExperimentObserver<dim>& obs, ExperimentSummary& summary, Progress& prog)
+void generate_sample(Simulation<dim>& sim, const ExperimentParameters& p,
+                     const ExperimentObserver<dim>& obs, ExperimentState& st)
 {
   const auto& g = p.generation;
+  auto& summary = st.summary;
   // Box extents: width 1, height aspect, depth from the mean diameter.
   double solid = 0;
   {
@@ -206,9 +208,10 @@ void prepare_sample(Simulation<dim>& sim, const ExperimentParameters& p,
     hi[d] = 2 * size[d] + 1.0 * size[Box<dim>::axial];
   }
   sim.set_domain_limits(lo, hi);
-  const double friction = sim.contact.friction;
+  st.friction = sim.contact.friction;
   sim.contact.friction = p.generation_friction;
-  summary.generation = generate_by_radius_expansion<dim>(sim, Vec<dim>{}, size, g, obs.progress);
+  summary.generation =
+      generate_by_radius_expansion<dim>(sim, Vec<dim>{}, size, g, obs.progress, obs.poll);
   summary.n_particles = sim.n_particles();
   summary.time_step = sim.time_step();
   if (obs.snapshot) obs.snapshot(sim, "generated", 0);
@@ -220,15 +223,25 @@ void prepare_sample(Simulation<dim>& sim, const ExperimentParameters& p,
       << summary.generation.unbalanced_ratio << ", time step " << sim.time_step() << " s";
     obs.progress(s.str());
   }
+  st.phase = ExperimentPhase::isotropic;
+  st.stage_start = sim.step_count;
+  summary.isotropic_converged = false;
+}
 
-  // Isotropic servo loading (the plane-strain walls of 3D stay fixed).
+/// Isotropic servo loading (the plane-strain walls of 3D stay fixed), from
+/// the step in @p st to convergence or the step limit.
+template <int dim>
+void isotropic_stage(Simulation<dim>& sim, const ExperimentParameters& p,
+                     const ExperimentObserver<dim>& obs, ExperimentState& st, Progress& prog)
+{
+  const auto& g = p.generation;
+  auto& summary = st.summary;
   Box<dim> box{sim};
   std::vector<int> servo_walls;
   for (int d = 0; d < dim; ++d)
     if (!(dim == 3 && d == 1)) servo_walls.insert(servo_walls.end(), {2 * d, 2 * d + 1});
   prog.new_stage(sim.step_count);
-  const unsigned long long start = sim.step_count;
-  summary.isotropic_converged = false;
+  const unsigned long long start = st.stage_start;
   while (sim.step_count - start < p.max_isotropic_steps)
   {
     for (int k : servo_walls) servo(sim, k, p.confining_stress, box.area(k / 2), p);
@@ -248,10 +261,11 @@ void prepare_sample(Simulation<dim>& sim, const ExperimentParameters& p,
         break;
       }
     }
+    if (obs.safe_point) obs.safe_point(sim, st);
   }
   summary.isotropic_steps = sim.step_count - start;
   for (auto& wl : sim.walls) wl.velocity = Vec<dim>{};
-  sim.contact.friction = friction;
+  sim.contact.friction = st.friction;
   if (obs.snapshot) obs.snapshot(sim, "isotropic", 0);
 }
 
@@ -418,14 +432,25 @@ std::vector<double> tributary_boundary_forces(const Simulation<dim>& sim, double
 
 template <int dim>
 ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParameters& p,
-                                   const ExperimentObserver<dim>& obs)
+                                   const ExperimentObserver<dim>& obs,
+                                   const ExperimentState* resume)
 {
-  ExperimentSummary summary;
   Progress prog(obs.progress, p.progress_interval);
-  prepare_sample(sim, p, obs, summary, prog);
+  ExperimentState st;
+  if (resume)
+    st = *resume;
+  else
+    generate_sample(sim, p, obs, st);
+  auto& summary = st.summary;
   Box<dim> box{sim};
   constexpr int a = Box<dim>::axial;
-  const double h0 = box.extent(a);
+  const bool loading = st.phase == ExperimentPhase::loading;
+  if (!loading)
+  {
+    isotropic_stage(sim, p, obs, st, prog);
+    st.h0 = box.extent(a);
+  }
+  const double h0 = st.h0;
   const bool balls = p.lateral_boundary == LateralBoundary::boundary_balls;
   if (balls) sim.walls[0].active = sim.walls[1].active = false;
   // Sample width from the outermost particles (stress boundary) or the walls.
@@ -439,11 +464,15 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
     }
     return h - l;
   };
-  const double w_start = width();
-  const double solid = solid_volume(sim);
-  // Stress boundary: the volume from the boundary balls (slabs), not from
-  // the outer extent, which counts a sliding block as dilation.
-  const double v_start = balls ? boundary_ball_volume(sim, box.lo(a), box.hi(a)) : 0.0;
+  if (!loading)
+  {
+    st.w_start = width();
+    st.solid = solid_volume(sim);
+    // Stress boundary: the volume from the boundary balls (slabs), not from
+    // the outer extent, which counts a sliding block as dilation.
+    st.v_start = balls ? boundary_ball_volume(sim, box.lo(a), box.hi(a)) : 0.0;
+  }
+  const double w_start = st.w_start, solid = st.solid, v_start = st.v_start;
   auto record = [&](const std::string& stage) {
     TestRow row = make_row(sim, stage);
     const double hh = box.extent(a), ww = width();
@@ -503,13 +532,6 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
       sim.external_force[i][0] = -side[i] * load;
     }
   };
-  // Axial loading: the lower wall is fixed, the upper one moves at constant speed.
-  sim.walls[2 * a].velocity = Vec<dim>{};
-  sim.walls[2 * a + 1].velocity = (p.strain_rate * h0) * sim.walls[2 * a + 1].normal;
-  if (balls) apply_boundary_forces();
-  record("axial");
-  prog.new_stage(sim.step_count);
-  const unsigned long long start = sim.step_count;
   // Rows by strain: densely over the start of loading (the initial
   // stiffness), then every output_strain_interval.
   auto row_interval = [&](double strain)
@@ -518,8 +540,23 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
                ? std::min(p.dense_output_strain_interval, p.output_strain_interval)
                : p.output_strain_interval;
   };
-  double next_row = row_interval(0.0), next_snap = p.snapshot_strain_interval;
-  unsigned int snap = 1;
+  if (!loading)
+  {
+    // Axial loading: the lower wall is fixed, the upper one moves at constant speed.
+    sim.walls[2 * a].velocity = Vec<dim>{};
+    sim.walls[2 * a + 1].velocity = (p.strain_rate * h0) * sim.walls[2 * a + 1].normal;
+    if (balls) apply_boundary_forces();
+    record("axial");
+    st.phase = ExperimentPhase::loading;
+    st.stage_start = sim.step_count;
+    st.next_row = row_interval(0.0);
+    st.next_snap = p.snapshot_strain_interval;
+    st.snap = 1;
+  }
+  prog.new_stage(sim.step_count);
+  const unsigned long long start = st.stage_start;
+  double &next_row = st.next_row, &next_snap = st.next_snap;
+  unsigned int& snap = st.snap;
   for (;;)
   {
     if (balls)
@@ -541,12 +578,14 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
       obs.snapshot(sim, "axial", snap++);
       next_snap += p.snapshot_strain_interval;
     }
+    st.strain = strain;
     if (strain >= p.final_strain)
     {
       prog.report(balls ? "axial (stress boundary)" : "axial", sim.step_count, strain, p.final_strain,
                   "done", true);
       break;
     }
+    if (obs.safe_point) obs.safe_point(sim, st);
   }
   if (obs.snapshot) obs.snapshot(sim, "final", snap);
   summary.loading_steps = sim.step_count - start;
@@ -556,28 +595,41 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
 
 template <int dim>
 ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentParameters& p,
-                                        const ExperimentObserver<dim>& obs)
+                                        const ExperimentObserver<dim>& obs,
+                                        const ExperimentState* resume)
 {
-  ExperimentSummary summary;
   Progress prog(obs.progress, p.progress_interval);
-  prepare_sample(sim, p, obs, summary, prog);
+  ExperimentState st;
+  if (resume)
+    st = *resume;
+  else
+    generate_sample(sim, p, obs, st);
+  auto& summary = st.summary;
   Box<dim> box{sim};
   constexpr int a = Box<dim>::axial;
-  const double h0 = box.extent(a);
-  const double width = box.extent(0);
-  const double bottom = box.lo(a);
-  double area_top = width;
-  if constexpr (dim == 3) area_top *= box.extent(1);
-  // Side walls pivot about their lower ends.
-  for (int k : {0, 1})
+  const bool loading = st.phase == ExperimentPhase::loading;
+  if (!loading)
   {
-    sim.walls[k].pivot = sim.walls[k].point;
-    sim.walls[k].pivot[a] = bottom;
-    sim.walls[k].velocity = Vec<dim>{};
+    isotropic_stage(sim, p, obs, st, prog);
+    st.h0 = box.extent(a);
+    st.width = box.extent(0);
+    st.bottom = box.lo(a);
+    st.area_top = st.width;
+    if constexpr (dim == 3) st.area_top *= box.extent(1);
+    // Side walls pivot about their lower ends.
+    for (int k : {0, 1})
+    {
+      sim.walls[k].pivot = sim.walls[k].point;
+      sim.walls[k].pivot[a] = st.bottom;
+      sim.walls[k].velocity = Vec<dim>{};
+    }
+    st.solid = solid_volume(sim);
+    st.gamma = 0;
   }
-  const double solid = solid_volume(sim);
+  const double h0 = st.h0, width = st.width, bottom = st.bottom, area_top = st.area_top;
+  const double solid = st.solid;
   auto top_height = [&]() { return sim.walls[2 * a + 1].point[a] - bottom; };
-  double gamma = 0;
+  double& gamma = st.gamma;
   auto record = [&]() {
     TestRow row = make_row(sim, "shear");
     const double hh = top_height();
@@ -593,11 +645,19 @@ ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentPa
     row.pore_ratio = volume / solid - 1.0;
     if (obs.row) obs.row(row);
   };
-  record();
+  if (!loading)
+  {
+    record();
+    st.phase = ExperimentPhase::loading;
+    st.stage_start = sim.step_count;
+    st.next_row = p.output_strain_interval;
+    st.next_snap = p.snapshot_strain_interval;
+    st.snap = 1;
+  }
   prog.new_stage(sim.step_count);
-  const unsigned long long start = sim.step_count;
-  double next_row = p.output_strain_interval, next_snap = p.snapshot_strain_interval;
-  unsigned int snap = 1;
+  const unsigned long long start = st.stage_start;
+  double &next_row = st.next_row, &next_snap = st.next_snap;
+  unsigned int& snap = st.snap;
   const double dt = sim.time_step();
   for (;;)
   {
@@ -626,11 +686,13 @@ ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentPa
       obs.snapshot(sim, "shear", snap++);
       next_snap += p.snapshot_strain_interval;
     }
+    st.strain = gamma;
     if (gamma >= p.final_strain)
     {
       prog.report("simple shear", sim.step_count, gamma, p.final_strain, "done", true);
       break;
     }
+    if (obs.safe_point) obs.safe_point(sim, st);
   }
   if (obs.snapshot) obs.snapshot(sim, "final", snap);
   summary.loading_steps = sim.step_count - start;
@@ -639,13 +701,17 @@ ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentPa
 }
 
 template ExperimentSummary run_biaxial_test(Simulation<2>&, const ExperimentParameters&,
-                                            const ExperimentObserver<2>&);
+                                            const ExperimentObserver<2>&,
+                                            const ExperimentState*);
 template ExperimentSummary run_biaxial_test(Simulation<3>&, const ExperimentParameters&,
-                                            const ExperimentObserver<3>&);
+                                            const ExperimentObserver<3>&,
+                                            const ExperimentState*);
 template ExperimentSummary run_simple_shear_test(Simulation<2>&, const ExperimentParameters&,
-                                                 const ExperimentObserver<2>&);
+                                                 const ExperimentObserver<2>&,
+                                                 const ExperimentState*);
 template ExperimentSummary run_simple_shear_test(Simulation<3>&, const ExperimentParameters&,
-                                                 const ExperimentObserver<3>&);
+                                                 const ExperimentObserver<3>&,
+                                                 const ExperimentState*);
 template std::vector<double> tributary_boundary_forces(const Simulation<2>&, double, double, double);
 template std::vector<double> tributary_boundary_forces(const Simulation<3>&, double, double, double);
 template double boundary_ball_volume(const Simulation<2>&, double, double);

@@ -14,6 +14,7 @@
 #include "dem/engine/generation.h"
 #include "dem/engine/simulation.h"
 
+#include <cstdint>
 #include <functional>
 #include <string>
 
@@ -100,6 +101,50 @@ struct TestRow
   double unbalanced_ratio = 0;
 };
 
+/// Summary of a finished test.
+struct ExperimentSummary
+{
+  GenerationResult generation{};
+  unsigned long long isotropic_steps = 0;
+  bool isotropic_converged = false;
+  unsigned long long loading_steps = 0;
+  /// Wall time of this process's part of the test [s].
+  double wall_seconds = 0;
+  double time_step = 0;
+  std::size_t n_particles = 0;
+};
+
+/// Stage of a biaxial or simple shear test after the sample generation.
+enum class ExperimentPhase : std::int32_t
+{
+  isotropic = 1, ///< isotropic servo loading to the confining stress
+  loading = 2    ///< axial (biaxial) or shear loading
+};
+
+/**
+ * Everything the drivers keep between steps besides the Simulation: with
+ * the Simulation's own state (Simulation::save_state) it lets a test resume
+ * exactly where it was (run_biaxial_test with @p resume). Trivially copyable,
+ * for checkpoints.
+ */
+struct ExperimentState
+{
+  ExperimentPhase phase = ExperimentPhase::isotropic;
+  ExperimentSummary summary;
+  /// The particles' friction, restored after the isotropic stage [-].
+  double friction = 0;
+  /// Step count at the start of the current stage.
+  unsigned long long stage_start = 0;
+  // Loading stage: reference sizes and the next output points.
+  double h0 = 0, w_start = 0, solid = 0, v_start = 0;
+  double next_row = 0, next_snap = 0;
+  unsigned int snap = 1;
+  /// Simple shear: the shear strain and the sample's fixed sizes.
+  double gamma = 0, width = 0, bottom = 0, area_top = 0;
+  /// Loading strain reached (axial strain magnitude or gamma) [-].
+  double strain = 0;
+};
+
 /// Callbacks of a running test.
 template <int dim>
 struct ExperimentObserver
@@ -108,28 +153,28 @@ struct ExperimentObserver
   /// Called with the stage name and a running snapshot number.
   std::function<void(const Simulation<dim>&, const std::string&, unsigned int)> snapshot;
   std::function<void(const std::string&)> progress;
-};
-
-/// Summary of a finished test.
-struct ExperimentSummary
-{
-  GenerationResult generation;
-  unsigned long long isotropic_steps = 0;
-  bool isotropic_converged = false;
-  unsigned long long loading_steps = 0;
-  double wall_seconds = 0;
-  double time_step = 0;
-  std::size_t n_particles = 0;
+  /**
+   * Called after every step of the isotropic and loading stages with the
+   * driver's state, at a point where the test can be saved and resumed
+   * exactly. It must not change the simulation; it may throw to stop.
+   */
+  std::function<void(const Simulation<dim>&, const ExperimentState&)> safe_point;
+  /// Called every 100 steps or so of the sample generation, which cannot be
+  /// resumed; it may throw to stop.
+  std::function<void()> poll;
 };
 
 /**
  * Biaxial test: radius expansion, isotropic servo loading to the confining
  * stress, then axial loading at constant rate with the lateral stress kept
- * by the chosen boundary.
+ * by the chosen boundary. With @p resume (a state passed to the observer's
+ * safe_point, and @p sim restored to the Simulation state of that moment),
+ * the test continues from there without generating a sample.
  */
 template <int dim>
 ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParameters& p,
-                                   const ExperimentObserver<dim>& observer);
+                                   const ExperimentObserver<dim>& observer,
+                                   const ExperimentState* resume = nullptr);
 
 /**
  * Simple shear test: sample and isotropic stage as the biaxial test, then
@@ -139,7 +184,8 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
  */
 template <int dim>
 ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentParameters& p,
-                                        const ExperimentObserver<dim>& observer);
+                                        const ExperimentObserver<dim>& observer,
+                                        const ExperimentState* resume = nullptr);
 
 /**
  * Volume of a sample without lateral walls from its boundary balls: the

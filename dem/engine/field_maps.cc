@@ -1,5 +1,7 @@
 #include "dem/engine/field_maps.h"
 
+#include "dem/engine/atomic_file.h"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -172,7 +174,7 @@ PlaneGrid rotation_map(const Simulation<dim>& sim, double spacing, double cell_s
 void write_plane_grid_csv(const std::string& path, const PlaneGrid& g,
                           const std::string& name)
 {
-  std::ofstream out(path);
+  AtomicFile out(path);
   if (!out)
     throw std::runtime_error("cannot write " + path);
   out << "x,y," << name << '\n' << std::setprecision(9);

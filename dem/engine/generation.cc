@@ -43,7 +43,7 @@ Vec<dim> box_size_for(double solid_volume, double pore_ratio, const Vec<dim>& as
 
 template <int dim>
 unsigned int relax(Simulation<dim>& sim, double unbalanced_threshold, double kinetic_threshold,
-                   unsigned int max_steps, bool* reached)
+                   unsigned int max_steps, bool* reached, const std::function<void()>& poll)
 {
   unsigned int done = 0;
   const unsigned int chunk = 100;
@@ -52,6 +52,7 @@ unsigned int relax(Simulation<dim>& sim, double unbalanced_threshold, double kin
   {
     sim.step(chunk);
     done += chunk;
+    if (poll) poll();
     const double ke = sim.kinetic_energy();
     const double ee = sim.elastic_energy();
     if (sim.unbalanced_force_ratio() < unbalanced_threshold && ee > 0 &&
@@ -67,7 +68,8 @@ unsigned int relax(Simulation<dim>& sim, double unbalanced_threshold, double kin
 template <int dim>
 GenerationResult generate_by_radius_expansion(Simulation<dim>& sim, const Vec<dim>& lo,
                                               const Vec<dim>& hi, const GenerationParameters& g,
-                                              const std::function<void(const std::string&)>& progress)
+                                              const std::function<void(const std::string&)>& progress,
+                                              const std::function<void()>& poll)
 {
   SeededRandom rng(g.seed);
   const double r_min = 2.0 * g.mean_radius / (1.0 + g.radius_ratio);
@@ -146,7 +148,11 @@ GenerationResult generate_by_radius_expansion(Simulation<dim>& sim, const Vec<di
     sim.scale_radii(growth);
     // Damp the energy released by the new overlaps.
     for (auto& vv : sim.v) vv = Vec<dim>{};
-    sim.step(g.steps_per_stage);
+    for (unsigned int done = 0; done < g.steps_per_stage; done += 100)
+    {
+      sim.step(std::min(100u, g.steps_per_stage - done));
+      if (poll) poll();
+    }
     if (progress)
     {
       std::ostringstream s;
@@ -157,7 +163,7 @@ GenerationResult generate_by_radius_expansion(Simulation<dim>& sim, const Vec<di
   GenerationResult res{};
   bool ok = false;
   res.relaxation_steps = relax(sim, g.unbalanced_force_threshold, g.kinetic_energy_threshold,
-                               g.max_relaxation_steps, &ok);
+                               g.max_relaxation_steps, &ok, poll);
   res.relaxed = ok;
   double solid_now = 0;
   for (auto rr : sim.r) solid_now += ball_volume<dim>(rr);
@@ -171,12 +177,16 @@ template void add_box_walls(Simulation<2>&, const Vec<2>&, const Vec<2>&);
 template void add_box_walls(Simulation<3>&, const Vec<3>&, const Vec<3>&);
 template Vec<2> box_size_for(double, double, const Vec<2>&);
 template Vec<3> box_size_for(double, double, const Vec<3>&);
-template unsigned int relax(Simulation<2>&, double, double, unsigned int, bool*);
-template unsigned int relax(Simulation<3>&, double, double, unsigned int, bool*);
+template unsigned int relax(Simulation<2>&, double, double, unsigned int, bool*,
+                            const std::function<void()>&);
+template unsigned int relax(Simulation<3>&, double, double, unsigned int, bool*,
+                            const std::function<void()>&);
 template GenerationResult generate_by_radius_expansion(Simulation<2>&, const Vec<2>&, const Vec<2>&,
                                                        const GenerationParameters&,
-                                                       const std::function<void(const std::string&)>&);
+                                                       const std::function<void(const std::string&)>&,
+                                                       const std::function<void()>&);
 template GenerationResult generate_by_radius_expansion(Simulation<3>&, const Vec<3>&, const Vec<3>&,
                                                        const GenerationParameters&,
-                                                       const std::function<void(const std::string&)>&);
+                                                       const std::function<void(const std::string&)>&,
+                                                       const std::function<void()>&);
 } // namespace cosserat::dem

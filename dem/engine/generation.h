@@ -61,17 +61,21 @@ Vec<dim> box_size_for(double solid_volume, double pore_ratio, const Vec<dim>& as
  * are drawn from the seeded generator, then scaled so the solid volume
  * gives the pore ratio @p g.pore_ratio in the box.
  * @param progress called with a short status text now and then (may be empty)
+ * @param poll called every 100 steps or so (may be empty; may throw to stop)
  */
 template <int dim>
 GenerationResult generate_by_radius_expansion(Simulation<dim>& sim, const Vec<dim>& lo,
                                               const Vec<dim>& hi, const GenerationParameters& g,
-                                              const std::function<void(const std::string&)>& progress = {});
+                                              const std::function<void(const std::string&)>& progress = {},
+                                              const std::function<void()>& poll = {});
 
 /// Relax until the unbalanced force ratio and kinetic/elastic energy fall
-/// below the thresholds; returns the steps done.
+/// below the thresholds; returns the steps done. @p poll (if any) is called
+/// after every 100 steps.
 template <int dim>
 unsigned int relax(Simulation<dim>& sim, double unbalanced_threshold, double kinetic_threshold,
-                   unsigned int max_steps, bool* reached = nullptr);
+                   unsigned int max_steps, bool* reached = nullptr,
+                   const std::function<void()>& poll = {});
 
 /// Uniform random numbers from a 64-bit seed (splitmix64): the same seed
 /// gives the same sequence on every platform.

@@ -1,5 +1,7 @@
 #include "dem/engine/particle_io.h"
 
+#include "dem/engine/atomic_file.h"
+
 #include "common/input_error.h"
 
 #include <algorithm>
@@ -43,9 +45,9 @@ bool parse_double(const std::string& s, double& v)
   }
 }
 
-std::ofstream open_output(const std::string& path)
+AtomicFile open_output(const std::string& path)
 {
-  std::ofstream out(path);
+  AtomicFile out(path);
   if (!out) throw std::runtime_error("cannot write " + path);
   out << std::setprecision(9);
   return out;
@@ -292,6 +294,15 @@ void write_contacts_vtu(const std::string& path, const Simulation<dim>& sim)
   for (const auto& c : cs) out << (c.j < 0 ? 1 : 0) << '\n';
   out << "</DataArray>\n</CellData>\n</Piece></UnstructuredGrid>\n</VTKFile>\n";
   if (!out) throw std::runtime_error("failed writing " + path);
+}
+
+void PvdSeries::restore(const std::vector<std::pair<double, std::string>>& files)
+{
+  entries = files;
+  if (entries.empty())
+    return;
+  entries.pop_back();
+  add(files.back().first, files.back().second);
 }
 
 void PvdSeries::add(double time, const std::string& file)

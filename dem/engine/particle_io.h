@@ -78,13 +78,18 @@ void write_particles_vtu(const std::string& path, const Simulation<dim>& sim);
 template <int dim>
 void write_contacts_vtu(const std::string& path, const Simulation<dim>& sim);
 
-/// A PVD time series, rewritten after each added file.
+/// A PVD time series, rewritten (through a temporary file and a rename)
+/// after each added file, so it names only complete files.
 class PvdSeries
 {
 public:
   explicit PvdSeries(std::string path) : path(std::move(path)) {}
   /// Add @p file (a name relative to the PVD's directory) at @p time.
   void add(double time, const std::string& file);
+  /// The files so far, with their times.
+  const std::vector<std::pair<double, std::string>>& files() const { return entries; }
+  /// Replace the files (a resumed run) and rewrite the PVD.
+  void restore(const std::vector<std::pair<double, std::string>>& files);
 
 private:
   std::string path;

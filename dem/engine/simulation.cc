@@ -1,5 +1,7 @@
 #include "dem/engine/simulation.h"
 
+#include "dem/engine/binary_io.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -1067,6 +1069,86 @@ double Simulation<dim>::unbalanced_force_ratio() const
   double s = 0;
   for (std::size_t i = 0; i < x.size(); ++i) s += norm(f[i]);
   return s / x.size() / mc;
+}
+
+namespace
+{
+/// Marks a Simulation state and its layout version.
+constexpr std::uint64_t state_magic = 0x434f5353444d5331ULL; // "COSSDMS1"
+} // namespace
+
+template <int dim>
+void Simulation<dim>::save_state(std::ostream& out) const
+{
+  write_raw(out, state_magic);
+  write_raw(out, static_cast<std::int32_t>(dim));
+  write_raw(out, x), write_raw(out, v), write_raw(out, f);
+  write_raw(out, w), write_raw(out, torque), write_raw(out, rotation);
+  write_raw(out, r), write_raw(out, m), write_raw(out, inertia);
+  write_raw(out, external_force), write_raw(out, fixed), write_raw(out, walls);
+  write_raw(out, contact);
+  write_raw(out, time), write_raw(out, step_count);
+  write_raw(out, forces_valid), write_raw(out, half_kick_pending);
+  write_raw(out, static_cast<std::uint64_t>(parallel_threshold));
+  write_raw(out, dt), write_raw(out, n_threads), write_raw(out, gravity);
+  write_raw(out, skin), write_raw(out, neighbours_valid), write_raw(out, builds);
+  write_raw(out, pairs), write_raw(out, x_at_build);
+  write_raw(out, wall_history), write_raw(out, wall_contact_force);
+  write_raw(out, wall_normal_force);
+  write_raw(out, limit_lo), write_raw(out, limit_hi), write_raw(out, has_limits);
+  write_raw(out, state_magic);
+}
+
+template <int dim>
+void Simulation<dim>::load_state(std::istream& in)
+{
+  std::uint64_t magic = 0;
+  std::int32_t d = 0;
+  read_raw(in, magic);
+  read_raw(in, d);
+  if (magic != state_magic || d != dim)
+    throw std::runtime_error("not a " + std::to_string(dim) +
+                             "D simulation state of this build");
+  read_raw(in, x), read_raw(in, v), read_raw(in, f);
+  read_raw(in, w), read_raw(in, torque), read_raw(in, rotation);
+  read_raw(in, r), read_raw(in, m), read_raw(in, inertia);
+  read_raw(in, external_force), read_raw(in, fixed), read_raw(in, walls);
+  read_raw(in, contact);
+  read_raw(in, time), read_raw(in, step_count);
+  read_raw(in, forces_valid), read_raw(in, half_kick_pending);
+  std::uint64_t threshold = 0;
+  read_raw(in, threshold);
+  parallel_threshold = threshold;
+  read_raw(in, dt), read_raw(in, n_threads), read_raw(in, gravity);
+  read_raw(in, skin), read_raw(in, neighbours_valid), read_raw(in, builds);
+  read_raw(in, pairs), read_raw(in, x_at_build);
+  read_raw(in, wall_history), read_raw(in, wall_contact_force);
+  read_raw(in, wall_normal_force);
+  read_raw(in, limit_lo), read_raw(in, limit_hi), read_raw(in, has_limits);
+  read_raw(in, magic);
+  const std::size_t n = x.size();
+  if (magic != state_magic || v.size() != n || f.size() != n || w.size() != n ||
+      r.size() != n || m.size() != n || fixed.size() != n || rotation.size() != n)
+    throw std::runtime_error("the simulation state is damaged");
+  // The scratch buffers are rebuilt by the next force evaluation.
+  old_pairs.clear();
+  thread_f.clear();
+  thread_t.clear();
+}
+
+template <int dim>
+double Simulation<dim>::estimate_memory_bytes(double n, unsigned int n_walls,
+                                              unsigned int threads,
+                                              double pairs_per_particle)
+{
+  const double per_particle =
+      5 * sizeof(V) + 3 * sizeof(S) + 3 * sizeof(double) + sizeof(char) // state
+      + sizeof(V) + sizeof(long) + sizeof(std::uint32_t)                // build
+      + threads * (sizeof(V) + sizeof(S))                               // thread buffers
+      + n_walls * (sizeof(ContactHistory<dim>) + sizeof(V) + sizeof(double)) // walls
+      + 2 * pairs_per_particle * sizeof(Pair<dim>)                       // two lists
+      + 8 * 2 * sizeof(std::uint32_t); // cell grid: start and fill, <= 8 n cells
+  return n * per_particle;
 }
 
 template class Simulation<2>;

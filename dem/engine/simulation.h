@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <iosfwd>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -311,6 +312,30 @@ public:
 
   /// Re-order particles along the linked cells (improves locality; breaks indices).
   void sort_spatially();
+
+  /**
+   * Write the complete state in binary: particles, walls, contact
+   * parameters, the neighbour list with the contact histories, the wall
+   * contact histories, the forces of the last evaluation, the integrator's
+   * flags and the counters. load_state() restores it byte for byte, so a run
+   * continued from it takes exactly the steps of a run that never stopped
+   * (same build and thread count): the neighbour list decides when the next
+   * rebuild comes and how the force loop is split between threads.
+   */
+  void save_state(std::ostream& out) const;
+  /// Restore a state written by save_state(); throws std::runtime_error on a
+  /// truncated or foreign stream.
+  void load_state(std::istream& in);
+
+  /**
+   * Estimated peak memory of a run of @p n particles with @p n_walls walls on
+   * @p threads threads [bytes]: the particle arrays, the per-thread force
+   * buffers, the wall contact histories, two neighbour lists of @p
+   * pairs_per_particle pairs each and the linked-cell grid (at most 8 n + 64
+   * cells). A double, so that absurd requests do not overflow.
+   */
+  static double estimate_memory_bytes(double n, unsigned int n_walls, unsigned int threads,
+                                      double pairs_per_particle = dim == 2 ? 6.0 : 14.0);
 
 private:
   void build_neighbour_list();
