@@ -56,7 +56,9 @@ std::string format_bytes(double bytes)
 {
   std::ostringstream s;
   s.precision(3);
-  if (bytes >= 1e9)
+  if (bytes >= 1e12)
+    s << bytes / 1e12 << " TB";
+  else if (bytes >= 1e9)
     s << bytes / 1e9 << " GB";
   else if (bytes >= 1e6)
     s << bytes / 1e6 << " MB";

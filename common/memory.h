@@ -14,6 +14,6 @@ namespace cosserat
 /// Bytes available to this process (and its ranks on this node); 0 if unknown.
 std::uint64_t available_memory_bytes();
 
-/// "1.23 GB", "456 MB", "12 kB".
+/// "2.2 TB", "1.23 GB", "456 MB", "12 kB".
 std::string format_bytes(double bytes);
 } // namespace cosserat

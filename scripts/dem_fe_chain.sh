@@ -38,8 +38,9 @@ sed -e "s|^set Threads .*|set Threads   = 1|" \
     -e "s|set Averaging study .*|set Averaging study          = false|" \
     "$root/parameters/dem_biaxial.prm" > "$out/dem_biaxial.prm"
 echo "== DEM 2D biaxial, $particles disks"
-"$dem" "$out/dem_biaxial.prm" > "$out/dem.log"
-grep -E "particles|wall time" "$out/dem/summary.txt"
+# --overwrite: a rerun replaces the DEM results of the previous one
+"$dem" "$out/dem_biaxial.prm" --overwrite > "$out/dem.log"
+grep -E "^(particles|wall time):" "$out/dem/summary.txt"
 
 # 2. the link (plane strain: the DEM biaxial test is a plane-strain test)
 echo "== calibration"

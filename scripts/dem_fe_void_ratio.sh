@@ -41,7 +41,8 @@ sed -e "s|^set Threads .*|set Threads   = 1|" \
     -e "s|set Averaging study .*|set Averaging study          = false|" \
     "$root/parameters/dem_biaxial.prm" > "$out/dem_biaxial.prm"
 echo "== DEM 2D biaxial, $particles disks, to axial strain $strain"
-"$dem" "$out/dem_biaxial.prm" > "$out/dem.log" 2>&1 || { tail -5 "$out/dem.log" >&2; exit 3; }
+# --overwrite: a rerun replaces the DEM results of the previous one
+"$dem" "$out/dem_biaxial.prm" --overwrite > "$out/dem.log" 2>&1 || { tail -5 "$out/dem.log" >&2; exit 3; }
 map="$out/dem/pore_ratio_map.csv"
 [ -s "$map" ] || { echo "dem_fe_void_ratio: the DEM run wrote no $map" >&2; exit 3; }
 

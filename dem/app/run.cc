@@ -536,11 +536,11 @@ std::string checkpoint_path(const std::string& dir)
 /// The output state of a biaxial or simple shear run that a restart needs.
 struct OutputState
 {
-  std::string csv;                   ///< the main CSV so far
-  unsigned int snapshots = 0;        ///< VTU files written
+  std::string csv;            ///< the main CSV so far
+  unsigned int snapshots = 0; ///< VTU files written
   std::vector<std::pair<double, std::string>> particles_pvd, contacts_pvd;
-  unsigned int rotation_maps = 0;    ///< rotation_map_NNNN.csv written
-  double wall_seconds = 0;           ///< wall time of the earlier processes [s]
+  unsigned int rotation_maps = 0; ///< rotation_map_NNNN.csv written
+  double wall_seconds = 0;        ///< wall time of the earlier processes [s]
 };
 
 void write_pvd_entries(std::ostream& out,
@@ -750,11 +750,12 @@ void run_free_motion(const RunParameters& rp, const std::string& dir)
         first_row = false;
         if (const int sig = interrupt_signal())
           throw Interrupted(
-              sig, interrupted_message(sig, sim.step_count,
-                                       to_string_stream([&](std::ostream& o)
-                                                        { o << "t = " << sim.time << " s"; }),
-                                       "; energy.csv holds the rows so far (a free-motion "
-                                       "run has no checkpoint: run it again)"));
+              sig,
+              interrupted_message(sig, sim.step_count,
+                                  to_string_stream([&](std::ostream& o)
+                                                   { o << "t = " << sim.time << " s"; }),
+                                  "; energy.csv holds the rows so far (a free-motion "
+                                  "run has no checkpoint: run it again)"));
       }
     }
     if (snap)
@@ -913,11 +914,12 @@ void run_test(const RunParameters& rp, const std::string& dir, const RunContext&
   {
     const int sig = interrupt_signal();
     const auto now = Clock::now();
-    const bool due =
-        sig != 0 ||
-        (rp.output.checkpoint_steps > 0 && s.step_count % rp.output.checkpoint_steps == 0) ||
-        (checkpoint_seconds > 0 &&
-         std::chrono::duration<double>(now - last_checkpoint).count() >= checkpoint_seconds);
+    const bool due = sig != 0 ||
+                     (rp.output.checkpoint_steps > 0 &&
+                      s.step_count % rp.output.checkpoint_steps == 0) ||
+                     (checkpoint_seconds > 0 &&
+                      std::chrono::duration<double>(now - last_checkpoint).count() >=
+                          checkpoint_seconds);
     if (!due)
       return;
     // Everything a restart needs; writing it does not touch the simulation.
@@ -931,18 +933,20 @@ void run_test(const RunParameters& rp, const std::string& dir, const RunContext&
     write_pvd_entries(c, snaps.particles.files());
     write_pvd_entries(c, snaps.contacts.files());
     write_raw(c, out.rotation_maps);
-    write_raw(c, out.wall_seconds +
-                     std::chrono::duration<double>(now - wall_start).count());
+    write_raw(c,
+              out.wall_seconds + std::chrono::duration<double>(now - wall_start).count());
     write_raw(c, checkpoint_magic);
     std::filesystem::create_directories(dir + "/checkpoint");
     write_file_atomically(checkpoint_path(dir), c.str());
     last_checkpoint = now;
     if (sig)
-      throw Interrupted(sig, interrupted_message(
-                                 sig, s.step_count, strain_text(st),
-                                 "; " + csv_name + " holds the rows so far; continue with: "
-                                     "cosserat-dem " + ctx.options->file + " --restart " +
-                                     dir));
+      throw Interrupted(sig,
+                        interrupted_message(sig, s.step_count, strain_text(st),
+                                            "; " + csv_name +
+                                                " holds the rows so far; continue with: "
+                                                "cosserat-dem " +
+                                                ctx.options->file + " --restart " + dir +
+                                                " (and the same --set options)"));
   };
   obs.poll = [&]()
   {
@@ -956,8 +960,8 @@ void run_test(const RunParameters& rp, const std::string& dir, const RunContext&
   const auto summary = shear ? run_simple_shear_test<dim>(sim, rp.experiment, obs, resume)
                              : run_biaxial_test<dim>(sim, rp.experiment, obs, resume);
   write_particles_csv<dim>(dir + "/particles_final.csv", sim);
-  const double wall = out.wall_seconds +
-                      std::chrono::duration<double>(Clock::now() - wall_start).count();
+  const double wall =
+      out.wall_seconds + std::chrono::duration<double>(Clock::now() - wall_start).count();
   const std::string text = to_string_stream(
       [&](std::ostream& s)
       {
@@ -987,10 +991,11 @@ void run_test(const RunParameters& rp, const std::string& dir, const RunContext&
   auto stop_if_interrupted = [&]()
   {
     if (const int sig = interrupt_signal())
-      throw Interrupted(sig, interrupted_message(
-                                 sig, sim.step_count, "after the loading",
-                                 "; the results of the test are complete, the "
-                                 "post-processing (plots, maps, calibration) was not done"));
+      throw Interrupted(
+          sig,
+          interrupted_message(sig, sim.step_count, "after the loading",
+                              "; the results of the test are complete, the "
+                              "post-processing (plots, maps, calibration) was not done"));
   };
   stop_if_interrupted();
   if (rp.output.plots)
@@ -1029,7 +1034,7 @@ double estimate_run_memory(double n, unsigned int n_walls, unsigned int threads)
 {
   return Simulation<dim>::estimate_memory_bytes(n, n_walls, threads) +
          n * (2 * sizeof(double) + sizeof(Vec<dim>) + 28) // generation
-         + n * 4 * sizeof(ContactInfo<dim>);               // contacts() at output
+         + n * 4 * sizeof(ContactInfo<dim>);              // contacts() at output
 }
 } // namespace
 
@@ -1057,17 +1062,18 @@ void run_parameter_file(const RunOptions& options)
   {
     const auto entries = flatten_parameters(prm);
     const std::map<std::string, std::string> values(entries.begin(), entries.end());
-    rp.output.directory = expand_placeholders(
-        rp.output.directory, "Output/Directory",
-        [&](const std::string& name)
-        {
-          const auto it = values.find(name);
-          if (it == values.end())
-            throw std::runtime_error("no such entry");
-          return it->second;
-        });
+    rp.output.directory =
+        expand_placeholders(rp.output.directory, "Output/Directory",
+                            [&](const std::string& name)
+                            {
+                              const auto it = values.find(name);
+                              if (it == values.end())
+                                throw std::runtime_error("no such entry");
+                              return it->second;
+                            });
     if (rp.output.directory.empty())
-      throw InputError(file + ": entry 'Output/Directory' is empty after its placeholders");
+      throw InputError(file +
+                       ": entry 'Output/Directory' is empty after its placeholders");
   }
   if (restart)
     rp.output.directory = options.restart;
@@ -1085,8 +1091,8 @@ void run_parameter_file(const RunOptions& options)
   std::size_t n_particles = rp.experiment.generation.n_particles;
   if (rp.test == TestKind::free_motion)
   {
-    n_particles = rp.dimension == 2 ? validate_free_motion<2>(rp)
-                                    : validate_free_motion<3>(rp);
+    n_particles =
+        rp.dimension == 2 ? validate_free_motion<2>(rp) : validate_free_motion<3>(rp);
   }
   else if (n_particles < 10)
     log.warning(file + ": entry 'Sample/Number of particles' = " +
@@ -1135,7 +1141,8 @@ void run_parameter_file(const RunOptions& options)
     if (!fs::is_regular_file(path))
       throw InputError(
           "--restart " + dir + ": no checkpoint (" + path +
-          "); a biaxial or simple shear run writes one as 'Output/Checkpoint every steps' "
+          "); a biaxial or simple shear run writes one as 'Output/Checkpoint every "
+          "steps' "
           "and 'Output/Checkpoint every minutes' say, and when it is interrupted by "
           "SIGINT or SIGTERM after the sample generation");
     {

@@ -26,12 +26,12 @@ namespace cosserat::dem
 /// What the command line asks of a run of a parameter file.
 struct RunOptions
 {
-  std::string file;                   ///< the parameter file
-  std::vector<std::string> overrides; ///< "Subsection/Entry=value"
-  bool overwrite = false;             ///< --overwrite: replace an earlier run
-  bool force = false;                 ///< --force: run even above the available memory
-  bool quiet = false;                 ///< --quiet: progress lines and the summary only
-  std::string restart;                ///< --restart DIR: continue the run in DIR
+  std::string file;                      ///< the parameter file
+  std::vector<std::string> overrides;    ///< "Subsection/Entry=value"
+  bool overwrite = false;                ///< --overwrite: replace an earlier run
+  bool force = false;                    ///< --force: run even above the available memory
+  bool quiet = false;                    ///< --quiet: progress lines and the summary only
+  std::string restart;                   ///< --restart DIR: continue the run in DIR
   std::vector<std::string> command_line; ///< for run_info.txt
 };
 

@@ -135,6 +135,9 @@ TEST(DemCommandLine, UnstableRunStopsWithExitThreeBeforeWritingNonFiniteValues)
   const auto log = slurp(d / "log");
   EXPECT_EQ(rc, 3) << log;
   EXPECT_NE(log.find("unstable"), std::string::npos) << log;
+  // The stop reason is in the run's log file as well as on stderr.
+  EXPECT_NE(slurp(d / "out" / "log.txt").find("cosserat-dem: run stopped: "),
+            std::string::npos);
   const auto energy = slurp(d / "out" / "energy.csv");
   EXPECT_FALSE(energy.empty());
   for (const char* bad : {"nan", "inf", "NaN", "Inf"})
