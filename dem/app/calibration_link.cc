@@ -1,4 +1,5 @@
 #include "dem/app/calibration_link.h"
+#include "dem/engine/atomic_file.h"
 #include "dem/engine/particle_io.h"
 
 #ifdef COSSERAT_DEM_WITH_MATERIAL
@@ -312,7 +313,7 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve,
   report << material::format_admissibility_report(admissibility) << "Summary: " << summary
          << "\n";
   {
-    std::ofstream m(dir + "/calibrated_material.prm");
+    AtomicFile m(dir + "/calibrated_material.prm");
     if (!m)
       throw std::runtime_error("cannot write " + dir + "/calibrated_material.prm");
     m << "# Material section calibrated from a DEM biaxial test by cosserat-dem ("
@@ -350,7 +351,7 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve,
       failure = e.what();
     }
     const std::string file = "material_point_" + name + ".csv";
-    std::ofstream out(dir + "/" + file);
+    AtomicFile out(dir + "/" + file);
     out << "# material-point " << name
         << " test with the calibrated constants; compression negative, kPa; "
         << "eps_lateral = eps22, eps_vol = eps11 + eps22 + eps33\n"
@@ -383,12 +384,12 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve,
             "this build has the extraction only\n";
 #endif
   {
-    std::ofstream out(dir + "/calibration.txt");
+    AtomicFile out(dir + "/calibration.txt");
     out << report.str();
   }
   if (o.plots)
   {
-    std::ofstream gp(dir + "/dem_vs_hypoplastic.gp");
+    AtomicFile gp(dir + "/dem_vs_hypoplastic.gp");
     gp << "set terminal pngcairo size 1200,500 noenhanced\n"
        << "set output 'dem_vs_hypoplastic.png'\n"
        << "set datafile separator ','\nset datafile commentschars '#'\nset key autotitle "
@@ -422,7 +423,7 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve,
             "'material_point_triaxial.csv' using (-$1):3 with lines lw 1 dt 3 title "
             "'material point, triaxial compression'";
     gp << "\nunset multiplot\n";
-    std::ofstream cc(dir + "/curve_for_calibration.csv");
+    AtomicFile cc(dir + "/curve_for_calibration.csv");
     cc << "eps_axial,eps_lateral,eps_vol,sigma_axial_kPa,sigma_lateral_kPa\n"
        << std::setprecision(8);
     for (const auto& p : curve)
