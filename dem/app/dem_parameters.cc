@@ -11,21 +11,23 @@
 namespace cosserat::dem
 {
 using dealii::ParameterHandler;
+using dealii::Patterns::Anything;
 using dealii::Patterns::Bool;
 using dealii::Patterns::Double;
 using dealii::Patterns::Integer;
 using dealii::Patterns::List;
 using dealii::Patterns::Selection;
-using dealii::Patterns::Anything;
 
 void declare_run_parameters(ParameterHandler& prm)
 {
-  prm.declare_entry("Dimension", "2", Integer(2, 3), "2: disks of unit thickness; 3: spheres [-]");
-  prm.declare_entry("Test", "biaxial",
-                    Selection("biaxial|biaxial stress boundary|simple shear|free motion"),
-                    "Test to run: biaxial (seed 2.2.1, servo walls), biaxial stress boundary "
-                    "(2.2.2, forces on boundary balls), simple shear (2.2.3, rotating side "
-                    "walls), free motion (particles from a CSV file, no loading)");
+  prm.declare_entry("Dimension", "2", Integer(2, 3),
+                    "2: disks of unit thickness; 3: spheres [-]");
+  prm.declare_entry(
+      "Test", "biaxial",
+      Selection("biaxial|biaxial stress boundary|simple shear|free motion"),
+      "Test to run: biaxial (seed 2.2.1, servo walls), biaxial stress boundary "
+      "(2.2.2, forces on boundary balls), simple shear (2.2.3, rotating side "
+      "walls), free motion (particles from a CSV file, no loading)");
   prm.declare_entry("Threads", "2", Integer(1, 256), "Threads of the force loop [-]");
   std::ostringstream safety;
   safety << default_time_step_safety;
@@ -38,16 +40,22 @@ void declare_run_parameters(ParameterHandler& prm)
   prm.enter_subsection("Contact");
   prm.declare_entry("Normal law", "linear", Selection("linear|hertz"),
                     "linear spring-dashpot (eq. 2.5) or Hertz (eq. 2.6) normal contact");
-  prm.declare_entry("Normal stiffness", "1e9", Double(0),
-                    "Linear normal stiffness k_n [N/m] (2D: per metre of disk thickness)");
-  prm.declare_entry("Young's modulus", "70e9", Double(0), "Particle Young's modulus for Hertz [Pa]");
-  prm.declare_entry("Poisson's ratio", "0.25", Double(-0.99, 0.5), "Particle Poisson ratio for Hertz [-]");
-  prm.declare_entry("Restitution coefficient", "0.5", Double(1e-6, 1.0),
-                    "Normal coefficient of restitution setting the dashpot; 1 = undamped [-]");
+  prm.declare_entry(
+      "Normal stiffness", "1e9", Double(0),
+      "Linear normal stiffness k_n [N/m] (2D: per metre of disk thickness)");
+  prm.declare_entry("Young's modulus", "70e9", Double(0),
+                    "Particle Young's modulus for Hertz [Pa]");
+  prm.declare_entry("Poisson's ratio", "0.25", Double(-0.99, 0.5),
+                    "Particle Poisson ratio for Hertz [-]");
+  prm.declare_entry(
+      "Restitution coefficient", "0.5", Double(1e-6, 1.0),
+      "Normal coefficient of restitution setting the dashpot; 1 = undamped [-]");
   prm.declare_entry("Tangential stiffness ratio", "0.5", Double(0),
                     "Tangential over normal stiffness [-]");
-  prm.declare_entry("Friction coefficient", "0.577", Double(0), "Particle-particle Coulomb friction [-]");
-  prm.declare_entry("Wall friction coefficient", "0.0", Double(0), "Particle-wall Coulomb friction [-]");
+  prm.declare_entry("Friction coefficient", "0.577", Double(0),
+                    "Particle-particle Coulomb friction [-]");
+  prm.declare_entry("Wall friction coefficient", "0.0", Double(0),
+                    "Particle-wall Coulomb friction [-]");
   prm.declare_entry(
       "Wall material", "particle", Selection("particle|rigid|own"),
       "particle: a wall is a flat particle of the particles' material (Hertz "
@@ -80,62 +88,83 @@ void declare_run_parameters(ParameterHandler& prm)
   prm.leave_subsection();
 
   prm.enter_subsection("Sample");
-  prm.declare_entry("Number of particles", "2000", Integer(1), "Particles of the radius expansion [-]");
+  prm.declare_entry("Number of particles", "2000", Integer(1),
+                    "Particles of the radius expansion [-]");
   prm.declare_entry("Mean radius", "0.5e-3", Double(0), "Mean particle radius [m]");
-  prm.declare_entry("Radius ratio", "1.5", Double(1.0), "Largest over smallest radius, uniform (seed: 3:2) [-]");
+  prm.declare_entry("Radius ratio", "1.5", Double(1.0),
+                    "Largest over smallest radius, uniform (seed: 3:2) [-]");
   prm.declare_entry("Pore ratio", "0.2", Double(0),
-                    "Pore ratio reached by the radius expansion (seed 3D: 0.67; disks jam near 0.2) [-]");
+                    "Pore ratio reached by the radius expansion (seed 3D: 0.67; disks "
+                    "jam near 0.2) [-]");
   prm.declare_entry("Aspect ratio", "2.0", Double(0), "Sample height over width [-]");
-  prm.declare_entry("Depth in diameters", "5", Double(0),
-                    "3D: sample depth between the plane-strain walls in mean diameters [-]");
+  prm.declare_entry(
+      "Depth in diameters", "5", Double(0),
+      "3D: sample depth between the plane-strain walls in mean diameters [-]");
   prm.declare_entry("Initial radius scale", "0.5", Double(0.01, 1.0),
                     "Radii at insertion over the final radii [-]");
-  prm.declare_entry("Expansion stages", "20", Integer(1), "Stages of the radius expansion [-]");
-  prm.declare_entry("Steps per stage", "200", Integer(1), "Time steps per expansion stage [-]");
-  prm.declare_entry("Unbalanced force threshold", "0.01", Double(0),
-                    "Static state: mean unbalanced over mean contact force below this [-]");
+  prm.declare_entry("Expansion stages", "20", Integer(1),
+                    "Stages of the radius expansion [-]");
+  prm.declare_entry("Steps per stage", "200", Integer(1),
+                    "Time steps per expansion stage [-]");
+  prm.declare_entry(
+      "Unbalanced force threshold", "0.01", Double(0),
+      "Static state: mean unbalanced over mean contact force below this [-]");
   prm.declare_entry("Kinetic energy threshold", "0.01", Double(0),
                     "Static state: kinetic over elastic energy below this [-]");
-  prm.declare_entry("Maximum relaxation steps", "20000", Integer(0), "Relaxation step limit [-]");
+  prm.declare_entry("Maximum relaxation steps", "20000", Integer(0),
+                    "Relaxation step limit [-]");
   prm.declare_entry("Generation friction", "0.0", Double(0),
-                    "Friction during expansion and isotropic loading; low values give dense samples [-]");
-  prm.declare_entry("Random seed", "12345", Integer(0), "Seed of the random generator [-]");
-  prm.declare_entry("Particle file", "", Anything(),
-                    "Free motion: CSV with x,y[,z],r,vx,vy[,vz],w (wx,wy,wz) in m, m/s, rad/s; "
-                    "a relative path is taken from the parameter file's directory");
+                    "Friction during expansion and isotropic loading; low values give "
+                    "dense samples [-]");
+  prm.declare_entry("Random seed", "12345", Integer(0),
+                    "Seed of the random generator [-]");
+  prm.declare_entry(
+      "Particle file", "", Anything(),
+      "Free motion: CSV with x,y[,z],r,vx,vy[,vz],w (wx,wy,wz) in m, m/s, rad/s; "
+      "a relative path is taken from the parameter file's directory");
   prm.leave_subsection();
 
   prm.enter_subsection("Loading");
-  prm.declare_entry("Confining stress", "6000", Double(0),
-                    "Isotropic stress, lateral stress of the biaxial test and vertical stress of "
-                    "simple shear, magnitude [kPa]");
-  prm.declare_entry("Servo relaxation factor", "0.3", Double(1e-6, 1.0),
-                    "alpha of eq. 2.14 [-]; the wall corrects this fraction of its stress error per "
-                    "step, larger values oscillate in loose 3D samples");
+  prm.declare_entry(
+      "Confining stress", "6000", Double(0),
+      "Isotropic stress, lateral stress of the biaxial test and vertical stress of "
+      "simple shear, magnitude [kPa]");
+  prm.declare_entry(
+      "Servo relaxation factor", "0.3", Double(1e-6, 1.0),
+      "alpha of eq. 2.14 [-]; the wall corrects this fraction of its stress error per "
+      "step, larger values oscillate in loose 3D samples");
   prm.declare_entry(
       "Servo integral gain", "0.01", Double(0, 1),
       "Integral part of the servo: each step the wall's integral speed grows by this "
       "fraction of the speed of eq. 2.14, which removes the lag behind a dilating "
       "sample; 0 = the seed's proportional servo [-]");
-  prm.declare_entry("Maximum wall velocity", "1.0", Double(0), "Largest servo wall speed [m/s]");
+  prm.declare_entry("Maximum wall velocity", "1.0", Double(0),
+                    "Largest servo wall speed [m/s]");
   prm.declare_entry("Stress tolerance", "0.01", Double(0),
                     "Isotropic stage ends at this relative stress error [-]");
-  prm.declare_entry("Maximum isotropic steps", "200000", Integer(1), "Step limit of the isotropic stage [-]");
-  prm.declare_entry("Boundary ball force", "seed", Selection("seed|tributary area"),
-                    "Stress boundary: seed = F = P pi r^2 (3D), P 2r (2D) on the balls whose contacts "
-                    "all lie in their inner half (eq. 2.15); tributary area = the outermost ball over "
-                    "each half-diameter tile of the side carries P times the tile area");
-  prm.declare_entry("Strain rate", "5", Double(0),
-                    "Axial strain rate (biaxial) or shear strain rate (simple shear) [1/s]");
-  prm.declare_entry("Final strain", "0.1", Double(0, 1), "Final axial or shear strain, magnitude [-]");
+  prm.declare_entry("Maximum isotropic steps", "200000", Integer(1),
+                    "Step limit of the isotropic stage [-]");
+  prm.declare_entry(
+      "Boundary ball force", "seed", Selection("seed|tributary area"),
+      "Stress boundary: seed = F = P pi r^2 (3D), P 2r (2D) on the balls whose contacts "
+      "all lie in their inner half (eq. 2.15); tributary area = the outermost ball over "
+      "each half-diameter tile of the side carries P times the tile area");
+  prm.declare_entry(
+      "Strain rate", "5", Double(0),
+      "Axial strain rate (biaxial) or shear strain rate (simple shear) [1/s]");
+  prm.declare_entry("Final strain", "0.1", Double(0, 1),
+                    "Final axial or shear strain, magnitude [-]");
   prm.leave_subsection();
 
   prm.enter_subsection("Free motion");
   prm.declare_entry("End time", "1e-3", Double(0), "Simulated time [s]");
   prm.declare_entry("Gravity", "0, 0, 0", List(Double(), 2, 3), "Gravity vector [m/s^2]");
-  prm.declare_entry("Box", "false", Bool(), "Put walls on the faces of [Lower corner, Upper corner]");
-  prm.declare_entry("Lower corner", "0, 0, 0", List(Double(), 2, 3), "Box lower corner [m]");
-  prm.declare_entry("Upper corner", "1, 1, 1", List(Double(), 2, 3), "Box upper corner [m]");
+  prm.declare_entry("Box", "false", Bool(),
+                    "Put walls on the faces of [Lower corner, Upper corner]");
+  prm.declare_entry("Lower corner", "0, 0, 0", List(Double(), 2, 3),
+                    "Box lower corner [m]");
+  prm.declare_entry("Upper corner", "1, 1, 1", List(Double(), 2, 3),
+                    "Box upper corner [m]");
   prm.declare_entry(
       "Walls", "", Anything(),
       "Planar walls, separated by ';': 'point : normal' or 'point : normal : "
@@ -170,25 +199,33 @@ void declare_run_parameters(ParameterHandler& prm)
       "Checkpoint every minutes", "30", Double(0),
       "Biaxial and simple shear: also write the checkpoint when this much wall time has "
       "passed since the last one; 0 = off [min]");
-  prm.declare_entry("Row strain interval", "0.001", Double(0), "Strain between CSV rows [-]");
+  prm.declare_entry("Row strain interval", "0.001", Double(0),
+                    "Strain between CSV rows [-]");
   prm.declare_entry(
       "Dense row strain interval", "0.0001", Double(0),
       "Biaxial: strain between CSV rows at the start of loading, for the fit of "
       "E_i; 0 = the row strain interval throughout [-]");
   prm.declare_entry("Dense row strain range", "0.005", Double(0),
                     "Biaxial: axial strain up to which the dense rows are written [-]");
-  prm.declare_entry("Snapshot strain interval", "0.02", Double(0),
-                    "Strain between particle/contact VTU files; 0 = start and end only [-]");
-  prm.declare_entry("Progress interval", "2", Double(0), "Seconds between progress lines [s]");
-  prm.declare_entry("Plots", "true", Bool(), "Write PNG plots with gnuplot (when installed)");
-  prm.declare_entry("VTU", "true", Bool(), "Write VTU/PVD files of particles and contacts");
-  prm.declare_entry("Averaging study", "true", Bool(),
-                    "Biaxial: stress asymmetry for averaging diameters 1.2, 2, 4 d50 in and "
-                    "outside the band (Table 2.1)");
-  prm.declare_entry("Grid spacing", "4", Double(0),
-                    "Spacing of the grid the averages are mapped on, in mean diameters; 0 = off [-]");
-  prm.declare_entry("Grid averaging diameter", "4", Double(0),
-                    "Averaging circle/sphere diameter at the grid points, in mean diameters [-]");
+  prm.declare_entry(
+      "Snapshot strain interval", "0.02", Double(0),
+      "Strain between particle/contact VTU files; 0 = start and end only [-]");
+  prm.declare_entry("Progress interval", "2", Double(0),
+                    "Seconds between progress lines [s]");
+  prm.declare_entry("Plots", "true", Bool(),
+                    "Write PNG plots with gnuplot (when installed)");
+  prm.declare_entry("VTU", "true", Bool(),
+                    "Write VTU/PVD files of particles and contacts");
+  prm.declare_entry(
+      "Averaging study", "true", Bool(),
+      "Biaxial: stress asymmetry for averaging diameters 1.2, 2, 4 d50 in and "
+      "outside the band (Table 2.1)");
+  prm.declare_entry(
+      "Grid spacing", "4", Double(0),
+      "Spacing of the grid the averages are mapped on, in mean diameters; 0 = off [-]");
+  prm.declare_entry(
+      "Grid averaging diameter", "4", Double(0),
+      "Averaging circle/sphere diameter at the grid points, in mean diameters [-]");
   prm.declare_entry(
       "Map spacing", "2", Double(0),
       "Biaxial and simple shear: spacing of the regular grid of "
@@ -202,8 +239,9 @@ void declare_run_parameters(ParameterHandler& prm)
   prm.leave_subsection();
 
   prm.enter_subsection("Calibration");
-  prm.declare_entry("Enabled", "true", Bool(),
-                    "Biaxial: extract Table 3.1 quantities, calibrate C1..C4 and compare (Fig. 3.2)");
+  prm.declare_entry(
+      "Enabled", "true", Bool(),
+      "Biaxial: extract Table 3.1 quantities, calibrate C1..C4 and compare (Fig. 3.2)");
   prm.declare_entry(
       "Initial fraction", "0.3", Double(0.01, 1.0),
       "E_i and nu_i from the curve up to this fraction of the peak deviator, "
@@ -216,8 +254,9 @@ void declare_run_parameters(ParameterHandler& prm)
                     "Half width of the axial-strain window around the peak for psi [-]");
   prm.declare_entry("Internal length", "1.0", Double(0),
                     "Internal length of the material section, > 0 [mm]");
-  prm.declare_entry("Void ratio", "-1", Double(),
-                    "Initial void ratio of the material-point prediction; < 0: the DEM pore ratio [-]");
+  prm.declare_entry(
+      "Void ratio", "-1", Double(),
+      "Initial void ratio of the material-point prediction; < 0: the DEM pore ratio [-]");
   prm.leave_subsection();
 }
 
@@ -309,7 +348,8 @@ std::array<double, 3> vec3(const std::string& s)
   std::array<double, 3> v{};
   std::istringstream in(s);
   std::string item;
-  for (int k = 0; k < 3 && std::getline(in, item, ','); ++k) v[k] = std::stod(item);
+  for (int k = 0; k < 3 && std::getline(in, item, ','); ++k)
+    v[k] = std::stod(item);
   return v;
 }
 } // namespace
@@ -317,9 +357,8 @@ std::array<double, 3> vec3(const std::string& s)
 RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& file)
 {
   RunParameters r;
-  auto bad = [&](const std::string& entry, const std::string& why) {
-    return InputError(file + ": entry '" + entry + "': " + why);
-  };
+  auto bad = [&](const std::string& entry, const std::string& why)
+  { return InputError(file + ": entry '" + entry + "': " + why); };
   r.dimension = static_cast<int>(prm.get_integer("Dimension"));
   r.test_name = prm.get("Test");
   r.test = r.test_name == "biaxial"                   ? TestKind::biaxial
@@ -372,11 +411,14 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
     throw bad("Contact/Normal stiffness", "must be positive for the linear law");
   if (!linear && !(c.youngs_modulus > 0))
     throw bad("Contact/Young's modulus", "must be positive for the Hertz law");
-  if (!(c.density > 0)) throw bad("Contact/Density", "must be positive");
+  if (!(c.density > 0))
+    throw bad("Contact/Density", "must be positive");
   if (c.rolling_friction > 0 && !(c.rolling_stiffness_ratio > 0))
-    throw bad("Contact/Rolling stiffness ratio", "must be positive when rolling friction is on");
+    throw bad("Contact/Rolling stiffness ratio",
+              "must be positive when rolling friction is on");
   if (c.torsion_friction > 0 && !(c.torsion_stiffness_ratio > 0))
-    throw bad("Contact/Torsion stiffness ratio", "must be positive when torsion friction is on");
+    throw bad("Contact/Torsion stiffness ratio",
+              "must be positive when torsion friction is on");
   prm.leave_subsection();
 
   prm.enter_subsection("Sample");
@@ -390,16 +432,20 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   g.steps_per_stage = static_cast<unsigned int>(prm.get_integer("Steps per stage"));
   g.unbalanced_force_threshold = prm.get_double("Unbalanced force threshold");
   g.kinetic_energy_threshold = prm.get_double("Kinetic energy threshold");
-  g.max_relaxation_steps = static_cast<unsigned int>(prm.get_integer("Maximum relaxation steps"));
+  g.max_relaxation_steps =
+      static_cast<unsigned int>(prm.get_integer("Maximum relaxation steps"));
   g.seed = static_cast<std::uint64_t>(prm.get_integer("Random seed"));
   g.time_step_safety = r.time_step_safety;
   r.experiment.aspect_ratio = prm.get_double("Aspect ratio");
   r.experiment.depth_in_diameters = prm.get_double("Depth in diameters");
   r.experiment.generation_friction = prm.get_double("Generation friction");
   r.particle_file = prm.get("Particle file");
-  if (!(g.mean_radius > 0)) throw bad("Sample/Mean radius", "must be positive");
-  if (!(g.pore_ratio > 0)) throw bad("Sample/Pore ratio", "must be positive");
-  if (!(r.experiment.aspect_ratio > 0)) throw bad("Sample/Aspect ratio", "must be positive");
+  if (!(g.mean_radius > 0))
+    throw bad("Sample/Mean radius", "must be positive");
+  if (!(g.pore_ratio > 0))
+    throw bad("Sample/Pore ratio", "must be positive");
+  if (!(r.experiment.aspect_ratio > 0))
+    throw bad("Sample/Aspect ratio", "must be positive");
   if (r.dimension == 3 && !(r.experiment.depth_in_diameters >= 1))
     throw bad("Sample/Depth in diameters", "must be at least 1 in 3D");
   if (r.test == TestKind::free_motion && r.particle_file.empty())
@@ -413,16 +459,23 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   e.servo_integral_gain = prm.get_double("Servo integral gain");
   e.max_wall_velocity = prm.get_double("Maximum wall velocity");
   e.stress_tolerance = prm.get_double("Stress tolerance");
-  e.max_isotropic_steps = static_cast<unsigned int>(prm.get_integer("Maximum isotropic steps"));
+  e.max_isotropic_steps =
+      static_cast<unsigned int>(prm.get_integer("Maximum isotropic steps"));
   e.strain_rate = prm.get_double("Strain rate");
-  e.boundary_force = prm.get("Boundary ball force") == "seed" ? BoundaryForce::seed : BoundaryForce::tributary_area;
+  e.boundary_force = prm.get("Boundary ball force") == "seed"
+                         ? BoundaryForce::seed
+                         : BoundaryForce::tributary_area;
   e.final_strain = prm.get_double("Final strain");
   if (r.test != TestKind::free_motion)
   {
-    if (!(e.confining_stress > 0)) throw bad("Loading/Confining stress", "must be positive");
-    if (!(e.strain_rate > 0)) throw bad("Loading/Strain rate", "must be positive");
-    if (!(e.final_strain > 0)) throw bad("Loading/Final strain", "must be positive");
-    if (!(e.max_wall_velocity > 0)) throw bad("Loading/Maximum wall velocity", "must be positive");
+    if (!(e.confining_stress > 0))
+      throw bad("Loading/Confining stress", "must be positive");
+    if (!(e.strain_rate > 0))
+      throw bad("Loading/Strain rate", "must be positive");
+    if (!(e.final_strain > 0))
+      throw bad("Loading/Final strain", "must be positive");
+    if (!(e.max_wall_velocity > 0))
+      throw bad("Loading/Maximum wall velocity", "must be positive");
   }
   prm.leave_subsection();
 
@@ -439,14 +492,16 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   if (fm.box)
     for (int d = 0; d < r.dimension; ++d)
       if (!(fm.upper[d] > fm.lower[d]))
-        throw bad("Free motion/Upper corner", "must exceed the lower corner in every direction");
+        throw bad("Free motion/Upper corner",
+                  "must exceed the lower corner in every direction");
   prm.leave_subsection();
 
   prm.enter_subsection("Output");
   auto& o = r.output;
   o.directory = prm.get("Directory");
   o.overwrite = prm.get_bool("Overwrite");
-  o.checkpoint_steps = static_cast<unsigned long long>(prm.get_integer("Checkpoint every steps"));
+  o.checkpoint_steps =
+      static_cast<unsigned long long>(prm.get_integer("Checkpoint every steps"));
   o.checkpoint_minutes = prm.get_double("Checkpoint every minutes");
   e.output_strain_interval = prm.get_double("Row strain interval");
   e.dense_output_strain_interval = prm.get_double("Dense row strain interval");
@@ -462,8 +517,10 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   o.map_cell = prm.get_double("Map cell size");
   if (o.map_spacing > 0 && !(o.map_cell > 0))
     throw bad("Output/Map cell size", "must be > 0 when the map spacing is > 0");
-  if (o.directory.empty()) throw bad("Output/Directory", "must not be empty");
-  if (!(e.output_strain_interval > 0)) throw bad("Output/Row strain interval", "must be positive");
+  if (o.directory.empty())
+    throw bad("Output/Directory", "must not be empty");
+  if (!(e.output_strain_interval > 0))
+    throw bad("Output/Row strain interval", "must be positive");
   prm.leave_subsection();
 
   prm.enter_subsection("Calibration");
@@ -480,8 +537,8 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
         " is not allowed: it must be > 0 [mm] (the law divides by l)");
   prm.leave_subsection();
   r.experiment.lateral_boundary = r.test == TestKind::biaxial_stress_boundary
-                                    ? LateralBoundary::boundary_balls
-                                    : LateralBoundary::servo_walls;
+                                      ? LateralBoundary::boundary_balls
+                                      : LateralBoundary::servo_walls;
   return r;
 }
 

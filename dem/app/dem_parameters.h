@@ -4,9 +4,8 @@
  * Parameter file of `cosserat-dem FILE.prm` (deal.II ParameterHandler).
  *
  *   set Dimension = 2
- *   set Test      = biaxial        # biaxial | biaxial stress boundary | simple shear | free motion
- *   set Threads   = 2
- *   subsection Contact ... end     # contact law, SI units
+ *   set Test      = biaxial        # biaxial | biaxial stress boundary | simple shear |
+ * free motion set Threads   = 2 subsection Contact ... end     # contact law, SI units
  *   subsection Sample ... end      # radius expansion or a particle CSV
  *   subsection Loading ... end     # confining stress [kPa], rates, servo
  *   subsection Free motion ... end # end time, gravity, optional box
@@ -52,11 +51,11 @@ struct PlanarWallInput
 struct FreeMotionParameters
 {
   std::vector<PlanarWallInput> walls; ///< planar walls (besides the box)
-  double end_time = 1e-3;           ///< [s]
-  std::array<double, 3> gravity{};  ///< [m/s^2]
-  bool box = false;                 ///< walls around [lower, upper]
+  double end_time = 1e-3;             ///< [s]
+  std::array<double, 3> gravity{};    ///< [m/s^2]
+  bool box = false;                   ///< walls around [lower, upper]
   std::array<double, 3> lower{}, upper{};
-  double time_step = 0;             ///< [s], 0 = safety * critical
+  double time_step = 0; ///< [s], 0 = safety * critical
   unsigned int snapshots = 10;
 };
 
@@ -87,7 +86,8 @@ struct OutputParameters
 struct CalibrationParameters
 {
   bool enabled = true;
-  /// Initial part of the curve used for E_i and nu_i: deviator up to this fraction of the peak [-].
+  /// Initial part of the curve used for E_i and nu_i: deviator up to this fraction of the
+  /// peak [-].
   double initial_fraction = 0.3;
   /// > 0: E_i and nu_i over axial strains [0, this] instead [-].
   double initial_strain_range = 0;
@@ -118,7 +118,8 @@ struct RunParameters
 /// Declare all entries.
 void declare_run_parameters(dealii::ParameterHandler& prm);
 /// Read the entries into a RunParameters; throws InputError naming the entry and @p file.
-RunParameters parse_run_parameters(dealii::ParameterHandler& prm, const std::string& file);
+RunParameters parse_run_parameters(dealii::ParameterHandler& prm,
+                                   const std::string& file);
 /// Read and validate a parameter file, then apply the command-line overrides
 /// ("Subsection/Entry=value"); throws InputError naming the entry and the file.
 /// Unknown entries and subsections, an empty file and a directory are refused.

@@ -20,13 +20,16 @@ namespace cosserat::dem
 template <int dim>
 double ball_intersection_volume(double R, double r, double d)
 {
-  if (d >= R + r) return 0.0;
+  if (d >= R + r)
+    return 0.0;
   const double m = std::min(R, r);
-  if (d <= std::abs(R - r)) return ball_volume<dim>(m);
+  if (d <= std::abs(R - r))
+    return ball_volume<dim>(m);
   if constexpr (dim == 2)
   {
-    const double a = r * r * std::acos(std::clamp((d * d + r * r - R * R) / (2 * d * r), -1.0, 1.0)) +
-                     R * R * std::acos(std::clamp((d * d + R * R - r * r) / (2 * d * R), -1.0, 1.0));
+    const double a =
+        r * r * std::acos(std::clamp((d * d + r * r - R * R) / (2 * d * r), -1.0, 1.0)) +
+        R * R * std::acos(std::clamp((d * d + R * R - r * r) / (2 * d * R), -1.0, 1.0));
     const double k = (-d + r + R) * (d + r - R) * (d - r + R) * (d + r + R);
     return a - 0.5 * std::sqrt(std::max(k, 0.0));
   }
@@ -43,7 +46,8 @@ std::array<double, dim> symmetric_eigenvalues(const Tensor<dim>& t)
   if constexpr (dim == 2)
   {
     const double m = 0.5 * (t[0][0] + t[1][1]);
-    const double h = std::sqrt(0.25 * (t[0][0] - t[1][1]) * (t[0][0] - t[1][1]) + t[0][1] * t[0][1]);
+    const double h =
+        std::sqrt(0.25 * (t[0][0] - t[1][1]) * (t[0][0] - t[1][1]) + t[0][1] * t[0][1]);
     return {m - h, m + h};
   }
   else
@@ -60,7 +64,8 @@ std::array<double, dim> symmetric_eigenvalues(const Tensor<dim>& t)
       const double p = std::sqrt(p2 / 6);
       Tensor<3> b;
       for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) b[i][j] = (t[i][j] - (i == j ? q : 0.0)) / p;
+        for (int j = 0; j < 3; ++j)
+          b[i][j] = (t[i][j] - (i == j ? q : 0.0)) / p;
       const double det = b[0][0] * (b[1][1] * b[2][2] - b[1][2] * b[2][1]) -
                          b[0][1] * (b[1][0] * b[2][2] - b[1][2] * b[2][0]) +
                          b[0][2] * (b[1][0] * b[2][1] - b[1][1] * b[2][0]);
@@ -75,7 +80,8 @@ std::array<double, dim> symmetric_eigenvalues(const Tensor<dim>& t)
 }
 
 template <int dim>
-StressAverage<dim> average_stress(const Simulation<dim>& sim, const Vec<dim>& centre, double diameter)
+StressAverage<dim> average_stress(const Simulation<dim>& sim, const Vec<dim>& centre,
+                                  double diameter)
 {
   StressAverage<dim> a;
   const double R = 0.5 * diameter;
@@ -83,23 +89,27 @@ StressAverage<dim> average_stress(const Simulation<dim>& sim, const Vec<dim>& ce
     a.volume += ball_intersection_volume<dim>(R, sim.r[i], norm(sim.x[i] - centre));
   for (const auto& c : sim.contacts())
   {
-    if (norm_squared(c.point - centre) > R * R) continue;
+    if (norm_squared(c.point - centre) > R * R)
+      continue;
     // Sum over both particles of (x_c - x_p) (x) f_p: -(x_i - x_j) (x) f_i for a pair.
     const Vec<dim> l = c.j >= 0 ? sim.x[c.j] - sim.x[c.i] : c.point - sim.x[c.i];
     for (int i = 0; i < dim; ++i)
-      for (int j = 0; j < dim; ++j) a.sigma[i][j] += l[i] * c.force[j];
+      for (int j = 0; j < dim; ++j)
+        a.sigma[i][j] += l[i] * c.force[j];
     ++a.n_contacts;
   }
   a.region_volume = ball_volume<dim>(R);
   for (auto& row : a.sigma)
-    for (auto& s : row) s /= a.region_volume;
+    for (auto& s : row)
+      s /= a.region_volume;
   Tensor<dim> sym;
   double skew2 = 0;
   for (int i = 0; i < dim; ++i)
     for (int j = 0; j < dim; ++j)
     {
       sym[i][j] = 0.5 * (a.sigma[i][j] + a.sigma[j][i]);
-      if (i < j) skew2 += std::pow(0.5 * (a.sigma[i][j] - a.sigma[j][i]), 2);
+      if (i < j)
+        skew2 += std::pow(0.5 * (a.sigma[i][j] - a.sigma[j][i]), 2);
     }
   a.skew = std::sqrt(skew2);
   const auto e = symmetric_eigenvalues<dim>(sym);
@@ -116,7 +126,8 @@ bool invert(const Tensor<dim>& a, Tensor<dim>& inv)
   if constexpr (dim == 2)
   {
     const double det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
-    if (std::abs(det) < 1e-300) return false;
+    if (std::abs(det) < 1e-300)
+      return false;
     inv = {{{a[1][1] / det, -a[0][1] / det}, {-a[1][0] / det, a[0][0] / det}}};
   }
   else
@@ -124,7 +135,8 @@ bool invert(const Tensor<dim>& a, Tensor<dim>& inv)
     const double det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
                        a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
                        a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
-    if (std::abs(det) < 1e-300) return false;
+    if (std::abs(det) < 1e-300)
+      return false;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
       {
@@ -150,7 +162,8 @@ void select(const Simulation<dim>& sim, const Vec<dim>& centre, double diameter,
 } // namespace
 
 template <int dim>
-Tensor<dim> best_fit_velocity_gradient(const std::vector<Vec<dim>>& x, const std::vector<Vec<dim>>& v)
+Tensor<dim> best_fit_velocity_gradient(const std::vector<Vec<dim>>& x,
+                                       const std::vector<Vec<dim>>& v)
 {
   const std::size_t n = x.size();
   if (n < static_cast<std::size_t>(dim + 1))
@@ -175,10 +188,12 @@ Tensor<dim> best_fit_velocity_gradient(const std::vector<Vec<dim>>& x, const std
         B[i][j] += dv[i] * dx[j];
       }
   }
-  if (!invert<dim>(A, Ai)) throw std::invalid_argument("best-fit strain rate: particles are collinear");
+  if (!invert<dim>(A, Ai))
+    throw std::invalid_argument("best-fit strain rate: particles are collinear");
   for (int i = 0; i < dim; ++i)
     for (int j = 0; j < dim; ++j)
-      for (int k = 0; k < dim; ++k) L[i][j] += B[i][k] * Ai[k][j];
+      for (int k = 0; k < dim; ++k)
+        L[i][j] += B[i][k] * Ai[k][j];
   return L;
 }
 
@@ -188,12 +203,14 @@ Tensor<dim> best_fit_velocity_gradient(const Simulation<dim>& sim, const Vec<dim
 {
   std::vector<Vec<dim>> x, v;
   select(sim, centre, diameter, x, v);
-  if (n_used) *n_used = x.size();
+  if (n_used)
+    *n_used = x.size();
   return best_fit_velocity_gradient<dim>(x, v);
 }
 
 template <int dim>
-Tensor<dim> delaunay_velocity_gradient(const std::vector<Vec<dim>>& x, const std::vector<Vec<dim>>& v,
+Tensor<dim> delaunay_velocity_gradient(const std::vector<Vec<dim>>& x,
+                                       const std::vector<Vec<dim>>& v,
                                        std::size_t* n_simplices)
 {
   using K = CGAL::Exact_predicates_inexact_constructions_kernel;
@@ -201,10 +218,12 @@ Tensor<dim> delaunay_velocity_gradient(const std::vector<Vec<dim>>& x, const std
   double volume = 0;
   std::size_t count = 0;
   // One simplex: L = sum_k v_k (x) grad N_k; grad N_k V = a_k of eq. 2.17.
-  auto add_simplex = [&](const std::array<std::size_t, dim + 1>& idx) {
+  auto add_simplex = [&](const std::array<std::size_t, dim + 1>& idx)
+  {
     Tensor<dim> J, Ji;
     for (int c = 0; c < dim; ++c)
-      for (int r = 0; r < dim; ++r) J[r][c] = x[idx[c + 1]][r] - x[idx[0]][r];
+      for (int r = 0; r < dim; ++r)
+        J[r][c] = x[idx[c + 1]][r] - x[idx[0]][r];
     double det;
     if constexpr (dim == 2)
       det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
@@ -213,18 +232,21 @@ Tensor<dim> delaunay_velocity_gradient(const std::vector<Vec<dim>>& x, const std
             J[0][1] * (J[1][0] * J[2][2] - J[1][2] * J[2][0]) +
             J[0][2] * (J[1][0] * J[2][1] - J[1][1] * J[2][0]);
     const double vol = std::abs(det) / (dim == 2 ? 2.0 : 6.0);
-    if (vol <= 0 || !invert<dim>(J, Ji)) return;
+    if (vol <= 0 || !invert<dim>(J, Ji))
+      return;
     // Rows of J^{-1} are the gradients of N_1..N_dim; N_0 = 1 - sum.
     std::array<Vec<dim>, dim + 1> grad;
     grad[0] = Vec<dim>{};
     for (int k = 1; k <= dim; ++k)
     {
-      for (int j = 0; j < dim; ++j) grad[k][j] = Ji[k - 1][j];
+      for (int j = 0; j < dim; ++j)
+        grad[k][j] = Ji[k - 1][j];
       grad[0] -= grad[k];
     }
     for (int k = 0; k <= dim; ++k)
       for (int i = 0; i < dim; ++i)
-        for (int j = 0; j < dim; ++j) sum[i][j] += vol * v[idx[k]][i] * grad[k][j];
+        for (int j = 0; j < dim; ++j)
+          sum[i][j] += vol * v[idx[k]][i] * grad[k][j];
     volume += vol;
     ++count;
   };
@@ -234,7 +256,8 @@ Tensor<dim> delaunay_velocity_gradient(const std::vector<Vec<dim>>& x, const std
     using Tds = CGAL::Triangulation_data_structure_2<Vb>;
     using DT = CGAL::Delaunay_triangulation_2<K, Tds>;
     std::vector<std::pair<K::Point_2, std::size_t>> pts;
-    for (std::size_t k = 0; k < x.size(); ++k) pts.push_back({K::Point_2(x[k][0], x[k][1]), k});
+    for (std::size_t k = 0; k < x.size(); ++k)
+      pts.push_back({K::Point_2(x[k][0], x[k][1]), k});
     DT dt(pts.begin(), pts.end());
     for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f)
       add_simplex({f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()});
@@ -245,15 +268,21 @@ Tensor<dim> delaunay_velocity_gradient(const std::vector<Vec<dim>>& x, const std
     using Tds = CGAL::Triangulation_data_structure_3<Vb>;
     using DT = CGAL::Delaunay_triangulation_3<K, Tds>;
     std::vector<std::pair<K::Point_3, std::size_t>> pts;
-    for (std::size_t k = 0; k < x.size(); ++k) pts.push_back({K::Point_3(x[k][0], x[k][1], x[k][2]), k});
+    for (std::size_t k = 0; k < x.size(); ++k)
+      pts.push_back({K::Point_3(x[k][0], x[k][1], x[k][2]), k});
     DT dt(pts.begin(), pts.end());
     for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c)
-      add_simplex({c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(), c->vertex(3)->info()});
+      add_simplex({c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(),
+                   c->vertex(3)->info()});
   }
-  if (n_simplices) *n_simplices = count;
-  if (volume <= 0) throw std::invalid_argument("Delaunay strain rate: no simplex in the averaging volume");
+  if (n_simplices)
+    *n_simplices = count;
+  if (volume <= 0)
+    throw std::invalid_argument(
+        "Delaunay strain rate: no simplex in the averaging volume");
   for (auto& row : sum)
-    for (auto& s : row) s /= volume;
+    for (auto& s : row)
+      s /= volume;
   return sum;
 }
 
@@ -282,9 +311,10 @@ Spin<dim> average_rotation(const Simulation<dim>& sim, const Vec<dim>& centre, d
       weights += 1.0;
       continue;
     }
-    if (d >= R + r || d + r <= R || d == 0.0) continue; // no intersection
+    if (d >= R + r || d + r <= R || d == 0.0)
+      continue; // no intersection
     const double cb = std::clamp((R * R + d * d - r * r) / (2 * R * d), -1.0, 1.0);
-    const double beta = std::acos(cb); // half the intersecting angle alpha
+    const double beta = std::acos(cb);  // half the intersecting angle alpha
     const Vec<dim> ra = (R / d) * dvec; // centre -> representative intersect point
     const Vec<dim> rpi = ra - dvec;     // particle centre -> that point
     Vec<dim> vi;
@@ -292,21 +322,23 @@ Spin<dim> average_rotation(const Simulation<dim>& sim, const Vec<dim>& centre, d
       vi = sim.v[p] + cross(sim.w[p], rpi); // eq. 2.21
     else
       vi = sim.v[p] + cross(sim.w[p], rpi);
-    const auto wi = (1.0 / (R * R)) * cross(ra, vi); // eq. 2.22
+    const auto wi = (1.0 / (R * R)) * cross(ra, vi);       // eq. 2.22
     const double weight = dim == 2 ? 2 * beta / (2 * M_PI) // eq. 2.23
-                                   : 0.5 * (1 - cb);       // cap area fraction, see the header
+                                   : 0.5 * (1 - cb); // cap area fraction, see the header
     w += (dim == 2 ? 1.0 : 1.5) * weight * wi;
     weights += weight;
   }
   // Mean over the covered part of the circle: eq. 2.23 divides by the full
   // circle, which equals the weight sum only where particles cover it.
-  if (weights > 0) w *= 1.0 / weights;
+  if (weights > 0)
+    w *= 1.0 / weights;
   return w;
 }
 
 template <int dim>
 std::vector<GridAverage<dim>> map_to_grid(const Simulation<dim>& sim, const Vec<dim>& lo,
-                                          const Vec<dim>& hi, double spacing, double diameter)
+                                          const Vec<dim>& hi, double spacing,
+                                          double diameter)
 {
   std::vector<GridAverage<dim>> out;
   std::array<int, 3> n{1, 1, 1};
@@ -343,31 +375,40 @@ template <int dim>
 void write_grid_csv(const std::string& path, const std::vector<GridAverage<dim>>& g)
 {
   AtomicFile out(path);
-  if (!out) throw std::runtime_error("cannot write " + path);
-  out << "# averages at grid points; stress in kPa, compression negative; velocity gradient "
+  if (!out)
+    throw std::runtime_error("cannot write " + path);
+  out << "# averages at grid points; stress in kPa, compression negative; velocity "
+         "gradient "
          "L_ij = dv_i/dx_j [1/s]; rotation = averaged angular velocity [rad/s]\n";
   const char* ax = "xyz";
-  for (int d = 0; d < dim; ++d) out << ax[d] << ',';
+  for (int d = 0; d < dim; ++d)
+    out << ax[d] << ',';
   for (int i = 0; i < dim; ++i)
-    for (int j = 0; j < dim; ++j) out << "sigma_" << ax[i] << ax[j] << "_kPa,";
+    for (int j = 0; j < dim; ++j)
+      out << "sigma_" << ax[i] << ax[j] << "_kPa,";
   for (int i = 0; i < dim; ++i)
-    for (int j = 0; j < dim; ++j) out << "L_" << ax[i] << ax[j] << ',';
+    for (int j = 0; j < dim; ++j)
+      out << "L_" << ax[i] << ax[j] << ',';
   out << (dim == 2 ? "rotation_z," : "rotation_x,rotation_y,rotation_z,");
   out << "skew_kPa,sigma_1_kPa,sigma_3_kPa,solid_fraction,n_contacts\n";
   out << std::setprecision(8);
   for (const auto& p : g)
   {
-    for (int d = 0; d < dim; ++d) out << p.point[d] << ',';
+    for (int d = 0; d < dim; ++d)
+      out << p.point[d] << ',';
     for (int i = 0; i < dim; ++i)
-      for (int j = 0; j < dim; ++j) out << 1e-3 * p.stress.sigma[i][j] << ',';
+      for (int j = 0; j < dim; ++j)
+        out << 1e-3 * p.stress.sigma[i][j] << ',';
     for (int i = 0; i < dim; ++i)
-      for (int j = 0; j < dim; ++j) out << p.velocity_gradient[i][j] << ',';
+      for (int j = 0; j < dim; ++j)
+        out << p.velocity_gradient[i][j] << ',';
     if constexpr (dim == 2)
       out << p.rotation << ',';
     else
       out << p.rotation[0] << ',' << p.rotation[1] << ',' << p.rotation[2] << ',';
-    out << 1e-3 * p.stress.skew << ',' << 1e-3 * p.stress.sigma_1 << ',' << 1e-3 * p.stress.sigma_3
-        << ',' << p.solid_fraction << ',' << p.stress.n_contacts << '\n';
+    out << 1e-3 * p.stress.skew << ',' << 1e-3 * p.stress.sigma_1 << ','
+        << 1e-3 * p.stress.sigma_3 << ',' << p.solid_fraction << ','
+        << p.stress.n_contacts << '\n';
   }
 }
 
@@ -375,48 +416,67 @@ template <int dim>
 void write_grid_vtu(const std::string& path, const std::vector<GridAverage<dim>>& g)
 {
   AtomicFile out(path);
-  if (!out) throw std::runtime_error("cannot write " + path);
+  if (!out)
+    throw std::runtime_error("cannot write " + path);
   const std::size_t n = g.size();
   out << std::setprecision(8);
   out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n"
-      << "<UnstructuredGrid><Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n"
-      << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (const auto& p : g) out << p.point[0] << ' ' << p.point[1] << ' ' << (dim == 3 ? p.point[2] : 0.0) << '\n';
-  out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) out << i << '\n';
+      << "<UnstructuredGrid><Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n
+      << "\">\n"
+      << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" "
+         "format=\"ascii\">\n";
+  for (const auto& p : g)
+    out << p.point[0] << ' ' << p.point[1] << ' ' << (dim == 3 ? p.point[2] : 0.0)
+        << '\n';
+  out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" "
+         "Name=\"connectivity\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i)
+    out << i << '\n';
   out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) out << i + 1 << '\n';
+  for (std::size_t i = 0; i < n; ++i)
+    out << i + 1 << '\n';
   out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) out << "1\n";
+  for (std::size_t i = 0; i < n; ++i)
+    out << "1\n";
   out << "</DataArray>\n</Cells>\n<PointData>\n";
-  out << "<DataArray type=\"Float64\" Name=\"stress_kPa\" NumberOfComponents=\"9\" format=\"ascii\">\n";
+  out << "<DataArray type=\"Float64\" Name=\"stress_kPa\" NumberOfComponents=\"9\" "
+         "format=\"ascii\">\n";
   for (const auto& p : g)
   {
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) out << (i < dim && j < dim ? 1e-3 * p.stress.sigma[i][j] : 0.0) << ' ';
+      for (int j = 0; j < 3; ++j)
+        out << (i < dim && j < dim ? 1e-3 * p.stress.sigma[i][j] : 0.0) << ' ';
     out << '\n';
   }
-  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity_gradient\" NumberOfComponents=\"9\" format=\"ascii\">\n";
+  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity_gradient\" "
+         "NumberOfComponents=\"9\" format=\"ascii\">\n";
   for (const auto& p : g)
   {
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) out << (i < dim && j < dim ? p.velocity_gradient[i][j] : 0.0) << ' ';
+      for (int j = 0; j < 3; ++j)
+        out << (i < dim && j < dim ? p.velocity_gradient[i][j] : 0.0) << ' ';
     out << '\n';
   }
-  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"rotation\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"rotation\" "
+         "NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (const auto& p : g)
     out << spin_component(p.rotation, 0) << ' ' << spin_component(p.rotation, 1) << ' '
         << spin_component(p.rotation, 2) << '\n';
-  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"skew_stress_kPa\" format=\"ascii\">\n";
-  for (const auto& p : g) out << 1e-3 * p.stress.skew << '\n';
-  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"solid_fraction\" format=\"ascii\">\n";
-  for (const auto& p : g) out << p.solid_fraction << '\n';
+  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"skew_stress_kPa\" "
+         "format=\"ascii\">\n";
+  for (const auto& p : g)
+    out << 1e-3 * p.stress.skew << '\n';
+  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"solid_fraction\" "
+         "format=\"ascii\">\n";
+  for (const auto& p : g)
+    out << p.solid_fraction << '\n';
   out << "</DataArray>\n</PointData>\n</Piece></UnstructuredGrid>\n</VTKFile>\n";
 }
 
 template <int dim>
-std::vector<AsymmetryRow> stress_asymmetry_study(const Simulation<dim>& sim, const Vec<dim>& lo,
-                                                 const Vec<dim>& hi, const std::vector<double>& ratios)
+std::vector<AsymmetryRow> stress_asymmetry_study(const Simulation<dim>& sim,
+                                                 const Vec<dim>& lo, const Vec<dim>& hi,
+                                                 const std::vector<double>& ratios)
 {
   double d50 = 0;
   {
@@ -447,35 +507,43 @@ std::vector<AsymmetryRow> stress_asymmetry_study(const Simulation<dim>& sim, con
             s += spin_norm(sim.w[p]);
             ++cnt;
           }
-        if (cnt == 0) continue;
+        if (cnt == 0)
+          continue;
         centres.push_back(c);
         spin.push_back(s / cnt);
       }
   std::vector<std::size_t> order(centres.size());
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return spin[a] > spin[b]; });
+  std::sort(order.begin(), order.end(),
+            [&](auto a, auto b) { return spin[a] > spin[b]; });
   const std::size_t n_in = std::max<std::size_t>(1, order.size() / 5);
   const std::size_t n_out = std::max<std::size_t>(1, 2 * order.size() / 5);
   std::vector<AsymmetryRow> rows;
   // Medians: in small circles sigma_3 can come close to zero, and a mean of
   // the ratios would be dominated by those few circles.
-  auto median = [](std::vector<double> v) {
-    if (v.empty()) return 0.0;
+  auto median = [](std::vector<double> v)
+  {
+    if (v.empty())
+      return 0.0;
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     return v[v.size() / 2];
   };
   for (double ratio : ratios)
   {
     AsymmetryRow row{ratio, 0, 0, 0, 0, 0, 0};
-    auto collect = [&](std::size_t idx, std::vector<double>& s1, std::vector<double>& s3) {
+    auto collect = [&](std::size_t idx, std::vector<double>& s1, std::vector<double>& s3)
+    {
       const auto a = average_stress<dim>(sim, centres[idx], ratio * d50);
-      if (a.n_contacts == 0 || a.sigma_1 == 0 || a.sigma_3 == 0) return;
+      if (a.n_contacts == 0 || a.sigma_1 == 0 || a.sigma_3 == 0)
+        return;
       s1.push_back(a.skew / std::abs(a.sigma_1));
       s3.push_back(a.skew / std::abs(a.sigma_3));
     };
     std::vector<double> i1, i3, o1, o3;
-    for (std::size_t k = 0; k < n_in && k < order.size(); ++k) collect(order[k], i1, i3);
-    for (std::size_t k = 0; k < n_out && k < order.size(); ++k) collect(order[order.size() - 1 - k], o1, o3);
+    for (std::size_t k = 0; k < n_in && k < order.size(); ++k)
+      collect(order[k], i1, i3);
+    for (std::size_t k = 0; k < n_out && k < order.size(); ++k)
+      collect(order[order.size() - 1 - k], o1, o3);
     row.inside_s_sigma1 = median(i1);
     row.inside_s_sigma3 = median(i3);
     row.outside_s_sigma1 = median(o1);
@@ -487,24 +555,25 @@ std::vector<AsymmetryRow> stress_asymmetry_study(const Simulation<dim>& sim, con
   return rows;
 }
 
-#define COSSERAT_DEM_INSTANTIATE(D)                                                                   \
-  template double ball_intersection_volume<D>(double, double, double);                               \
-  template std::array<double, D> symmetric_eigenvalues<D>(const Tensor<D>&);                         \
-  template StressAverage<D> average_stress(const Simulation<D>&, const Vec<D>&, double);             \
-  template Tensor<D> best_fit_velocity_gradient<D>(const Simulation<D>&, const Vec<D>&, double,         \
-                                                std::size_t*);                                       \
-  template Tensor<D> best_fit_velocity_gradient<D>(const std::vector<Vec<D>>&, const std::vector<Vec<D>>&); \
-  template Tensor<D> delaunay_velocity_gradient<D>(const Simulation<D>&, const Vec<D>&, double,         \
-                                                std::size_t*);                                       \
-  template Tensor<D> delaunay_velocity_gradient<D>(const std::vector<Vec<D>>&,                          \
-                                                const std::vector<Vec<D>>&, std::size_t*);           \
-  template Spin<D> average_rotation(const Simulation<D>&, const Vec<D>&, double);                    \
-  template std::vector<GridAverage<D>> map_to_grid(const Simulation<D>&, const Vec<D>&,              \
-                                                   const Vec<D>&, double, double);                   \
-  template void write_grid_csv(const std::string&, const std::vector<GridAverage<D>>&);              \
-  template void write_grid_vtu(const std::string&, const std::vector<GridAverage<D>>&);              \
-  template std::vector<AsymmetryRow> stress_asymmetry_study(const Simulation<D>&, const Vec<D>&,     \
-                                                            const Vec<D>&, const std::vector<double>&);
+#define COSSERAT_DEM_INSTANTIATE(D)                                                      \
+  template double ball_intersection_volume<D>(double, double, double);                   \
+  template std::array<double, D> symmetric_eigenvalues<D>(const Tensor<D>&);             \
+  template StressAverage<D> average_stress(const Simulation<D>&, const Vec<D>&, double); \
+  template Tensor<D> best_fit_velocity_gradient<D>(const Simulation<D>&, const Vec<D>&,  \
+                                                   double, std::size_t*);                \
+  template Tensor<D> best_fit_velocity_gradient<D>(const std::vector<Vec<D>>&,           \
+                                                   const std::vector<Vec<D>>&);          \
+  template Tensor<D> delaunay_velocity_gradient<D>(const Simulation<D>&, const Vec<D>&,  \
+                                                   double, std::size_t*);                \
+  template Tensor<D> delaunay_velocity_gradient<D>(                                      \
+      const std::vector<Vec<D>>&, const std::vector<Vec<D>>&, std::size_t*);             \
+  template Spin<D> average_rotation(const Simulation<D>&, const Vec<D>&, double);        \
+  template std::vector<GridAverage<D>> map_to_grid(const Simulation<D>&, const Vec<D>&,  \
+                                                   const Vec<D>&, double, double);       \
+  template void write_grid_csv(const std::string&, const std::vector<GridAverage<D>>&);  \
+  template void write_grid_vtu(const std::string&, const std::vector<GridAverage<D>>&);  \
+  template std::vector<AsymmetryRow> stress_asymmetry_study(                             \
+      const Simulation<D>&, const Vec<D>&, const Vec<D>&, const std::vector<double>&);
 COSSERAT_DEM_INSTANTIATE(2)
 COSSERAT_DEM_INSTANTIATE(3)
 } // namespace cosserat::dem

@@ -27,7 +27,8 @@ struct Box
   {
     double a = 1;
     for (int e = 0; e < dim; ++e)
-      if (e != d) a *= extent(e);
+      if (e != d)
+        a *= extent(e);
     return a;
   }
   /// Compressive stress on wall k [Pa], positive in compression.
@@ -42,7 +43,8 @@ struct Box
 /// Servo of eq. 2.14: the normal speed of wall k that moves its stress to
 /// the target; the tangential part of its velocity is kept.
 template <int dim>
-void servo(Simulation<dim>& s, int k, double target, double area, const ExperimentParameters& p)
+void servo(Simulation<dim>& s, int k, double target, double area,
+           const ExperimentParameters& p)
 {
   auto& wl = s.walls[k];
   const double sigma = -dot(wl.force, wl.normal) / area;
@@ -114,7 +116,8 @@ template <int dim>
 double solid_volume(const Simulation<dim>& s)
 {
   double v = 0;
-  for (double r : s.r) v += ball_volume<dim>(r);
+  for (double r : s.r)
+    v += ball_volume<dim>(r);
   return v;
 }
 
@@ -123,20 +126,23 @@ class Progress
 {
 public:
   Progress(const std::function<void(const std::string&)>& out, double interval)
-    : out(out), interval(interval), start(Clock::now()), last(start)
+      : out(out), interval(interval), start(Clock::now()), last(start)
   {
   }
-  void report(const std::string& stage, unsigned long long steps, double strain, double target,
-              const std::string& extra = "", bool force = false)
+  void report(const std::string& stage, unsigned long long steps, double strain,
+              double target, const std::string& extra = "", bool force = false)
   {
-    if (!out) return;
+    if (!out)
+      return;
     const auto now = Clock::now();
-    if (!force && std::chrono::duration<double>(now - last).count() < interval) return;
+    if (!force && std::chrono::duration<double>(now - last).count() < interval)
+      return;
     const double dt_wall = std::chrono::duration<double>(now - last).count();
     const double rate = (steps - last_steps) / std::max(dt_wall, 1e-9);
     std::ostringstream s;
     s << stage << ": strain " << std::fixed << std::setprecision(4) << strain;
-    if (target > 0) s << " / " << target;
+    if (target > 0)
+      s << " / " << target;
     s << ", step " << steps << ", " << std::setprecision(0) << rate << " steps/s";
     if (target > 0 && strain > 0)
     {
@@ -144,7 +150,8 @@ public:
       const double eta = elapsed * (target - strain) / strain;
       s << ", ETA " << std::setprecision(0) << eta << " s";
     }
-    if (!extra.empty()) s << ", " << extra;
+    if (!extra.empty())
+      s << ", " << extra;
     out(s.str());
     last = now;
     last_steps = steps;
@@ -154,7 +161,10 @@ public:
     stage_start = Clock::now();
     last_steps = steps;
   }
-  double seconds() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
+  double seconds() const
+  {
+    return std::chrono::duration<double>(Clock::now() - start).count();
+  }
 
 private:
   std::function<void(const std::string&)> out;
@@ -214,7 +224,8 @@ void generate_sample(Simulation<dim>& sim, const ExperimentParameters& p,
       generate_by_radius_expansion<dim>(sim, Vec<dim>{}, size, g, obs.progress, obs.poll);
   summary.n_particles = sim.n_particles();
   summary.time_step = sim.time_step();
-  if (obs.snapshot) obs.snapshot(sim, "generated", 0);
+  if (obs.snapshot)
+    obs.snapshot(sim, "generated", 0);
   if (obs.progress)
   {
     std::ostringstream s;
@@ -232,25 +243,29 @@ void generate_sample(Simulation<dim>& sim, const ExperimentParameters& p,
 /// the step in @p st to convergence or the step limit.
 template <int dim>
 void isotropic_stage(Simulation<dim>& sim, const ExperimentParameters& p,
-                     const ExperimentObserver<dim>& obs, ExperimentState& st, Progress& prog)
+                     const ExperimentObserver<dim>& obs, ExperimentState& st,
+                     Progress& prog)
 {
   const auto& g = p.generation;
   auto& summary = st.summary;
   Box<dim> box{sim};
   std::vector<int> servo_walls;
   for (int d = 0; d < dim; ++d)
-    if (!(dim == 3 && d == 1)) servo_walls.insert(servo_walls.end(), {2 * d, 2 * d + 1});
+    if (!(dim == 3 && d == 1))
+      servo_walls.insert(servo_walls.end(), {2 * d, 2 * d + 1});
   prog.new_stage(sim.step_count);
   const unsigned long long start = st.stage_start;
   while (sim.step_count - start < p.max_isotropic_steps)
   {
-    for (int k : servo_walls) servo(sim, k, p.confining_stress, box.area(k / 2), p);
+    for (int k : servo_walls)
+      servo(sim, k, p.confining_stress, box.area(k / 2), p);
     sim.step();
     if ((sim.step_count - start) % 200 == 0)
     {
       double worst = 0;
       for (int k : servo_walls)
-        worst = std::max(worst, std::abs(box.wall_stress(k) - p.confining_stress) / p.confining_stress);
+        worst = std::max(worst, std::abs(box.wall_stress(k) - p.confining_stress) /
+                                    p.confining_stress);
       const double ub = sim.unbalanced_force_ratio();
       std::ostringstream extra;
       extra << "stress error " << std::setprecision(3) << worst << ", unbalanced " << ub;
@@ -261,12 +276,15 @@ void isotropic_stage(Simulation<dim>& sim, const ExperimentParameters& p,
         break;
       }
     }
-    if (obs.safe_point) obs.safe_point(sim, st);
+    if (obs.safe_point)
+      obs.safe_point(sim, st);
   }
   summary.isotropic_steps = sim.step_count - start;
-  for (auto& wl : sim.walls) wl.velocity = Vec<dim>{};
+  for (auto& wl : sim.walls)
+    wl.velocity = Vec<dim>{};
   sim.contact.friction = st.friction;
-  if (obs.snapshot) obs.snapshot(sim, "isotropic", 0);
+  if (obs.snapshot)
+    obs.snapshot(sim, "isotropic", 0);
 }
 
 template <int dim>
@@ -301,44 +319,56 @@ std::vector<int> find_boundary_balls(const Simulation<dim>& sim)
     }
   }
   double centre = 0;
-  for (const auto& x : sim.x) centre += x[0];
+  for (const auto& x : sim.x)
+    centre += x[0];
   centre /= std::max<std::size_t>(n, 1);
   std::vector<int> side(n, 0);
   for (std::size_t i = 0; i < n; ++i)
   {
     const double tol = 1e-3 * sim.r[i];
-    if (sim.x[i][0] > centre && hi[i] <= tol) side[i] = 1; // nothing touches its outer half
-    else if (sim.x[i][0] < centre && lo[i] >= -tol) side[i] = -1;
+    if (sim.x[i][0] > centre && hi[i] <= tol)
+      side[i] = 1; // nothing touches its outer half
+    else if (sim.x[i][0] < centre && lo[i] >= -tol)
+      side[i] = -1;
   }
   // Rattlers inside the sample also have all their contacts on one side;
   // keep only balls that no other ball shadows on the way out along x.
   double r_max = 0;
-  for (double r : sim.r) r_max = std::max(r_max, r);
+  for (double r : sim.r)
+    r_max = std::max(r_max, r);
   const double bin = 2 * r_max;
   Vec<dim> tlo;
-  for (int d = 1; d < dim; ++d) tlo[d] = 1e300;
+  for (int d = 1; d < dim; ++d)
+    tlo[d] = 1e300;
   for (const auto& x : sim.x)
-    for (int d = 1; d < dim; ++d) tlo[d] = std::min(tlo[d], x[d]);
+    for (int d = 1; d < dim; ++d)
+      tlo[d] = std::min(tlo[d], x[d]);
   auto key = [&](long a, long b) { return a * 1000003L + b; };
-  auto bin_of = [&](const Vec<dim>& x, int d) { return static_cast<long>(std::floor((x[d] - tlo[d]) / bin)); };
+  auto bin_of = [&](const Vec<dim>& x, int d)
+  { return static_cast<long>(std::floor((x[d] - tlo[d]) / bin)); };
   std::unordered_map<long, std::vector<std::uint32_t>> bins;
   for (std::size_t i = 0; i < n; ++i)
-    bins[key(bin_of(sim.x[i], 1), dim == 3 ? bin_of(sim.x[i], 2) : 0)].push_back(static_cast<std::uint32_t>(i));
+    bins[key(bin_of(sim.x[i], 1), dim == 3 ? bin_of(sim.x[i], 2) : 0)].push_back(
+        static_cast<std::uint32_t>(i));
   for (std::size_t i = 0; i < n; ++i)
   {
-    if (side[i] == 0) continue;
+    if (side[i] == 0)
+      continue;
     const long b1 = bin_of(sim.x[i], 1), b2 = dim == 3 ? bin_of(sim.x[i], 2) : 0;
     bool shadowed = false;
     for (long d1 = -1; d1 <= 1 && !shadowed; ++d1)
       for (long d2 = (dim == 3 ? -1 : 0); d2 <= (dim == 3 ? 1 : 0) && !shadowed; ++d2)
       {
         const auto it = bins.find(key(b1 + d1, b2 + d2));
-        if (it == bins.end()) continue;
+        if (it == bins.end())
+          continue;
         for (std::uint32_t j : it->second)
         {
-          if (j == i || side[i] * (sim.x[j][0] - sim.x[i][0]) <= 0) continue;
+          if (j == i || side[i] * (sim.x[j][0] - sim.x[i][0]) <= 0)
+            continue;
           double t2 = 0;
-          for (int d = 1; d < dim; ++d) t2 += (sim.x[j][d] - sim.x[i][d]) * (sim.x[j][d] - sim.x[i][d]);
+          for (int d = 1; d < dim; ++d)
+            t2 += (sim.x[j][d] - sim.x[i][d]) * (sim.x[j][d] - sim.x[i][d]);
           const double reach = 0.5 * (sim.r[i] + sim.r[j]);
           if (t2 < reach * reach)
           {
@@ -347,7 +377,8 @@ std::vector<int> find_boundary_balls(const Simulation<dim>& sim)
           }
         }
       }
-    if (shadowed) side[i] = 0;
+    if (shadowed)
+      side[i] = 0;
   }
   return side;
 }
@@ -358,7 +389,8 @@ std::vector<double> tributary_boundary_forces(const Simulation<dim>& sim, double
 {
   const std::size_t n = sim.n_particles();
   std::vector<double> f(n, 0.0);
-  if (n == 0) return f;
+  if (n == 0)
+    return f;
   double d_mean = 0, centre = 0;
   for (std::size_t i = 0; i < n; ++i)
   {
@@ -394,15 +426,20 @@ std::vector<double> tributary_boundary_forces(const Simulation<dim>& sim, double
     std::vector<double> reach(na * ny, -1e300);
     for (std::size_t i = 0; i < n; ++i)
     {
-      if (s * (sim.x[i][0] - centre) <= 0) continue;
+      if (s * (sim.x[i][0] - centre) <= 0)
+        continue;
       const double out = s * sim.x[i][0] + sim.r[i];
-      const long a0 = std::max(0L, static_cast<long>(std::floor((sim.x[i][a] - sim.r[i] - axial_lo) / ha)));
-      const long a1 = std::min(na - 1, static_cast<long>(std::floor((sim.x[i][a] + sim.r[i] - axial_lo) / ha)));
+      const long a0 = std::max(
+          0L, static_cast<long>(std::floor((sim.x[i][a] - sim.r[i] - axial_lo) / ha)));
+      const long a1 = std::min(na - 1, static_cast<long>(std::floor(
+                                           (sim.x[i][a] + sim.r[i] - axial_lo) / ha)));
       long y0 = 0, y1 = 0;
       if constexpr (dim == 3)
       {
-        y0 = std::max(0L, static_cast<long>(std::floor((sim.x[i][1] - sim.r[i] - ylo) / hy)));
-        y1 = std::min(ny - 1, static_cast<long>(std::floor((sim.x[i][1] + sim.r[i] - ylo) / hy)));
+        y0 = std::max(0L,
+                      static_cast<long>(std::floor((sim.x[i][1] - sim.r[i] - ylo) / hy)));
+        y1 = std::min(ny - 1,
+                      static_cast<long>(std::floor((sim.x[i][1] + sim.r[i] - ylo) / hy)));
       }
       for (long ia = a0; ia <= a1; ++ia)
         for (long iy = y0; iy <= y1; ++iy)
@@ -415,7 +452,8 @@ std::vector<double> tributary_boundary_forces(const Simulation<dim>& sim, double
             const double cy = ylo + (iy + 0.5) * hy;
             t2 += (cy - sim.x[i][1]) * (cy - sim.x[i][1]);
           }
-          if (t2 > sim.r[i] * sim.r[i]) continue;
+          if (t2 > sim.r[i] * sim.r[i])
+            continue;
           const long k = ia * ny + iy;
           if (out > reach[k])
           {
@@ -425,7 +463,8 @@ std::vector<double> tributary_boundary_forces(const Simulation<dim>& sim, double
         }
     }
     for (long k = 0; k < na * ny; ++k)
-      if (owner[k] >= 0) f[owner[k]] -= s * pressure * ha * hy;
+      if (owner[k] >= 0)
+        f[owner[k]] -= s * pressure * ha * hy;
   }
   return f;
 }
@@ -452,10 +491,13 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
   }
   const double h0 = st.h0;
   const bool balls = p.lateral_boundary == LateralBoundary::boundary_balls;
-  if (balls) sim.walls[0].active = sim.walls[1].active = false;
+  if (balls)
+    sim.walls[0].active = sim.walls[1].active = false;
   // Sample width from the outermost particles (stress boundary) or the walls.
-  auto width = [&]() {
-    if (!balls) return box.extent(0);
+  auto width = [&]()
+  {
+    if (!balls)
+      return box.extent(0);
     double l = 1e300, h = -1e300;
     for (std::size_t i = 0; i < sim.n_particles(); ++i)
     {
@@ -473,7 +515,8 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
     st.v_start = balls ? boundary_ball_volume(sim, box.lo(a), box.hi(a)) : 0.0;
   }
   const double w_start = st.w_start, solid = st.solid, v_start = st.v_start;
-  auto record = [&](const std::string& stage) {
+  auto record = [&](const std::string& stage)
+  {
     TestRow row = make_row(sim, stage);
     const double hh = box.extent(a), ww = width();
     row.eps_axial = (hh - h0) / h0;
@@ -495,27 +538,34 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
       area_axial *= box.extent(1);
       area_lateral *= box.extent(1);
       volume *= box.extent(1);
-      row.sigma_plane = -0.5 * (box.wall_stress(2, ww * hh) + box.wall_stress(3, ww * hh));
+      row.sigma_plane =
+          -0.5 * (box.wall_stress(2, ww * hh) + box.wall_stress(3, ww * hh));
     }
-    row.sigma_axial = -0.5 * (box.wall_stress(2 * a, area_axial) + box.wall_stress(2 * a + 1, area_axial));
+    row.sigma_axial = -0.5 * (box.wall_stress(2 * a, area_axial) +
+                              box.wall_stress(2 * a + 1, area_axial));
     if (balls)
     {
       // The load the boundary balls actually carry, over the side area: less
       // than P where the boundary balls leave gaps along the side.
       double push = 0;
-      for (const auto& fe : sim.external_force) push += std::abs(fe[0]);
+      for (const auto& fe : sim.external_force)
+        push += std::abs(fe[0]);
       row.sigma_lateral = -0.5 * push / area_lateral;
     }
     else
-      row.sigma_lateral = -0.5 * (box.wall_stress(0, area_lateral) + box.wall_stress(1, area_lateral));
+      row.sigma_lateral =
+          -0.5 * (box.wall_stress(0, area_lateral) + box.wall_stress(1, area_lateral));
     row.servo_error = -row.sigma_lateral / p.confining_stress - 1.0;
     row.pore_ratio = volume / solid - 1.0;
-    if (obs.row) obs.row(row);
+    if (obs.row)
+      obs.row(row);
   };
-  auto apply_boundary_forces = [&]() {
+  auto apply_boundary_forces = [&]()
+  {
     if (p.boundary_force == BoundaryForce::tributary_area)
     {
-      const auto f = tributary_boundary_forces(sim, p.confining_stress, box.lo(a), box.hi(a));
+      const auto f =
+          tributary_boundary_forces(sim, p.confining_stress, box.lo(a), box.hi(a));
       for (std::size_t i = 0; i < sim.n_particles(); ++i)
       {
         sim.external_force[i] = Vec<dim>{};
@@ -545,7 +595,8 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
     // Axial loading: the lower wall is fixed, the upper one moves at constant speed.
     sim.walls[2 * a].velocity = Vec<dim>{};
     sim.walls[2 * a + 1].velocity = (p.strain_rate * h0) * sim.walls[2 * a + 1].normal;
-    if (balls) apply_boundary_forces();
+    if (balls)
+      apply_boundary_forces();
     record("axial");
     st.phase = ExperimentPhase::loading;
     st.stage_start = sim.step_count;
@@ -563,11 +614,13 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
       apply_boundary_forces();
     else
     {
-      for (int k : {0, 1}) servo(sim, k, p.confining_stress, box.area(0), p);
+      for (int k : {0, 1})
+        servo(sim, k, p.confining_stress, box.area(0), p);
     }
     sim.step();
     const double strain = (h0 - box.extent(a)) / h0;
-    prog.report(balls ? "axial (stress boundary)" : "axial", sim.step_count, strain, p.final_strain);
+    prog.report(balls ? "axial (stress boundary)" : "axial", sim.step_count, strain,
+                p.final_strain);
     if (strain >= next_row - 1e-12)
     {
       record("axial");
@@ -581,22 +634,24 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
     st.strain = strain;
     if (strain >= p.final_strain)
     {
-      prog.report(balls ? "axial (stress boundary)" : "axial", sim.step_count, strain, p.final_strain,
-                  "done", true);
+      prog.report(balls ? "axial (stress boundary)" : "axial", sim.step_count, strain,
+                  p.final_strain, "done", true);
       break;
     }
-    if (obs.safe_point) obs.safe_point(sim, st);
+    if (obs.safe_point)
+      obs.safe_point(sim, st);
   }
-  if (obs.snapshot) obs.snapshot(sim, "final", snap);
+  if (obs.snapshot)
+    obs.snapshot(sim, "final", snap);
   summary.loading_steps = sim.step_count - start;
   summary.wall_seconds = prog.seconds();
   return summary;
 }
 
 template <int dim>
-ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentParameters& p,
-                                        const ExperimentObserver<dim>& obs,
-                                        const ExperimentState* resume)
+ExperimentSummary
+run_simple_shear_test(Simulation<dim>& sim, const ExperimentParameters& p,
+                      const ExperimentObserver<dim>& obs, const ExperimentState* resume)
 {
   Progress prog(obs.progress, p.progress_interval);
   ExperimentState st;
@@ -615,7 +670,8 @@ ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentPa
     st.width = box.extent(0);
     st.bottom = box.lo(a);
     st.area_top = st.width;
-    if constexpr (dim == 3) st.area_top *= box.extent(1);
+    if constexpr (dim == 3)
+      st.area_top *= box.extent(1);
     // Side walls pivot about their lower ends.
     for (int k : {0, 1})
     {
@@ -630,7 +686,8 @@ ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentPa
   const double solid = st.solid;
   auto top_height = [&]() { return sim.walls[2 * a + 1].point[a] - bottom; };
   double& gamma = st.gamma;
-  auto record = [&]() {
+  auto record = [&]()
+  {
     TestRow row = make_row(sim, "shear");
     const double hh = top_height();
     row.gamma = gamma;
@@ -641,9 +698,11 @@ ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentPa
     row.tau = -top.force[0] / area_top;
     row.servo_error = -row.sigma_axial / p.confining_stress - 1.0;
     double volume = width * hh;
-    if constexpr (dim == 3) volume *= box.extent(1);
+    if constexpr (dim == 3)
+      volume *= box.extent(1);
     row.pore_ratio = volume / solid - 1.0;
-    if (obs.row) obs.row(row);
+    if (obs.row)
+      obs.row(row);
   };
   if (!loading)
   {
@@ -671,7 +730,8 @@ ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentPa
         sim.walls[k].angular_velocity = Vec<3>{{0, om, 0}};
     }
     auto& top = sim.walls[2 * a + 1];
-    top.velocity = (p.strain_rate * top_height()) * unit<dim>(0) + dot(top.velocity, top.normal) * top.normal;
+    top.velocity = (p.strain_rate * top_height()) * unit<dim>(0) +
+                   dot(top.velocity, top.normal) * top.normal;
     servo(sim, 2 * a + 1, p.confining_stress, area_top, p);
     sim.step();
     gamma += p.strain_rate * dt;
@@ -692,9 +752,11 @@ ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentPa
       prog.report("simple shear", sim.step_count, gamma, p.final_strain, "done", true);
       break;
     }
-    if (obs.safe_point) obs.safe_point(sim, st);
+    if (obs.safe_point)
+      obs.safe_point(sim, st);
   }
-  if (obs.snapshot) obs.snapshot(sim, "final", snap);
+  if (obs.snapshot)
+    obs.snapshot(sim, "final", snap);
   summary.loading_steps = sim.step_count - start;
   summary.wall_seconds = prog.seconds();
   return summary;
@@ -706,14 +768,18 @@ template ExperimentSummary run_biaxial_test(Simulation<2>&, const ExperimentPara
 template ExperimentSummary run_biaxial_test(Simulation<3>&, const ExperimentParameters&,
                                             const ExperimentObserver<3>&,
                                             const ExperimentState*);
-template ExperimentSummary run_simple_shear_test(Simulation<2>&, const ExperimentParameters&,
+template ExperimentSummary run_simple_shear_test(Simulation<2>&,
+                                                 const ExperimentParameters&,
                                                  const ExperimentObserver<2>&,
                                                  const ExperimentState*);
-template ExperimentSummary run_simple_shear_test(Simulation<3>&, const ExperimentParameters&,
+template ExperimentSummary run_simple_shear_test(Simulation<3>&,
+                                                 const ExperimentParameters&,
                                                  const ExperimentObserver<3>&,
                                                  const ExperimentState*);
-template std::vector<double> tributary_boundary_forces(const Simulation<2>&, double, double, double);
-template std::vector<double> tributary_boundary_forces(const Simulation<3>&, double, double, double);
+template std::vector<double> tributary_boundary_forces(const Simulation<2>&, double,
+                                                       double, double);
+template std::vector<double> tributary_boundary_forces(const Simulation<3>&, double,
+                                                       double, double);
 template double boundary_ball_volume(const Simulation<2>&, double, double);
 template double boundary_ball_volume(const Simulation<3>&, double, double);
 template std::vector<int> find_boundary_balls(const Simulation<2>&);

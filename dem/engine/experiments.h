@@ -30,8 +30,9 @@ enum class LateralBoundary
 /// Forces on the boundary balls of the stress boundary.
 enum class BoundaryForce
 {
-  seed,          ///< F = P pi r^2 (3D), P 2r (2D) on the balls of find_boundary_balls (eq. 2.15)
-  tributary_area ///< the outermost ball over each tile of the side carries P times the tile area
+  seed, ///< F = P pi r^2 (3D), P 2r (2D) on the balls of find_boundary_balls (eq. 2.15)
+  tributary_area ///< the outermost ball over each tile of the side carries P times the
+                 ///< tile area
 };
 
 /// Controls of the tests.
@@ -67,7 +68,8 @@ struct ExperimentParameters
   /// dense_output_strain, for the fit of the initial stiffness [-].
   double dense_output_strain_interval = 1e-4;
   double dense_output_strain = 0.005;
-  /// Particle/contact VTU files are written every this much strain (0 = only start and end) [-].
+  /// Particle/contact VTU files are written every this much strain (0 = only start and
+  /// end) [-].
   double snapshot_strain_interval = 0.02;
   LateralBoundary lateral_boundary = LateralBoundary::servo_walls;
   BoundaryForce boundary_force = BoundaryForce::seed;
@@ -183,7 +185,8 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
  * side walls horizontally.
  */
 template <int dim>
-ExperimentSummary run_simple_shear_test(Simulation<dim>& sim, const ExperimentParameters& p,
+ExperimentSummary run_simple_shear_test(Simulation<dim>& sim,
+                                        const ExperimentParameters& p,
                                         const ExperimentObserver<dim>& observer,
                                         const ExperimentState* resume = nullptr);
 

@@ -34,31 +34,37 @@ Vec<dim> box_size_for(double solid_volume, double pore_ratio, const Vec<dim>& as
 {
   const double volume = solid_volume * (1.0 + pore_ratio);
   double prod = 1;
-  for (int d = 0; d < dim; ++d) prod *= aspect[d];
+  for (int d = 0; d < dim; ++d)
+    prod *= aspect[d];
   const double l0 = std::pow(volume / prod, 1.0 / dim);
   Vec<dim> s;
-  for (int d = 0; d < dim; ++d) s[d] = l0 * aspect[d];
+  for (int d = 0; d < dim; ++d)
+    s[d] = l0 * aspect[d];
   return s;
 }
 
 template <int dim>
-unsigned int relax(Simulation<dim>& sim, double unbalanced_threshold, double kinetic_threshold,
-                   unsigned int max_steps, bool* reached, const std::function<void()>& poll)
+unsigned int relax(Simulation<dim>& sim, double unbalanced_threshold,
+                   double kinetic_threshold, unsigned int max_steps, bool* reached,
+                   const std::function<void()>& poll)
 {
   unsigned int done = 0;
   const unsigned int chunk = 100;
-  if (reached) *reached = false;
+  if (reached)
+    *reached = false;
   while (done < max_steps)
   {
     sim.step(chunk);
     done += chunk;
-    if (poll) poll();
+    if (poll)
+      poll();
     const double ke = sim.kinetic_energy();
     const double ee = sim.elastic_energy();
     if (sim.unbalanced_force_ratio() < unbalanced_threshold && ee > 0 &&
         ke < kinetic_threshold * ee)
     {
-      if (reached) *reached = true;
+      if (reached)
+        *reached = true;
       break;
     }
   }
@@ -66,10 +72,11 @@ unsigned int relax(Simulation<dim>& sim, double unbalanced_threshold, double kin
 }
 
 template <int dim>
-GenerationResult generate_by_radius_expansion(Simulation<dim>& sim, const Vec<dim>& lo,
-                                              const Vec<dim>& hi, const GenerationParameters& g,
-                                              const std::function<void(const std::string&)>& progress,
-                                              const std::function<void()>& poll)
+GenerationResult
+generate_by_radius_expansion(Simulation<dim>& sim, const Vec<dim>& lo, const Vec<dim>& hi,
+                             const GenerationParameters& g,
+                             const std::function<void(const std::string&)>& progress,
+                             const std::function<void()>& poll)
 {
   SeededRandom rng(g.seed);
   const double r_min = 2.0 * g.mean_radius / (1.0 + g.radius_ratio);
@@ -82,7 +89,8 @@ GenerationResult generate_by_radius_expansion(Simulation<dim>& sim, const Vec<di
     solid += ball_volume<dim>(rr);
   }
   double box_volume = 1;
-  for (int d = 0; d < dim; ++d) box_volume *= hi[d] - lo[d];
+  for (int d = 0; d < dim; ++d)
+    box_volume *= hi[d] - lo[d];
   // Radii scaled so that the solid volume gives the pore ratio.
   const double s_final = std::pow(box_volume / (1.0 + g.pore_ratio) / solid, 1.0 / dim);
   const double s0 = g.initial_scale * s_final;
@@ -92,9 +100,11 @@ GenerationResult generate_by_radius_expansion(Simulation<dim>& sim, const Vec<di
   // accepted anyway.
   const double cell = 2 * r_max * s0;
   std::array<long, 3> nc{1, 1, 1};
-  for (int d = 0; d < dim; ++d) nc[d] = std::max(1L, static_cast<long>((hi[d] - lo[d]) / cell));
+  for (int d = 0; d < dim; ++d)
+    nc[d] = std::max(1L, static_cast<long>((hi[d] - lo[d]) / cell));
   std::vector<std::vector<std::uint32_t>> grid(nc[0] * nc[1] * nc[2]);
-  auto cell_index = [&](const Vec<dim>& p, std::array<long, 3>& c) {
+  auto cell_index = [&](const Vec<dim>& p, std::array<long, 3>& c)
+  {
     for (int d = 0; d < dim; ++d)
       c[d] = std::clamp(static_cast<long>((p[d] - lo[d]) / cell), 0L, nc[d] - 1);
     return (c[2] * nc[1] + c[1]) * nc[0] + c[0];
@@ -107,7 +117,8 @@ GenerationResult generate_by_radius_expansion(Simulation<dim>& sim, const Vec<di
     Vec<dim> p;
     for (int attempt = 0; attempt < 1000; ++attempt)
     {
-      for (int d = 0; d < dim; ++d) p[d] = rng.uniform(lo[d] + ri, hi[d] - ri);
+      for (int d = 0; d < dim; ++d)
+        p[d] = rng.uniform(lo[d] + ri, hi[d] - ri);
       std::array<long, 3> c{0, 0, 0};
       cell_index(p, c);
       bool free = true;
@@ -116,7 +127,8 @@ GenerationResult generate_by_radius_expansion(Simulation<dim>& sim, const Vec<di
           for (long dx = -1; dx <= 1 && free; ++dx)
           {
             const long x = c[0] + dx, y = c[1] + dy, z = c[2] + dz;
-            if (x < 0 || y < 0 || z < 0 || x >= nc[0] || y >= nc[1] || z >= nc[2]) continue;
+            if (x < 0 || y < 0 || z < 0 || x >= nc[0] || y >= nc[1] || z >= nc[2])
+              continue;
             for (std::uint32_t k : grid[(z * nc[1] + y) * nc[0] + x])
               if (norm(placed[k] - p) < placed_r[k] + ri)
               {
@@ -124,7 +136,8 @@ GenerationResult generate_by_radius_expansion(Simulation<dim>& sim, const Vec<di
                 break;
               }
           }
-      if (free) break;
+      if (free)
+        break;
     }
     std::array<long, 3> c{0, 0, 0};
     grid[cell_index(p, c)].push_back(static_cast<std::uint32_t>(placed.size()));
@@ -147,11 +160,13 @@ GenerationResult generate_by_radius_expansion(Simulation<dim>& sim, const Vec<di
   {
     sim.scale_radii(growth);
     // Damp the energy released by the new overlaps.
-    for (auto& vv : sim.v) vv = Vec<dim>{};
+    for (auto& vv : sim.v)
+      vv = Vec<dim>{};
     for (unsigned int done = 0; done < g.steps_per_stage; done += 100)
     {
       sim.step(std::min(100u, g.steps_per_stage - done));
-      if (poll) poll();
+      if (poll)
+        poll();
     }
     if (progress)
     {
@@ -162,11 +177,13 @@ GenerationResult generate_by_radius_expansion(Simulation<dim>& sim, const Vec<di
   }
   GenerationResult res{};
   bool ok = false;
-  res.relaxation_steps = relax(sim, g.unbalanced_force_threshold, g.kinetic_energy_threshold,
-                               g.max_relaxation_steps, &ok, poll);
+  res.relaxation_steps =
+      relax(sim, g.unbalanced_force_threshold, g.kinetic_energy_threshold,
+            g.max_relaxation_steps, &ok, poll);
   res.relaxed = ok;
   double solid_now = 0;
-  for (auto rr : sim.r) solid_now += ball_volume<dim>(rr);
+  for (auto rr : sim.r)
+    solid_now += ball_volume<dim>(rr);
   res.pore_ratio = box_volume / solid_now - 1.0;
   res.unbalanced_ratio = sim.unbalanced_force_ratio();
   res.kinetic_energy = sim.kinetic_energy();
@@ -181,12 +198,10 @@ template unsigned int relax(Simulation<2>&, double, double, unsigned int, bool*,
                             const std::function<void()>&);
 template unsigned int relax(Simulation<3>&, double, double, unsigned int, bool*,
                             const std::function<void()>&);
-template GenerationResult generate_by_radius_expansion(Simulation<2>&, const Vec<2>&, const Vec<2>&,
-                                                       const GenerationParameters&,
-                                                       const std::function<void(const std::string&)>&,
-                                                       const std::function<void()>&);
-template GenerationResult generate_by_radius_expansion(Simulation<3>&, const Vec<3>&, const Vec<3>&,
-                                                       const GenerationParameters&,
-                                                       const std::function<void(const std::string&)>&,
-                                                       const std::function<void()>&);
+template GenerationResult generate_by_radius_expansion(
+    Simulation<2>&, const Vec<2>&, const Vec<2>&, const GenerationParameters&,
+    const std::function<void(const std::string&)>&, const std::function<void()>&);
+template GenerationResult generate_by_radius_expansion(
+    Simulation<3>&, const Vec<3>&, const Vec<3>&, const GenerationParameters&,
+    const std::function<void(const std::string&)>&, const std::function<void()>&);
 } // namespace cosserat::dem

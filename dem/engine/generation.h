@@ -44,7 +44,7 @@ struct GenerationResult
   double unbalanced_ratio; ///< at the end of the relaxation [-]
   double kinetic_energy;   ///< at the end of the relaxation [J]
   unsigned int relaxation_steps;
-  bool relaxed;            ///< thresholds met (otherwise max steps reached)
+  bool relaxed; ///< thresholds met (otherwise max steps reached)
 };
 
 /// Box of 2*dim walls, wall 2d at lo[d] (normal +e_d), 2d+1 at hi[d] (normal -e_d).
@@ -64,18 +64,19 @@ Vec<dim> box_size_for(double solid_volume, double pore_ratio, const Vec<dim>& as
  * @param poll called every 100 steps or so (may be empty; may throw to stop)
  */
 template <int dim>
-GenerationResult generate_by_radius_expansion(Simulation<dim>& sim, const Vec<dim>& lo,
-                                              const Vec<dim>& hi, const GenerationParameters& g,
-                                              const std::function<void(const std::string&)>& progress = {},
-                                              const std::function<void()>& poll = {});
+GenerationResult
+generate_by_radius_expansion(Simulation<dim>& sim, const Vec<dim>& lo, const Vec<dim>& hi,
+                             const GenerationParameters& g,
+                             const std::function<void(const std::string&)>& progress = {},
+                             const std::function<void()>& poll = {});
 
 /// Relax until the unbalanced force ratio and kinetic/elastic energy fall
 /// below the thresholds; returns the steps done. @p poll (if any) is called
 /// after every 100 steps.
 template <int dim>
-unsigned int relax(Simulation<dim>& sim, double unbalanced_threshold, double kinetic_threshold,
-                   unsigned int max_steps, bool* reached = nullptr,
-                   const std::function<void()>& poll = {});
+unsigned int relax(Simulation<dim>& sim, double unbalanced_threshold,
+                   double kinetic_threshold, unsigned int max_steps,
+                   bool* reached = nullptr, const std::function<void()>& poll = {});
 
 /// Uniform random numbers from a 64-bit seed (splitmix64): the same seed
 /// gives the same sequence on every platform.

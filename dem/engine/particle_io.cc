@@ -29,7 +29,10 @@ std::vector<std::string> split_csv_line(const std::string& line)
 
 namespace
 {
-std::vector<std::string> split(const std::string& line) { return split_csv_line(line); }
+std::vector<std::string> split(const std::string& line)
+{
+  return split_csv_line(line);
+}
 
 bool parse_double(const std::string& s, double& v)
 {
@@ -48,7 +51,8 @@ bool parse_double(const std::string& s, double& v)
 AtomicFile open_output(const std::string& path)
 {
   AtomicFile out(path);
-  if (!out) throw std::runtime_error("cannot write " + path);
+  if (!out)
+    throw std::runtime_error("cannot write " + path);
   out << std::setprecision(9);
   return out;
 }
@@ -69,11 +73,13 @@ std::vector<ParticleRecord<dim>> read_particle_records(const std::string& path)
   while (std::getline(in, line))
   {
     ++line_no;
-    if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
+    if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#')
+      continue;
     const auto cells = split(line);
     std::vector<double> val(cells.size());
     bool numeric = true;
-    for (std::size_t k = 0; k < cells.size(); ++k) numeric = numeric && parse_double(cells[k], val[k]);
+    for (std::size_t k = 0; k < cells.size(); ++k)
+      numeric = numeric && parse_double(cells[k], val[k]);
     if (!numeric && out.empty() && line_no == 1)
       continue; // header
     std::ostringstream where;
@@ -200,9 +206,11 @@ void write_particles_csv(const std::string& path, const Simulation<dim>& sim)
   out << std::setprecision(17);
   for (std::size_t i = 0; i < sim.n_particles(); ++i)
   {
-    for (int d = 0; d < dim; ++d) out << sim.x[i][d] << ',';
+    for (int d = 0; d < dim; ++d)
+      out << sim.x[i][d] << ',';
     out << sim.r[i];
-    for (int d = 0; d < dim; ++d) out << ',' << sim.v[i][d];
+    for (int d = 0; d < dim; ++d)
+      out << ',' << sim.v[i][d];
     if constexpr (dim == 2)
       out << ',' << sim.w[i];
     else
@@ -218,7 +226,8 @@ std::vector<unsigned int> coordination_numbers(const Simulation<dim>& sim)
   for (const auto& ct : sim.contacts())
   {
     ++c[ct.i];
-    if (ct.j >= 0) ++c[ct.j];
+    if (ct.j >= 0)
+      ++c[ct.j];
   }
   return c;
 }
@@ -239,28 +248,42 @@ void write_particles_vtu(const std::string& path, const Simulation<dim>& sim)
   const std::size_t n = sim.n_particles();
   const auto coord = coordination_numbers(sim);
   out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n"
-      << "<UnstructuredGrid><Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n"
-      << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) write_point3<dim>(out, sim.x[i]);
-  out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) out << i << '\n';
+      << "<UnstructuredGrid><Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n
+      << "\">\n"
+      << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" "
+         "format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i)
+    write_point3<dim>(out, sim.x[i]);
+  out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" "
+         "Name=\"connectivity\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i)
+    out << i << '\n';
   out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) out << i + 1 << '\n';
+  for (std::size_t i = 0; i < n; ++i)
+    out << i + 1 << '\n';
   out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) out << "1\n";
+  for (std::size_t i = 0; i < n; ++i)
+    out << "1\n";
   out << "</DataArray>\n</Cells>\n<PointData Scalars=\"radius\">\n"
       << "<DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) out << sim.r[i] << '\n';
-  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) write_point3<dim>(out, sim.v[i]);
-  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"spin\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i)
+    out << sim.r[i] << '\n';
+  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity\" "
+         "NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i)
+    write_point3<dim>(out, sim.v[i]);
+  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"spin\" "
+         "NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (std::size_t i = 0; i < n; ++i)
     out << spin_component(sim.w[i], 0) << ' ' << spin_component(sim.w[i], 1) << ' '
         << spin_component(sim.w[i], 2) << '\n';
-  out << "</DataArray>\n<DataArray type=\"Int32\" Name=\"coordination\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) out << coord[i] << '\n';
+  out << "</DataArray>\n<DataArray type=\"Int32\" Name=\"coordination\" "
+         "format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i)
+    out << coord[i] << '\n';
   out << "</DataArray>\n</PointData>\n</Piece></UnstructuredGrid>\n</VTKFile>\n";
-  if (!out) throw std::runtime_error("failed writing " + path);
+  if (!out)
+    throw std::runtime_error("failed writing " + path);
 }
 
 template <int dim>
@@ -270,30 +293,44 @@ void write_contacts_vtu(const std::string& path, const Simulation<dim>& sim)
   const auto cs = sim.contacts();
   const std::size_t n = cs.size();
   out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n"
-      << "<UnstructuredGrid><Piece NumberOfPoints=\"" << 2 * n << "\" NumberOfCells=\"" << n << "\">\n"
-      << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+      << "<UnstructuredGrid><Piece NumberOfPoints=\"" << 2 * n << "\" NumberOfCells=\""
+      << n << "\">\n"
+      << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" "
+         "format=\"ascii\">\n";
   for (const auto& c : cs)
   {
     write_point3<dim>(out, sim.x[c.i]);
     write_point3<dim>(out, c.j >= 0 ? sim.x[c.j] : c.point);
   }
-  out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  for (std::size_t k = 0; k < n; ++k) out << 2 * k << ' ' << 2 * k + 1 << '\n';
+  out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" "
+         "Name=\"connectivity\" format=\"ascii\">\n";
+  for (std::size_t k = 0; k < n; ++k)
+    out << 2 * k << ' ' << 2 * k + 1 << '\n';
   out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t k = 0; k < n; ++k) out << 2 * k + 2 << '\n';
+  for (std::size_t k = 0; k < n; ++k)
+    out << 2 * k + 2 << '\n';
   out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-  for (std::size_t k = 0; k < n; ++k) out << "3\n";
+  for (std::size_t k = 0; k < n; ++k)
+    out << "3\n";
   out << "</DataArray>\n</Cells>\n<CellData Scalars=\"normal_force\">\n"
       << "<DataArray type=\"Float64\" Name=\"normal_force\" format=\"ascii\">\n";
-  for (const auto& c : cs) out << c.normal_force << '\n';
-  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"tangential_force\" format=\"ascii\">\n";
-  for (const auto& c : cs) out << norm(c.force - dot(c.force, c.normal) * c.normal) << '\n';
-  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"force\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (const auto& c : cs) write_point3<dim>(out, c.force);
-  out << "</DataArray>\n<DataArray type=\"Int32\" Name=\"wall_contact\" format=\"ascii\">\n";
-  for (const auto& c : cs) out << (c.j < 0 ? 1 : 0) << '\n';
+  for (const auto& c : cs)
+    out << c.normal_force << '\n';
+  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"tangential_force\" "
+         "format=\"ascii\">\n";
+  for (const auto& c : cs)
+    out << norm(c.force - dot(c.force, c.normal) * c.normal) << '\n';
+  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"force\" "
+         "NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (const auto& c : cs)
+    write_point3<dim>(out, c.force);
+  out << "</DataArray>\n<DataArray type=\"Int32\" Name=\"wall_contact\" "
+         "format=\"ascii\">\n";
+  for (const auto& c : cs)
+    out << (c.j < 0 ? 1 : 0) << '\n';
   out << "</DataArray>\n</CellData>\n</Piece></UnstructuredGrid>\n</VTKFile>\n";
-  if (!out) throw std::runtime_error("failed writing " + path);
+  if (!out)
+    throw std::runtime_error("failed writing " + path);
 }
 
 void PvdSeries::restore(const std::vector<std::pair<double, std::string>>& files)
@@ -309,9 +346,11 @@ void PvdSeries::add(double time, const std::string& file)
 {
   entries.emplace_back(time, file);
   auto out = open_output(path);
-  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
+  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" "
+         "version=\"0.1\">\n<Collection>\n";
   for (const auto& [t, f] : entries)
-    out << "<DataSet timestep=\"" << t << "\" group=\"\" part=\"0\" file=\"" << f << "\"/>\n";
+    out << "<DataSet timestep=\"" << t << "\" group=\"\" part=\"0\" file=\"" << f
+        << "\"/>\n";
   out << "</Collection>\n</VTKFile>\n";
 }
 

@@ -16,8 +16,10 @@ namespace cosserat::dem
 {
 double damping_ratio(double e)
 {
-  if (e >= 1.0) return 0.0;
-  if (e <= 0.0) return 1.0;
+  if (e >= 1.0)
+    return 0.0;
+  if (e <= 0.0)
+    return 1.0;
   const double l = std::log(e);
   return -l / std::sqrt(M_PI * M_PI + l * l);
 }
@@ -135,7 +137,8 @@ template <int dim>
 inline void rotate_into_plane(Vec<dim>& s, const Vec<dim>& n)
 {
   const double l2 = norm_squared(s);
-  if (l2 == 0.0) return;
+  if (l2 == 0.0)
+    return;
   s -= dot(s, n) * n;
   const double l2n = norm_squared(s);
   if (l2n > 0.0)
@@ -145,7 +148,7 @@ inline void rotate_into_plane(Vec<dim>& s, const Vec<dim>& n)
 template <int dim>
 struct KernelResult
 {
-  Vec<dim> force;      // on i
+  Vec<dim> force; // on i
   Spin<dim> torque_i{};
   Spin<dim> torque_j{};
   double normal_force; // signed magnitude along n
@@ -213,7 +216,8 @@ contact_kernel(const ContactParameters& p, const NormalCoefficients& nc,
       }
     }
     h.tangential += dt * vt;
-    const double bt = (p.tangential_damping && zeta > 0) ? 2.0 * zeta * std::sqrt(m_eff * kt) : 0.0;
+    const double bt =
+        (p.tangential_damping && zeta > 0) ? 2.0 * zeta * std::sqrt(m_eff * kt) : 0.0;
     Vec<dim> ft = -kt * h.tangential - bt * vt;
     const double ft2 = norm_squared(ft);
     const double cap = mu * fn_cap;
@@ -283,9 +287,11 @@ Simulation<dim>::Simulation(const ContactParameters& parameters) : contact(param
 }
 
 template <int dim>
-std::uint32_t Simulation<dim>::add_particle(const V& xx, double radius, const V& vv, const S& ww)
+std::uint32_t Simulation<dim>::add_particle(const V& xx, double radius, const V& vv,
+                                            const S& ww)
 {
-  if (!(radius > 0)) throw std::invalid_argument("particle radius must be positive");
+  if (!(radius > 0))
+    throw std::invalid_argument("particle radius must be positive");
   x.push_back(xx);
   v.push_back(vv);
   w.push_back(ww);
@@ -308,7 +314,8 @@ unsigned int Simulation<dim>::add_wall(const Wall<dim>& wall)
 {
   Wall<dim> wl = wall;
   const double l = norm(wl.normal);
-  if (!(l > 0)) throw std::invalid_argument("wall normal must be non-zero");
+  if (!(l > 0))
+    throw std::invalid_argument("wall normal must be non-zero");
   wl.normal *= 1.0 / l;
   walls.push_back(wl);
   neighbours_valid = false;
@@ -328,7 +335,8 @@ void Simulation<dim>::set_radius(std::uint32_t i, double rr)
 template <int dim>
 void Simulation<dim>::scale_radii(double factor)
 {
-  for (std::size_t i = 0; i < r.size(); ++i) set_radius(static_cast<std::uint32_t>(i), r[i] * factor);
+  for (std::size_t i = 0; i < r.size(); ++i)
+    set_radius(static_cast<std::uint32_t>(i), r[i] * factor);
   neighbours_valid = false;
   forces_valid = false;
 }
@@ -351,11 +359,13 @@ double Simulation<dim>::critical_time_step(double reference_overlap) const
   auto t_of = [&](double k, double mass, double zeta)
   {
     const double b = 2.0 * zeta * std::sqrt(mass * k);
-    const double om = std::sqrt(k / mass + (b / (2 * mass)) * (b / (2 * mass))); // eq. 2.13
-    return M_PI / om;                                                          // eq. 2.12
+    const double om =
+        std::sqrt(k / mass + (b / (2 * mass)) * (b / (2 * mass))); // eq. 2.13
+    return M_PI / om;                                              // eq. 2.12
   };
   double t = std::numeric_limits<double>::max();
-  if (m.empty()) return t;
+  if (m.empty())
+    return t;
   const double m_min = *std::min_element(m.begin(), m.end());
   const double r_min = *std::min_element(r.begin(), r.end());
   const bool with_walls = !walls.empty();
@@ -389,7 +399,8 @@ double Simulation<dim>::critical_time_step(double reference_overlap) const
         r_eff = ri;
         mass = m[c.i];
       }
-      if (delta <= 0) continue;
+      if (delta <= 0)
+        continue;
       normal_spring(wall ? wc : pc, r_eff, delta, k, fe);
       t = std::min(t, t_of(k, mass, (wall ? wc : pc).zeta));
     }
@@ -502,7 +513,8 @@ TimeStepEstimate Simulation<dim>::automatic_time_step(double safety,
 }
 
 template <int dim>
-typename Simulation<dim>::V Simulation<dim>::wall_velocity(unsigned int k, const V& p) const
+typename Simulation<dim>::V Simulation<dim>::wall_velocity(unsigned int k,
+                                                           const V& p) const
 {
   const auto& wl = walls[k];
   V u = wl.velocity;
@@ -521,10 +533,12 @@ void Simulation<dim>::move_walls(double h)
     wl.point += h * wl.velocity;
     wl.pivot += h * wl.velocity;
     const double om = spin_norm(wl.angular_velocity);
-    if (om == 0.0) continue;
+    if (om == 0.0)
+      continue;
     const double angle = om * h;
     // Rotate point and normal about the pivot (Rodrigues / planar rotation).
-    auto rotate = [&](const V& a) {
+    auto rotate = [&](const V& a)
+    {
       if constexpr (dim == 2)
       {
         const double c = std::cos(std::copysign(angle, wl.angular_velocity));
@@ -548,7 +562,8 @@ template <int dim>
 void Simulation<dim>::sort_spatially()
 {
   const std::size_t n = x.size();
-  if (n == 0) return;
+  if (n == 0)
+    return;
   V lo = x[0], hi = x[0];
   double rmax = 0;
   for (std::size_t i = 0; i < n; ++i)
@@ -570,9 +585,11 @@ void Simulation<dim>::sort_spatially()
     key[i] = {k, static_cast<std::uint32_t>(i)};
   }
   std::sort(key.begin(), key.end());
-  auto permute = [&](auto& a) {
+  auto permute = [&](auto& a)
+  {
     auto b = a;
-    for (std::size_t k = 0; k < n; ++k) a[k] = b[key[k].second];
+    for (std::size_t k = 0; k < n; ++k)
+      a[k] = b[key[k].second];
   };
   permute(x), permute(v), permute(f), permute(w), permute(torque), permute(rotation),
       permute(r), permute(m), permute(inertia), permute(external_force), permute(fixed);
@@ -585,10 +602,12 @@ void Simulation<dim>::sort_spatially()
 template <int dim>
 bool Simulation<dim>::needs_rebuild() const
 {
-  if (!neighbours_valid || x_at_build.size() != x.size()) return true;
+  if (!neighbours_valid || x_at_build.size() != x.size())
+    return true;
   const double lim = 0.25 * skin * skin;
   for (std::size_t i = 0; i < x.size(); ++i)
-    if (norm_squared(x[i] - x_at_build[i]) > lim) return true;
+    if (norm_squared(x[i] - x_at_build[i]) > lim)
+      return true;
   return false;
 }
 
@@ -603,7 +622,8 @@ void Simulation<dim>::build_neighbour_list()
   old.swap(pairs);
   pairs.clear();
   x_at_build = x;
-  if (n == 0) return;
+  if (n == 0)
+    return;
   V lo = x[0], hi = x[0];
   double rmax = 0;
   for (std::size_t i = 0; i < n; ++i)
@@ -628,7 +648,8 @@ void Simulation<dim>::build_neighbour_list()
       nc[d] = std::max(1L, static_cast<long>((hi[d] - lo[d]) / cs) + 1);
       total *= nc[d];
     }
-    if (total <= 8.0 * n + 64) break;
+    if (total <= 8.0 * n + 64)
+      break;
     cs *= 2; // sparse or runaway particles: coarser cells keep memory linear in N
   }
   const long n_cells = nc[0] * nc[1] * nc[2];
@@ -643,9 +664,11 @@ void Simulation<dim>::build_neighbour_list()
     cell_of[i] = c;
     ++start[c + 1];
   }
-  for (long c = 0; c < n_cells; ++c) start[c + 1] += start[c];
+  for (long c = 0; c < n_cells; ++c)
+    start[c + 1] += start[c];
   fill.assign(start.begin(), start.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = 0; i < n; ++i)
+    items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
   pairs.reserve(old.size() + n);
   std::vector<std::uint32_t> cand;
   std::size_t o = 0; // merge cursor into old (sorted by i, then j)
@@ -665,22 +688,27 @@ void Simulation<dim>::build_neighbour_list()
         for (long dx = -1; dx <= 1; ++dx)
         {
           const long cx = idx[0] + dx, cy = idx[1] + dy, cz = idx[2] + dz;
-          if (cx < 0 || cy < 0 || cz < 0 || cx >= nc[0] || cy >= nc[1] || cz >= nc[2]) continue;
+          if (cx < 0 || cy < 0 || cz < 0 || cx >= nc[0] || cy >= nc[1] || cz >= nc[2])
+            continue;
           const long c = (cz * nc[1] + cy) * nc[0] + cx;
           for (std::uint32_t k = start[c]; k < start[c + 1]; ++k)
           {
             const std::uint32_t j = items[k];
-            if (j <= i) continue;
+            if (j <= i)
+              continue;
             const double reach = r[i] + r[j] + skin;
-            if (norm_squared(x[i] - x[j]) < reach * reach) cand.push_back(j);
+            if (norm_squared(x[i] - x[j]) < reach * reach)
+              cand.push_back(j);
           }
         }
     std::sort(cand.begin(), cand.end());
     for (std::uint32_t j : cand)
     {
       Pair<dim> p{static_cast<std::uint32_t>(i), j, {}, {}, 0.0};
-      while (o < old.size() && (old[o].i < i || (old[o].i == i && old[o].j < j))) ++o;
-      if (o < old.size() && old[o].i == i && old[o].j == j) p = old[o];
+      while (o < old.size() && (old[o].i < i || (old[o].i == i && old[o].j < j)))
+        ++o;
+      if (o < old.size() && old[o].i == i && old[o].j == j)
+        p = old[o];
       pairs.push_back(p);
     }
   }
@@ -698,7 +726,8 @@ void Simulation<dim>::evaluate_forces(const double h)
 {
   const std::size_t n = x.size();
   const std::size_t nw = walls.size();
-  if (!neighbours_valid || needs_rebuild()) build_neighbour_list();
+  if (!neighbours_valid || needs_rebuild())
+    build_neighbour_list();
   if (wall_history.size() != n * nw)
   {
     wall_history.assign(n * nw, ContactHistory<dim>{});
@@ -791,7 +820,8 @@ void Simulation<dim>::evaluate_forces(const double h)
           const V& nrm = wl.normal;
           const double ai = r[i] - delta;
           const V cp = x[i] - ai * nrm;
-          const V vij = v[i] - wall_velocity(static_cast<unsigned int>(k), cp) + ai * cross(nrm, w[i]);
+          const V vij = v[i] - wall_velocity(static_cast<unsigned int>(k), cp) +
+                        ai * cross(nrm, w[i]);
           const auto res = contact_kernel<dim>(
               p, wc, nrm, delta, vij, w[i], wl.angular_velocity, ai, 0.0, ai, m[i], r[i],
               p.wall_friction, wall_history[hk], h);
@@ -800,7 +830,8 @@ void Simulation<dim>::evaluate_forces(const double h)
           tf[i] += res.force;
           tt[i] += res.torque_i;
           double* a = &acc[k * (dim + 2)];
-          for (int dd = 0; dd < dim; ++dd) a[dd] -= res.force[dd];
+          for (int dd = 0; dd < dim; ++dd)
+            a[dd] -= res.force[dd];
           a[dim] += res.stiffness;
           a[dim + 1] += 1.0;
         }
@@ -830,7 +861,8 @@ void Simulation<dim>::evaluate_forces(const double h)
     for (unsigned int t = 0; t < nt; ++t)
     {
       const double* a = &wall_acc[t][k * (dim + 2)];
-      for (int dd = 0; dd < dim; ++dd) wl.force[dd] += a[dd];
+      for (int dd = 0; dd < dim; ++dd)
+        wl.force[dd] += a[dd];
       wl.stiffness += a[dim];
       wl.n_contacts += static_cast<unsigned int>(a[dim + 1]);
     }
@@ -858,8 +890,9 @@ void Simulation<dim>::check_state() const
     if (norm(v[i]) * dt > 0.5 * r_min)
     {
       std::ostringstream s;
-      s << "particle " << i << " moves more than half the smallest radius in one step at step "
-        << step_count << " (|v| = " << norm(v[i])
+      s << "particle " << i
+        << " moves more than half the smallest radius in one step at step " << step_count
+        << " (|v| = " << norm(v[i])
         << " m/s): the time step is unstable for this loading";
       throw InstabilityError(s.str());
     }
@@ -868,8 +901,8 @@ void Simulation<dim>::check_state() const
         if (x[i][d] < limit_lo[d] || x[i][d] > limit_hi[d])
         {
           std::ostringstream s;
-          s << "particle " << i << " left the domain at step " << step_count << " (x[" << d
-            << "] = " << x[i][d] << " m): particles are lost";
+          s << "particle " << i << " left the domain at step " << step_count << " (x["
+            << d << "] = " << x[i][d] << " m): particles are lost";
           throw InstabilityError(s.str());
         }
   }
@@ -879,7 +912,8 @@ template <int dim>
 void Simulation<dim>::step(unsigned int n_steps)
 {
   const std::size_t n = x.size();
-  if (!forces_valid || f.size() != n) evaluate_forces(0.0);
+  if (!forces_valid || f.size() != n)
+    evaluate_forces(0.0);
   forces_valid = true;
   const unsigned int nt = n >= parallel_threshold ? threads() : 1;
   for (unsigned int s = 0; s < n_steps; ++s)
@@ -892,7 +926,8 @@ void Simulation<dim>::step(unsigned int n_steps)
     {
       if (!fixed[i])
       {
-        if (close_previous) kick(i, 0.5 * dt);
+        if (close_previous)
+          kick(i, 0.5 * dt);
         kick(i, 0.5 * dt);
       }
       x[i] += dt * v[i]; // fixed particles keep their prescribed velocity
@@ -903,7 +938,8 @@ void Simulation<dim>::step(unsigned int n_steps)
     evaluate_forces(dt);
     time += dt;
     ++step_count;
-    if ((step_count & 63) == 0) check_state();
+    if ((step_count & 63) == 0)
+      check_state();
   }
   finish_step();
 }
@@ -918,15 +954,18 @@ void Simulation<dim>::kick(std::size_t i, double h)
   {
     // Cundall's local damping: reduce each component opposite to the velocity.
     for (int d = 0; d < dim; ++d)
-      if (v[i][d] != 0) fi[d] -= alpha * std::abs(fi[d]) * (v[i][d] > 0 ? 1 : -1);
+      if (v[i][d] != 0)
+        fi[d] -= alpha * std::abs(fi[d]) * (v[i][d] > 0 ? 1 : -1);
     if constexpr (dim == 2)
     {
-      if (w[i] != 0) ti -= alpha * std::abs(ti) * (w[i] > 0 ? 1 : -1);
+      if (w[i] != 0)
+        ti -= alpha * std::abs(ti) * (w[i] > 0 ? 1 : -1);
     }
     else
     {
       for (int d = 0; d < 3; ++d)
-        if (w[i][d] != 0) ti[d] -= alpha * std::abs(ti[d]) * (w[i][d] > 0 ? 1 : -1);
+        if (w[i][d] != 0)
+          ti[d] -= alpha * std::abs(ti[d]) * (w[i][d] > 0 ? 1 : -1);
     }
   }
   v[i] += (h / m[i]) * fi;
@@ -936,9 +975,11 @@ void Simulation<dim>::kick(std::size_t i, double h)
 template <int dim>
 void Simulation<dim>::finish_step()
 {
-  if (!half_kick_pending) return;
+  if (!half_kick_pending)
+    return;
   for (std::size_t i = 0; i < x.size(); ++i)
-    if (!fixed[i]) kick(i, 0.5 * dt);
+    if (!fixed[i])
+      kick(i, 0.5 * dt);
   half_kick_pending = false;
 }
 
@@ -955,7 +996,8 @@ template <int dim>
 double Simulation<dim>::gravitational_energy() const
 {
   double e = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) e -= m[i] * dot(gravity, x[i]);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    e -= m[i] * dot(gravity, x[i]);
   return e;
 }
 
@@ -970,9 +1012,11 @@ double Simulation<dim>::elastic_energy() const
   {
     double k, fe;
     normal_spring(nc, r_eff, delta, k, fe);
-    e += contact.normal_law == NormalLaw::linear ? 0.5 * k * delta * delta : 0.4 * fe * delta;
+    e += contact.normal_law == NormalLaw::linear ? 0.5 * k * delta * delta
+                                                 : 0.4 * fe * delta;
     const double kt = contact.tangential_stiffness_ratio * k;
-    // The tangential spring of a Hertz contact stiffens with overlap; 1/2 k |s|^2 is the usual estimate.
+    // The tangential spring of a Hertz contact stiffens with overlap; 1/2 k |s|^2 is the
+    // usual estimate.
     e += 0.5 * kt * norm_squared(h.tangential);
     const double kr = contact.rolling_stiffness_ratio * kt;
     if (contact.rolling_friction > 0)
@@ -991,7 +1035,8 @@ double Simulation<dim>::elastic_energy() const
   for (std::size_t i = 0; i < x.size() && wall_history.size() == x.size() * nw; ++i)
     for (std::size_t k = 0; k < nw; ++k)
     {
-      if (!walls[k].active) continue;
+      if (!walls[k].active)
+        continue;
       const double delta = r[i] - dot(x[i] - walls[k].point, walls[k].normal);
       if (delta > 0)
         add(wc, delta, r[i], wall_history[i * nw + k]);
@@ -1005,15 +1050,18 @@ std::vector<ContactInfo<dim>> Simulation<dim>::contacts() const
   std::vector<ContactInfo<dim>> out;
   for (const auto& p : pairs)
   {
-    if (p.normal_force == 0.0) continue;
+    if (p.normal_force == 0.0)
+      continue;
     const V d = x[p.i] - x[p.j];
     const double dist = norm(d);
     const double rs = r[p.i] + r[p.j];
-    if (dist >= rs) continue;
+    if (dist >= rs)
+      continue;
     const V nrm = (1.0 / dist) * d;
     const double delta = rs - dist;
-    ContactInfo<dim> c{p.i, static_cast<int>(p.j), x[p.i] - (r[p.i] - 0.5 * delta) * nrm, nrm,
-                       p.force, p.normal_force};
+    ContactInfo<dim> c{
+        p.i,     static_cast<int>(p.j), x[p.i] - (r[p.i] - 0.5 * delta) * nrm, nrm,
+        p.force, p.normal_force};
     out.push_back(c);
   }
   const std::size_t nw = walls.size();
@@ -1022,9 +1070,11 @@ std::vector<ContactInfo<dim>> Simulation<dim>::contacts() const
       for (std::size_t k = 0; k < nw; ++k)
       {
         const std::size_t hk = i * nw + k;
-        if (wall_normal_force[hk] == 0.0 || !walls[k].active) continue;
+        if (wall_normal_force[hk] == 0.0 || !walls[k].active)
+          continue;
         const double delta = r[i] - dot(x[i] - walls[k].point, walls[k].normal);
-        if (delta <= 0) continue;
+        if (delta <= 0)
+          continue;
         out.push_back({static_cast<std::uint32_t>(i), -static_cast<int>(k) - 1,
                        x[i] - (r[i] - delta) * walls[k].normal, walls[k].normal,
                        wall_contact_force[hk], wall_normal_force[hk]});
@@ -1037,7 +1087,8 @@ std::size_t Simulation<dim>::n_contacts() const
 {
   std::size_t c = 0;
   for (const auto& p : pairs)
-    if (p.normal_force != 0.0) ++c;
+    if (p.normal_force != 0.0)
+      ++c;
   return c;
 }
 
@@ -1065,9 +1116,11 @@ template <int dim>
 double Simulation<dim>::unbalanced_force_ratio() const
 {
   const double mc = mean_contact_force();
-  if (mc == 0.0 || x.empty()) return 0.0;
+  if (mc == 0.0 || x.empty())
+    return 0.0;
   double s = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) s += norm(f[i]);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    s += norm(f[i]);
   return s / x.size() / mc;
 }
 
@@ -1146,7 +1199,7 @@ double Simulation<dim>::estimate_memory_bytes(double n, unsigned int n_walls,
       + sizeof(V) + sizeof(long) + sizeof(std::uint32_t)                // build
       + threads * (sizeof(V) + sizeof(S))                               // thread buffers
       + n_walls * (sizeof(ContactHistory<dim>) + sizeof(V) + sizeof(double)) // walls
-      + 2 * pairs_per_particle * sizeof(Pair<dim>)                       // two lists
+      + 2 * pairs_per_particle * sizeof(Pair<dim>)                           // two lists
       + 8 * 2 * sizeof(std::uint32_t); // cell grid: start and fill, <= 8 n cells
   return n * per_particle;
 }

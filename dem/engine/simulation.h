@@ -116,7 +116,8 @@ struct Wall
   // Filled by the force computation (sum over the wall's contacts):
   /// Force exerted by the particles on the wall [N].
   Vec<dim> force{};
-  /// Sum of the contact stiffnesses of the wall's contacts [N/m] (for the servo, eq. 2.14).
+  /// Sum of the contact stiffnesses of the wall's contacts [N/m] (for the servo,
+  /// eq. 2.14).
   double stiffness = 0.0;
   unsigned int n_contacts = 0;
 };
@@ -182,12 +183,12 @@ struct InstabilityError : std::runtime_error
 template <int dim>
 struct ContactInfo
 {
-  std::uint32_t i;       ///< particle
-  int j;                 ///< other particle, or -(wall index + 1)
-  Vec<dim> point;        ///< contact point [m]
-  Vec<dim> normal;       ///< unit normal from j to i
-  Vec<dim> force;        ///< force on i [N]
-  double normal_force;   ///< magnitude of the normal part [N]
+  std::uint32_t i;     ///< particle
+  int j;               ///< other particle, or -(wall index + 1)
+  Vec<dim> point;      ///< contact point [m]
+  Vec<dim> normal;     ///< unit normal from j to i
+  Vec<dim> force;      ///< force on i [N]
+  double normal_force; ///< magnitude of the normal part [N]
 };
 
 /**
@@ -334,7 +335,8 @@ public:
    * pairs_per_particle pairs each and the linked-cell grid (at most 8 n + 64
    * cells). A double, so that absurd requests do not overflow.
    */
-  static double estimate_memory_bytes(double n, unsigned int n_walls, unsigned int threads,
+  static double estimate_memory_bytes(double n, unsigned int n_walls,
+                                      unsigned int threads,
                                       double pairs_per_particle = dim == 2 ? 6.0 : 14.0);
 
 private:
