@@ -741,22 +741,24 @@ void run_free_motion(const RunParameters& rp, const std::string& dir)
       const double ke = sim.kinetic_energy(), ee = sim.elastic_energy(),
                    ge = sim.gravitational_energy();
       watch.check(ke + ee, ge, wall_work, sim.step_count, sim.time);
-      if (row)
+      // A signal is answered within 32 steps, with a last row of that state.
+      const int sig = interrupt_signal();
+      if (row || sig)
       {
         csv << sim.step_count << ',' << sim.time << ',' << ke << ',' << ee << ',' << ge
             << ',' << ke + ee + ge << ',' << wall_work << ',' << sim.n_contacts() << '\n';
         write_file_atomically(csv_path, csv.str());
         (first_row ? first_total : last_total) = ke + ee + ge;
         first_row = false;
-        if (const int sig = interrupt_signal())
-          throw Interrupted(
-              sig,
-              interrupted_message(sig, sim.step_count,
-                                  to_string_stream([&](std::ostream& o)
-                                                   { o << "t = " << sim.time << " s"; }),
-                                  "; energy.csv holds the rows so far (a free-motion "
-                                  "run has no checkpoint: run it again)"));
       }
+      if (sig)
+        throw Interrupted(
+            sig,
+            interrupted_message(sig, sim.step_count,
+                                to_string_stream([&](std::ostream& o)
+                                                 { o << "t = " << sim.time << " s"; }),
+                                "; energy.csv holds the rows so far and this step's (a "
+                                "free-motion run has no checkpoint: run it again)"));
     }
     if (snap)
       snaps.write(sim);
