@@ -1,6 +1,7 @@
 // cosserat-point: calibration and element tests of one material point.
 #include "common/input_error.h"
 #include "common/parameter_file.h"
+#include "common/run_directory.h"
 #include "common/version.h"
 #include "material/admissibility.h"
 #include "material/calibration.h"
@@ -14,6 +15,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -32,8 +34,10 @@ const char* usage =
     "      what eq. 3.27 with these constants does in triaxial compression, triaxial\n"
     "      extension and plane-strain biaxial tests (stationary state, friction and\n"
     "      dilatancy angles, initial stiffness)\n"
-    "  cosserat-point run FILE.prm [--set \"Subsection/Entry=value\"]...\n"
-    "      drive one material point along the path in FILE.prm\n"
+    "  cosserat-point run FILE.prm [--set \"Subsection/Entry=value\"]... [--overwrite]\n"
+    "                 [--quiet]\n"
+    "      drive one material point along the path in FILE.prm; --overwrite replaces\n"
+    "      an earlier run in Output/Directory, --quiet keeps progress and summary\n"
     "  cosserat-point --parameters   (or: cosserat-point parameters)\n"
     "      print all parameters of 'run' with their defaults and documentation\n"
     "  cosserat-point --version\n"
@@ -210,11 +214,27 @@ int run_command(const std::vector<std::string>& args)
 {
   std::string file;
   std::vector<std::string> overrides;
+  bool overwrite = false, quiet = false;
   for (std::size_t i = 0; i < args.size(); ++i)
   {
     if (take_override(args, i, overrides))
+    {
+      const std::string path = overrides.back().substr(0, overrides.back().find('='));
+      for (std::size_t k = 0; k + 1 < overrides.size(); ++k)
+        if (overrides[k].substr(0, overrides[k].find('=')) == path)
+          throw InputError("--set gives '" + path + "' twice: give it once");
       continue;
-    if (file.empty())
+    }
+    if (args[i] == "--overwrite" || args[i] == "--quiet")
+    {
+      bool& flag = args[i] == "--overwrite" ? overwrite : quiet;
+      if (flag)
+        throw InputError("option " + args[i] + " is given twice");
+      flag = true;
+    }
+    else if (args[i].rfind("--", 0) == 0)
+      throw InputError("unknown option '" + args[i] + "'\n" + usage);
+    else if (file.empty())
       file = args[i];
     else
       throw InputError("unexpected argument '" + args[i] + "'");
@@ -233,27 +253,72 @@ int run_command(const std::vector<std::string>& args)
   }
   catch (const InputError& e)
   {
-    throw InputError("in parameter file '" + file + "': " + e.what());
+    const std::string what = e.what();
+    for (const auto& o : overrides)
+      if (what.find("'" + o.substr(0, o.find('=')) + "'") != std::string::npos)
+        throw InputError("in --set \"" + o + "\": " + what);
+    throw InputError("in parameter file '" + file + "': " + what);
   }
   const auto programme = par.programme();
+  par.output_directory =
+      expand_placeholders(par.output_directory, "Output/Directory",
+                          [&](const std::string& path)
+                          {
+                            std::vector<std::string> parts;
+                            std::size_t b = 0;
+                            for (auto slash = path.find('/'); slash != std::string::npos;
+                                 b = slash + 1, slash = path.find('/', b))
+                              parts.push_back(path.substr(b, slash - b));
+                            unsigned int entered = 0;
+                            std::string value;
+                            try
+                            {
+                              for (const auto& p : parts)
+                              {
+                                if (!prm.subsection_path_exists({p}))
+                                  throw std::runtime_error("no such subsection");
+                                prm.enter_subsection(p);
+                                ++entered;
+                              }
+                              value = prm.get(path.substr(b));
+          prm.set(path.substr(b), value); // get() does not refuse unknown entries
+                            }
+                            catch (...)
+                            {
+                              for (; entered > 0; --entered)
+                                prm.leave_subsection();
+                              throw std::runtime_error("no such entry");
+                            }
+                            for (; entered > 0; --entered)
+                              prm.leave_subsection();
+                            return value;
+                          });
+  for (const auto& w : par.material.warnings)
+    std::cerr << "cosserat-point: warning: " << w << "\n";
 
   namespace fs = std::filesystem;
   const fs::path dir(par.output_directory);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec)
-    throw InputError("cannot create output directory '" + dir.string() +
-                     "': " + ec.message());
-  write_used_parameters(prm, (dir / "used_parameters.prm").string());
+  std::vector<std::string> command_line = {"cosserat-point", "run"};
+  command_line.insert(command_line.end(), args.begin(), args.end());
+  prepare_output_directory(dir.string(), "Output/Directory", overwrite || par.overwrite,
+                           "cosserat-point", command_line);
+  {
+    std::ostringstream used;
+    used << "# " << version_text("cosserat-point") << "; see run_info.txt\n";
+    prm.print_parameters(used, dealii::ParameterHandler::PRM);
+    write_file_atomically((dir / "used_parameters.prm").string(), used.str());
+  }
 
-  std::cout << "cosserat-point: " << par.test_type_name << " with law '"
-            << par.material.law_name << "', l = " << par.material.internal_length
-            << " mm, sigma_c = " << par.confining_stress << " kPa\n";
+  if (!quiet)
+    std::cout << "cosserat-point: " << par.test_type_name << " with law '"
+              << par.material.law_name << "', l = " << par.material.internal_length
+              << " mm, sigma_c = " << par.confining_stress << " kPa\n";
   unsigned int total = 0;
   for (const auto& s : programme.stages)
     total += std::max(1u, s.n_increments);
-  std::cout << "  " << programme.stages.size() << " stage(s), " << total
-            << " increments\n";
+  if (!quiet)
+    std::cout << "  " << programme.stages.size() << " stage(s), " << total
+              << " increments\n";
 
   const auto t0 = std::chrono::steady_clock::now();
   unsigned int next_report = 0;
@@ -279,6 +344,8 @@ int run_command(const std::vector<std::string>& args)
   catch (const point::ElementTestError& e)
   {
     std::cerr << "cosserat-point: error: " << e.what() << "\n";
+    write_file_atomically((dir / "summary.txt").string(),
+                          std::string("cosserat-point: stopped: ") + e.what() + "\n");
     return 3;
   }
   const std::string csv = (dir / "response.csv").string();
@@ -289,24 +356,31 @@ int run_command(const std::vector<std::string>& args)
     peak = std::max(peak, point::derived_quantities(r).stress_ratio);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::cout << std::setprecision(6) << "  done in " << seconds << " s\n"
-            << "  final: eps_axial = " << last.eps_axial << ", eps_vol = " << last.eps_vol
-            << ", sigma_1 = " << last.sigma_1 << " kPa, sigma_3 = " << last.sigma_3
-            << " kPa, sigma_1/sigma_3 = " << last.stress_ratio << " (peak " << peak
-            << ")\n"
-            << "  wrote " << csv << "\n";
+  std::ostringstream summary;
+  summary << std::setprecision(6) << "cosserat-point: done: " << rows.size() - 1
+          << " increments in " << seconds << " s\n"
+          << "  final: eps_axial = " << last.eps_axial << ", eps_vol = " << last.eps_vol
+          << ", sigma_1 = " << last.sigma_1 << " kPa, sigma_3 = " << last.sigma_3
+          << " kPa, sigma_1/sigma_3 = " << last.stress_ratio << " (peak " << peak << ")\n"
+          << "  results in " << dir.string()
+          << "/: response.csv, response.png, summary.txt, used_parameters.prm, "
+             "run_info.txt\n";
+  write_file_atomically((dir / "summary.txt").string(), summary.str());
+  std::cout << summary.str();
   if (par.plot)
   {
     const std::string png = (dir / "response.png").string();
     if (point::plot_stress_ratio_and_volume(
             csv, png, par.test_type_name,
             !par.mixed && par.test_type == point::TestType::simple_shear))
-      std::cout << "  wrote " << png << "\n";
+    {
+      if (!quiet)
+        std::cout << "  wrote " << png << "\n";
+    }
     else
       std::cout << "  gnuplot not found: wrote the script "
                 << (dir / "response.gp").string() << " but no PNG\n";
   }
-  std::cout << "  parameters used: " << (dir / "used_parameters.prm").string() << "\n";
   return 0;
 }
 } // namespace

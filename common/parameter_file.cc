@@ -4,8 +4,10 @@
 
 #include <deal.II/base/exceptions.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace cosserat
@@ -50,6 +52,88 @@ bool has_statements(const std::string& text)
   return false;
 }
 
+namespace
+{
+/// Length of the valid UTF-8 sequence at @p i, 0 if there is none.
+std::size_t utf8_length(const std::string& t, std::size_t i)
+{
+  const auto c = static_cast<unsigned char>(t[i]);
+  std::size_t n = c < 0x80           ? 1
+                  : (c >> 5) == 0x6  ? 2
+                  : (c >> 4) == 0xe  ? 3
+                  : (c >> 3) == 0x1e ? 4
+                                     : 0;
+  if (n == 0 || i + n > t.size())
+    return 0;
+  for (std::size_t k = 1; k < n; ++k)
+    if ((static_cast<unsigned char>(t[i + k]) >> 6) != 0x2)
+      return 0;
+  return n;
+}
+
+std::string collapse_spaces(const std::string& s)
+{
+  std::istringstream words(s);
+  std::string word, out;
+  while (words >> word)
+    out += (out.empty() ? "" : " ") + word;
+  return out;
+}
+} // namespace
+
+void check_text_and_duplicates(const std::string& text, const std::string& file)
+{
+  // binary data: name the line and the byte, never echo it
+  unsigned int line = 1;
+  for (std::size_t i = 0; i < text.size();)
+  {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c == '\n')
+      ++line;
+    const std::size_t n = utf8_length(text, i);
+    if (n == 0 || (c < 0x20 && c != '\n' && c != '\t' && c != '\r') || c == 0x7f)
+    {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02x", c);
+      throw InputError("parameter file '" + file + "' line " + std::to_string(line) +
+                       " holds the byte " + hex +
+                       ", which is not text: give a text .prm file (see --parameters)");
+    }
+    i += n;
+  }
+  // an entry set twice in the same subsection
+  std::istringstream in(text);
+  std::string raw;
+  std::vector<std::string> path;
+  std::map<std::string, unsigned int> first_line;
+  line = 0;
+  while (std::getline(in, raw))
+  {
+    ++line;
+    const auto hash = raw.find('#');
+    const std::string t =
+        collapse_spaces(hash == std::string::npos ? raw : raw.substr(0, hash));
+    if (t.rfind("subsection ", 0) == 0)
+      path.push_back(t.substr(11));
+    else if (t == "end" && !path.empty())
+      path.pop_back();
+    else if (t.rfind("set ", 0) == 0)
+    {
+      const auto eq = t.find('=');
+      std::string key;
+      for (const auto& p : path)
+        key += p + "/";
+      key += collapse_spaces(
+          t.substr(4, eq == std::string::npos ? std::string::npos : eq - 4));
+      const auto [it, inserted] = first_line.emplace(key, line);
+      if (!inserted)
+        throw InputError("parameter file '" + file + "' line " + std::to_string(line) +
+                         ": entry '" + key + "' is set again (first on line " +
+                         std::to_string(it->second) + "): set each entry once");
+    }
+  }
+}
+
 void parse_parameter_file(dealii::ParameterHandler& prm, const std::string& file)
 {
   std::error_code ec;
@@ -61,6 +145,7 @@ void parse_parameter_file(dealii::ParameterHandler& prm, const std::string& file
     throw InputError("cannot open parameter file '" + file + "'");
   std::stringstream text;
   text << in.rdbuf();
+  check_text_and_duplicates(text.str(), file);
   if (!has_statements(text.str()))
     throw InputError("parameter file '" + file +
                      "' is empty (no 'set' or 'subsection' line): write the entries to "
@@ -96,6 +181,16 @@ void apply_overrides(dealii::ParameterHandler& prm,
         break;
       begin = slash + 1;
     }
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i)
+      if (!prm.subsection_path_exists(
+              std::vector<std::string>(parts.begin(), parts.begin() + i + 1)))
+      {
+        std::string sub;
+        for (std::size_t k = 0; k <= i; ++k)
+          sub += (k ? "/" : "") + parts[k];
+        throw InputError("override '" + o + "' is not valid: there is no subsection '" +
+                         sub + "' (see --parameters for the subsections)");
+      }
     unsigned int entered = 0;
     try
     {

@@ -20,6 +20,11 @@ namespace cosserat
  */
 void parse_parameter_file(dealii::ParameterHandler& prm, const std::string& file);
 
+/// Refuse text that is not a parameter file (control bytes, invalid UTF-8)
+/// and an entry set twice in the same subsection; the InputError names the
+/// line. Called by parse_parameter_file.
+void check_text_and_duplicates(const std::string& text, const std::string& file);
+
 /// Whether @p text holds a line other than blanks and '#' comments.
 bool has_statements(const std::string& text);
 

@@ -1,9 +1,12 @@
 #include "point/element_test_output.h"
 
+#include "common/run_directory.h"
+
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 namespace cosserat::point
@@ -17,9 +20,7 @@ std::string csv_header()
 
 void write_csv(const std::vector<ResponseRow>& rows, const std::string& path)
 {
-  std::ofstream out(path);
-  if (!out)
-    throw std::runtime_error("cannot write '" + path + "'");
+  std::ostringstream out;
   out << csv_header() << '\n' << std::setprecision(10);
   for (const auto& r : rows)
   {
@@ -35,6 +36,7 @@ void write_csv(const std::vector<ResponseRow>& rows, const std::string& path)
         << d.sigma_1 << ',' << d.sigma_3 << ',' << d.p << ',' << d.q << ','
         << d.stress_ratio << ',' << r.substeps << ',' << r.iterations << '\n';
   }
+  write_file_atomically(path, out.str());
 }
 
 bool plot_stress_ratio_and_volume(const std::string& csv_path,

@@ -65,9 +65,16 @@ void ElementTestParameters::declare_parameters(ParameterHandler& prm)
   {
     prm.declare_entry(
         "Directory", "results/element_test", Patterns::Anything(),
-        "Directory for response.csv, response.png and used_parameters.prm.");
+        "Directory for response.csv, response.png, summary.txt, run_info.txt and "
+        "used_parameters.prm. {Subsection/Entry} is replaced by that entry's value, "
+        "e.g. results/triaxial_{Test/Confining stress}.");
     prm.declare_entry("Plot", "true", Patterns::Bool(),
                       "Make response.png with gnuplot.");
+    prm.declare_entry(
+        "Overwrite", "false", Patterns::Bool(),
+        "Replace the results of an earlier run in Directory (it must hold that run's "
+        "run_info.txt; everything in it is removed first). Without it a non-empty "
+        "Directory is refused. Same as --overwrite.");
   }
   prm.leave_subsection();
   prm.enter_subsection("Material");
@@ -133,6 +140,7 @@ void ElementTestParameters::parse_parameters(ParameterHandler& prm)
   prm.enter_subsection("Output");
   output_directory = prm.get("Directory");
   plot = prm.get_bool("Plot");
+  overwrite = prm.get_bool("Overwrite");
   if (trim(output_directory).empty())
     throw_bad_entry("Output/Directory", "''", "a non-empty path");
   prm.leave_subsection();

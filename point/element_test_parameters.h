@@ -39,6 +39,7 @@ struct ElementTestParameters
   std::string mixed_stages;
   std::string output_directory;
   bool plot = true;
+  bool overwrite = false;
   material::MaterialSection material;
 
   static void declare_parameters(dealii::ParameterHandler& prm);

@@ -105,6 +105,7 @@ std::string parameter_value(ParameterHandler& prm, const std::string& path)
       ++entered;
     }
     value = prm.get(parts.back());
+    prm.set(parts.back(), value); // get() does not refuse unknown entries; set() does
   }
   catch (const std::exception& e)
   {

@@ -4,6 +4,8 @@
 
 #include <deal.II/base/patterns.h>
 
+#include <Amesos.h>
+
 namespace cosserat::solver
 {
 using dealii::ParameterHandler;
@@ -88,9 +90,18 @@ void LinearSolverParameters::declare_parameters(ParameterHandler& prm)
       "direct: a sparse direct solver through Trilinos Amesos; amg: GMRES "
       "preconditioned by Trilinos ML algebraic multigrid with the rigid-body "
       "modes (two translations, rigid rotation) as near-null space.");
-  prm.declare_entry("Direct solver", "Amesos_Mumps",
-                    Patterns::Selection("Amesos_Mumps|Amesos_Klu|Amesos_Superludist"),
-                    "Amesos solver used by Type = direct.");
+  // only the solvers this Trilinos was built with
+  std::string available;
+  Amesos factory;
+  for (const char* name :
+       {"Amesos_Mumps", "Amesos_Klu", "Amesos_Superludist", "Amesos_Umfpack"})
+    if (factory.Query(name))
+      available += (available.empty() ? "" : "|") + std::string(name);
+  const std::string default_solver =
+      factory.Query("Amesos_Mumps") ? "Amesos_Mumps" : "Amesos_Klu";
+  prm.declare_entry("Direct solver", default_solver, Patterns::Selection(available),
+                    "Amesos solver used by Type = direct; the list holds the solvers "
+                    "of this Trilinos build.");
   prm.declare_entry("Relative tolerance", "1e-8", Patterns::Double(),
                     "GMRES tolerance relative to the right-hand side [-], in (0, 1).");
   prm.declare_entry("Maximum iterations", "1000", Patterns::Integer(1),

@@ -26,3 +26,7 @@ add_test(NAME cosserat_restart
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_restart.sh
           $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cosserat_restart PROPERTIES PROCESSORS 2 LABELS regression TIMEOUT 900)
+add_test(NAME cosserat_reliability
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_reliability.sh
+          $<TARGET_FILE:cosserat> $<TARGET_FILE:cosserat-point> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cosserat_reliability PROPERTIES LABELS regression TIMEOUT 600)

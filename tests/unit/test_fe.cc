@@ -577,8 +577,28 @@ TEST(FiniteElement, BadInputNamesTheEntryAndTheFile)
       std::string::npos);
   EXPECT_NE(message("Step control/Cutback factor=1.5").find("Cutback factor"),
             std::string::npos);
-  EXPECT_NE(message("Biaxial test/Axial strain=0.05").find("bad_biaxial.prm"),
+  // a value given by --set is reported as coming from --set, not from the file
+  EXPECT_NE(message("Biaxial test/Axial strain=0.05")
+                .find("in --set \"Biaxial test/Axial strain=0.05\""),
             std::string::npos);
+  EXPECT_EQ(message("Biaxial test/Axial strain=0.05").find("bad_biaxial.prm"),
+            std::string::npos);
+  // a value from the file names the file
+  const std::string file2 = ::testing::TempDir() + "/bad_biaxial_2.prm";
+  std::ofstream(file2) << "set Problem = biaxial\nsubsection Biaxial test\n"
+                          "  set Axial strain = 0.05\nend\n";
+  ParameterHandler p2;
+  solver::declare_application_parameters(p2);
+  try
+  {
+    solver::read_application(p2, file2, {});
+    ADD_FAILURE() << "a positive axial strain was accepted";
+  }
+  catch (const InputError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("bad_biaxial_2.prm"), std::string::npos);
+    EXPECT_EQ(std::string(e.what()).find("--set"), std::string::npos);
+  }
 }
 
 int main(int argc, char** argv)
