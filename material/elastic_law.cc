@@ -34,14 +34,17 @@ IntegrationResult MicropolarElasticLaw::integrate(const State& start,
   bool finite = true;
   for (unsigned int i = 0; i < n_generalized; ++i)
     finite = finite && std::isfinite(increment[i]);
-  if (!finite)
+  auto failure = [&](const char* reason)
   {
+    end = start;
     IntegrationResult r;
     r.status = Status::failed;
-    r.reason = "non-finite value in the strain increment";
+    r.reason = reason;
     r.suggested_step_factor = 0.25;
     return r;
-  }
+  };
+  if (!finite || !is_finite(start))
+    return failure("non-finite value in the start state or the strain increment");
   for (unsigned int i = 0; i < n_generalized; ++i)
   {
     double ds = 0;
@@ -55,6 +58,9 @@ IntegrationResult MicropolarElasticLaw::integrate(const State& start,
   end.void_ratio = updated_void_ratio(start.void_ratio, increment);
   end.accumulated_deviatoric_strain =
       start.accumulated_deviatoric_strain + equivalent_deviatoric_strain(increment);
+  if (!is_finite(end))
+    return failure("the update overflowed: a non-finite stress or void ratio at the end "
+                   "of the increment");
   IntegrationResult r;
   r.n_substeps = 1;
   return r;

@@ -353,9 +353,20 @@ IntegrationResult MicropolarHypoplasticLaw::integrate_with_substeps(
       }
       linear_tangent(law, Yf, std::isfinite(start.void_ratio) ? start.void_ratio : 0.6,
                      *tangent);
+      if (!is_finite(*tangent))
+      {
+        // stresses near the overflow limit: any finite matrix will do, the
+        // host cuts the step
+        *tangent = Tangent{};
+        for (unsigned int i = 0; i < n_generalized; ++i)
+          (*tangent)(i, i) = std::abs(C.C1) * (i < n_stress ? 1.0 : l * l);
+      }
     }
     return failure(reason, factor);
   };
+  // the last guard: no non-finite value leaves the law
+  const char* overflow = "the update overflowed: a non-finite stress, void ratio or "
+                         "tangent at the end of the increment";
 
   if (!finite_input(start, increment))
     return fail("non-finite value in the start state or the strain increment", 0.25);
@@ -401,6 +412,8 @@ IntegrationResult MicropolarHypoplasticLaw::integrate_with_substeps(
     end.void_ratio = updated_void_ratio(start.void_ratio, increment);
     end.accumulated_deviatoric_strain =
         start.accumulated_deviatoric_strain + equivalent_deviatoric_strain(increment);
+    if (!is_finite(end) || (tangent && !is_finite(*tangent)))
+      return fail(overflow, 0.25);
     return result;
   }
   unsigned int n = std::max(1u, static_cast<unsigned int>(std::ceil(first_guess)));
@@ -455,6 +468,9 @@ IntegrationResult MicropolarHypoplasticLaw::integrate_with_substeps(
   end.void_ratio = updated_void_ratio(start.void_ratio, increment);
   end.accumulated_deviatoric_strain =
       start.accumulated_deviatoric_strain + equivalent_deviatoric_strain(increment);
+  if (!is_finite(end) || (tangent && !is_finite(*tangent)) ||
+      !std::isfinite(result.error_estimate))
+    return fail(overflow, 0.25);
   return result;
 }
 

@@ -39,4 +39,23 @@ equivalent_deviatoric_strain_gradient(const StrainIncrement& increment)
   g[c21] = f * s12;
   return g;
 }
+bool is_finite(const State& s)
+{
+  for (double x : s.stress)
+    if (!std::isfinite(x))
+      return false;
+  for (double x : s.couple_stress)
+    if (!std::isfinite(x))
+      return false;
+  return std::isfinite(s.void_ratio) && std::isfinite(s.accumulated_deviatoric_strain);
+}
+
+bool is_finite(const Tangent& t)
+{
+  for (const auto& row : t.matrix)
+    for (double x : row)
+      if (!std::isfinite(x))
+        return false;
+  return true;
+}
 } // namespace cosserat::material

@@ -185,6 +185,12 @@ public:
   }
 };
 
+/// Whether every value of @p s (stresses, couple stresses, void ratio,
+/// accumulated strain) is finite.
+bool is_finite(const State& s);
+/// Whether every entry of @p t is finite.
+bool is_finite(const Tangent& t);
+
 /// Void ratio after a strain increment, eq. 4.32 integrated exactly:
 /// 1 + e1 = (1 + e0) exp(tr dE).
 double updated_void_ratio(double e0, const StrainIncrement& increment);

@@ -118,13 +118,22 @@ def read_status(folder):
 
 
 def run_variant(cmd, folder, env):
-    os.makedirs(folder, exist_ok=True)
+    # cosserat refuses a folder that holds files of no earlier run, and
+    # replaces an earlier run only with --overwrite: the log is kept beside the
+    # folder during the run and moved into it afterwards
+    recorded = cmd
+    if os.path.isfile(os.path.join(folder, "run_info.txt")):
+        cmd = cmd + ["--overwrite"]
+    os.makedirs(os.path.dirname(os.path.abspath(folder)), exist_ok=True)
+    log = folder.rstrip("/") + ".run.log"
     start = time.time()
-    with open(os.path.join(folder, "run.log"), "w") as f:
+    with open(log, "w") as f:
         proc = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, env=env)
     elapsed = time.time() - start
+    os.makedirs(folder, exist_ok=True)
+    os.replace(log, os.path.join(folder, "run.log"))
     with open(os.path.join(folder, "sweep_status"), "w") as f:
-        f.write("exit %d\n%s\nwall %.1f s\n" % (proc.returncode, " ".join(shlex.quote(c) for c in cmd), elapsed))
+        f.write("exit %d\n%s\nwall %.1f s\n" % (proc.returncode, " ".join(shlex.quote(c) for c in recorded), elapsed))
     return proc.returncode, elapsed
 
 

@@ -84,7 +84,7 @@ for m in "Material normal" "Material soft"; do
          --set "$m/Micropolar hypoplastic/Initial Poisson ratio=$nu")
 done
 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 \
-  "$fe" "$root/parameters/biaxial.prm" "${sets[@]}" > "$out/fe.log" 2>&1 || {
+  "$fe" "$root/parameters/biaxial.prm" "${sets[@]}" --overwrite > "$out/fe.log" 2>&1 || {
   echo "dem_fe_chain: the FE run stopped early (see $out/fe.log); plotting what it reached"; }
 tail -3 "$out/fe.log"
 

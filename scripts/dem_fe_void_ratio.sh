@@ -75,7 +75,7 @@ for m in "Material normal" "Material soft"; do
          --set "$s/Minimum void ratio=$e_min" --set "$s/Critical void ratio=$e_c")
 done
 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 \
-  "$fe" "$root/parameters/biaxial.prm" "${sets[@]}" > "$out/fe.log" 2>&1 || {
+  "$fe" "$root/parameters/biaxial.prm" "${sets[@]}" --overwrite > "$out/fe.log" 2>&1 || {
   echo "dem_fe_void_ratio: the FE run stopped early (see $out/fe.log); plotting what it reached"; }
 grep "^cosserat:" "$out/fe.log" | tail -2
 
