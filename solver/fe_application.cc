@@ -45,8 +45,11 @@ const char* usage =
     "exit status: 0 done, 1 internal error, 2 bad input, 3 stopped without "
     "convergence, 130/143 interrupted (SIGINT/SIGTERM)\n";
 
-/// Bytes per cell of a run, measured (docs/performance.md) with a margin.
-constexpr double bytes_per_cell = 16e3;
+/// Memory of a run: a base (libraries, MPI, Trilinos) and bytes per cell,
+/// from peak resident sizes measured at 1,600-25,600 cells with the direct
+/// solver (170 MB + 11 kB per cell, docs/performance.md), with a margin for
+/// the direct solver's fill, which grows faster than the cell count.
+constexpr double base_bytes = 200e6, bytes_per_cell = 16e3;
 
 /// The used parameters without comments and the Output subsection, which a
 /// restart may change.
@@ -345,7 +348,7 @@ int run_application(MPI_Comm comm, const std::vector<std::string>& args)
   else
   {
     const double cells = app.problem->estimated_cells();
-    const double need = cells * bytes_per_cell;
+    const double need = base_bytes + cells * bytes_per_cell;
     const double have = double(available_memory_bytes());
     if (root && !quiet && cells > 0)
       std::cout << "cosserat: about " << cells << " cells, memory estimate "

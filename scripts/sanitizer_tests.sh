@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Address and undefined-behaviour sanitizers (Debug, -fsanitize=address,undefined)
+# over the material, material-point and DEM tests, the randomized material
+# stress test with 100,000 samples, and a small FE run of each problem.
+# Builds in ./build-sanitize. Usage: bash scripts/sanitizer_tests.sh [JOBS]
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+jobs=${1:-$(nproc)}
+build="$root/build-sanitize"
+flags="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Debug -DCOSSERAT_BUILD_BENCHMARKS=OFF \
+  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" > "$build.configure.log" 2>&1 \
+  || { cat "$build.configure.log"; exit 1; }
+cmake --build "$build" -j "$jobs" --target material_tests point_tests dem_tests cosserat
+# Leaks of MPI and Trilinos at exit are not ours; every other finding fails.
+export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export COSSERAT_STRESS_SAMPLES=100000 OMP_WAIT_POLICY=passive
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# the DEM studies and the longest DEM runs stay in the normal suite
+ctest --test-dir "$build" --output-on-failure -j "$jobs" \
+  -R '^(Calibration|BiaxialCalibration|Admissibility|MaterialStress|Micropolar|Tangent|ElementTest|MaterialSection|MixedStages|Overrides|Registry|dem\.)' \
+  -E 'Study' --timeout 600
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+exe="$build/apps/cosserat"
+"$exe" "$root/parameters/biaxial.prm" --set "Biaxial test/Mesh size=2.5" \
+  --set "Biaxial test/Axial strain=-0.02" --set "Output/Plot=false" \
+  --set "Output/Directory=$work/biaxial" --quiet > "$work/biaxial.log" 2>&1 \
+  || { tail -20 "$work/biaxial.log"; exit 1; }
+"$exe" "$root/parameters/periodic_shear.prm" --set "Periodic shear/Mesh size=0.5" \
+  --set "Periodic shear/Shear strain=0.02" --set "Output/Plot=false" \
+  --set "Output/Directory=$work/periodic" --quiet > "$work/periodic.log" 2>&1 \
+  || { tail -20 "$work/periodic.log"; exit 1; }
+echo "sanitizer_tests: no finding"
