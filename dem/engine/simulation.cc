@@ -175,10 +175,13 @@ inline void normal_spring(const NormalCoefficients& c, double r_eff, double delt
 
 /**
  * One contact: n from j to i, overlap delta, relative surface velocity
- * v_ij (eq. 2.8), spins, corrected radii a_i, a_j and the reduced radius.
+ * v_ij (eq. 2.8), spins, corrected radii a_i, a_j (a_j = 0 and a_red = a_i
+ * for a wall), m_eff the reduced mass (used only with damping) and r_eff
+ * the reduced radius (used only by Hertz). Inlined into the force loop: it
+ * runs once per contact and step.
  */
 template <int dim>
-inline KernelResult<dim>
+[[gnu::always_inline]] inline KernelResult<dim>
 contact_kernel(const ContactParameters& p, const NormalCoefficients& nc,
                const Vec<dim>& n, double delta, const Vec<dim>& vij, const Spin<dim>& wi,
                const Spin<dim>& wj, double a_i, double a_j, double a_red, double m_eff,
@@ -278,6 +281,31 @@ template <int dim>
 inline void add_scaled(Spin<dim>& a, double s, const Spin<dim>& b)
 {
   a += s * b;
+}
+
+/**
+ * Velocity and spin update over h of one particle, with Cundall's local
+ * damping: each force and torque component is reduced by alpha times its
+ * magnitude against the velocity (nothing where that component is zero).
+ * Branch-free: the sign comes from copysign, the same bits as a branch.
+ */
+template <int dim>
+[[gnu::always_inline]] inline void kick_one(Vec<dim>& v, Spin<dim>& w, Vec<dim> fi,
+                                            Spin<dim> ti, double m, double inertia,
+                                            double alpha, double h)
+{
+  if (alpha > 0)
+  {
+    for (int d = 0; d < dim; ++d)
+      fi[d] -= v[d] != 0 ? std::copysign(alpha * std::abs(fi[d]), v[d]) : 0.0;
+    if constexpr (dim == 2)
+      ti -= w != 0 ? std::copysign(alpha * std::abs(ti), w) : 0.0;
+    else
+      for (int d = 0; d < 3; ++d)
+        ti[d] -= w[d] != 0 ? std::copysign(alpha * std::abs(ti[d]), w[d]) : 0.0;
+  }
+  v += (h / m) * fi;
+  w += (h / inertia) * ti;
 }
 } // namespace
 
@@ -605,6 +633,16 @@ bool Simulation<dim>::needs_rebuild() const
   if (!neighbours_valid || x_at_build.size() != x.size())
     return true;
   const double lim = 0.25 * skin * skin;
+  // A particle and a wall each move up to half the skin before a rebuild, so
+  // a particle out of a wall's reach at the build cannot touch it before.
+  if (walls.size() != wall_point_at_build.size())
+    return true;
+  for (std::size_t k = 0; k < walls.size(); ++k)
+    if (!(wall_shift(k) <= 0.5 * skin))
+      return true;
+  // step() measures the displacements in its drift loop.
+  if (displacement_checked)
+    return max_displacement2 > lim;
   for (std::size_t i = 0; i < x.size(); ++i)
     if (norm_squared(x[i] - x_at_build[i]) > lim)
       return true;
@@ -617,13 +655,20 @@ void Simulation<dim>::build_neighbour_list()
   const std::size_t n = x.size();
   ++builds;
   if (skin < 0)
-    skin = 0.3 * (n ? *std::min_element(r.begin(), r.end()) : 0.0);
-  std::vector<Pair<dim>>& old = old_pairs; // reused buffers: no page faults per build
+    // Half the smallest radius: a list lasts about 30 steps of a dense
+    // packing at the default step (0.3 gave 17 and spent 16 % of the 3D run
+    // in the build); the extra pairs apart cost little in the force loop.
+    skin = 0.5 * (n ? *std::min_element(r.begin(), r.end()) : 0.0);
+  PairList<dim>& old = old_pairs; // reused buffers: no page faults per build
   old.swap(pairs);
   pairs.clear();
   x_at_build = x;
+  max_displacement2 = 0.0;
   if (n == 0)
+  {
+    build_wall_list(V{}, V{});
     return;
+  }
   V lo = x[0], hi = x[0];
   double rmax = 0;
   for (std::size_t i = 0; i < n; ++i)
@@ -655,6 +700,7 @@ void Simulation<dim>::build_neighbour_list()
   const long n_cells = nc[0] * nc[1] * nc[2];
   cell_of.resize(n);
   items.resize(n);
+  cell_xr.resize(n);
   start.assign(n_cells + 1, 0);
   for (std::size_t i = 0; i < n; ++i)
   {
@@ -668,13 +714,27 @@ void Simulation<dim>::build_neighbour_list()
     start[c + 1] += start[c];
   fill.assign(start.begin(), start.end() - 1);
   for (std::size_t i = 0; i < n; ++i)
-    items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
-  pairs.reserve(old.size() + n);
-  std::vector<std::uint32_t> cand;
-  std::size_t o = 0; // merge cursor into old (sorted by i, then j)
+  {
+    const std::uint32_t k = fill[cell_of[i]]++;
+    items[k] = static_cast<std::uint32_t>(i);
+    // Positions and radii in cell order: the candidate tests below read
+    // each cell's particles from one contiguous block.
+    for (int d = 0; d < dim; ++d)
+      cell_xr[k][d] = x[i][d];
+    cell_xr[k][dim] = r[i];
+  }
+  const std::size_t expected = old.size() + n;
+  pairs.j.reserve(expected);
+  pairs.history.reserve(expected);
+  pairs.force.reserve(expected);
+  pairs.normal_force.reserve(expected);
+  pairs.row_start.resize(n + 1);
+  pairs.row_start[0] = 0;
+  const std::size_t old_rows = old.rows();
+  std::vector<std::uint32_t>& cand = candidates;
   for (std::size_t i = 0; i < n; ++i)
   {
-    cand.clear();
+    std::size_t n_cand = 0;
     long ci = cell_of[i];
     std::array<long, 3> idx{0, 0, 0};
     for (int d = 0; d < dim; ++d)
@@ -682,42 +742,122 @@ void Simulation<dim>::build_neighbour_list()
       idx[d] = ci % nc[d];
       ci /= nc[d];
     }
+    const V xi = x[i];
+    const double ri_skin = r[i] + skin;
     const long z0 = dim == 3 ? -1 : 0, z1 = dim == 3 ? 1 : 0;
     for (long dz = z0; dz <= z1; ++dz)
       for (long dy = -1; dy <= 1; ++dy)
-        for (long dx = -1; dx <= 1; ++dx)
+      {
+        const long cy = idx[1] + dy, cz = idx[2] + dz;
+        if (cy < 0 || cz < 0 || cy >= nc[1] || cz >= nc[2])
+          continue;
+        // The three cells along x of a row are contiguous in the cell order.
+        const long cx0 = std::max(0L, idx[0] - 1), cx1 = std::min(nc[0] - 1, idx[0] + 1);
+        const long row = (cz * nc[1] + cy) * nc[0];
+        const std::uint32_t k0 = start[row + cx0], k1 = start[row + cx1 + 1];
+        if (cand.size() < n_cand + (k1 - k0))
+          cand.resize(2 * (n_cand + (k1 - k0)));
+        for (std::uint32_t k = k0; k < k1; ++k)
         {
-          const long cx = idx[0] + dx, cy = idx[1] + dy, cz = idx[2] + dz;
-          if (cx < 0 || cy < 0 || cz < 0 || cx >= nc[0] || cy >= nc[1] || cz >= nc[2])
-            continue;
-          const long c = (cz * nc[1] + cy) * nc[0] + cx;
-          for (std::uint32_t k = start[c]; k < start[c + 1]; ++k)
-          {
-            const std::uint32_t j = items[k];
-            if (j <= i)
-              continue;
-            const double reach = r[i] + r[j] + skin;
-            if (norm_squared(x[i] - x[j]) < reach * reach)
-              cand.push_back(j);
-          }
+          // Branch-free: keep j > i within reach.
+          const std::uint32_t j = items[k];
+          const auto& q = cell_xr[k];
+          double dist2 = 0;
+          for (int d = 0; d < dim; ++d)
+            dist2 += (xi[d] - q[d]) * (xi[d] - q[d]);
+          const double reach = ri_skin + q[dim];
+          cand[n_cand] = j;
+          n_cand += (j > i) & (dist2 < reach * reach);
         }
-    std::sort(cand.begin(), cand.end());
-    for (std::uint32_t j : cand)
+      }
+    // Ascending j (short rows: insertion sort), then carry the histories
+    // over from the old row of i, which is sorted the same way.
+    for (std::size_t a = 1; a < n_cand; ++a)
     {
-      Pair<dim> p{static_cast<std::uint32_t>(i), j, {}, {}, 0.0};
-      while (o < old.size() && (old[o].i < i || (old[o].i == i && old[o].j < j)))
-        ++o;
-      if (o < old.size() && old[o].i == i && old[o].j == j)
-        p = old[o];
-      pairs.push_back(p);
+      const std::uint32_t v = cand[a];
+      std::size_t b = a;
+      for (; b > 0 && cand[b - 1] > v; --b)
+        cand[b] = cand[b - 1];
+      cand[b] = v;
     }
+    std::size_t o = i < old_rows ? old.row_start[i] : 0;
+    const std::size_t oe = i < old_rows ? old.row_start[i + 1] : 0;
+    for (std::size_t c = 0; c < n_cand; ++c)
+    {
+      const std::uint32_t j = cand[c];
+      while (o < oe && old.j[o] < j)
+        ++o;
+      pairs.j.push_back(j);
+      if (o < oe && old.j[o] == j)
+      {
+        pairs.history.push_back(old.history[o]);
+        pairs.force.push_back(old.force[o]);
+        pairs.normal_force.push_back(old.normal_force[o]);
+      }
+      else
+      {
+        pairs.history.push_back(ContactHistory<dim>{});
+        pairs.force.push_back(V{});
+        pairs.normal_force.push_back(0.0);
+      }
+    }
+    pairs.row_start[i + 1] = static_cast<std::uint32_t>(pairs.j.size());
   }
+  build_wall_list(lo, hi);
   neighbours_valid = true;
+}
+
+template <int dim>
+void Simulation<dim>::build_wall_list(const V& lo, const V& hi)
+{
+  const std::size_t n = x.size(), nw = walls.size();
+  wall_near.clear();
+  wall_point_at_build.resize(nw);
+  wall_normal_at_build.resize(nw);
+  for (std::size_t k = 0; k < nw; ++k)
+  {
+    wall_point_at_build[k] = walls[k].point;
+    wall_normal_at_build[k] = walls[k].normal;
+  }
+  // The particles stay within half a skin of the box of their positions at
+  // the build: wall_shift() bounds a wall's motion over that region.
+  box_centre_at_build = 0.5 * (lo + hi);
+  box_radius_at_build = 0.5 * norm(hi - lo) + 0.5 * skin;
+  const bool histories = wall_history.size() == n * nw;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = 0; k < nw; ++k)
+    {
+      const double dist = dot(x[i] - walls[k].point, walls[k].normal);
+      if (dist < r[i] + skin)
+        wall_near.push_back(
+            {static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(k)});
+      else if (histories && wall_normal_force[i * nw + k] != 0.0)
+      {
+        // Out of reach until the next build: close the contact now.
+        wall_history[i * nw + k] = ContactHistory<dim>{};
+        wall_normal_force[i * nw + k] = 0.0;
+      }
+    }
+}
+
+template <int dim>
+double Simulation<dim>::wall_shift(std::size_t k) const
+{
+  // Largest change of the signed distance to wall k of a point within
+  // box_radius_at_build of box_centre_at_build since the build: the offset
+  // at the centre plus the tilt of the normal over that radius.
+  const Wall<dim>& wl = walls[k];
+  const V& c = box_centre_at_build;
+  const double offset = dot(c - wl.point, wl.normal) -
+                        dot(c - wall_point_at_build[k], wall_normal_at_build[k]);
+  return std::abs(offset) +
+         box_radius_at_build * norm(wl.normal - wall_normal_at_build[k]);
 }
 
 template <int dim>
 void Simulation<dim>::compute_forces()
 {
+  displacement_checked = false;
   evaluate_forces(0.0);
 }
 
@@ -728,6 +868,7 @@ void Simulation<dim>::evaluate_forces(const double h)
   const std::size_t nw = walls.size();
   if (!neighbours_valid || needs_rebuild())
     build_neighbour_list();
+  displacement_checked = false;
   if (wall_history.size() != n * nw)
   {
     wall_history.assign(n * nw, ContactHistory<dim>{});
@@ -737,13 +878,30 @@ void Simulation<dim>::evaluate_forces(const double h)
   const NormalCoefficients pc = particle_contact_coefficients(contact),
                            wc = wall_contact_coefficients(contact);
   const unsigned int nt = n >= parallel_threshold ? threads() : 1;
-  if (thread_f.size() != nt)
+  // One thread sums straight into f and torque (the same order of additions
+  // as one per-thread buffer, without its copy).
+  const bool direct = nt == 1;
+  if (!direct && thread_f.size() != nt)
   {
     thread_f.assign(nt, {});
     thread_t.assign(nt, {});
   }
-  std::vector<std::vector<double>> wall_acc(nt, std::vector<double>(nw * (dim + 2), 0.0));
+  wall_acc.resize(nt);
+  for (auto& a : wall_acc)
+    a.assign(nw * (dim + 2), 0.0);
   const ContactParameters& p = contact;
+  const bool hertz = pc.law == NormalLaw::hertz;
+  const bool damped = pc.zeta > 0;
+  bool rotational = p.rolling_friction > 0.0 && p.rolling_stiffness_ratio > 0.0;
+  if constexpr (dim == 3)
+    rotational =
+        rotational || (p.torsion_friction > 0.0 && p.torsion_stiffness_ratio > 0.0);
+  const std::uint32_t* row_start = pairs.row_start.data();
+  const std::uint32_t* pair_j = pairs.j.data();
+  ContactHistory<dim>* pair_history = pairs.history.data();
+  V* pair_force = pairs.force.data();
+  double* pair_normal = pairs.normal_force.data();
+  const bool have_rows = pairs.rows() == n;
 
 #pragma omp parallel num_threads(nt)
   {
@@ -752,89 +910,103 @@ void Simulation<dim>::evaluate_forces(const double h)
 #else
     const unsigned int tid = 0;
 #endif
-    std::vector<V>& tf = thread_f[tid];
-    std::vector<S>& tt = thread_t[tid];
+    std::vector<V>& tf = direct ? f : thread_f[tid];
+    std::vector<S>& tt = direct ? torque : thread_t[tid];
     tf.assign(n, V{});
     tt.assign(n, S{});
-    const std::size_t np = pairs.size();
-#pragma omp for schedule(static)
-    for (std::size_t k = 0; k < np; ++k)
+    if (have_rows)
     {
-      Pair<dim>& pr = pairs[k];
-      const std::uint32_t i = pr.i, j = pr.j;
-      const V d = x[i] - x[j];
-      const double dist2 = norm_squared(d);
-      const double rs = r[i] + r[j];
-      if (dist2 >= rs * rs)
-      {
-        // Reset only a contact that just opened: most pairs of the list are
-        // apart, and rewriting their history every step costs memory traffic.
-        if (pr.normal_force != 0.0)
-        {
-          pr.history = ContactHistory<dim>{};
-          pr.normal_force = 0.0;
-          pr.force = V{};
-        }
-        continue;
-      }
-      const double dist = std::sqrt(dist2);
-      const V nrm = (1.0 / dist) * d;
-      const double delta = rs - dist;
-      const double ai = r[i] - 0.5 * delta, aj = r[j] - 0.5 * delta;
-      const V vij = v[i] - v[j] + ai * cross(nrm, w[i]) + aj * cross(nrm, w[j]);
-      const double a_red = ai * aj / (ai + aj);
-      const double m_eff = m[i] * m[j] / (m[i] + m[j]);
-      const double r_eff = r[i] * r[j] / rs;
-      const auto res =
-          contact_kernel<dim>(p, pc, nrm, delta, vij, w[i], w[j], ai, aj, a_red, m_eff,
-                              r_eff, p.friction, pr.history, h);
-      pr.force = res.force;
-      pr.normal_force = res.normal_force == 0.0 ? 1e-300 : res.normal_force;
-      tf[i] += res.force;
-      tf[j] -= res.force;
-      tt[i] += res.torque_i;
-      tt[j] += res.torque_j;
-    }
-    // Wall contacts: every particle against every wall (few walls).
-    if (nw > 0)
-    {
-      std::vector<double>& acc = wall_acc[tid];
 #pragma omp for schedule(static)
       for (std::size_t i = 0; i < n; ++i)
       {
-        for (std::size_t k = 0; k < nw; ++k)
+        const std::uint32_t k0 = row_start[i], k1 = row_start[i + 1];
+        if (k0 == k1)
+          continue;
+        // Particle i stays in registers over its row.
+        const V xi = x[i], vi = v[i];
+        const S wi = w[i];
+        const double ri = r[i], mi = m[i];
+        for (std::uint32_t k = k0; k < k1; ++k)
         {
-          const Wall<dim>& wl = walls[k];
-          const std::size_t hk = i * nw + k;
-          const double dist = wl.active ? dot(x[i] - wl.point, wl.normal) : 1e300;
-          const double delta = r[i] - dist;
-          if (delta <= 0)
+          const std::uint32_t j = pair_j[k];
+          const V d = xi - x[j];
+          const double dist2 = norm_squared(d);
+          const double rs = ri + r[j];
+          if (dist2 >= rs * rs)
           {
-            if (wall_normal_force[hk] != 0.0)
+            // Reset only a contact that just opened: most pairs of the list
+            // are apart, and rewriting their history every step costs memory
+            // traffic.
+            if (pair_normal[k] != 0.0)
             {
-              wall_history[hk] = ContactHistory<dim>{};
-              wall_normal_force[hk] = 0.0;
+              pair_history[k] = ContactHistory<dim>{};
+              pair_normal[k] = 0.0;
+              pair_force[k] = V{};
             }
             continue;
           }
-          const V& nrm = wl.normal;
-          const double ai = r[i] - delta;
-          const V cp = x[i] - ai * nrm;
-          const V vij = v[i] - wall_velocity(static_cast<unsigned int>(k), cp) +
-                        ai * cross(nrm, w[i]);
-          const auto res = contact_kernel<dim>(
-              p, wc, nrm, delta, vij, w[i], wl.angular_velocity, ai, 0.0, ai, m[i], r[i],
-              p.wall_friction, wall_history[hk], h);
-          wall_contact_force[hk] = res.force;
-          wall_normal_force[hk] = res.normal_force == 0.0 ? 1e-300 : res.normal_force;
+          const double dist = std::sqrt(dist2);
+          const V nrm = (1.0 / dist) * d;
+          const double delta = rs - dist;
+          const double ai = ri - 0.5 * delta, aj = r[j] - 0.5 * delta;
+          const V vij = vi - v[j] + ai * cross(nrm, wi) + aj * cross(nrm, w[j]);
+          // Reduced radius, mass and lever only where the law uses them.
+          const double a_red = rotational ? ai * aj / (ai + aj) : 0.0;
+          const double m_eff = damped ? mi * m[j] / (mi + m[j]) : 0.0;
+          const double r_eff = hertz ? ri * r[j] / rs : 0.0;
+          const auto res =
+              contact_kernel<dim>(p, pc, nrm, delta, vij, wi, w[j], ai, aj, a_red, m_eff,
+                                  r_eff, p.friction, pair_history[k], h);
+          pair_force[k] = res.force;
+          pair_normal[k] = res.normal_force == 0.0 ? 1e-300 : res.normal_force;
+          // Summed into the buffers pair by pair, in the order of the list:
+          // the same additions as a list sorted by (i, j).
           tf[i] += res.force;
+          tf[j] -= res.force;
           tt[i] += res.torque_i;
-          double* a = &acc[k * (dim + 2)];
-          for (int dd = 0; dd < dim; ++dd)
-            a[dd] -= res.force[dd];
-          a[dim] += res.stiffness;
-          a[dim + 1] += 1.0;
+          tt[j] += res.torque_j;
         }
+      }
+    }
+    // Wall contacts: the particles that were within reach of a wall at the
+    // list build (see wall_within_reach), in the order particle, wall.
+    if (nw > 0)
+    {
+      std::vector<double>& acc = wall_acc[tid];
+      const std::size_t n_near = wall_near.size();
+#pragma omp for schedule(static)
+      for (std::size_t e = 0; e < n_near; ++e)
+      {
+        const std::uint32_t i = wall_near[e].i, k = wall_near[e].k;
+        const Wall<dim>& wl = walls[k];
+        const std::size_t hk = i * nw + k;
+        const double dist = wl.active ? dot(x[i] - wl.point, wl.normal) : 1e300;
+        const double delta = r[i] - dist;
+        if (delta <= 0)
+        {
+          if (wall_normal_force[hk] != 0.0)
+          {
+            wall_history[hk] = ContactHistory<dim>{};
+            wall_normal_force[hk] = 0.0;
+          }
+          continue;
+        }
+        const V& nrm = wl.normal;
+        const double ai = r[i] - delta;
+        const V cp = x[i] - ai * nrm;
+        const V vij = v[i] - wall_velocity(k, cp) + ai * cross(nrm, w[i]);
+        const auto res = contact_kernel<dim>(p, wc, nrm, delta, vij, w[i],
+                                             wl.angular_velocity, ai, 0.0, ai, m[i], r[i],
+                                             p.wall_friction, wall_history[hk], h);
+        wall_contact_force[hk] = res.force;
+        wall_normal_force[hk] = res.normal_force == 0.0 ? 1e-300 : res.normal_force;
+        tf[i] += res.force;
+        tt[i] += res.torque_i;
+        double* a = &acc[k * (dim + 2)];
+        for (int dd = 0; dd < dim; ++dd)
+          a[dd] -= res.force[dd];
+        a[dim] += res.stiffness;
+        a[dim + 1] += 1.0;
       }
     }
     // Reduce the per-thread buffers and add body and external forces.
@@ -843,11 +1015,17 @@ void Simulation<dim>::evaluate_forces(const double h)
     {
       V fi = external_force[i] + m[i] * gravity;
       S ti{};
-      for (unsigned int t = 0; t < nt; ++t)
+      if (direct)
       {
-        fi += thread_f[t][i];
-        ti += thread_t[t][i];
+        fi += f[i];
+        ti += torque[i];
       }
+      else
+        for (unsigned int t = 0; t < nt; ++t)
+        {
+          fi += thread_f[t][i];
+          ti += thread_t[t][i];
+        }
       f[i] = fi;
       torque[i] = ti;
     }
@@ -921,18 +1099,26 @@ void Simulation<dim>::step(unsigned int n_steps)
     // Velocity Verlet: half kick, drift, forces, half kick. The closing half
     // kick of a step is done at the start of the next one (one pass).
     const bool close_previous = half_kick_pending;
-#pragma omp parallel for schedule(static) num_threads(nt)
+    const double alpha = contact.local_damping;
+    const bool track = x_at_build.size() == n;
+    double disp2 = 0;
+#pragma omp parallel for schedule(static) num_threads(nt) reduction(max : disp2)
     for (std::size_t i = 0; i < n; ++i)
     {
       if (!fixed[i])
       {
         if (close_previous)
-          kick(i, 0.5 * dt);
-        kick(i, 0.5 * dt);
+          kick_one<dim>(v[i], w[i], f[i], torque[i], m[i], inertia[i], alpha, 0.5 * dt);
+        kick_one<dim>(v[i], w[i], f[i], torque[i], m[i], inertia[i], alpha, 0.5 * dt);
       }
       x[i] += dt * v[i]; // fixed particles keep their prescribed velocity
       rotation[i] += dt * w[i];
+      // The largest displacement since the list build, for needs_rebuild().
+      if (track)
+        disp2 = std::max(disp2, norm_squared(x[i] - x_at_build[i]));
     }
+    max_displacement2 = disp2;
+    displacement_checked = track;
     half_kick_pending = true;
     move_walls(dt);
     evaluate_forces(dt);
@@ -945,41 +1131,14 @@ void Simulation<dim>::step(unsigned int n_steps)
 }
 
 template <int dim>
-void Simulation<dim>::kick(std::size_t i, double h)
-{
-  V fi = f[i];
-  S ti = torque[i];
-  const double alpha = contact.local_damping;
-  if (alpha > 0)
-  {
-    // Cundall's local damping: reduce each component opposite to the velocity.
-    for (int d = 0; d < dim; ++d)
-      if (v[i][d] != 0)
-        fi[d] -= alpha * std::abs(fi[d]) * (v[i][d] > 0 ? 1 : -1);
-    if constexpr (dim == 2)
-    {
-      if (w[i] != 0)
-        ti -= alpha * std::abs(ti) * (w[i] > 0 ? 1 : -1);
-    }
-    else
-    {
-      for (int d = 0; d < 3; ++d)
-        if (w[i][d] != 0)
-          ti[d] -= alpha * std::abs(ti[d]) * (w[i][d] > 0 ? 1 : -1);
-    }
-  }
-  v[i] += (h / m[i]) * fi;
-  w[i] += (h / inertia[i]) * ti;
-}
-
-template <int dim>
 void Simulation<dim>::finish_step()
 {
   if (!half_kick_pending)
     return;
   for (std::size_t i = 0; i < x.size(); ++i)
     if (!fixed[i])
-      kick(i, 0.5 * dt);
+      kick_one<dim>(v[i], w[i], f[i], torque[i], m[i], inertia[i], contact.local_damping,
+                    0.5 * dt);
   half_kick_pending = false;
 }
 
@@ -1024,13 +1183,15 @@ double Simulation<dim>::elastic_energy() const
     if (contact.torsion_friction > 0)
       e += 0.5 * contact.torsion_stiffness_ratio * kt * h.torsion * h.torsion;
   };
-  for (const auto& p : pairs)
-  {
-    const double rs = r[p.i] + r[p.j];
-    const double delta = rs - norm(x[p.i] - x[p.j]);
-    if (delta > 0)
-      add(pc, delta, r[p.i] * r[p.j] / rs, p.history);
-  }
+  for (std::size_t i = 0; i < pairs.rows(); ++i)
+    for (std::uint32_t k = pairs.row_start[i]; k < pairs.row_start[i + 1]; ++k)
+    {
+      const std::uint32_t j = pairs.j[k];
+      const double rs = r[i] + r[j];
+      const double delta = rs - norm(x[i] - x[j]);
+      if (delta > 0)
+        add(pc, delta, r[i] * r[j] / rs, pairs.history[k]);
+    }
   const std::size_t nw = walls.size();
   for (std::size_t i = 0; i < x.size() && wall_history.size() == x.size() * nw; ++i)
     for (std::size_t k = 0; k < nw; ++k)
@@ -1048,22 +1209,27 @@ template <int dim>
 std::vector<ContactInfo<dim>> Simulation<dim>::contacts() const
 {
   std::vector<ContactInfo<dim>> out;
-  for (const auto& p : pairs)
-  {
-    if (p.normal_force == 0.0)
-      continue;
-    const V d = x[p.i] - x[p.j];
-    const double dist = norm(d);
-    const double rs = r[p.i] + r[p.j];
-    if (dist >= rs)
-      continue;
-    const V nrm = (1.0 / dist) * d;
-    const double delta = rs - dist;
-    ContactInfo<dim> c{
-        p.i,     static_cast<int>(p.j), x[p.i] - (r[p.i] - 0.5 * delta) * nrm, nrm,
-        p.force, p.normal_force};
-    out.push_back(c);
-  }
+  for (std::size_t i = 0; i < pairs.rows(); ++i)
+    for (std::uint32_t k = pairs.row_start[i]; k < pairs.row_start[i + 1]; ++k)
+    {
+      if (pairs.normal_force[k] == 0.0)
+        continue;
+      const std::uint32_t j = pairs.j[k];
+      const V d = x[i] - x[j];
+      const double dist = norm(d);
+      const double rs = r[i] + r[j];
+      if (dist >= rs)
+        continue;
+      const V nrm = (1.0 / dist) * d;
+      const double delta = rs - dist;
+      ContactInfo<dim> c{static_cast<std::uint32_t>(i),
+                         static_cast<int>(j),
+                         x[i] - (r[i] - 0.5 * delta) * nrm,
+                         nrm,
+                         pairs.force[k],
+                         pairs.normal_force[k]};
+      out.push_back(c);
+    }
   const std::size_t nw = walls.size();
   if (wall_normal_force.size() == x.size() * nw)
     for (std::size_t i = 0; i < x.size(); ++i)
@@ -1086,8 +1252,8 @@ template <int dim>
 std::size_t Simulation<dim>::n_contacts() const
 {
   std::size_t c = 0;
-  for (const auto& p : pairs)
-    if (p.normal_force != 0.0)
+  for (double fn : pairs.normal_force)
+    if (fn != 0.0)
       ++c;
   return c;
 }
@@ -1097,10 +1263,10 @@ double Simulation<dim>::mean_contact_force() const
 {
   double s = 0;
   std::size_t c = 0;
-  for (const auto& p : pairs)
-    if (p.normal_force != 0.0)
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    if (pairs.normal_force[k] != 0.0)
     {
-      s += norm(p.force);
+      s += norm(pairs.force[k]);
       ++c;
     }
   for (std::size_t k = 0; k < wall_normal_force.size(); ++k)
@@ -1127,7 +1293,8 @@ double Simulation<dim>::unbalanced_force_ratio() const
 namespace
 {
 /// Marks a Simulation state and its layout version.
-constexpr std::uint64_t state_magic = 0x434f5353444d5331ULL; // "COSSDMS1"
+/// Layout 2: the neighbour list in compressed rows (issue 10, §7).
+constexpr std::uint64_t state_magic = 0x434f5353444d5332ULL; // "COSSDMS2"
 } // namespace
 
 template <int dim>
@@ -1145,7 +1312,12 @@ void Simulation<dim>::save_state(std::ostream& out) const
   write_raw(out, static_cast<std::uint64_t>(parallel_threshold));
   write_raw(out, dt), write_raw(out, n_threads), write_raw(out, gravity);
   write_raw(out, skin), write_raw(out, neighbours_valid), write_raw(out, builds);
-  write_raw(out, pairs), write_raw(out, x_at_build);
+  write_raw(out, pairs.row_start), write_raw(out, pairs.j), write_raw(out, pairs.history);
+  write_raw(out, pairs.force), write_raw(out, pairs.normal_force);
+  write_raw(out, x_at_build);
+  write_raw(out, wall_near), write_raw(out, wall_point_at_build);
+  write_raw(out, wall_normal_at_build), write_raw(out, box_centre_at_build);
+  write_raw(out, box_radius_at_build);
   write_raw(out, wall_history), write_raw(out, wall_contact_force);
   write_raw(out, wall_normal_force);
   write_raw(out, limit_lo), write_raw(out, limit_hi), write_raw(out, has_limits);
@@ -1174,7 +1346,12 @@ void Simulation<dim>::load_state(std::istream& in)
   parallel_threshold = threshold;
   read_raw(in, dt), read_raw(in, n_threads), read_raw(in, gravity);
   read_raw(in, skin), read_raw(in, neighbours_valid), read_raw(in, builds);
-  read_raw(in, pairs), read_raw(in, x_at_build);
+  read_raw(in, pairs.row_start), read_raw(in, pairs.j), read_raw(in, pairs.history);
+  read_raw(in, pairs.force), read_raw(in, pairs.normal_force);
+  read_raw(in, x_at_build);
+  read_raw(in, wall_near), read_raw(in, wall_point_at_build);
+  read_raw(in, wall_normal_at_build), read_raw(in, box_centre_at_build);
+  read_raw(in, box_radius_at_build);
   read_raw(in, wall_history), read_raw(in, wall_contact_force);
   read_raw(in, wall_normal_force);
   read_raw(in, limit_lo), read_raw(in, limit_hi), read_raw(in, has_limits);
@@ -1183,6 +1360,22 @@ void Simulation<dim>::load_state(std::istream& in)
   if (magic != state_magic || v.size() != n || f.size() != n || w.size() != n ||
       r.size() != n || m.size() != n || fixed.size() != n || rotation.size() != n)
     throw std::runtime_error("the simulation state is damaged");
+  const std::size_t np = pairs.j.size();
+  bool list_ok = (pairs.row_start.empty() && np == 0) ||
+                 (pairs.row_start.size() == n + 1 && pairs.row_start[0] == 0 &&
+                  pairs.row_start[n] == np);
+  list_ok = list_ok && pairs.history.size() == np && pairs.force.size() == np &&
+            pairs.normal_force.size() == np;
+  for (std::size_t k = 0; list_ok && k < np; ++k)
+    list_ok = pairs.j[k] < n;
+  for (std::size_t i = 0; list_ok && i + 1 < pairs.row_start.size(); ++i)
+    list_ok = pairs.row_start[i] <= pairs.row_start[i + 1];
+  for (std::size_t e = 0; list_ok && e < wall_near.size(); ++e)
+    list_ok = wall_near[e].i < n && wall_near[e].k < walls.size();
+  list_ok = list_ok && wall_point_at_build.size() == wall_normal_at_build.size();
+  if (!list_ok)
+    throw std::runtime_error("the simulation state is damaged (neighbour list)");
+  displacement_checked = false;
   // The scratch buffers are rebuilt by the next force evaluation.
   old_pairs.clear();
   thread_f.clear();
@@ -1199,8 +1392,13 @@ double Simulation<dim>::estimate_memory_bytes(double n, unsigned int n_walls,
       + sizeof(V) + sizeof(long) + sizeof(std::uint32_t)                // build
       + threads * (sizeof(V) + sizeof(S))                               // thread buffers
       + n_walls * (sizeof(ContactHistory<dim>) + sizeof(V) + sizeof(double)) // walls
-      + 2 * pairs_per_particle * sizeof(Pair<dim>)                           // two lists
-      + 8 * 2 * sizeof(std::uint32_t); // cell grid: start and fill, <= 8 n cells
+      + 2 * pairs_per_particle *
+            (sizeof(std::uint32_t) + sizeof(ContactHistory<dim>) + sizeof(V) +
+             sizeof(double))                // two lists
+      + 2 * sizeof(std::uint32_t)           // their row starts
+      + sizeof(double) * (dim + 1)          // positions and radii in cell order
+      + n_walls * 2 * sizeof(std::uint32_t) // wall list (at most every particle)
+      + 8 * 2 * sizeof(std::uint32_t);      // cell grid: start and fill, <= 8 n cells
   return n * per_particle;
 }
 

@@ -11,6 +11,7 @@
 
 #include "dem/engine/vec.h"
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
@@ -131,15 +132,47 @@ struct ContactHistory
   double torsion = 0.0;
 };
 
-/// A particle-particle pair of the neighbour list, with its history.
+/**
+ * The particle-particle neighbour list: a half list in compressed rows (row
+ * i holds the neighbours j > i, ascending), with the contact state stored
+ * beside it in arrays of pairs. The force loop walks a row with particle i
+ * in registers and touches the history and force of a pair only while it is
+ * in contact; the list build carries each history over from the old row of
+ * the same particle, without a global sort.
+ */
 template <int dim>
-struct Pair
+struct PairList
 {
-  std::uint32_t i, j;
-  ContactHistory<dim> history;
+  /// Row i is [row_start[i], row_start[i + 1]); size n + 1 (or empty).
+  std::vector<std::uint32_t> row_start;
+  /// The other particle j > i of each pair.
+  std::vector<std::uint32_t> j;
+  /// Tangential, rolling and torsion springs of each pair.
+  std::vector<ContactHistory<dim>> history;
   /// Force on i from j at the last evaluation [N]; zero when not touching.
-  Vec<dim> force{};
-  double normal_force = 0.0;
+  std::vector<Vec<dim>> force;
+  /// Signed normal force at the last evaluation [N]; exactly 0 when not
+  /// touching (a touching pair with zero force holds 1e-300).
+  std::vector<double> normal_force;
+
+  std::size_t size() const { return j.size(); }
+  std::size_t rows() const { return row_start.empty() ? 0 : row_start.size() - 1; }
+  void clear()
+  {
+    row_start.clear();
+    j.clear();
+    history.clear();
+    force.clear();
+    normal_force.clear();
+  }
+  void swap(PairList& o) noexcept
+  {
+    row_start.swap(o.row_start);
+    j.swap(o.j);
+    history.swap(o.history);
+    force.swap(o.force);
+    normal_force.swap(o.normal_force);
+  }
 };
 
 /// An automatic time step and what set it.
@@ -238,7 +271,7 @@ public:
   void set_gravity(const V& g) { gravity = g; }
   const V& gravity_vector() const { return gravity; }
 
-  /// Extra distance of the neighbour list [m] (default: 0.3 of the smallest radius).
+  /// Extra distance of the neighbour list [m] (default: 0.5 of the smallest radius).
   void set_skin(double s) { skin = s; }
 
   /// Advance @p n steps. Velocities are synchronised with positions on return.
@@ -342,14 +375,16 @@ public:
 private:
   void build_neighbour_list();
   void finish_step();
-  /// Velocity and spin update over @p h for particle i, with local damping.
-  void kick(std::size_t i, double h);
   /// Forces at the current state; the springs advance by their rates times h.
   void evaluate_forces(double h);
   bool forces_valid = false;
   bool half_kick_pending = false;
   std::size_t parallel_threshold = 512;
   bool needs_rebuild() const;
+  /// Largest squared displacement since the list build, measured by step()'s
+  /// drift loop; valid until the next force evaluation [m^2].
+  double max_displacement2 = 0.0;
+  bool displacement_checked = false;
 
   double dt = 1e-6;
   unsigned int n_threads = 0;
@@ -357,10 +392,31 @@ private:
   double skin = -1;
   bool neighbours_valid = false;
   std::uint64_t builds = 0;
-  std::vector<Pair<dim>> pairs, old_pairs;
+  PairList<dim> pairs, old_pairs;
   std::vector<V> x_at_build;
   std::vector<long> cell_of;
   std::vector<std::uint32_t> start, items, fill;
+  /// Positions and radii in cell order (the list build reads them contiguously).
+  std::vector<std::array<double, dim + 1>> cell_xr;
+  /// A particle within reach (radius plus skin) of a wall at the list build.
+  struct WallNear
+  {
+    std::uint32_t i, k;
+  };
+  /// The particle-wall pairs the force loop checks, ascending (i, k).
+  std::vector<WallNear> wall_near;
+  /// The walls at the list build, and the region the particles stay in.
+  std::vector<V> wall_point_at_build, wall_normal_at_build;
+  V box_centre_at_build{};
+  double box_radius_at_build = 0.0;
+  void build_wall_list(const V& lo, const V& hi);
+  /// Bound on how far wall k has moved towards or away from any particle since
+  /// the list build [m].
+  double wall_shift(std::size_t k) const;
+  /// Scratch of the list build: the candidates of a row.
+  std::vector<std::uint32_t> candidates;
+  /// Per-thread wall sums (force, stiffness, contacts), reused between steps.
+  std::vector<std::vector<double>> wall_acc;
   /// Wall-contact history per (particle, wall) and last forces.
   std::vector<ContactHistory<dim>> wall_history;
   std::vector<V> wall_contact_force;

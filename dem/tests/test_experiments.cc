@@ -128,12 +128,18 @@ TEST(DemExperiments, BiaxialTestWithServoWallsIn2D)
   // The servo (eq. 2.14 plus its integral part) holds the target within 1 %
   // through the dilation (6.4 % with the proportional servo alone), and the
   // row reports that error.
-  double worst = 0;
+  double worst = 0, worst_at = 0;
   for (const auto& r : rows)
   {
     EXPECT_NEAR(r.servo_error, -r.sigma_lateral / 1e6 - 1, 1e-12);
-    worst = std::max(worst, std::abs(r.servo_error));
+    if (std::abs(r.servo_error) > worst)
+    {
+      worst = std::abs(r.servo_error);
+      worst_at = r.eps_axial;
+    }
   }
+  std::cout << "2D servo: worst error " << worst << " at eps_axial " << worst_at
+            << std::endl;
   EXPECT_LT(worst, 0.01);
   EXPECT_GT(worst, 0.0);
   EXPECT_NEAR(rows.back().eps_axial, -0.03, 0.002);
