@@ -469,6 +469,35 @@ std::vector<double> tributary_boundary_forces(const Simulation<dim>& sim, double
   return f;
 }
 
+namespace
+{
+/// Lateral loads of the stress boundary at @p pressure (the boundary force
+/// law of @p p) on the particles between the axial walls at lo and hi.
+template <int dim>
+void apply_stress_boundary(Simulation<dim>& sim, const ExperimentParameters& p,
+                           double pressure, double lo, double hi)
+{
+  if (p.boundary_force == BoundaryForce::tributary_area)
+  {
+    const auto f = tributary_boundary_forces(sim, pressure, lo, hi);
+    for (std::size_t i = 0; i < sim.n_particles(); ++i)
+    {
+      sim.external_force[i] = Vec<dim>{};
+      sim.external_force[i][0] = f[i];
+    }
+    return;
+  }
+  const auto side = find_boundary_balls(sim);
+  for (std::size_t i = 0; i < sim.n_particles(); ++i)
+  {
+    const double load = dim == 3 ? pressure * M_PI * sim.r[i] * sim.r[i]
+                                 : pressure * 2 * sim.r[i]; // eq. 2.15
+    sim.external_force[i] = Vec<dim>{};
+    sim.external_force[i][0] = -side[i] * load;
+  }
+}
+} // namespace
+
 template <int dim>
 ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParameters& p,
                                    const ExperimentObserver<dim>& obs,
@@ -561,27 +590,7 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
       obs.row(row);
   };
   auto apply_boundary_forces = [&]()
-  {
-    if (p.boundary_force == BoundaryForce::tributary_area)
-    {
-      const auto f =
-          tributary_boundary_forces(sim, p.confining_stress, box.lo(a), box.hi(a));
-      for (std::size_t i = 0; i < sim.n_particles(); ++i)
-      {
-        sim.external_force[i] = Vec<dim>{};
-        sim.external_force[i][0] = f[i];
-      }
-      return;
-    }
-    const auto side = find_boundary_balls(sim);
-    for (std::size_t i = 0; i < sim.n_particles(); ++i)
-    {
-      const double load = dim == 3 ? p.confining_stress * M_PI * sim.r[i] * sim.r[i]
-                                   : p.confining_stress * 2 * sim.r[i]; // eq. 2.15
-      sim.external_force[i] = Vec<dim>{};
-      sim.external_force[i][0] = -side[i] * load;
-    }
-  };
+  { apply_stress_boundary(sim, p, p.confining_stress, box.lo(a), box.hi(a)); };
   // Rows by strain: densely over the start of loading (the initial
   // stiffness), then every output_strain_interval.
   auto row_interval = [&](double strain)
@@ -646,6 +655,73 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
   summary.loading_steps = sim.step_count - start;
   summary.wall_seconds = prog.seconds();
   return summary;
+}
+
+template <int dim>
+IsotropicCompression isotropic_compression(Simulation<dim>& sim,
+                                           const ExperimentParameters& p,
+                                           double final_stress, LateralBoundary lateral)
+{
+  Box<dim> box{sim};
+  constexpr int a = Box<dim>::axial;
+  const bool balls = lateral == LateralBoundary::boundary_balls;
+  // Servo walls: all but the plane-strain pair (3D); with the stress
+  // boundary only the axial pair, the lateral walls are switched off.
+  std::vector<int> servo_walls;
+  for (int d = 0; d < dim; ++d)
+    if (!(dim == 3 && d == 1) && !(balls && d == 0))
+      servo_walls.insert(servo_walls.end(), {2 * d, 2 * d + 1});
+  if (balls)
+    sim.walls[0].active = sim.walls[1].active = false;
+  // The volume as the biaxial test measures it with this boundary.
+  auto volume = [&]()
+  {
+    if (balls)
+      return boundary_ball_volume(sim, box.lo(a), box.hi(a));
+    double v = 1;
+    for (int d = 0; d < dim; ++d)
+      v *= box.extent(d);
+    return v;
+  };
+  double last_error = 0, last_unbalanced = 0;
+  auto settle = [&](double stress)
+  {
+    const unsigned long long start = sim.step_count;
+    bool converged = false;
+    while (sim.step_count - start < p.max_isotropic_steps && !converged)
+    {
+      if (balls)
+        apply_stress_boundary(sim, p, stress, box.lo(a), box.hi(a));
+      for (int k : servo_walls)
+        servo(sim, k, stress, box.area(k / 2), p);
+      sim.step();
+      if ((sim.step_count - start) % 200 == 0)
+      {
+        double worst = 0;
+        for (int k : servo_walls)
+          worst = std::max(worst, std::abs(box.wall_stress(k) - stress) / stress);
+        last_error = worst;
+        last_unbalanced = sim.unbalanced_force_ratio();
+        converged = worst < p.stress_tolerance &&
+                    last_unbalanced < p.generation.unbalanced_force_threshold;
+      }
+    }
+    for (auto& wl : sim.walls)
+      wl.velocity = Vec<dim>{};
+    return std::make_pair(converged, sim.step_count - start);
+  };
+  IsotropicCompression out;
+  // At the start stress first: the stress boundary replaces the walls.
+  const auto first = settle(p.confining_stress);
+  out.volume_start = volume();
+  const auto second = settle(final_stress);
+  out.volume_end = volume();
+  out.eps_vol = out.volume_end / out.volume_start - 1.0;
+  out.converged = first.first && second.first;
+  out.stress_error = last_error;
+  out.unbalanced_ratio = last_unbalanced;
+  out.steps = first.second + second.second;
+  return out;
 }
 
 template <int dim>
@@ -776,6 +852,12 @@ template ExperimentSummary run_simple_shear_test(Simulation<3>&,
                                                  const ExperimentParameters&,
                                                  const ExperimentObserver<3>&,
                                                  const ExperimentState*);
+template IsotropicCompression isotropic_compression(Simulation<2>&,
+                                                    const ExperimentParameters&, double,
+                                                    LateralBoundary);
+template IsotropicCompression isotropic_compression(Simulation<3>&,
+                                                    const ExperimentParameters&, double,
+                                                    LateralBoundary);
 template std::vector<double> tributary_boundary_forces(const Simulation<2>&, double,
                                                        double, double);
 template std::vector<double> tributary_boundary_forces(const Simulation<3>&, double,

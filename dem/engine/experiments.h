@@ -190,6 +190,38 @@ ExperimentSummary run_simple_shear_test(Simulation<dim>& sim,
                                         const ExperimentObserver<dim>& observer,
                                         const ExperimentState* resume = nullptr);
 
+/// Outcome of isotropic_compression().
+struct IsotropicCompression
+{
+  double volume_start = 0; ///< at the confining stress [m^3] (2D: per unit thickness)
+  double volume_end = 0;   ///< at the final stress [m^3]
+  double eps_vol = 0;      ///< volume_end / volume_start - 1 [-]
+  bool converged = false;  ///< both stages met the isotropic stage's criteria
+  unsigned long long steps = 0;
+  /// At the last check: the largest relative error of a servo wall's stress
+  /// and the unbalanced force ratio [-].
+  double stress_error = 0, unbalanced_ratio = 0;
+};
+
+/**
+ * Isotropic compression of a sample in its box of walls at the confining
+ * stress (the state at the end of the isotropic stage) to @p final_stress:
+ * with LateralBoundary::servo_walls every wall (3D: but the plane-strain
+ * pair) is servo-controlled and the volume is the box's; with
+ * LateralBoundary::boundary_balls the lateral walls are switched off, the
+ * lateral stress is applied by the stress boundary of p.boundary_force, the
+ * axial walls are servo-controlled and the volume is boundary_ball_volume().
+ * Each boundary first settles at p.confining_stress (the reference volume),
+ * then at the final stress, each stage until the isotropic stage's criteria
+ * (p.stress_tolerance, the unbalanced force threshold) hold or
+ * p.max_isotropic_steps. Same volumetric strain from both boundaries means
+ * that the boundary-ball volume measures the sample's compression.
+ */
+template <int dim>
+IsotropicCompression isotropic_compression(Simulation<dim>& sim,
+                                           const ExperimentParameters& p,
+                                           double final_stress, LateralBoundary lateral);
+
 /**
  * Volume of a sample without lateral walls from its boundary balls: the
  * height [lo, hi] along the axial axis is cut into slabs of about one mean

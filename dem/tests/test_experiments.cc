@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
 
 using namespace cosserat::dem;
 
@@ -283,6 +284,63 @@ TEST(DemExperiments, BoundaryBallVolumeIgnoresASlidingBlock)
     largest = std::max(largest, std::abs(eps_walls[k]));
   }
   EXPECT_GT(largest, 5e-3); // the sample did change its volume
+}
+
+// Issue 10, §4: an isotropic compression of the same sample, 1 -> 2 MPa,
+// with the tributary-area stress boundary (volume from the boundary balls)
+// and with servo walls (volume of the box, and of its boundary balls).
+TEST(DemExperiments, StressBoundaryIsotropicCompressionMatchesWalls)
+{
+  // The sample at the end of the isotropic stage at 1 MPa: taken at the
+  // first row of the loading stage, before any loading step.
+  struct Stop
+  {
+  };
+  Simulation<2> sim(stiff_contacts());
+  sim.set_threads(1);
+  auto p = small_test(300);
+  std::unique_ptr<Simulation<2>> at_start;
+  ExperimentObserver<2> obs;
+  obs.row = [&](const TestRow&)
+  {
+    at_start = std::make_unique<Simulation<2>>(sim);
+    throw Stop{};
+  };
+  EXPECT_THROW(run_biaxial_test<2>(sim, p, obs), Stop);
+  ASSERT_TRUE(at_start);
+  p.boundary_force = BoundaryForce::tributary_area;
+  p.stress_tolerance = 5e-3;
+  // With friction 0.5 the unbalanced force ratio levels off near 0.03 (it
+  // stays there over 2e5 steps, with the servo stresses within 1e-3).
+  p.generation.unbalanced_force_threshold = 0.05;
+  Simulation<2> walls = *at_start, balls = *at_start;
+  const auto w = isotropic_compression<2>(walls, p, 2e6, LateralBoundary::servo_walls);
+  const auto b = isotropic_compression<2>(balls, p, 2e6, LateralBoundary::boundary_balls);
+  // The walls' sample measured by its boundary balls: separates the volume
+  // measure from the mechanics of the boundary.
+  auto ball_volume = [](const Simulation<2>& s)
+  { return boundary_ball_volume<2>(s, s.walls[2].point[1], s.walls[3].point[1]); };
+  const double eps_walls_by_balls = ball_volume(walls) / ball_volume(*at_start) - 1;
+  std::cout << "walls' sample, boundary-ball volume: eps_v " << eps_walls_by_balls
+            << std::endl;
+  std::cout << "isotropic 1 -> 2 MPa: eps_v walls " << w.eps_vol << " (" << w.steps
+            << " steps), stress boundary " << b.eps_vol << " (" << b.steps
+            << " steps), boundary-ball volume over the box at 1 MPa "
+            << b.volume_start / w.volume_start << "; stress errors " << w.stress_error
+            << ", " << b.stress_error << ", unbalanced " << w.unbalanced_ratio << ", "
+            << b.unbalanced_ratio << std::endl;
+  EXPECT_TRUE(w.converged);
+  EXPECT_TRUE(b.converged);
+  EXPECT_LT(w.eps_vol, -5e-3); // a real compression (-1.15 %)
+  // Measured the same way (boundary balls), the stress boundary compresses
+  // the sample as the walls do: -1.027 % against -1.038 % (1 % apart, the
+  // two runs rearrange differently; 3 % allowed).
+  EXPECT_NEAR(b.eps_vol / eps_walls_by_balls, 1.0, 0.03);
+  // The box of the walls also counts the growth of the wall overlaps (about
+  // 2 x 1 MPa x d / k_n over the width, ~0.1 % in eps_v): the box reads
+  // -1.148 %, 10 % more than the boundary balls.
+  EXPECT_GT(b.eps_vol / w.eps_vol, 0.85);
+  EXPECT_LT(b.eps_vol / w.eps_vol, 1.0);
 }
 
 TEST(DemExperiments, SimpleShearWithRotatingWalls)
