@@ -218,13 +218,7 @@ int run_command(const std::vector<std::string>& args)
   for (std::size_t i = 0; i < args.size(); ++i)
   {
     if (take_override(args, i, overrides))
-    {
-      const std::string path = overrides.back().substr(0, overrides.back().find('='));
-      for (std::size_t k = 0; k + 1 < overrides.size(); ++k)
-        if (overrides[k].substr(0, overrides[k].find('=')) == path)
-          throw InputError("--set gives '" + path + "' twice: give it once");
       continue;
-    }
     if (args[i] == "--overwrite" || args[i] == "--quiet")
     {
       bool& flag = args[i] == "--overwrite" ? overwrite : quiet;
@@ -260,39 +254,9 @@ int run_command(const std::vector<std::string>& args)
     throw InputError("in parameter file '" + file + "': " + what);
   }
   const auto programme = par.programme();
-  par.output_directory =
-      expand_placeholders(par.output_directory, "Output/Directory",
-                          [&](const std::string& path)
-                          {
-                            std::vector<std::string> parts;
-                            std::size_t b = 0;
-                            for (auto slash = path.find('/'); slash != std::string::npos;
-                                 b = slash + 1, slash = path.find('/', b))
-                              parts.push_back(path.substr(b, slash - b));
-                            unsigned int entered = 0;
-                            std::string value;
-                            try
-                            {
-                              for (const auto& p : parts)
-                              {
-                                if (!prm.subsection_path_exists({p}))
-                                  throw std::runtime_error("no such subsection");
-                                prm.enter_subsection(p);
-                                ++entered;
-                              }
-                              value = prm.get(path.substr(b));
-          prm.set(path.substr(b), value); // get() does not refuse unknown entries
-                            }
-                            catch (...)
-                            {
-                              for (; entered > 0; --entered)
-                                prm.leave_subsection();
-                              throw std::runtime_error("no such entry");
-                            }
-                            for (; entered > 0; --entered)
-                              prm.leave_subsection();
-                            return value;
-                          });
+  par.output_directory = expand_placeholders(par.output_directory, "Output/Directory",
+                                             [&](const std::string& path)
+                                             { return parameter_value(prm, path); });
   for (const auto& w : par.material.warnings)
     std::cerr << "cosserat-point: warning: " << w << "\n";
 

@@ -4,6 +4,7 @@
 
 #include <deal.II/base/exceptions.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -160,9 +161,53 @@ void parse_parameter_file(dealii::ParameterHandler& prm, const std::string& file
   }
 }
 
+std::vector<std::pair<std::string, std::string>>
+flatten_parameters(const dealii::ParameterHandler& prm)
+{
+  std::ostringstream text;
+  prm.print_parameters(text, dealii::ParameterHandler::ShortPRM);
+  std::vector<std::pair<std::string, std::string>> out;
+  std::vector<std::string> path;
+  std::istringstream in(text.str());
+  std::string line;
+  auto trim = [](const std::string& s)
+  {
+    const auto b = s.find_first_not_of(" \t");
+    const auto e = s.find_last_not_of(" \t");
+    return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+  };
+  while (std::getline(in, line))
+  {
+    const std::string t = trim(line);
+    if (t.rfind("subsection ", 0) == 0)
+      path.push_back(trim(t.substr(11)));
+    else if (t == "end" && !path.empty())
+      path.pop_back();
+    else if (t.rfind("set ", 0) == 0)
+    {
+      const auto eq = t.find('=');
+      std::string name;
+      for (const auto& p : path)
+        name += p + "/";
+      name += trim(t.substr(4, eq == std::string::npos ? std::string::npos : eq - 4));
+      out.emplace_back(name, eq == std::string::npos ? "" : trim(t.substr(eq + 1)));
+    }
+  }
+  return out;
+}
+
+std::string parameter_value(const dealii::ParameterHandler& prm, const std::string& path)
+{
+  for (const auto& [name, value] : flatten_parameters(prm))
+    if (name == path)
+      return value;
+  throw std::runtime_error("no such entry");
+}
+
 void apply_overrides(dealii::ParameterHandler& prm,
                      const std::vector<std::string>& overrides)
 {
+  const auto declared = flatten_parameters(prm);
   for (const auto& o : overrides)
   {
     const auto eq = o.find('=');
@@ -199,8 +244,11 @@ void apply_overrides(dealii::ParameterHandler& prm,
         prm.enter_subsection(parts[i]);
         ++entered;
       }
-      // ParameterHandler::set() does not reject unknown entries: check first
-      prm.get(parts.back());
+      // get() of an unknown entry only asserts in debug builds: look it up
+      if (std::none_of(declared.begin(), declared.end(),
+                       [&](const auto& d) { return d.first == path; }))
+        throw InputError("You can't ask for entry <" + parts.back() +
+                         "> you have not yet declared (see --parameters)");
       prm.set(parts.back(), value);
     }
     catch (const std::exception& e)
@@ -221,7 +269,13 @@ bool take_override(const std::vector<std::string>& args, std::size_t& i,
     return false;
   if (i + 1 >= args.size())
     throw InputError("--set needs an argument \"Subsection/Entry=value\"");
-  overrides.push_back(args[++i]);
+  const std::string o = args[++i];
+  const std::string path = o.substr(0, o.find('='));
+  for (const auto& earlier : overrides)
+    if (earlier.substr(0, earlier.find('=')) == path)
+      throw InputError("--set gives '" + path + "' twice (\"" + earlier + "\" and \"" +
+                       o + "\"): give it once");
+  overrides.push_back(o);
   return true;
 }
 

@@ -8,6 +8,7 @@
 #include <deal.II/base/parameter_handler.h>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace cosserat
@@ -34,9 +35,20 @@ void apply_overrides(dealii::ParameterHandler& prm,
                      const std::vector<std::string>& overrides);
 
 /// If args[i] is "--set", append the next argument to @p overrides, advance
-/// @p i past it and return true; an InputError if the value is missing.
+/// @p i past it and return true; an InputError if the value is missing or
+/// the entry was already given by an earlier --set.
 bool take_override(const std::vector<std::string>& args, std::size_t& i,
                    std::vector<std::string>& overrides);
+
+/// Every entry of @p prm as ("Subsection/Sub/Entry", value), in the handler's
+/// order (from its ShortPRM listing).
+std::vector<std::pair<std::string, std::string>>
+flatten_parameters(const dealii::ParameterHandler& prm);
+
+/// The value of entry @p path ("Subsection/Sub/Entry"); std::runtime_error
+/// if there is no such entry. (ParameterHandler::get() only asserts in debug
+/// builds and returns "" in release builds.)
+std::string parameter_value(const dealii::ParameterHandler& prm, const std::string& path);
 
 /// Write the parameters in @p prm to @p path in .prm format.
 void write_used_parameters(const dealii::ParameterHandler& prm, const std::string& path);

@@ -85,41 +85,6 @@ std::vector<std::string> lines_outside_output(const std::string& text)
   return out;
 }
 
-/// The value of "Subsection/Sub/Entry" in @p prm, for placeholders.
-std::string parameter_value(ParameterHandler& prm, const std::string& path)
-{
-  std::vector<std::string> parts;
-  std::size_t begin = 0;
-  while (true)
-  {
-    const auto slash = path.find('/', begin);
-    parts.push_back(path.substr(begin, slash - begin));
-    if (slash == std::string::npos)
-      break;
-    begin = slash + 1;
-  }
-  unsigned int entered = 0;
-  std::string value;
-  try
-  {
-    for (std::size_t i = 0; i + 1 < parts.size(); ++i)
-    {
-      prm.enter_subsection(parts[i]);
-      ++entered;
-    }
-    value = prm.get(parts.back());
-    prm.set(parts.back(), value); // get() does not refuse unknown entries; set() does
-  }
-  catch (const std::exception& e)
-  {
-    for (; entered > 0; --entered)
-      prm.leave_subsection();
-    throw std::runtime_error("no such entry");
-  }
-  for (; entered > 0; --entered)
-    prm.leave_subsection();
-  return value;
-}
 } // namespace
 
 void declare_application_parameters(ParameterHandler& prm)
@@ -253,14 +218,7 @@ int run_application(MPI_Comm comm, const std::vector<std::string>& args)
   for (std::size_t i = 0; i < args.size(); ++i)
   {
     if (take_override(args, i, overrides))
-    {
-      const std::string path = overrides.back().substr(0, overrides.back().find('='));
-      for (std::size_t k = 0; k + 1 < overrides.size(); ++k)
-        if (overrides[k].substr(0, overrides[k].find('=')) == path)
-          throw InputError("--set gives '" + path + "' twice (\"" + overrides[k] +
-                           "\" and \"" + overrides.back() + "\"): give it once");
       continue;
-    }
     if (args[i] == "--help" || args[i] == "-h")
     {
       if (root)

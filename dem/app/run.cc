@@ -440,42 +440,6 @@ std::size_t validate_free_motion(const RunParameters& rp)
   return n;
 }
 
-/// The parameters as "Subsection/Entry" -> value, in the handler's order.
-std::vector<std::pair<std::string, std::string>>
-flatten_parameters(const dealii::ParameterHandler& prm)
-{
-  std::ostringstream text;
-  prm.print_parameters(text, dealii::ParameterHandler::ShortPRM);
-  std::vector<std::pair<std::string, std::string>> out;
-  std::vector<std::string> path;
-  std::istringstream in(text.str());
-  std::string line;
-  auto trim = [](const std::string& s)
-  {
-    const auto b = s.find_first_not_of(" \t");
-    const auto e = s.find_last_not_of(" \t");
-    return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
-  };
-  while (std::getline(in, line))
-  {
-    const std::string t = trim(line);
-    if (t.rfind("subsection ", 0) == 0)
-      path.push_back(trim(t.substr(11)));
-    else if (t == "end" && !path.empty())
-      path.pop_back();
-    else if (t.rfind("set ", 0) == 0)
-    {
-      const auto eq = t.find('=');
-      std::string name;
-      for (const auto& p : path)
-        name += p + "/";
-      name += trim(t.substr(4, eq == std::string::npos ? std::string::npos : eq - 4));
-      out.emplace_back(name, eq == std::string::npos ? "" : trim(t.substr(eq + 1)));
-    }
-  }
-  return out;
-}
-
 /// The entries a restart must keep: all but the Output subsection, one
 /// "Subsection/Entry = value" line each.
 std::string run_defining_parameters(const dealii::ParameterHandler& prm)
@@ -1329,14 +1293,22 @@ int cosserat_dem_main(int argc, char** argv)
     {
       if (take_override(args, i, options.overrides))
         continue;
+      auto once = [&](bool& flag)
+      {
+        if (flag)
+          throw InputError("option " + args[i] + " is given twice\n" + usage);
+        flag = true;
+      };
       if (args[i] == "--overwrite")
-        options.overwrite = true;
+        once(options.overwrite);
       else if (args[i] == "--force")
-        options.force = true;
+        once(options.force);
       else if (args[i] == "--quiet")
-        options.quiet = true;
+        once(options.quiet);
       else if (args[i] == "--restart")
       {
+        if (!options.restart.empty())
+          throw InputError("option --restart is given twice\n" + usage);
         if (i + 1 >= args.size() || args[i + 1].empty())
           throw InputError("--restart needs the directory of the run to continue\n" +
                            usage);

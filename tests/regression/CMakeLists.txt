@@ -26,7 +26,12 @@ add_test(NAME cosserat_restart
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_restart.sh
           $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cosserat_restart PROPERTIES PROCESSORS 2 LABELS regression TIMEOUT 900)
+if(TARGET cosserat-dem)
+  set(dem_exe $<TARGET_FILE:cosserat-dem>)
+else()
+  set(dem_exe "")
+endif()
 add_test(NAME cosserat_reliability
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_reliability.sh
-          $<TARGET_FILE:cosserat> $<TARGET_FILE:cosserat-point> ${PROJECT_SOURCE_DIR})
+          $<TARGET_FILE:cosserat> $<TARGET_FILE:cosserat-point> ${PROJECT_SOURCE_DIR} ${dem_exe})
 set_tests_properties(cosserat_reliability PROPERTIES LABELS regression TIMEOUT 600)

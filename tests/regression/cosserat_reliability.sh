@@ -6,6 +6,7 @@ set -u
 exe="$1"
 point="$2"
 source_dir="$3"
+dem="${4:-}"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 prm="$source_dir/parameters/biaxial.prm"
@@ -120,4 +121,21 @@ expect 2 $? "holds the results of an earlier run" "$work/pt2.log"
 grep -q "stage(s)" "$work/pt3.log" && fail "cosserat-point --quiet kept the header"
 grep -q "results in" "$work/pt3.log" || fail "cosserat-point --quiet dropped the summary"
 echo "cosserat-point: refusal, --overwrite, --quiet"
+
+# 8. the command-line dialect is the same in all three programs
+for program in "$exe" "$point run" ${dem:+"$dem"}; do
+  case "$program" in *point*) file="$pprm" ;; *dem*) file="$source_dir/parameters/dem_biaxial.prm" ;; *) file="$prm" ;; esac
+  $program "$file" --quiet --quiet --set "Output/Directory=$work/y" > "$work/y.log" 2>&1
+  expect 2 $? "given twice" "$work/y.log"
+  $program "$file" --set "Output/Directory=$work/y" --set "Output/Directory=$work/y2" > "$work/y.log" 2>&1
+  expect 2 $? "gives 'Output/Directory' twice" "$work/y.log"
+  $program "$work/dup.prm" --set "Output/Directory=$work/y" > "$work/y.log" 2>&1
+  expect 2 $? "is set again" "$work/y.log"
+  [ -e "$work/y" ] && fail "$program created its directory for refused input"
+done
+for program in "$exe" "$point" ${dem:+"$dem"}; do
+  "$program" --version > "$work/v.log" 2>&1 || fail "$program --version failed"
+  grep -q "commit" "$work/v.log" || fail "$program --version has no commit"
+done
+echo "same dialect: repeated options and --set refused, duplicate entries refused, --version in ${dem:+three}${dem:-two} programs"
 echo PASS
