@@ -1,10 +1,14 @@
 #!/usr/bin/env bash
 # Address and undefined-behaviour sanitizers (Debug, -fsanitize=address,undefined)
-# over the material, material-point and DEM tests, the randomized material
-# stress test with 100,000 samples, and a small FE run of each problem.
-# Builds in ./build-sanitize. Usage: bash scripts/sanitizer_tests.sh [JOBS]
+# over the material, material-point and DEM tests and the randomized material
+# stress test with 100,000 samples; with --fe also a small run of the FE
+# biaxial and periodic-shear problems (the FE library in Debug takes about
+# ten more minutes to build on two cores, so CI runs without it).
+# Builds in ./build-sanitize. Usage: bash scripts/sanitizer_tests.sh [--fe] [JOBS]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
+with_fe=0
+if [ "${1:-}" = "--fe" ]; then with_fe=1; shift; fi
 jobs=${1:-$(nproc)}
 build="$root/build-sanitize"
 flags="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
@@ -12,7 +16,9 @@ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Debug -DCOSSERAT_BUILD_BENCHMARK
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" > "$build.configure.log" 2>&1 \
   || { cat "$build.configure.log"; exit 1; }
-cmake --build "$build" -j "$jobs" --target material_tests point_tests dem_tests cosserat
+targets=(material_tests point_tests dem_tests)
+[ $with_fe = 1 ] && targets+=(cosserat)
+cmake --build "$build" -j "$jobs" --target "${targets[@]}"
 # Leaks of MPI and Trilinos at exit are not ours; every other finding fails.
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
@@ -22,6 +28,10 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 ctest --test-dir "$build" --output-on-failure -j "$jobs" \
   -R '^(Calibration|BiaxialCalibration|Admissibility|MaterialStress|Micropolar|Tangent|ElementTest|MaterialSection|MixedStages|Overrides|Registry|dem\.)' \
   -E 'Study' --timeout 600
+if [ $with_fe = 0 ]; then
+  echo "sanitizer_tests: no finding"
+  exit 0
+fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 exe="$build/apps/cosserat"
