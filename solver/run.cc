@@ -311,7 +311,7 @@ int CosseratSolver::run(const RunOptions& options)
   if (progress.restarts > 0)
     summary << ", " << progress.restarts << " restart(s)";
   summary << ", " << std::fixed << std::setprecision(1) << wall << " s wall time\n"
-          << std::defaultfloat;
+          << std::defaultfloat << std::setprecision(6);
   summary << "cosserat: peak of the generalized load at load " << control->peak_lambda()
           << " (" << problem.progress_text(control->peak_lambda())
           << "): " << named_row(names, progress.peak_row) << "\n";
