@@ -34,12 +34,16 @@ void check_output_directory(const std::string& dir, const std::string& entry,
                      " is a non-empty directory that holds no earlier run (no " +
                      run_info_file +
                      "): it is never emptied; choose a new or empty directory");
+  // a command-line directory (calibrate) has neither the entry nor restarts
+  const bool run = entry.rfind("Output/", 0) == 0;
   if (!overwrite)
-    throw InputError("entry '" + entry + "' = " + dir +
-                     " holds the results of an earlier run: choose another directory, "
-                     "or give --overwrite (or set Output/Overwrite = true) to replace "
-                     "them, or --restart " +
-                     dir + " to continue that run");
+    throw InputError(
+        (run ? "entry '" + entry + "' = " : entry + " ") + dir +
+        " holds the results of an earlier run: choose another directory, or give "
+        "--overwrite" +
+        (run ? " (or set Output/Overwrite = true) to replace them, or --restart " + dir +
+                   " to continue that run"
+             : std::string(" to replace them")));
 }
 
 std::string run_info_text(const std::string& program,

@@ -44,7 +44,7 @@ grep -E "^(particles|wall time):" "$out/dem/summary.txt"
 
 # 2. the link (plane strain: the DEM biaxial test is a plane-strain test)
 echo "== calibration"
-"$dem" calibrate "$out/dem/dem_biaxial.csv" "$out/calibration" | tee "$out/calibration.log"
+"$dem" calibrate "$out/dem/dem_biaxial.csv" "$out/calibration" --overwrite | tee "$out/calibration.log"
 
 # 3. FE specimen of the DEM's size: initial box from the final particles and
 #    the final wall strains; l = mean grain diameter [mm]

@@ -1170,7 +1170,8 @@ int cosserat_dem_main(int argc, char** argv)
       "           --restart DIR continue the run in DIR from its checkpoint\n"
       "           --force       run even if the memory estimate exceeds the available\n"
       "           --quiet       only progress lines and the summary\n"
-      "       cosserat-dem calibrate RESULT.csv [OUTPUT_DIR] [--test biaxial|triaxial]\n"
+      "       cosserat-dem calibrate RESULT.csv [OUTPUT_DIR] [--test biaxial|triaxial] "
+      "[--overwrite]\n"
       "           (default biaxial: the DEM biaxial tests are plane strain)\n"
       "       cosserat-dem --parameters   (every entry with its default and help)\n"
       "       cosserat-dem --version\n";
@@ -1209,10 +1210,20 @@ int cosserat_dem_main(int argc, char** argv)
       // RESULT.csv [OUTPUT_DIR] [--test biaxial|triaxial], in any order after RESULT.csv
       std::string csv, out_dir;
       LinkOptions options;
+      bool overwrite = false;
       for (int i = 2; i < argc; ++i)
       {
         const std::string a = argv[i];
-        if (a == "--test")
+        if (a == "--overwrite")
+        {
+          if (overwrite)
+          {
+            std::cerr << "cosserat-dem calibrate: option --overwrite is given twice\n";
+            return 2;
+          }
+          overwrite = true;
+        }
+        else if (a == "--test")
         {
           const std::string t = i + 1 < argc ? argv[++i] : "";
           if (t != "biaxial" && t != "triaxial")
@@ -1227,7 +1238,8 @@ int cosserat_dem_main(int argc, char** argv)
         else if (a.rfind("--", 0) == 0)
         {
           std::cerr << "cosserat-dem calibrate: unknown argument '" << a
-                    << "'; allowed: RESULT.csv [OUTPUT_DIR] [--test biaxial|triaxial]\n";
+                    << "'; allowed: RESULT.csv [OUTPUT_DIR] [--test biaxial|triaxial] "
+                       "[--overwrite]\n";
           return 2;
         }
         else if (csv.empty())
@@ -1261,14 +1273,28 @@ int cosserat_dem_main(int argc, char** argv)
                            : (fs::path(csv).parent_path() / "calibration").string();
       const fs::path target = dir.empty() ? "." : dir;
       const bool existed = fs::exists(target);
-      fs::create_directories(target);
+      // the output policy of the runs: an empty or new folder, or an earlier
+      // run replaced with --overwrite
+      try
+      {
+        prepare_output_directory(target.string(), "OUTPUT_DIR", overwrite,
+                                 "cosserat-dem calibrate",
+                                 std::vector<std::string>(argv, argv + argc));
+      }
+      catch (const InputError& e)
+      {
+        std::cerr << "cosserat-dem calibrate: " << e.what() << "\n";
+        return 2;
+      }
       // A refused calibration leaves nothing behind, not even the directory.
       auto refuse = [&](const std::exception& e)
       {
         std::cerr << "cosserat-dem calibrate: " << csv << ": " << e.what() << "\n";
         std::error_code ec;
-        if (!existed && fs::is_empty(target, ec))
-          fs::remove(target, ec);
+        if (!existed)
+          fs::remove_all(target, ec);
+        else
+          fs::remove(target / run_info_file, ec);
         return 2;
       };
       try

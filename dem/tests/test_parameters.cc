@@ -528,6 +528,23 @@ TEST(DemCommandLine, SmallBiaxialRunWritesResultsAndCalibrates)
               0)
         << slurp(d / "log2");
     EXPECT_EQ(slurp(d / "cal" / "calibrated_material.prm"), m);
+    // the output policy: a second calibration into the folder is refused and
+    // leaves it as it was; --overwrite replaces it
+    std::ofstream(d / "cal" / "calibrated_material.prm") << "marker";
+    EXPECT_EQ(run("calibrate '" + (out / "dem_biaxial.csv").string() + "' '" +
+                      (d / "cal").string() + "'",
+                  d / "log3"),
+              2);
+    EXPECT_NE(slurp(d / "log3").find("holds the results of an earlier run"),
+              std::string::npos)
+        << slurp(d / "log3");
+    EXPECT_EQ(slurp(d / "cal" / "calibrated_material.prm"), "marker");
+    EXPECT_EQ(run("calibrate '" + (out / "dem_biaxial.csv").string() + "' '" +
+                      (d / "cal").string() + "' --overwrite",
+                  d / "log4"),
+              0)
+        << slurp(d / "log4");
+    EXPECT_EQ(slurp(d / "cal" / "calibrated_material.prm"), m);
   }
 }
 
