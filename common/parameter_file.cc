@@ -204,6 +204,46 @@ std::string parameter_value(const dealii::ParameterHandler& prm, const std::stri
   throw std::runtime_error("no such entry");
 }
 
+std::string parameters_outside_output(const dealii::ParameterHandler& prm)
+{
+  std::string s;
+  for (const auto& [name, value] : flatten_parameters(prm))
+    if (name.rfind("Output/", 0) != 0)
+      s += name + " = " + value + "\n";
+  return s;
+}
+
+std::string first_parameter_difference(const std::string& then, const std::string& now)
+{
+  auto entries = [](const std::string& text)
+  {
+    std::vector<std::pair<std::string, std::string>> v;
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line))
+    {
+      const auto eq = line.find(" = ");
+      v.emplace_back(line.substr(0, eq),
+                     eq == std::string::npos ? "" : line.substr(eq + 3));
+    }
+    return v;
+  };
+  const auto a = entries(then), b = entries(now);
+  std::map<std::string, std::string> old(a.begin(), a.end());
+  for (const auto& [name, value] : b)
+  {
+    const auto it = old.find(name);
+    if (it == old.end())
+      return "entry '" + name + "' = " + value + " is not in the checkpointed run";
+    if (it->second != value)
+      return "entry '" + name + "' = " + value + " differs from the checkpointed run's " +
+             it->second;
+  }
+  if (a.size() != b.size())
+    return "the checkpointed run has entries this program does not know";
+  return "";
+}
+
 void apply_overrides(dealii::ParameterHandler& prm,
                      const std::vector<std::string>& overrides)
 {

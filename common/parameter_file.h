@@ -50,6 +50,14 @@ flatten_parameters(const dealii::ParameterHandler& prm);
 /// builds and returns "" in release builds.)
 std::string parameter_value(const dealii::ParameterHandler& prm, const std::string& path);
 
+/// The entries a restart must keep: all but the Output subsection, one
+/// "Subsection/Entry = value" line each.
+std::string parameters_outside_output(const dealii::ParameterHandler& prm);
+
+/// The first entry in which @p now differs from @p then (texts of
+/// parameters_outside_output), as a message, or "".
+std::string first_parameter_difference(const std::string& then, const std::string& now);
+
 /// Write the parameters in @p prm to @p path in .prm format.
 void write_used_parameters(const dealii::ParameterHandler& prm, const std::string& path);
 

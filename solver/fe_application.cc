@@ -51,40 +51,6 @@ const char* usage =
 /// the direct solver's fill, which grows faster than the cell count.
 constexpr double base_bytes = 200e6, bytes_per_cell = 16e3;
 
-/// The used parameters without comments and the Output subsection, which a
-/// restart may change.
-std::vector<std::string> lines_outside_output(const std::string& text)
-{
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  std::string line;
-  int depth = 0;
-  bool in_output = false;
-  while (std::getline(in, line))
-  {
-    std::istringstream words(line);
-    std::string word, t;
-    while (words >> word)
-      t += (t.empty() ? "" : " ") + word;
-    if (t.empty() || t[0] == '#')
-      continue;
-    if (t.rfind("subsection ", 0) == 0)
-    {
-      if (depth == 0 && t == "subsection Output")
-        in_output = true;
-      ++depth;
-    }
-    else if (t == "end" && --depth == 0 && in_output)
-    {
-      in_output = false;
-      continue;
-    }
-    if (!in_output)
-      out.push_back(t);
-  }
-  return out;
-}
-
 } // namespace
 
 void declare_application_parameters(ParameterHandler& prm)
@@ -286,15 +252,24 @@ int run_application(MPI_Comm comm, const std::vector<std::string>& args)
       throw InputError("--restart continues a run, but 'Output/Overwrite' = true in '" +
                        file + "' would replace it: set it to false");
     const CheckpointInfo info = read_checkpoint_info(restart);
-    const auto now = lines_outside_output(used.str());
-    const auto then = lines_outside_output(info.parameters);
-    for (std::size_t k = 0; k < std::max(now.size(), then.size()); ++k)
-      if (k >= now.size() || k >= then.size() || now[k] != then[k])
-        throw InputError(
-            "--restart " + restart + ": the parameters differ from those of the run (" +
-            (k < then.size() ? "run: '" + then[k] + "'" : std::string("run: -")) + ", " +
-            file + ": " + (k < now.size() ? "'" + now[k] + "'" : std::string("-")) +
-            "); only the Output subsection may change");
+    ParameterHandler then;
+    declare_application_parameters(then);
+    try
+    {
+      then.parse_input_from_string(info.parameters);
+    }
+    catch (const std::exception& e)
+    {
+      throw InputError(
+          "--restart " + restart +
+          ": the checkpoint's parameters do not fit this program: " + deal_ii_message(e));
+    }
+    const std::string diff = first_parameter_difference(parameters_outside_output(then),
+                                                        parameters_outside_output(prm));
+    if (!diff.empty())
+      throw InputError("--restart " + restart +
+                       ": the parameters differ from those of the run: " + diff +
+                       "; only the Output subsection may change");
     options.checkpoint = info.folder;
     app.settings.output.directory = restart;
     if (root && info.n_ranks != dealii::Utilities::MPI::n_mpi_processes(comm))

@@ -440,50 +440,6 @@ std::size_t validate_free_motion(const RunParameters& rp)
   return n;
 }
 
-/// The entries a restart must keep: all but the Output subsection, one
-/// "Subsection/Entry = value" line each.
-std::string run_defining_parameters(const dealii::ParameterHandler& prm)
-{
-  std::string s;
-  for (const auto& [name, value] : flatten_parameters(prm))
-    if (name.rfind("Output/", 0) != 0)
-      s += name + " = " + value + "\n";
-  return s;
-}
-
-/// The first entry in which @p now differs from @p then (texts of
-/// run_defining_parameters), as a message, or "".
-std::string first_difference(const std::string& then, const std::string& now)
-{
-  auto entries = [](const std::string& text)
-  {
-    std::vector<std::pair<std::string, std::string>> v;
-    std::istringstream in(text);
-    std::string line;
-    while (std::getline(in, line))
-    {
-      const auto eq = line.find(" = ");
-      v.emplace_back(line.substr(0, eq),
-                     eq == std::string::npos ? "" : line.substr(eq + 3));
-    }
-    return v;
-  };
-  const auto a = entries(then), b = entries(now);
-  std::map<std::string, std::string> old(a.begin(), a.end());
-  for (const auto& [name, value] : b)
-  {
-    const auto it = old.find(name);
-    if (it == old.end())
-      return "entry '" + name + "' = " + value + " is not in the checkpointed run";
-    if (it->second != value)
-      return "entry '" + name + "' = " + value + " differs from the checkpointed run's " +
-             it->second;
-  }
-  if (a.size() != b.size())
-    return "the checkpointed run has entries this program does not know";
-  return "";
-}
-
 // ---------------------------------------------------------------------------
 // Checkpoints: <Output/Directory>/checkpoint/checkpoint.bin, written through a
 // temporary file and a rename (write_file_atomically), so a kill while it is
@@ -1098,7 +1054,7 @@ void run_parameter_file(const RunOptions& options)
   }
   RunContext ctx;
   ctx.options = &options;
-  ctx.parameters = run_defining_parameters(prm);
+  ctx.parameters = parameters_outside_output(prm);
   std::string checkpoint;
   const std::string& dir = rp.output.directory;
   if (restart)
@@ -1131,7 +1087,7 @@ void run_parameter_file(const RunOptions& options)
       log.warning("the checkpoint was written by " + h.build + ", this is " +
                   version_text("cosserat-dem") +
                   ": the continuation is exact only with the same build");
-    const std::string diff = first_difference(h.parameters, ctx.parameters);
+    const std::string diff = first_parameter_difference(h.parameters, ctx.parameters);
     if (!diff.empty())
       throw InputError(file + ": " + diff +
                        "; a restart continues the same run, only entries of the Output "

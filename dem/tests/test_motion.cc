@@ -46,12 +46,15 @@ void check_slide_then_roll(double inertia_factor_expected)
   const double f = inertia_factor_expected;
   const double t_roll = v0 * f / ((1 + f) * p.wall_friction * g);
   const double t_half = 0.5 * t_roll;
-  while (sim.time < t_half) sim.step();
+  while (sim.time < t_half)
+    sim.step();
   EXPECT_NEAR(sim.v[0][0], v0 - p.wall_friction * g * sim.time, 0.005 * v0);
-  while (sim.time < 2.0 * t_roll) sim.step();
+  while (sim.time < 2.0 * t_roll)
+    sim.step();
   const double v_roll = v0 / (1 + f);
   EXPECT_NEAR(sim.v[0][0] / v_roll, 1.0, 0.01);
-  // Rolling without sliding: v = -omega x R along the contact (omega about the third axis / y).
+  // Rolling without sliding: v = -omega x R along the contact (omega about the third axis
+  // / y).
   if constexpr (dim == 2)
     EXPECT_NEAR(-sim.w[0] * R / sim.v[0][0], 1.0, 0.01);
   else
@@ -84,13 +87,16 @@ TEST(DemMotion, RollingResistanceBringsARollingBallToRest)
   sim.w[0][1] = v0 / (R - 9.81 * p.density * ball_volume<3>(R) / p.normal_stiffness);
   // Rolling torque mu_r F_n a: (m + I/a^2) dv/dt = -mu_r m g, v stops at 7 v0/(5 mu_r g).
   const double t_stop = 7.0 * v0 / (5.0 * p.rolling_friction * g);
-  while (sim.time < 0.5 * t_stop) sim.step();
+  while (sim.time < 0.5 * t_stop)
+    sim.step();
   EXPECT_NEAR(sim.v[0][0], 0.5 * v0, 0.03 * v0);
-  while (sim.time < 1.5 * t_stop) sim.step();
+  while (sim.time < 1.5 * t_stop)
+    sim.step();
   EXPECT_LT(std::abs(sim.v[0][0]), 1e-3 * v0);
   EXPECT_LT(std::abs(sim.w[0][1]) * R, 1e-3 * v0);
   const double x_stop = sim.x[0][0];
-  while (sim.time < 2.0 * t_stop) sim.step();
+  while (sim.time < 2.0 * t_stop)
+    sim.step();
   EXPECT_NEAR(sim.x[0][0], x_stop, 1e-3 * R); // stays at rest
 
   // Without rolling resistance it keeps rolling.
@@ -98,7 +104,8 @@ TEST(DemMotion, RollingResistanceBringsARollingBallToRest)
   auto free = ball_on_wall<3>(p, R, g);
   free.v[0][0] = v0;
   free.w[0][1] = v0 / R;
-  while (free.time < t_stop) free.step();
+  while (free.time < t_stop)
+    free.step();
   EXPECT_NEAR(free.v[0][0], v0, 0.01 * v0);
 }
 
@@ -116,9 +123,11 @@ TEST(DemMotion, TorsionResistanceStopsASpinAboutTheNormal)
   // Torque mu_o F_n a: I dw/dt = -mu_o m g a, so the spin stops at w0 I / (mu_o m g a).
   const double a = R;
   const double t_stop = 20.0 * 0.4 * R * R / (p.torsion_friction * g * a);
-  while (sim.time < 0.5 * t_stop) sim.step();
+  while (sim.time < 0.5 * t_stop)
+    sim.step();
   EXPECT_NEAR(sim.w[0][2], 10.0, 0.5);
-  while (sim.time < 1.5 * t_stop) sim.step();
+  while (sim.time < 1.5 * t_stop)
+    sim.step();
   EXPECT_LT(std::abs(sim.w[0][2]), 0.02);
 }
 
@@ -139,11 +148,15 @@ TEST(DemMotion, EnergyIsConservedWithoutDamping)
     SeededRandom rng(7);
     for (int i = 0; i < 40; ++i)
     {
-      const Vec<3> x{{rng.uniform(0.002, 0.018), rng.uniform(0.002, 0.018), rng.uniform(0.002, 0.018)}};
+      const Vec<3> x{{rng.uniform(0.002, 0.018), rng.uniform(0.002, 0.018),
+                      rng.uniform(0.002, 0.018)}};
       bool ok = true;
-      for (const auto& y : sim.x) ok = ok && norm(x - y) > 2.2e-3;
-      if (!ok) continue;
-      sim.add_particle(x, 1e-3, {{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)}});
+      for (const auto& y : sim.x)
+        ok = ok && norm(x - y) > 2.2e-3;
+      if (!ok)
+        continue;
+      sim.add_particle(x, 1e-3,
+                       {{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)}});
     }
     sim.set_time_step(0.02 * sim.critical_time_step(1e-5));
     sim.compute_forces();
@@ -153,7 +166,8 @@ TEST(DemMotion, EnergyIsConservedWithoutDamping)
     {
       sim.step(10);
       std::size_t c = sim.n_contacts();
-      for (const auto& wl : sim.walls) c += wl.n_contacts;
+      for (const auto& wl : sim.walls)
+        c += wl.n_contacts;
       touched += c > 0;
     }
     const double e1 = sim.kinetic_energy() + sim.elastic_energy();
@@ -205,13 +219,15 @@ TEST(DemReproducibility, SameSeedGivesIdenticalSamples)
 TEST(DemReproducibility, OneAndTwoThreadsAgreeWithinRoundOff)
 {
   // Short runs: in a granular packing round-off differences grow with time.
-  auto run = [](unsigned int threads) {
+  auto run = [](unsigned int threads)
+  {
     ContactParameters p;
     p.normal_stiffness = 1e7;
     Simulation<2> sim(p);
     sim.set_threads(threads);
     sim.set_parallel_threshold(0);
-    add_box_walls<2>(sim, {{-0.5e-3, -0.5e-3}}, {{29 * 0.98e-3 + 0.5e-3, 29 * 0.98e-3 + 0.5e-3}});
+    add_box_walls<2>(sim, {{-0.5e-3, -0.5e-3}},
+                     {{29 * 0.98e-3 + 0.5e-3, 29 * 0.98e-3 + 0.5e-3}});
     SeededRandom rng(3);
     for (int i = 0; i < 30; ++i)
       for (int j = 0; j < 30; ++j)

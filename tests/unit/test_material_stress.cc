@@ -78,17 +78,6 @@ StrainIncrement random_wild_increment(std::mt19937_64& rng)
   return d;
 }
 
-bool finite(const State& s)
-{
-  for (double x : s.stress)
-    if (!std::isfinite(x))
-      return false;
-  for (double x : s.couple_stress)
-    if (!std::isfinite(x))
-      return false;
-  return std::isfinite(s.void_ratio) && std::isfinite(s.accumulated_deviatoric_strain);
-}
-
 bool same(const State& a, const State& b)
 {
   return a.stress == b.stress && a.couple_stress == b.couple_stress &&
@@ -128,13 +117,10 @@ TEST(MaterialStress, NoNonFiniteValueLeavesIntegrateAndEveryRefusalAsksForASmall
     const IntegrationResult r =
         with_substeps ? law.integrate_with_substeps(start, d, end, &K, 1 + i % 7)
                       : law.integrate(start, d, end, &K);
-    bool tangent_finite = true;
-    for (const auto& row : K.matrix)
-      for (double x : row)
-        tangent_finite = tangent_finite && std::isfinite(x);
+    const bool tangent_finite = is_finite(K);
     // a non-finite start may come back only on a refusal (end = start)
-    const bool start_finite = finite(start);
-    if ((start_finite && !finite(end)) || !tangent_finite ||
+    const bool start_finite = is_finite(start);
+    if ((start_finite && !is_finite(end)) || !tangent_finite ||
         !std::isfinite(r.suggested_step_factor) || !std::isfinite(r.error_estimate))
     {
       ++non_finite;
