@@ -2,10 +2,10 @@
 //   cosserat parameters/biaxial.prm [--set "Subsection/Entry=value"]...
 //   mpirun -np N cosserat parameters/biaxial.prm
 //   cosserat --version
+#include "apps/fe_command_line.h"
 #include "common/input_error.h"
 #include "common/parameter_file.h"
 #include "common/version.h"
-#include "solver/fe_application.h"
 
 #include <deal.II/base/mpi.h>
 
@@ -24,7 +24,7 @@ int main(int argc, char** argv)
   }
   try
   {
-    return cosserat::solver::run_application(
+    return cosserat::apps::run_application(
         MPI_COMM_WORLD, std::vector<std::string>(argv + 1, argv + argc));
   }
   catch (const cosserat::InputError& e)

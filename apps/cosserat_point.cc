@@ -5,8 +5,8 @@
 #include "common/version.h"
 #include "material/admissibility.h"
 #include "material/calibration.h"
-#include "point/element_test_output.h"
-#include "point/element_test_parameters.h"
+#include "point/strain_path_output.h"
+#include "point/strain_path_parameters.h"
 
 #include <algorithm>
 #include <chrono>
@@ -207,7 +207,7 @@ int check_command(const std::vector<std::string>& args)
 
 void declare(dealii::ParameterHandler& prm)
 {
-  point::ElementTestParameters::declare_parameters(prm);
+  point::StrainPathParameters::declare_parameters(prm);
 }
 
 int run_command(const std::vector<std::string>& args)
@@ -240,7 +240,7 @@ int run_command(const std::vector<std::string>& args)
   declare(prm);
   parse_parameter_file(prm, file);
   apply_overrides(prm, overrides);
-  point::ElementTestParameters par;
+  point::StrainPathParameters par;
   try
   {
     par.parse_parameters(prm);
@@ -303,9 +303,9 @@ int run_command(const std::vector<std::string>& args)
   std::vector<point::ResponseRow> rows;
   try
   {
-    rows = point::run_element_test(*par.material.law, programme, progress);
+    rows = point::run_strain_path(*par.material.law, programme, progress);
   }
-  catch (const point::ElementTestError& e)
+  catch (const point::StrainPathError& e)
   {
     std::cerr << "cosserat-point: error: " << e.what() << "\n";
     write_file_atomically((dir / "summary.txt").string(),

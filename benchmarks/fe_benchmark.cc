@@ -2,8 +2,8 @@
 // update and tangent at every quadrature point, and one linear solve with
 // the direct solver and with GMRES + ML multigrid.
 //   mpirun -np N fe_benchmark parameters/biaxial.prm [--set "Biaxial test/Mesh size=0.1"]
+#include "apps/fe_command_line.h"
 #include "common/parameter_file.h"
-#include "solver/fe_application.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/utilities.h>
@@ -29,10 +29,10 @@ int main(int argc, char** argv)
     for (const std::string type : {"direct", "amg"})
     {
       dealii::ParameterHandler prm;
-      cosserat::solver::declare_application_parameters(prm);
+      cosserat::apps::declare_application_parameters(prm);
       auto o = overrides;
       o.push_back("Linear solver/Type=" + type);
-      auto app = cosserat::solver::read_application(prm, file, o);
+      auto app = cosserat::apps::read_application(prm, file, o);
       cosserat::solver::CosseratSolver fe(comm, app.settings, *app.problem);
       fe.setup();
       if (type == std::string("direct"))

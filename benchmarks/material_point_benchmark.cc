@@ -1,8 +1,8 @@
 // One integrate-with-tangent call of the micropolar hypoplastic law (a) at
 // strain increments of about 1e-4 and 1e-3, over a pool of random states.
-#include "../tests/unit/test_helpers.h"
 #include "material/calibration.h"
 #include "material/hypoplastic_law.h"
+#include "tests/testing/random_states.h"
 
 #include <benchmark/benchmark.h>
 

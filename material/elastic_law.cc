@@ -38,9 +38,9 @@ IntegrationResult MicropolarElasticLaw::integrate(const State& start,
   {
     end = start;
     IntegrationResult r;
-    r.status = Status::failed;
-    r.reason = reason;
-    r.suggested_step_factor = 0.25;
+    r.status = Status::failure;
+    r.message = reason;
+    r.step_factor = 0.25;
     return r;
   };
   if (!finite || !is_finite(start))

@@ -278,9 +278,9 @@ void linear_tangent(const LawData& law, const Vector& Y, double e0, Tangent& tan
 IntegrationResult failure(const char* reason, double factor)
 {
   IntegrationResult r;
-  r.status = Status::failed;
-  r.reason = reason;
-  r.suggested_step_factor = factor;
+  r.status = Status::failure;
+  r.message = reason;
+  r.step_factor = factor;
   return r;
 }
 
@@ -397,6 +397,14 @@ IntegrationResult MicropolarHypoplasticLaw::integrate_with_substeps(
     Vector Yn;
     IntegrationResult result;
     result.n_substeps = fixed_substeps;
+    if (first_guess > fixed_substeps)
+    {
+      // kept below the count this increment would choose: accepted for
+      // smoothness, but no error estimate vouches for it
+      result.status = Status::unreliable;
+      result.message = "frozen substep count below the first guess of this increment; "
+                       "local error not checked";
+    }
     if (tangent)
     {
       Sensitivity S;
@@ -448,7 +456,7 @@ IntegrationResult MicropolarHypoplasticLaw::integrate_with_substeps(
   IntegrationResult result;
   result.n_substeps = n;
   result.error_estimate = err;
-  result.suggested_step_factor =
+  result.step_factor =
       err > 0
           ? std::min(2.0, 0.9 * std::pow(error_safety * controls.tolerance / err, 0.2))
           : 2.0;

@@ -11,17 +11,6 @@
 
 namespace cosserat::material
 {
-/// Controls of the local integration.
-struct IntegrationControls
-{
-  /// Relative local error accepted for the returned stress [-].
-  double tolerance = 1e-4;
-  /// Largest number of substeps before the increment is refused.
-  unsigned int max_substeps = 512;
-  /// Mean pressure -tr(T)/3 below which the rate is not evaluated [kPa].
-  double minimum_pressure = 1e-3;
-};
-
 /// Void-ratio dependence of eqs. 4.30-4.31: the C4 terms are scaled by
 /// f_e = (1 - a)(e - e_min)/(e_c - e_min) + a.
 struct VoidRatioDependence

@@ -4,32 +4,25 @@
 
 namespace cosserat::material
 {
-namespace
+Registry<LawEntry>& law_registry()
 {
-std::vector<LawEntry>& registry()
-{
-  static std::vector<LawEntry> laws;
+  static Registry<LawEntry> laws;
   return laws;
 }
-} // namespace
 
 const std::vector<LawEntry>& registered_laws()
 {
-  return registry();
+  return law_registry().entries();
 }
 
 bool register_law(LawEntry entry)
 {
-  registry().push_back(std::move(entry));
-  return true;
+  return law_registry().add(std::move(entry));
 }
 
 std::string law_selection()
 {
-  std::string s;
-  for (const auto& e : registry())
-    s += (s.empty() ? "" : "|") + e.name;
-  return s;
+  return law_registry().selection();
 }
 
 std::string law_subsection(const std::string& name)
@@ -42,9 +35,6 @@ std::string law_subsection(const std::string& name)
 
 const LawEntry* find_law(const std::string& name)
 {
-  for (const auto& e : registry())
-    if (e.name == name)
-      return &e;
-  return nullptr;
+  return law_registry().find(name);
 }
 } // namespace cosserat::material

@@ -1,13 +1,14 @@
 #pragma once
 /**
  * @file
- * Registry of the material laws. Each law registers a name, a description
+ * Registry of the material laws (common/registry.h). Each law registers, at
+ * the end of its own material/<name>_registration.cc, a name, a description
  * and the declaration of its parameters; the names form the
  * Patterns::Selection of the "Law" entry, so a typo fails when the file is
  * read.
  */
 
-#include "material/hypoplastic_law.h"
+#include "common/registry.h"
 #include "material/material_point.h"
 
 #include <deal.II/base/parameter_handler.h>
@@ -42,7 +43,10 @@ struct LawEntry
       create;
 };
 
-/// All registered laws, in registration order.
+/// The registry of the laws (common/registry.h).
+Registry<LawEntry>& law_registry();
+
+/// All registered laws, sorted by name.
 const std::vector<LawEntry>& registered_laws();
 
 /// Register a law; returns true so it can initialise a static.

@@ -4,6 +4,20 @@
 
 namespace cosserat::material
 {
+const std::array<const char*, n_generalized>& stress_component_names()
+{
+  static const std::array<const char*, n_generalized> names{"T11", "T22", "T33", "T12",
+                                                            "T21", "M31", "M32"};
+  return names;
+}
+
+const std::array<const char*, n_generalized>& strain_component_names()
+{
+  static const std::array<const char*, n_generalized> names{"E11", "E22", "E33", "E12",
+                                                            "E21", "k1",  "k2"};
+  return names;
+}
+
 double updated_void_ratio(double e0, const StrainIncrement& increment)
 {
   const double tr = increment.strain[c11] + increment.strain[c22] + increment.strain[c33];
@@ -45,6 +59,9 @@ bool is_finite(const State& s)
     if (!std::isfinite(x))
       return false;
   for (double x : s.couple_stress)
+    if (!std::isfinite(x))
+      return false;
+  for (double x : s.internal)
     if (!std::isfinite(x))
       return false;
   return std::isfinite(s.void_ratio) && std::isfinite(s.accumulated_deviatoric_strain);

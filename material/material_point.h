@@ -23,6 +23,7 @@
 #include <memory>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace cosserat::material
 {
@@ -45,6 +46,26 @@ enum Component : unsigned int
   c32 = 6  ///< M32 or k2 = omega,2
 };
 
+/// Names of the generalized stress components, in the order above:
+/// T11, T22, T33, T12, T21, M31, M32. The one place the order is spelled.
+const std::array<const char*, n_generalized>& stress_component_names();
+/// Names of the generalized strain components: E11, E22, E33, E12, E21, k1, k2.
+const std::array<const char*, n_generalized>& strain_component_names();
+
+/// Largest number of law-specific internal variables a state holds.
+inline constexpr unsigned int max_internal_variables = 4;
+
+/// A law-specific internal variable, as the law declares it
+/// (MaterialLaw::internal_variables()). Hosts store, checkpoint, write and
+/// plot the values under these names without knowing the law.
+struct InternalVariable
+{
+  std::string name;        ///< e.g. "plastic_strain"; snake_case, no spaces
+  std::string unit;        ///< e.g. "-" or "kPa"
+  std::string description; ///< one line
+  double initial_value = 0.0;
+};
+
 /// State of one material point.
 struct State
 {
@@ -52,11 +73,31 @@ struct State
   std::array<double, n_stress> stress{};
   /// M31, M32 [kPa*mm].
   std::array<double, n_couple> couple_stress{};
-  /// Void (pore) ratio e [-].
+  /// Void (pore) ratio e [-], updated by every law by eq. 4.32.
   double void_ratio = 0.6;
   /// Accumulated equivalent deviatoric strain, sum of
-  /// sqrt(2/3)*|dev sym(dE)| over the increments [-].
+  /// sqrt(2/3)*|dev sym(dE)| over the increments [-], updated by every law.
   double accumulated_deviatoric_strain = 0.0;
+  /// The law's own internal variables, in the order of
+  /// MaterialLaw::internal_variables(); unused entries stay zero.
+  std::array<double, max_internal_variables> internal{};
+
+  /// Generalized stress (T11, T22, T33, T12, T21, M31, M32).
+  std::array<double, n_generalized> generalized() const
+  {
+    return {stress[0], stress[1],        stress[2],       stress[3],
+            stress[4], couple_stress[0], couple_stress[1]};
+  }
+  /// Set stress and couple stress from a generalized vector.
+  void set_generalized(const std::array<double, n_generalized>& g)
+  {
+    for (unsigned int i = 0; i < n_stress; ++i)
+      stress[i] = g[i];
+    for (unsigned int i = 0; i < n_couple; ++i)
+      couple_stress[i] = g[n_stress + i];
+  }
+  /// Number of doubles of a state in serialized form.
+  static constexpr unsigned int n_values = n_generalized + 2 + max_internal_variables;
 };
 
 /// Increment of the generalized strain over one step (seed eq. 5.5).
@@ -88,38 +129,34 @@ struct Tangent
 
   double& operator()(unsigned int i, unsigned int j) { return matrix[i][j]; }
   double operator()(unsigned int i, unsigned int j) const { return matrix[i][j]; }
-
-  double dT_dE(unsigned int i, unsigned int j) const { return matrix[i][j]; }
-  double dT_dk(unsigned int i, unsigned int j) const { return matrix[i][n_stress + j]; }
-  double dm_dE(unsigned int i, unsigned int j) const { return matrix[n_stress + i][j]; }
-  double dm_dk(unsigned int i, unsigned int j) const
-  {
-    return matrix[n_stress + i][n_stress + j];
-  }
 };
 
-/// Outcome of one integration.
+/// Outcome of one integration (MGIS's three values).
 enum class Status
 {
-  ok,
-  failed
+  success,    ///< the end state meets the law's accuracy control
+  unreliable, ///< an end state is returned, but its accuracy was not checked
+  failure     ///< no end state: the host must cut the increment
 };
 
 /// What integrate() reports besides the state.
 struct IntegrationResult
 {
-  Status status = Status::ok;
-  /// Static string saying why it failed; empty when ok.
-  const char* reason = "";
-  /// Factor by which the host should scale the increment and retry
-  /// (< 1 on failure; may be > 1 when the step was easy).
-  double suggested_step_factor = 1.0;
+  Status status = Status::success;
+  /// Static string saying why the result is unreliable or failed; empty on
+  /// success.
+  const char* message = "";
+  /// Factor by which the host should scale the next increment (< 1 on
+  /// failure, retrying the increment; may be > 1 when the step was easy),
+  /// like a UMAT's PNEWDT.
+  double step_factor = 1.0;
   /// Number of substeps used.
   unsigned int n_substeps = 0;
   /// Estimated relative local error of the returned stress.
   double error_estimate = 0.0;
 
-  bool ok() const { return status == Status::ok; }
+  /// Whether an end state was returned (success or unreliable).
+  bool ok() const { return status != Status::failure; }
 };
 
 /**
@@ -176,6 +213,10 @@ public:
   /// Internal (characteristic) length l [mm].
   virtual double internal_length() const = 0;
 
+  /// The law's own internal variables, stored in State::internal in this
+  /// order (at most max_internal_variables); none by default.
+  virtual std::vector<InternalVariable> internal_variables() const { return {}; }
+
   /// Bounds (e_min, e_c) of the void ratio the law is defined for: an
   /// initial void ratio must lie above the first and, within a margin,
   /// below the second. (0, infinity) for laws that do not depend on e.
@@ -190,6 +231,17 @@ public:
 bool is_finite(const State& s);
 /// Whether every entry of @p t is finite.
 bool is_finite(const Tangent& t);
+
+/// Controls of the local integration of laws that substep.
+struct IntegrationControls
+{
+  /// Relative local error accepted for the returned stress [-].
+  double tolerance = 1e-4;
+  /// Largest number of substeps before the increment is refused.
+  unsigned int max_substeps = 512;
+  /// Mean pressure -tr(T)/3 below which the rate is not evaluated [kPa].
+  double minimum_pressure = 1e-3;
+};
 
 /// Void ratio after a strain increment, eq. 4.32 integrated exactly:
 /// 1 + e1 = (1 + e0) exp(tr dE).

@@ -2,31 +2,24 @@
 
 namespace cosserat::problems
 {
-namespace
+Registry<ProblemEntry>& problem_registry()
 {
-std::vector<ProblemEntry>& registry()
-{
-  static std::vector<ProblemEntry> entries;
+  static Registry<ProblemEntry> entries;
   return entries;
 }
-} // namespace
 
 const std::vector<ProblemEntry>& registered_problems()
 {
-  return registry();
+  return problem_registry().entries();
 }
 
 bool register_problem(ProblemEntry entry)
 {
-  registry().push_back(std::move(entry));
-  return true;
+  return problem_registry().add(std::move(entry));
 }
 
 std::string problem_selection()
 {
-  std::string s;
-  for (const auto& e : registry())
-    s += (s.empty() ? "" : "|") + e.name;
-  return s;
+  return problem_registry().selection();
 }
 } // namespace cosserat::problems

@@ -10,6 +10,7 @@
  * steps lambda with automatic step control.
  */
 
+#include "common/registry.h"
 #include "material/material_point.h"
 
 #include <deal.II/base/parameter_handler.h>
@@ -159,6 +160,9 @@ struct ProblemEntry
   std::string subsection;
   std::function<std::unique_ptr<Problem>()> create;
 };
+/// The registry of the problems (common/registry.h).
+Registry<ProblemEntry>& problem_registry();
+/// All registered problems, sorted by name.
 const std::vector<ProblemEntry>& registered_problems();
 bool register_problem(ProblemEntry entry);
 std::string problem_selection();

@@ -26,7 +26,7 @@ export COSSERAT_STRESS_SAMPLES=100000 OMP_WAIT_POLICY=passive
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 # the DEM studies and the longest DEM runs stay in the normal suite
 ctest --test-dir "$build" --output-on-failure -j "$jobs" \
-  -R '^(Calibration|BiaxialCalibration|Admissibility|MaterialStress|Micropolar|Tangent|ElementTest|MaterialSection|MixedStages|Overrides|Registry|dem\.)' \
+  -R '^(Calibration|BiaxialCalibration|Admissibility|MaterialStress|Micropolar|Tangent|StrainPathDriver|MaterialSection|MixedStages|Overrides|Registry|dem\.)' \
   -E 'Study' --timeout 600
 if [ $with_fe = 0 ]; then
   echo "sanitizer_tests: no finding"

@@ -1,20 +1,8 @@
-# The finite-element application: kinematics, problems, solver.
-add_library(cosserat_fe SHARED
-  ${PROJECT_SOURCE_DIR}/element/generalized_strain.cc
-  ${PROJECT_SOURCE_DIR}/problems/problem.cc
-  ${PROJECT_SOURCE_DIR}/problems/biaxial_test.cc
-  ${PROJECT_SOURCE_DIR}/problems/periodic_shear.cc
-  ${PROJECT_SOURCE_DIR}/problems/simple_shear.cc
-  ${PROJECT_SOURCE_DIR}/problems/void_ratio_field.cc
-  fe_parameters.cc
-  step_controller.cc
-  linear_solver.cc
-  assembly.cc
-  cosserat_solver.cc
-  fe_output.cc
-  run.cc
-  checkpoint.cc
-  fe_application.cc)
+# The finite-element solver: setup, constraints, assembly, linear solver,
+# Newton with path following, step control, output and checkpoints.
+file(GLOB _solver_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_library(cosserat_solver SHARED ${_solver_sources})
 find_package(ZLIB REQUIRED)
-target_link_libraries(cosserat_fe cosserat_material ZLIB::ZLIB)
-cosserat_setup_target(cosserat_fe)
+target_link_libraries(cosserat_solver cosserat_problems cosserat_element cosserat_material
+                      ZLIB::ZLIB)
+cosserat_setup_target(cosserat_solver)

@@ -15,16 +15,6 @@ namespace cosserat::solver
 using namespace dealii;
 using material::n_generalized;
 
-namespace
-{
-/// Generalized stress (T, m) of a state.
-std::array<double, n_generalized> generalized_stress(const material::State& s)
-{
-  return {s.stress[0], s.stress[1],        s.stress[2],       s.stress[3],
-          s.stress[4], s.couple_stress[0], s.couple_stress[1]};
-}
-} // namespace
-
 CosseratSolver::AssemblyStatus CosseratSolver::assemble(AssemblyMode mode)
 {
   TimerOutput::Scope t(timer, "assembly");
@@ -96,11 +86,10 @@ CosseratSolver::AssemblyStatus CosseratSolver::assemble(AssemblyMode mode)
         }
         else
         {
-          if (status.material_ok || result.suggested_step_factor < status.material_factor)
-            status.reason = result.reason;
+          if (status.material_ok || result.step_factor < status.material_factor)
+            status.reason = result.message;
           status.material_ok = false;
-          status.material_factor =
-              std::min(status.material_factor, result.suggested_step_factor);
+          status.material_factor = std::min(status.material_factor, result.step_factor);
         }
         // path measure: the equivalent deviatoric strain increment
         status.path += material::equivalent_deviatoric_strain(dE) * w;
@@ -116,8 +105,9 @@ CosseratSolver::AssemblyStatus CosseratSolver::assemble(AssemblyMode mode)
           }
         }
       }
-      const auto sigma = generalized_stress(
-          mode == AssemblyMode::committed_forces ? point.committed : point.trial);
+      const auto sigma =
+          (mode == AssemblyMode::committed_forces ? point.committed : point.trial)
+              .generalized();
       for (unsigned int k = 0; k < n; ++k)
       {
         double s = 0;

@@ -7,7 +7,7 @@
 #include "material/calibration.h"
 #include "material/hypoplastic_law.h"
 #include "material/material_parameters.h"
-#include "point/element_test.h"
+#include "point/strain_path_driver.h"
 #endif
 
 #include <algorithm>
@@ -344,7 +344,7 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve,
     std::string failure;
     try
     {
-      rows = point::run_element_test(law, programme);
+      rows = point::run_strain_path(law, programme);
     }
     catch (const std::exception& e)
     {

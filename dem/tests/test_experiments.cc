@@ -8,7 +8,7 @@
 #ifdef COSSERAT_DEM_WITH_MATERIAL
 #include "material/calibration.h"
 #include "material/hypoplastic_law.h"
-#include "point/element_test.h"
+#include "point/strain_path_driver.h"
 #endif
 
 #include <gtest/gtest.h>
@@ -485,7 +485,7 @@ TEST(DemCalibrationLink, PlaneStrainCurveIsCalibratedInPlaneStrain)
   // the curve's own peak with the material point on the same test.
   const auto s = cosserat::material::calibrate_biaxial_unique({200, 35, 10, 0.2});
   const cosserat::material::MicropolarHypoplasticLaw law(s.constants, 1.0);
-  const auto rows = cosserat::point::run_element_test(
+  const auto rows = cosserat::point::run_strain_path(
       law, cosserat::point::standard_programme(cosserat::point::TestType::biaxial, -6000,
                                                0.6, {-0.2}, 5e-4));
   std::vector<CurvePoint> c;

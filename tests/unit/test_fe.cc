@@ -1,14 +1,14 @@
 // Finite-element tests on small meshes: a single element against the
 // material-point driver, the patch test with B-bar, a rigid rotation, and
 // quadratic convergence of Newton.
+#include "apps/fe_command_line.h"
 #include "common/input_error.h"
 #include "material/calibration.h"
 #include "material/elastic_law.h"
 #include "material/hypoplastic_law.h"
-#include "point/element_test.h"
+#include "point/strain_path_driver.h"
 #include "problems/problem.h"
 #include "solver/cosserat_solver.h"
-#include "solver/fe_application.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/grid/grid_generator.h>
@@ -241,7 +241,7 @@ TEST(FiniteElement, SingleElementEqualsTheMaterialPointDriver)
   unload.target = {-0.015, -100, 0, 0, 0, 0, 0};
   load.n_increments = unload.n_increments = 50;
   p.stages = {load, unload};
-  const auto rows = point::run_element_test(*law, p);
+  const auto rows = point::run_strain_path(*law, p);
 
   double max_difference = 0;
   for (unsigned int step = 1; step <= 100; ++step)
@@ -375,9 +375,9 @@ TEST(FiniteElement, PeriodicSimpleShearIsHomogeneous)
 TEST(FiniteElement, NewtonConvergesQuadraticallyOnASmallBiaxialMesh)
 {
   ParameterHandler prm;
-  solver::declare_application_parameters(prm);
+  apps::declare_application_parameters(prm);
   const std::string file = std::string(COSSERAT_SOURCE_DIR) + "/parameters/biaxial.prm";
-  auto app = solver::read_application(
+  auto app = apps::read_application(
       prm, file,
       {"Biaxial test/Mesh size=2.5", "Linear solver/Type=direct",
        "Linear solver/Direct solver=Amesos_Klu", "Newton/Force tolerance=1e-10",
@@ -418,9 +418,9 @@ struct ToleranceRun
 ToleranceRun run_at_default_material_tolerance(bool freeze)
 {
   ParameterHandler prm;
-  solver::declare_application_parameters(prm);
+  apps::declare_application_parameters(prm);
   const std::string file = std::string(COSSERAT_SOURCE_DIR) + "/parameters/biaxial.prm";
-  auto app = solver::read_application(
+  auto app = apps::read_application(
       prm, file,
       {"Biaxial test/Mesh size=1.25", "Biaxial test/Axial strain=-0.04",
        "Linear solver/Type=direct", "Linear solver/Direct solver=Amesos_Klu",
@@ -484,13 +484,13 @@ TEST(FiniteElement, FrozenSubstepsGiveQuadraticConvergenceAtTheDefaultMaterialTo
 TEST(FiniteElement, BiaxialTestLocalizesInABandFromTheSoftZone)
 {
   ParameterHandler prm;
-  solver::declare_application_parameters(prm);
+  apps::declare_application_parameters(prm);
   // the shipped input (Table 6.1 materials, l = 1 mm) on a coarser mesh
   const std::string file = std::string(COSSERAT_SOURCE_DIR) + "/parameters/biaxial.prm";
   auto app =
-      solver::read_application(prm, file,
-                               {"Biaxial test/Mesh size=1.25", "Linear solver/Type=amg",
-                                "Biaxial test/Axial strain=-0.1"});
+      apps::read_application(prm, file,
+                             {"Biaxial test/Mesh size=1.25", "Linear solver/Type=amg",
+                              "Biaxial test/Axial strain=-0.1"});
   solver::CosseratSolver fe(MPI_COMM_WORLD, app.settings, *app.problem);
   fe.setup();
   double lambda = 0, increment = 0.01;
@@ -549,16 +549,16 @@ TEST(FiniteElement, BiaxialTestLocalizesInABandFromTheSoftZone)
 TEST(FiniteElement, BadInputNamesTheEntryAndTheFile)
 {
   ParameterHandler prm;
-  solver::declare_application_parameters(prm);
+  apps::declare_application_parameters(prm);
   const std::string file = ::testing::TempDir() + "/bad_biaxial.prm";
   std::ofstream(file) << "set Problem = biaxial\n";
   auto message = [&](const std::string& o)
   {
     ParameterHandler p;
-    solver::declare_application_parameters(p);
+    apps::declare_application_parameters(p);
     try
     {
-      solver::read_application(p, file, {o});
+      apps::read_application(p, file, {o});
     }
     catch (const InputError& e)
     {
@@ -588,10 +588,10 @@ TEST(FiniteElement, BadInputNamesTheEntryAndTheFile)
   std::ofstream(file2) << "set Problem = biaxial\nsubsection Biaxial test\n"
                           "  set Axial strain = 0.05\nend\n";
   ParameterHandler p2;
-  solver::declare_application_parameters(p2);
+  apps::declare_application_parameters(p2);
   try
   {
-    solver::read_application(p2, file2, {});
+    apps::read_application(p2, file2, {});
     ADD_FAILURE() << "a positive axial strain was accepted";
   }
   catch (const InputError& e)

@@ -4,12 +4,11 @@
 #include "material/calibration.h"
 #include "material/elastic_law.h"
 #include "material/hypoplastic_law.h"
-#include "test_helpers.h"
+#include "tests/testing/random_states.h"
 
 #include <gtest/gtest.h>
 
 using namespace cosserat::material;
-using cosserat::testing::generalized_stress;
 using cosserat::testing::random_increment;
 using cosserat::testing::random_state;
 
@@ -88,14 +87,14 @@ double relative_difference(const State& a, const State& b, double l,
                            const State* start = nullptr)
 {
   double d = 0, n = 0;
-  const auto ya = generalized_stress(a), yb = generalized_stress(b);
+  const auto ya = a.generalized(), yb = b.generalized();
   for (int i = 0; i < 7; ++i)
   {
     const double w = i < 5 ? 1.0 : 1.0 / l;
     d = std::max(d, w * std::abs(ya[i] - yb[i]));
     n = std::max({n, w * std::abs(ya[i]), w * std::abs(yb[i])});
     if (start)
-      n = std::max(n, w * std::abs(generalized_stress(*start)[i]));
+      n = std::max(n, w * std::abs(start->generalized()[i]));
   }
   return d / n;
 }
@@ -180,7 +179,7 @@ TEST(MicropolarHypoplastic, RateIndependence)
               piece[j] = leg[j] / n;
             State next;
             const auto r = law.integrate(st, piece, next, nullptr);
-            EXPECT_TRUE(r.ok()) << r.reason;
+            EXPECT_TRUE(r.ok()) << r.message;
             st = next;
           }
         return st;
@@ -234,7 +233,7 @@ TEST(MicropolarHypoplastic, LargeIncrementsAreAccurateOrRefused)
       const auto r = law.integrate(start, inc, end, nullptr);
       if (!r.ok())
       {
-        EXPECT_LT(r.suggested_step_factor, 1.0);
+        EXPECT_LT(r.step_factor, 1.0);
         EXPECT_EQ(end.stress, start.stress);
         continue;
       }
@@ -277,15 +276,15 @@ TEST(MicropolarHypoplastic, ZeroAndTensileMeanStressNeverGiveNaN)
       State end;
       Tangent K;
       const auto r = law.integrate(start, inc, end, &K);
-      for (double x : generalized_stress(end))
+      for (double x : end.generalized())
         EXPECT_TRUE(std::isfinite(x));
       for (unsigned int i = 0; i < n_generalized; ++i)
         for (unsigned int j = 0; j < n_generalized; ++j)
           EXPECT_TRUE(std::isfinite(K(i, j)));
       if (!r.ok())
       {
-        EXPECT_LT(r.suggested_step_factor, 1.0);
-        EXPECT_GT(std::string(r.reason).size(), 10u);
+        EXPECT_LT(r.step_factor, 1.0);
+        EXPECT_GT(std::string(r.message).size(), 10u);
         EXPECT_EQ(end.stress, start.stress);
       }
     }

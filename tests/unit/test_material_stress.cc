@@ -121,25 +121,23 @@ TEST(MaterialStress, NoNonFiniteValueLeavesIntegrateAndEveryRefusalAsksForASmall
     // a non-finite start may come back only on a refusal (end = start)
     const bool start_finite = is_finite(start);
     if ((start_finite && !is_finite(end)) || !tangent_finite ||
-        !std::isfinite(r.suggested_step_factor) || !std::isfinite(r.error_estimate))
+        !std::isfinite(r.step_factor) || !std::isfinite(r.error_estimate))
     {
       ++non_finite;
       if (first_problem.empty())
         first_problem = "sample " + std::to_string(i) + ", law " + law.name() +
-                        ": non-finite value (reason '" + r.reason + "')";
+                        ": non-finite value (reason '" + r.message + "')";
     }
     if (!r.ok())
     {
       ++refusals;
-      if (!(r.suggested_step_factor > 0 && r.suggested_step_factor < 1) ||
-          std::string(r.reason).empty())
+      if (!(r.step_factor > 0 && r.step_factor < 1) || std::string(r.message).empty())
       {
         ++bad_refusals;
         if (first_problem.empty())
           first_problem = "sample " + std::to_string(i) + ", law " + law.name() +
-                          ": refusal with step factor " +
-                          std::to_string(r.suggested_step_factor) + ", reason '" +
-                          r.reason + "'";
+                          ": refusal with step factor " + std::to_string(r.step_factor) +
+                          ", reason '" + r.message + "'";
       }
       if (!same(start, end))
         ++changed_on_failure;

@@ -3,14 +3,13 @@
 #include "material/calibration.h"
 #include "material/elastic_law.h"
 #include "material/hypoplastic_law.h"
-#include "test_helpers.h"
+#include "tests/testing/random_states.h"
 
 #include <gtest/gtest.h>
 
 #include <memory>
 
 using namespace cosserat::material;
-using cosserat::testing::generalized_stress;
 using cosserat::testing::random_increment;
 using cosserat::testing::random_state;
 
@@ -38,7 +37,7 @@ FdCheck check_tangent(const MaterialLaw& law, std::mt19937& rng, double magnitud
     State end;
     Tangent K;
     const auto r = law.integrate(start, inc, end, &K);
-    EXPECT_TRUE(r.ok()) << r.reason;
+    EXPECT_TRUE(r.ok()) << r.message;
     if (!r.ok())
       continue;
     double size = 0;
@@ -57,7 +56,7 @@ FdCheck check_tangent(const MaterialLaw& law, std::mt19937& rng, double magnitud
       const auto rm = law.integrate(start, minus, em, nullptr);
       same_substeps =
           same_substeps && rp.n_substeps == r.n_substeps && rm.n_substeps == r.n_substeps;
-      const auto yp = generalized_stress(ep), ym = generalized_stress(em);
+      const auto yp = ep.generalized(), ym = em.generalized();
       for (unsigned int i = 0; i < n_generalized; ++i)
         Kfd(i, j) = (yp[i] - ym[i]) / (2 * h);
     }
@@ -152,7 +151,7 @@ TEST(Tangent, ZeroIncrementGivesTheLinearPartAndLeavesTheStateUnchanged)
       State ep, em;
       law.integrate(start, plus, ep, nullptr);
       law.integrate(start, minus, em, nullptr);
-      const auto yp = generalized_stress(ep), ym = generalized_stress(em);
+      const auto yp = ep.generalized(), ym = em.generalized();
       for (unsigned int i = 0; i < n_generalized; ++i)
       {
         ASSERT_TRUE(std::isfinite(K(i, j)));

@@ -1,9 +1,10 @@
 // Parameter files: the law registry, material sections and their errors.
 #include "common/input_error.h"
 #include "common/parameter_file.h"
+#include "material/hypoplastic_law.h"
 #include "material/law_registry.h"
 #include "material/material_parameters.h"
-#include "point/element_test_parameters.h"
+#include "point/strain_path_parameters.h"
 
 #include <gtest/gtest.h>
 
@@ -37,17 +38,26 @@ std::string material_error(const std::string& body)
 }
 } // namespace
 
-TEST(Registry, HoldsTheThreeLawsWithDescriptions)
+TEST(Registry, HoldsTheShippedLawsInNameOrder)
 {
   EXPECT_NE(material::find_law("micropolar hypoplastic"), nullptr);
   EXPECT_NE(material::find_law("micropolar hypoplastic void ratio"), nullptr);
   EXPECT_NE(material::find_law("micropolar elastic"), nullptr);
   EXPECT_EQ(material::find_law("hypoplastic"), nullptr);
+  // the Selection lists every registered law, sorted, whatever the link
+  // order of the files that register them
+  std::string expected;
+  std::string previous;
   for (const auto& e : material::registered_laws())
-    EXPECT_GT(e.description.size(), 20u);
+  {
+    EXPECT_LT(previous, e.name);
+    previous = e.name;
+    expected += (expected.empty() ? "" : "|") + e.name;
+  }
+  EXPECT_EQ(material::law_selection(), expected);
   EXPECT_EQ(
-      material::law_selection(),
-      "micropolar hypoplastic|micropolar hypoplastic void ratio|micropolar elastic");
+      material::law_selection().rfind("micropolar elastic|micropolar hypoplastic|", 0),
+      0u);
 }
 
 TEST(MaterialSection, CalibratesFromTriaxialQuantitiesOrTakesConstants)
@@ -138,7 +148,7 @@ TEST(MixedStages, ParsesAndRefuses)
 TEST(Overrides, SetEntriesAndRefuseUnknownOnes)
 {
   dealii::ParameterHandler prm;
-  point::ElementTestParameters::declare_parameters(prm);
+  point::StrainPathParameters::declare_parameters(prm);
   apply_overrides(prm,
                   {"Material/Internal length=0.25", "Element test/Targets=-0.1, -0.05"});
   prm.enter_subsection("Material");

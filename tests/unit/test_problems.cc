@@ -1,10 +1,10 @@
 // The boundary-value problems of seed sections 6.3-6.5: periodic shear of an
 // elastic layer against the closed-form solution of docs/theory.md, simple
 // shear under a rigid plate, and the initial void-ratio field.
+#include "apps/fe_command_line.h"
 #include "common/input_error.h"
 #include "problems/void_ratio_field.h"
 #include "solver/cosserat_solver.h"
-#include "solver/fe_application.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/grid/grid_generator.h>
@@ -25,15 +25,15 @@ namespace
 {
 /// The application read from @p text (a parameter file written to a
 /// temporary folder) with @p overrides.
-solver::Application read(const std::string& text,
-                         const std::vector<std::string>& overrides, ParameterHandler& prm)
+apps::Application read(const std::string& text, const std::vector<std::string>& overrides,
+                       ParameterHandler& prm)
 {
   const std::string dir = testing::TempDir() + "/cosserat_problems";
   std::filesystem::create_directories(dir);
   const std::string file = dir + "/input.prm";
   std::ofstream(file) << text;
-  solver::declare_application_parameters(prm);
-  return solver::read_application(prm, file, overrides);
+  apps::declare_application_parameters(prm);
+  return apps::read_application(prm, file, overrides);
 }
 
 const char* elastic_layer = R"(

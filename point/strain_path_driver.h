@@ -94,7 +94,7 @@ DerivedQuantities derived_quantities(const ResponseRow& row);
 
 /// Thrown when a programme cannot be followed (the material point fails
 /// even after cutting the increment, or mixed control does not converge).
-struct ElementTestError : std::runtime_error
+struct StrainPathError : std::runtime_error
 {
   using std::runtime_error::runtime_error;
 };
@@ -106,11 +106,11 @@ using ProgressCallback = std::function<void(unsigned int, unsigned int)>;
  * Drive @p law along @p programme. Stress-controlled components are found
  * by Newton iteration with the law's consistent tangent; an increment the
  * law refuses is cut into smaller pieces (up to a limit) before giving up
- * with an ElementTestError. The first row is the initial state.
+ * with an StrainPathError. The first row is the initial state.
  */
-std::vector<ResponseRow> run_element_test(const material::MaterialLaw& law,
-                                          const LoadingProgramme& programme,
-                                          const ProgressCallback& progress = {});
+std::vector<ResponseRow> run_strain_path(const material::MaterialLaw& law,
+                                         const LoadingProgramme& programme,
+                                         const ProgressCallback& progress = {});
 
 /// Kinds of standard element tests.
 enum class TestType

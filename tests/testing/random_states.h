@@ -50,10 +50,4 @@ inline material::StrainIncrement random_increment(std::mt19937& rng, double magn
   return d;
 }
 
-/// Generalized stress vector (T, m) of a state.
-inline std::array<double, 7> generalized_stress(const material::State& s)
-{
-  return {s.stress[0], s.stress[1],        s.stress[2],       s.stress[3],
-          s.stress[4], s.couple_stress[0], s.couple_stress[1]};
-}
 } // namespace cosserat::testing

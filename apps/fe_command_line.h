@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-namespace cosserat::solver
+namespace cosserat::apps
 {
 /// Declare every entry of a `cosserat` parameter file.
 void declare_application_parameters(dealii::ParameterHandler& prm);
@@ -20,7 +20,7 @@ void declare_application_parameters(dealii::ParameterHandler& prm);
 /// A parsed and validated input: settings and the problem.
 struct Application
 {
-  SolverSettings settings;
+  solver::SolverSettings settings;
   std::unique_ptr<problems::Problem> problem;
   /// One line per material section: what its constants do along triaxial
   /// and plane-strain paths (material/admissibility.h), and whether to warn.
@@ -36,4 +36,4 @@ Application read_application(dealii::ParameterHandler& prm, const std::string& f
 
 /// main() of `cosserat`: returns the exit status.
 int run_application(MPI_Comm comm, const std::vector<std::string>& args);
-} // namespace cosserat::solver
+} // namespace cosserat::apps

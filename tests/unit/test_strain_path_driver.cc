@@ -3,7 +3,7 @@
 #include "material/calibration.h"
 #include "material/elastic_law.h"
 #include "material/hypoplastic_law.h"
-#include "point/element_test.h"
+#include "point/strain_path_driver.h"
 
 #include <gtest/gtest.h>
 
@@ -19,10 +19,10 @@ const material::HypoplasticConstants normal =
 constexpr double pi = 3.14159265358979323846;
 } // namespace
 
-TEST(ElementTest, TriaxialCompressionApproachesTheCalibratedFailureState)
+TEST(StrainPathDriver, TriaxialCompressionApproachesTheCalibratedFailureState)
 {
   const material::MicropolarHypoplasticLaw law(normal, 1.0);
-  const auto rows = run_element_test(
+  const auto rows = run_strain_path(
       law, standard_programme(TestType::triaxial_compression, -100.0, 0.6, {-0.2}, 1e-3));
   ASSERT_EQ(rows.size(), 201u);
   const auto end = derived_quantities(rows.back());
@@ -39,17 +39,17 @@ TEST(ElementTest, TriaxialCompressionApproachesTheCalibratedFailureState)
   const auto first = derived_quantities(rows[1]);
   EXPECT_NEAR((first.sigma_1 + 100.0) / first.eps_axial, 200.0 * 100.0, 0.02 * 20000.0);
   const auto start =
-      run_element_test(law, standard_programme(TestType::triaxial_compression, -100.0,
-                                               0.6, {-1e-6}, 1e-7));
+      run_strain_path(law, standard_programme(TestType::triaxial_compression, -100.0, 0.6,
+                                              {-1e-6}, 1e-7));
   EXPECT_NEAR(-start.back().strain[1] / start.back().strain[0], 0.2, 1e-4);
   EXPECT_NEAR((start.back().state.stress[0] + 100.0) / start.back().strain[0], 20000.0,
               5.0);
 }
 
-TEST(ElementTest, TriaxialExtensionReachesTheLateralFailureRatio)
+TEST(StrainPathDriver, TriaxialExtensionReachesTheLateralFailureRatio)
 {
   const material::MicropolarHypoplasticLaw law(normal, 1.0);
-  const auto rows = run_element_test(
+  const auto rows = run_strain_path(
       law, standard_programme(TestType::triaxial_extension, -100.0, 0.6, {0.15}, 1e-3));
   const auto end = derived_quantities(rows.back());
   EXPECT_NEAR(end.sigma_1, -100.0, 1e-6); // cell pressure is now the major stress
@@ -61,12 +61,12 @@ TEST(ElementTest, TriaxialExtensionReachesTheLateralFailureRatio)
   EXPECT_LT(end.sigma_3, 0.0);
 }
 
-TEST(ElementTest, LoadingUnloadingIsStifferOnUnloading)
+TEST(StrainPathDriver, LoadingUnloadingIsStifferOnUnloading)
 {
   const material::MicropolarHypoplasticLaw law(normal, 1.0);
   const auto rows =
-      run_element_test(law, standard_programme(TestType::biaxial, -100.0, 0.6,
-                                               {-0.02, -0.015, -0.04}, 1e-4));
+      run_strain_path(law, standard_programme(TestType::biaxial, -100.0, 0.6,
+                                              {-0.02, -0.015, -0.04}, 1e-4));
   // find the unloading stage and compare secant stiffnesses
   std::size_t load_end = 0;
   for (std::size_t i = 0; i < rows.size(); ++i)
@@ -88,10 +88,10 @@ TEST(ElementTest, LoadingUnloadingIsStifferOnUnloading)
   EXPECT_NEAR(rows.back().strain[0], -0.04, 1e-12);
 }
 
-TEST(ElementTest, SimpleShearKeepsTheStressSymmetricAndTheNormalStress)
+TEST(StrainPathDriver, SimpleShearKeepsTheStressSymmetricAndTheNormalStress)
 {
   const material::MicropolarHypoplasticLaw law(normal, 0.5);
-  const auto rows = run_element_test(
+  const auto rows = run_strain_path(
       law, standard_programme(TestType::simple_shear, -100.0, 0.6, {0.1}, 1e-3));
   const auto& last = rows.back();
   EXPECT_NEAR(last.state.stress[3], last.state.stress[4], 1e-8);
@@ -103,7 +103,7 @@ TEST(ElementTest, SimpleShearKeepsTheStressSymmetricAndTheNormalStress)
   EXPECT_LT(ratio, 1.0);
 }
 
-TEST(ElementTest, MixedControlOfElasticLawMatchesClosedForm)
+TEST(StrainPathDriver, MixedControlOfElasticLawMatchesClosedForm)
 {
   // uniaxial stress (sig22 = sig33 = 0 increments) on an elastic point:
   // eps22/eps11 = -nu, sig11/eps11 = E with the classical formulas
@@ -116,14 +116,14 @@ TEST(ElementTest, MixedControlOfElasticLawMatchesClosedForm)
   s.target = {-1e-3, -50, -50, 0, 0, 0, 0};
   s.stress_controlled = {false, true, true, false, false, false, false};
   p.stages.push_back(s);
-  const auto rows = run_element_test(law, p);
+  const auto rows = run_strain_path(law, p);
   const double E = mu * (3 * lambda + 2 * mu) / (lambda + mu);
   const double nu = lambda / (2 * (lambda + mu));
   EXPECT_NEAR((rows.back().state.stress[0] + 50) / -1e-3, E, 1e-6 * E);
   EXPECT_NEAR(rows.back().strain[1] / -1e-3, -nu, 1e-9);
 }
 
-TEST(ElementTest, ControlComponentsRoundTrip)
+TEST(StrainPathDriver, ControlComponentsRoundTrip)
 {
   material::StrainIncrement e;
   e.strain = {1, 2, 3, 4, 5};
@@ -136,7 +136,8 @@ TEST(ElementTest, ControlComponentsRoundTrip)
     EXPECT_DOUBLE_EQ(back[i], e[i]);
 }
 
-TEST(ElementTest, PlaneStrainWithBiaxiallyCalibratedConstantsReachesTheirFailureState)
+TEST(StrainPathDriver,
+     PlaneStrainWithBiaxiallyCalibratedConstantsReachesTheirFailureState)
 {
   // The plane-strain driver (mixed control, the law's own integration), not
   // the calibration's rate law: sigma1/sigma2 -> R_f, E_i, and the stated
@@ -144,7 +145,7 @@ TEST(ElementTest, PlaneStrainWithBiaxiallyCalibratedConstantsReachesTheirFailure
   const material::BiaxialQuantities q{200.0, 35.0, 10.0, 0.2};
   const auto s = material::calibrate_biaxial_unique(q);
   const material::MicropolarHypoplasticLaw law(s.constants, 1.0);
-  const auto rows = run_element_test(
+  const auto rows = run_strain_path(
       law, standard_programme(TestType::biaxial, -100.0, 0.6, {-0.3}, 1e-3));
   const auto& end = rows.back();
   const auto& before = rows[rows.size() - 11];
@@ -156,7 +157,7 @@ TEST(ElementTest, PlaneStrainWithBiaxiallyCalibratedConstantsReachesTheirFailure
   const double de1 = end.strain[0] - before.strain[0];
   const double de2 = end.strain[1] - before.strain[1];
   EXPECT_NEAR((de1 + de2) / std::abs(de1 - de2), std::sin(10.0 * pi / 180.0), 1e-3);
-  const auto start = run_element_test(
+  const auto start = run_strain_path(
       law, standard_programme(TestType::biaxial, -100.0, 0.6, {-1e-6}, 1e-7));
   EXPECT_NEAR((start.back().state.stress[0] + 100.0) / start.back().strain[0], 20000.0,
               5.0);

@@ -1,4 +1,4 @@
-#include "point/element_test.h"
+#include "point/strain_path_driver.h"
 
 #include <algorithm>
 #include <cmath>
@@ -242,9 +242,9 @@ DerivedQuantities derived_quantities(const ResponseRow& row)
   return d;
 }
 
-std::vector<ResponseRow> run_element_test(const material::MaterialLaw& law,
-                                          const LoadingProgramme& programme,
-                                          const ProgressCallback& progress)
+std::vector<ResponseRow> run_strain_path(const material::MaterialLaw& law,
+                                         const LoadingProgramme& programme,
+                                         const ProgressCallback& progress)
 {
   unsigned int total = 0;
   for (const auto& s : programme.stages)
@@ -291,7 +291,7 @@ std::vector<ResponseRow> run_element_test(const material::MaterialLaw& law,
             << ", even after cutting the increment 4096 times; the last converged "
                "state is at eps11 = "
             << current.strain[0];
-        throw ElementTestError(msg.str());
+        throw StrainPathError(msg.str());
       }
       for (unsigned int c = 0; c < n_controls; ++c)
         guess[c] = next.strain[c] - current.strain[c];

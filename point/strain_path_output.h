@@ -4,7 +4,7 @@
  * CSV and PNG output of element tests.
  */
 
-#include "point/element_test.h"
+#include "point/strain_path_driver.h"
 
 #include <string>
 #include <vector>

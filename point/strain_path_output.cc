@@ -1,4 +1,4 @@
-#include "point/element_test_output.h"
+#include "point/strain_path_output.h"
 
 #include "common/run_directory.h"
 

@@ -19,7 +19,7 @@
  */
 
 #include "material/material_parameters.h"
-#include "point/element_test.h"
+#include "point/strain_path_driver.h"
 
 #include <deal.II/base/parameter_handler.h>
 
@@ -28,7 +28,7 @@
 namespace cosserat::point
 {
 /// Everything `cosserat-point run` reads.
-struct ElementTestParameters
+struct StrainPathParameters
 {
   std::string test_type_name;
   bool mixed = false;

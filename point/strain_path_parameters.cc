@@ -1,4 +1,4 @@
-#include "point/element_test_parameters.h"
+#include "point/strain_path_parameters.h"
 
 #include "common/input_error.h"
 
@@ -27,7 +27,7 @@ std::string trim(const std::string& s)
 }
 } // namespace
 
-void ElementTestParameters::declare_parameters(ParameterHandler& prm)
+void StrainPathParameters::declare_parameters(ParameterHandler& prm)
 {
   prm.enter_subsection("Element test");
   {
@@ -64,7 +64,7 @@ void ElementTestParameters::declare_parameters(ParameterHandler& prm)
   prm.enter_subsection("Output");
   {
     prm.declare_entry(
-        "Directory", "results/element_test", Patterns::Anything(),
+        "Directory", "results/strain_path", Patterns::Anything(),
         "Directory for response.csv, response.png, summary.txt, run_info.txt and "
         "used_parameters.prm. {Subsection/Entry} is replaced by that entry's value, "
         "e.g. results/triaxial_{Test/Confining stress}.");
@@ -82,7 +82,7 @@ void ElementTestParameters::declare_parameters(ParameterHandler& prm)
   prm.leave_subsection();
 }
 
-void ElementTestParameters::parse_parameters(ParameterHandler& prm)
+void StrainPathParameters::parse_parameters(ParameterHandler& prm)
 {
   prm.enter_subsection("Element test");
   {
@@ -234,7 +234,7 @@ std::vector<Stage> parse_mixed_stages(const std::string& text)
   return stages;
 }
 
-LoadingProgramme ElementTestParameters::programme() const
+LoadingProgramme StrainPathParameters::programme() const
 {
   if (!mixed)
   {

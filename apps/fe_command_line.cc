@@ -1,4 +1,4 @@
-#include "solver/fe_application.h"
+#include "apps/fe_command_line.h"
 
 #include "material/admissibility.h"
 
@@ -16,9 +16,10 @@
 #include <iostream>
 #include <sstream>
 
-namespace cosserat::solver
+namespace cosserat::apps
 {
 using dealii::ParameterHandler;
+using namespace cosserat::solver;
 
 namespace
 {
@@ -323,4 +324,4 @@ int run_application(MPI_Comm comm, const std::vector<std::string>& args)
   CosseratSolver solver(comm, app.settings, *app.problem);
   return solver.run(options);
 }
-} // namespace cosserat::solver
+} // namespace cosserat::apps

@@ -1,0 +1,7 @@
+# Cosserat kinematics and the cell kernel: the strain matrix B of eq. 5.5,
+# the quadrature-point history, and the cell's residual and tangent of eq. 5.2.
+file(GLOB _element_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_library(cosserat_element STATIC ${_element_sources})
+target_link_libraries(cosserat_element cosserat_material_core)
+set_target_properties(cosserat_element PROPERTIES POSITION_INDEPENDENT_CODE ON)
+cosserat_setup_target(cosserat_element)

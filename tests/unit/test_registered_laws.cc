@@ -1,0 +1,232 @@
+// Every registered law, built from its default parameters through the
+// registry, through the same checks: the consistent tangent against central
+// differences of the discrete update, a zero increment, objectivity under an
+// in-plane rotation, and the declared internal variables. A new law is
+// covered by registering it; nothing here names a law.
+#include "material/law_registry.h"
+#include "material/material_parameters.h"
+#include "tests/testing/random_states.h"
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <set>
+
+using namespace cosserat;
+using namespace cosserat::material;
+
+namespace
+{
+std::shared_ptr<const MaterialLaw> make_law(const LawEntry& entry)
+{
+  dealii::ParameterHandler prm;
+  const std::string sub = law_subsection(entry.name);
+  prm.enter_subsection(sub);
+  entry.declare_parameters(prm);
+  prm.leave_subsection();
+  CommonLawParameters common;
+  common.internal_length = 1.0;
+  common.section = "Material";
+  prm.enter_subsection(sub);
+  auto law = entry.create(prm, common);
+  prm.leave_subsection();
+  return law;
+}
+
+std::vector<std::string> law_names()
+{
+  std::vector<std::string> names;
+  for (const auto& e : registered_laws())
+    names.push_back(e.name);
+  return names;
+}
+
+/// A state inside the law's void-ratio range.
+State admissible_state(const MaterialLaw& law, std::mt19937& rng)
+{
+  State s = cosserat::testing::random_state(rng, law.internal_length());
+  const auto [e_min, e_c] = law.void_ratio_limits();
+  if (std::isfinite(e_c))
+    s.void_ratio =
+        e_min + (0.3 + 0.4 * std::uniform_real_distribution<>(0, 1)(rng)) * (e_c - e_min);
+  const auto vars = law.internal_variables();
+  for (unsigned int i = 0; i < vars.size(); ++i)
+    s.internal[i] = vars[i].initial_value;
+  return s;
+}
+
+/// In-plane rotation by angle a of the generalized quantities: T and E as
+/// second-order tensors (T33 unchanged), M3i and k_i as vectors.
+std::array<double, n_generalized> rotate(const std::array<double, n_generalized>& y,
+                                         double a)
+{
+  const double c = std::cos(a), s = std::sin(a);
+  const double Q[2][2] = {{c, -s}, {s, c}};
+  const double T[2][2] = {{y[c11], y[c12]}, {y[c21], y[c22]}};
+  double R[2][2] = {};
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j)
+      for (int k = 0; k < 2; ++k)
+        for (int l = 0; l < 2; ++l)
+          R[i][j] += Q[i][k] * T[k][l] * Q[j][l];
+  std::array<double, n_generalized> r = y;
+  r[c11] = R[0][0];
+  r[c12] = R[0][1];
+  r[c21] = R[1][0];
+  r[c22] = R[1][1];
+  r[c31] = c * y[c31] - s * y[c32];
+  r[c32] = s * y[c31] + c * y[c32];
+  return r;
+}
+
+StrainIncrement rotate(const StrainIncrement& d, double a)
+{
+  std::array<double, n_generalized> y;
+  for (unsigned int i = 0; i < n_generalized; ++i)
+    y[i] = d[i];
+  y = rotate(y, a);
+  StrainIncrement r;
+  for (unsigned int i = 0; i < n_generalized; ++i)
+    r[i] = y[i];
+  return r;
+}
+
+double norm(const std::array<double, n_generalized>& y, double l)
+{
+  double s = 0;
+  for (unsigned int i = 0; i < n_generalized; ++i)
+    s += (i < n_stress ? 1.0 : 1.0 / (l * l)) * y[i] * y[i];
+  return std::sqrt(s);
+}
+
+class RegisteredLaw : public ::testing::TestWithParam<std::string>
+{
+protected:
+  void SetUp() override
+  {
+    law = make_law(*find_law(GetParam()));
+    ASSERT_TRUE(law);
+  }
+  std::shared_ptr<const MaterialLaw> law;
+};
+} // namespace
+
+TEST(RegisteredLaws, AtLeastTheShippedLawsWithUniqueNamesAndDescriptions)
+{
+  const auto names = law_names();
+  ASSERT_GE(names.size(), 3u);
+  EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), names.size());
+  for (const auto& e : registered_laws())
+  {
+    EXPECT_GT(e.description.size(), 20u) << e.name;
+    EXPECT_NE(law_selection().find(e.name), std::string::npos);
+  }
+}
+
+TEST_P(RegisteredLaw, BuildsFromItsDefaultsUnderItsName)
+{
+  EXPECT_EQ(law->name(), GetParam());
+  EXPECT_GT(law->internal_length(), 0.0);
+  const auto vars = law->internal_variables();
+  EXPECT_LE(vars.size(), max_internal_variables);
+  for (const auto& v : vars)
+  {
+    EXPECT_FALSE(v.name.empty());
+    EXPECT_EQ(v.name.find(' '), std::string::npos) << v.name;
+    EXPECT_FALSE(v.unit.empty()) << v.name;
+  }
+}
+
+TEST_P(RegisteredLaw, ZeroIncrementLeavesTheStateUnchanged)
+{
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 20; ++trial)
+  {
+    const State s = admissible_state(*law, rng);
+    State end;
+    const auto r = law->integrate(s, StrainIncrement{}, end, nullptr);
+    ASSERT_TRUE(r.ok()) << r.message;
+    for (unsigned int i = 0; i < n_generalized; ++i)
+      EXPECT_DOUBLE_EQ(end.generalized()[i], s.generalized()[i]) << i;
+    EXPECT_DOUBLE_EQ(end.void_ratio, s.void_ratio);
+    for (unsigned int i = 0; i < max_internal_variables; ++i)
+      EXPECT_DOUBLE_EQ(end.internal[i], s.internal[i]);
+  }
+}
+
+// The tangent is the exact derivative of the discrete update; with the
+// substep count frozen the update is smooth, so central differences of it
+// must agree to their own truncation error.
+TEST_P(RegisteredLaw, TangentMatchesCentralDifferencesOfTheUpdate)
+{
+  std::mt19937 rng(5);
+  const double l = law->internal_length();
+  double worst = 0;
+  for (int trial = 0; trial < 20; ++trial)
+  {
+    const State s = admissible_state(*law, rng);
+    const StrainIncrement d = cosserat::testing::random_increment(rng, 2e-3, l, true);
+    State end;
+    Tangent K;
+    const auto r = law->integrate_with_substeps(s, d, end, &K, 0);
+    ASSERT_TRUE(r.ok()) << r.message;
+    const unsigned int n = r.n_substeps;
+    const double scale = norm(s.generalized(), l) + 1e-12;
+    for (unsigned int j = 0; j < n_generalized; ++j)
+    {
+      const double h = 1e-7 * (j < n_stress ? 1.0 : 1.0 / l);
+      StrainIncrement dp = d, dm = d;
+      dp[j] += h;
+      dm[j] -= h;
+      State ep, em;
+      ASSERT_TRUE(law->integrate_with_substeps(s, dp, ep, nullptr, n).ok());
+      ASSERT_TRUE(law->integrate_with_substeps(s, dm, em, nullptr, n).ok());
+      const auto yp = ep.generalized(), ym = em.generalized();
+      for (unsigned int i = 0; i < n_generalized; ++i)
+      {
+        const double fd = (yp[i] - ym[i]) / (2 * h);
+        // each entry relative to the stress scale per unit strain
+        const double w = (i < n_stress ? 1.0 : 1.0 / l) * (j < n_stress ? 1.0 : l);
+        worst = std::max(worst, w * std::abs(K(i, j) - fd) / scale);
+      }
+    }
+  }
+  EXPECT_LT(worst, 1e-5) << GetParam();
+}
+
+TEST_P(RegisteredLaw, ResponseIsObjectiveUnderAnInPlaneRotation)
+{
+  std::mt19937 rng(23);
+  const double l = law->internal_length();
+  for (int trial = 0; trial < 20; ++trial)
+  {
+    const State s = admissible_state(*law, rng);
+    const StrainIncrement d = cosserat::testing::random_increment(rng, 5e-3, l, true);
+    const double a = std::uniform_real_distribution<>(-3.0, 3.0)(rng);
+    State sr = s;
+    sr.set_generalized(rotate(s.generalized(), a));
+    State end, end_r;
+    ASSERT_TRUE(law->integrate(s, d, end, nullptr).ok());
+    ASSERT_TRUE(law->integrate(sr, rotate(d, a), end_r, nullptr).ok());
+    const auto expected = rotate(end.generalized(), a);
+    const auto got = end_r.generalized();
+    std::array<double, n_generalized> diff;
+    for (unsigned int i = 0; i < n_generalized; ++i)
+      diff[i] = got[i] - expected[i];
+    EXPECT_LT(norm(diff, l), 1e-9 * norm(expected, l)) << "trial " << trial;
+    EXPECT_NEAR(end_r.void_ratio, end.void_ratio, 1e-12);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryLaw, RegisteredLaw, ::testing::ValuesIn(law_names()),
+                         [](const ::testing::TestParamInfo<std::string>& info)
+                         {
+                           std::string n = info.param;
+                           for (char& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c)))
+                               c = '_';
+                           return n;
+                         });
