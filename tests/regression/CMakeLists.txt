@@ -21,11 +21,11 @@ set_tests_properties(cosserat_problems PROPERTIES PROCESSORS 2
 # fields and profiles; needs /usr/bin/python3 with numpy and matplotlib only.
 add_test(NAME band_analysis_synthetic
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/band_analysis_synthetic.py ${PROJECT_SOURCE_DIR})
-set_tests_properties(band_analysis_synthetic PROPERTIES LABELS regression TIMEOUT 900)
+set_tests_properties(band_analysis_synthetic PROPERTIES TIMEOUT 900)
 add_test(NAME cosserat_restart
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_restart.sh
           $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR})
-set_tests_properties(cosserat_restart PROPERTIES PROCESSORS 2 LABELS regression TIMEOUT 900)
+set_tests_properties(cosserat_restart PROPERTIES PROCESSORS 2 TIMEOUT 900)
 if(TARGET cosserat-dem)
   set(dem_exe $<TARGET_FILE:cosserat-dem>)
 else()
@@ -34,4 +34,8 @@ endif()
 add_test(NAME cosserat_reliability
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_reliability.sh
           $<TARGET_FILE:cosserat> $<TARGET_FILE:cosserat-point> ${PROJECT_SOURCE_DIR} ${dem_exe})
-set_tests_properties(cosserat_reliability PROPERTIES LABELS regression TIMEOUT 600)
+set_tests_properties(cosserat_reliability PROPERTIES TIMEOUT 600)
+
+set_property(TEST cosserat_point_cli cosserat_cli cosserat_mpi_1_vs_2_ranks cosserat_path_following_snap_back cosserat_problems band_analysis_synthetic cosserat_restart cosserat_reliability APPEND PROPERTY LABELS regression)
+set_property(TEST cosserat_mpi_1_vs_2_ranks cosserat_path_following_snap_back cosserat_problems
+  cosserat_restart APPEND PROPERTY LABELS mpi)

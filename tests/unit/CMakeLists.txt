@@ -1,5 +1,6 @@
-# Unit tests, labelled for `ctest -L`: unit (all of them), fe (those that
-# build a mesh), dem (in dem/).
+# Unit tests, labelled for `ctest -L`: unit (no mesh), fe (small meshes, one
+# rank); the DEM tests (dem/) are labelled dem, the regression tests
+# regression and, when they use two ranks, mpi.
 
 # Material core: plain C++, no deal.II. A law's own tests are
 # test_law_<name>.cc and are picked up without editing this file.
@@ -34,7 +35,7 @@ target_link_libraries(fe_tests cosserat_fe_application cosserat_point GTest::gte
 target_compile_definitions(fe_tests PRIVATE COSSERAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 cosserat_setup_target(fe_tests)
 gtest_discover_tests(fe_tests DISCOVERY_TIMEOUT 120
-  PROPERTIES ENVIRONMENT "${_mpi_env}" LABELS "unit;fe")
+  PROPERTIES ENVIRONMENT "${_mpi_env}" LABELS fe)
 
 # Path following and step control on an analytic snap-back (no mesh).
 add_executable(path_following_tests test_path_following.cc)
@@ -47,4 +48,4 @@ add_executable(problem_tests test_problems.cc)
 target_link_libraries(problem_tests cosserat_fe_application GTest::gtest)
 cosserat_setup_target(problem_tests)
 gtest_discover_tests(problem_tests DISCOVERY_TIMEOUT 120
-  PROPERTIES ENVIRONMENT "${_mpi_env}" LABELS "unit;fe")
+  PROPERTIES ENVIRONMENT "${_mpi_env}" LABELS fe)
