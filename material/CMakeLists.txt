@@ -5,7 +5,9 @@ add_library(cosserat_material_core STATIC
   calibration.cc
   admissibility.cc
   hypoplastic_law.cc
-  elastic_law.cc)
+  elastic_law.cc
+  wu_law.cc
+  wu_calibration.cc)
 target_include_directories(cosserat_material_core PUBLIC ${PROJECT_SOURCE_DIR})
 set_target_properties(cosserat_material_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(cosserat_material_core PRIVATE -O3)

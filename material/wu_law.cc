@@ -1,0 +1,487 @@
+#include "material/wu_law.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cosserat::material
+{
+namespace
+{
+constexpr int n_y = n_generalized; // (T11, T22, T33, T12, T21, M31, M32)
+constexpr double error_safety = 0.5;
+using Vector = std::array<double, n_y>;
+using Matrix = std::array<Vector, n_y>;
+/// Sensitivity d(Y)/d(increment), stored direction-major: S[j][i] = dY_i/d(dE_j).
+using Sensitivity = std::array<Vector, n_y>;
+
+struct LawData
+{
+  WuConstants C;
+  double l2;       // l^2
+  double half_il2; // 1/(2 l^2): M^2/l^2 with M:M = m.m
+  double min_tr_T; // -3 * minimum pressure
+};
+
+LawData make_law_data(const WuConstants& C, double l, const IntegrationControls& c)
+{
+  return {C, l * l, 0.5 / (l * l), -3.0 * c.minimum_pressure};
+}
+
+/// Everything the rate needs that is fixed over one increment.
+struct IncrementData
+{
+  Vector dE; // (dE11, dE22, dE33, dE12, dE21, dk1, dk2)
+  double N;  // sqrt(dE:dE + l^2 dk.dk)
+  Vector dN; // dN/d(dE_j); zero at N = 0, the central difference of the
+             // even function N there
+};
+
+IncrementData make_increment(const Vector& dE, double l2)
+{
+  IncrementData inc;
+  inc.dE = dE;
+  double sq = 0;
+  for (int i = 0; i < 5; ++i)
+    sq += dE[i] * dE[i];
+  sq += l2 * (dE[5] * dE[5] + dE[6] * dE[6]);
+  inc.N = std::sqrt(sq);
+  for (int j = 0; j < n_y; ++j)
+    inc.dN[j] = inc.N > 0 ? (j < 5 ? 1.0 : l2) * dE[j] / inc.N : 0.0;
+  return inc;
+}
+
+/// The quadratic part R(Y) = (T^2 - M^2/l^2, (sym T + T33 I) m) of the
+/// C3 term (the C4 term is R minus multiples of Y and I), and its Jacobian
+/// dR[i][k] = dR_i/dY_k if @p dR is not null.
+inline void quadratic(const Vector& Y, double h, Vector& R, Matrix* dR)
+{
+  const double T11 = Y[0], T22 = Y[1], T33 = Y[2], T12 = Y[3], T21 = Y[4];
+  const double m1 = Y[5], m2 = Y[6];
+  const double s = T11 + T22, tau = 0.5 * (T12 + T21);
+  R[0] = T11 * T11 + T12 * T21 + h * m1 * m1;
+  R[1] = T22 * T22 + T12 * T21 + h * m2 * m2;
+  R[2] = T33 * T33 + h * (m1 * m1 + m2 * m2);
+  R[3] = T12 * s + h * m1 * m2;
+  R[4] = T21 * s + h * m1 * m2;
+  R[5] = (T11 + T33) * m1 + tau * m2;
+  R[6] = tau * m1 + (T22 + T33) * m2;
+  if (!dR)
+    return;
+  Matrix& d = *dR;
+  d[0] = {2 * T11, 0, 0, T21, T12, 2 * h * m1, 0};
+  d[1] = {0, 2 * T22, 0, T21, T12, 0, 2 * h * m2};
+  d[2] = {0, 0, 2 * T33, 0, 0, 2 * h * m1, 2 * h * m2};
+  d[3] = {T12, T12, 0, s, 0, h * m2, h * m1};
+  d[4] = {T21, T21, 0, 0, s, h * m2, h * m1};
+  d[5] = {m1, 0, m1, 0.5 * m2, 0.5 * m2, T11 + T33, tau};
+  d[6] = {0, m2, m2, 0.5 * m1, 0.5 * m1, tau, T22 + T33};
+}
+
+/// Scalars of the rate at one stage. With them
+///   F_i = C1 a_i trT dE_i + beta Y_i + gamma R_i + iso [i < 3],
+/// a_i = 1 for the stresses and l^2 for the couple stresses, because
+/// T*^2 = T^2 - 2/3 trT T + trT^2/9 I and T*M + MT* = TM + MT - 2/3 trT M.
+struct RateScalars
+{
+  double trT, inv_trT, P, beta, gamma, iso;
+  Vector R;
+};
+
+/// Returns false when the mean stress is not compressive enough for the
+/// rate to be defined.
+inline bool rate_scalars(const LawData& law, const IncrementData& inc, const Vector& Y,
+                         RateScalars& r, Matrix* dR)
+{
+  r.trT = Y[0] + Y[1] + Y[2];
+  if (!(r.trT < law.min_tr_T))
+    return false;
+  r.inv_trT = 1.0 / r.trT;
+  r.P = 0;
+  for (int i = 0; i < n_y; ++i)
+    r.P += Y[i] * inc.dE[i];
+  const auto& C = law.C;
+  r.beta = C.C2 * r.P * r.inv_trT - (2.0 / 3.0) * C.C4 * inc.N;
+  r.gamma = (C.C3 + C.C4) * inc.N * r.inv_trT;
+  r.iso = (C.C4 / 9.0) * inc.N * r.trT;
+  quadratic(Y, law.half_il2, r.R, dR);
+  return true;
+}
+
+/// Right-hand side of the local ODE dY/dt = F(Y), t in [0, 1], for the
+/// strain increment held fixed over the step.
+inline bool rhs(const LawData& law, const IncrementData& inc, const Vector& Y, Vector& F)
+{
+  RateScalars r;
+  if (!rate_scalars(law, inc, Y, r, nullptr))
+    return false;
+  const double a = law.C.C1 * r.trT;
+  for (int i = 0; i < n_y; ++i)
+    F[i] = (i < 5 ? a : a * law.l2) * inc.dE[i] + r.beta * Y[i] + r.gamma * r.R[i];
+  for (int i = 0; i < 3; ++i)
+    F[i] += r.iso;
+  return true;
+}
+
+/// The same right-hand side and its derivative along the sensitivity:
+/// dF_j = dF/dY S_j + dF/d(dE_j), with the 7x7 Jacobian dF/dY written out.
+inline bool rhs_with_sensitivity(const LawData& law, const IncrementData& inc,
+                                 const Vector& Y, const Sensitivity& S, Vector& F,
+                                 Sensitivity& dF)
+{
+  RateScalars r;
+  Matrix dR;
+  if (!rate_scalars(law, inc, Y, r, &dR))
+    return false;
+  const auto& C = law.C;
+  const double a = C.C1 * r.trT;
+  for (int i = 0; i < n_y; ++i)
+    F[i] = (i < 5 ? a : a * law.l2) * inc.dE[i] + r.beta * Y[i] + r.gamma * r.R[i];
+  for (int i = 0; i < 3; ++i)
+    F[i] += r.iso;
+
+  // J[i][k] = dF_i/dY_k; trT depends on Y_0..Y_2, P on all Y
+  const double inv2 = r.inv_trT * r.inv_trT;
+  const double c34N = (C.C3 + C.C4) * inc.N;
+  Matrix J;
+  for (int i = 0; i < n_y; ++i)
+  {
+    const double ai = i < 5 ? 1.0 : law.l2;
+    for (int k = 0; k < n_y; ++k)
+    {
+      const bool k_tr = k < 3;
+      double v = C.C2 * inc.dE[k] * r.inv_trT * Y[i] + r.gamma * dR[i][k];
+      if (k_tr)
+        v += C.C1 * ai * inc.dE[i] - C.C2 * r.P * inv2 * Y[i] - c34N * r.R[i] * inv2 +
+             (i < 3 ? (C.C4 / 9.0) * inc.N : 0.0);
+      J[i][k] = v;
+    }
+    J[i][i] += r.beta;
+  }
+  // explicit dependence on the increment: dE itself, P and N
+  Vector Nfactor;
+  for (int i = 0; i < n_y; ++i)
+    Nfactor[i] = (C.C3 + C.C4) * r.R[i] * r.inv_trT - (2.0 / 3.0) * C.C4 * Y[i] +
+                 (i < 3 ? (C.C4 / 9.0) * r.trT : 0.0);
+  for (int j = 0; j < n_y; ++j)
+  {
+    const Vector& s = S[j];
+    Vector& d = dF[j];
+    const double cP = C.C2 * Y[j] * r.inv_trT;
+    for (int i = 0; i < n_y; ++i)
+    {
+      double v = cP * Y[i] + inc.dN[j] * Nfactor[i];
+      for (int k = 0; k < n_y; ++k)
+        v += J[i][k] * s[k];
+      d[i] = v;
+    }
+    d[j] += j < 5 ? a : a * law.l2;
+  }
+  return true;
+}
+
+/// n classical Runge-Kutta steps over t in [0, 1]. Returns false if the
+/// rate was undefined somewhere on the way.
+bool runge_kutta(const LawData& law, const IncrementData& inc, const Vector& Y0,
+                 unsigned int n, Vector& Y)
+{
+  Y = Y0;
+  const double h = 1.0 / n;
+  Vector k1, k2, k3, k4, tmp;
+  for (unsigned int s = 0; s < n; ++s)
+  {
+    if (!rhs(law, inc, Y, k1))
+      return false;
+    for (int i = 0; i < n_y; ++i)
+      tmp[i] = Y[i] + (0.5 * h) * k1[i];
+    if (!rhs(law, inc, tmp, k2))
+      return false;
+    for (int i = 0; i < n_y; ++i)
+      tmp[i] = Y[i] + (0.5 * h) * k2[i];
+    if (!rhs(law, inc, tmp, k3))
+      return false;
+    for (int i = 0; i < n_y; ++i)
+      tmp[i] = Y[i] + h * k3[i];
+    if (!rhs(law, inc, tmp, k4))
+      return false;
+    for (int i = 0; i < n_y; ++i)
+      Y[i] += (h / 6.0) * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+  }
+  for (int i = 0; i < n_y; ++i)
+    if (!std::isfinite(Y[i]))
+      return false;
+  return true;
+}
+
+/// The same n steps, also propagating the exact derivative of the discrete
+/// update with respect to the increment (Y0 does not depend on it).
+bool runge_kutta_with_sensitivity(const LawData& law, const IncrementData& inc,
+                                  const Vector& Y0, unsigned int n, Vector& Y,
+                                  Sensitivity& S)
+{
+  Y = Y0;
+  for (auto& s : S)
+    s.fill(0.0);
+  const double h = 1.0 / n;
+  Vector k1, k2, k3, k4, tmp;
+  Sensitivity d1, d2, d3, d4, dtmp;
+  auto stage_input = [&](double f, const Vector& k, const Sensitivity& dk)
+  {
+    for (int i = 0; i < n_y; ++i)
+      tmp[i] = Y[i] + f * k[i];
+    for (int j = 0; j < n_y; ++j)
+      for (int i = 0; i < n_y; ++i)
+        dtmp[j][i] = S[j][i] + f * dk[j][i];
+  };
+  for (unsigned int s = 0; s < n; ++s)
+  {
+    if (!rhs_with_sensitivity(law, inc, Y, S, k1, d1))
+      return false;
+    stage_input(0.5 * h, k1, d1);
+    if (!rhs_with_sensitivity(law, inc, tmp, dtmp, k2, d2))
+      return false;
+    stage_input(0.5 * h, k2, d2);
+    if (!rhs_with_sensitivity(law, inc, tmp, dtmp, k3, d3))
+      return false;
+    stage_input(h, k3, d3);
+    if (!rhs_with_sensitivity(law, inc, tmp, dtmp, k4, d4))
+      return false;
+    const double w = h / 6.0;
+    for (int i = 0; i < n_y; ++i)
+      Y[i] += w * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    for (int j = 0; j < n_y; ++j)
+      for (int i = 0; i < n_y; ++i)
+        S[j][i] += w * (d1[j][i] + 2.0 * (d2[j][i] + d3[j][i]) + d4[j][i]);
+  }
+  return true;
+}
+
+/// Norm with couple stresses scaled by 1/l, so both parts are stresses.
+double weighted_norm(const Vector& y, double inv_l)
+{
+  double s = 0;
+  for (int i = 0; i < 5; ++i)
+    s += y[i] * y[i];
+  s += inv_l * inv_l * (y[5] * y[5] + y[6] * y[6]);
+  return std::sqrt(s);
+}
+
+Vector to_vector(const State& s)
+{
+  return {s.stress[0], s.stress[1],        s.stress[2],       s.stress[3],
+          s.stress[4], s.couple_stress[0], s.couple_stress[1]};
+}
+
+void from_vector(const Vector& y, State& s)
+{
+  for (int i = 0; i < 5; ++i)
+    s.stress[i] = y[i];
+  s.couple_stress = {y[5], y[6]};
+}
+
+bool finite_input(const State& s, const StrainIncrement& inc)
+{
+  bool ok = std::isfinite(s.void_ratio) && std::isfinite(s.accumulated_deviatoric_strain);
+  for (double x : s.stress)
+    ok = ok && std::isfinite(x);
+  for (double x : s.couple_stress)
+    ok = ok && std::isfinite(x);
+  for (unsigned int i = 0; i < n_generalized; ++i)
+    ok = ok && std::isfinite(inc[i]);
+  return ok;
+}
+
+/// Tangent of a zero increment (the linear part of the rate) at @p Y:
+/// C1 trT I(l^2) + C2 Y (x) Y / trT. Used as the fallback tangent.
+void linear_tangent(const LawData& law, const Vector& Y, Tangent& tangent)
+{
+  const auto inc = make_increment(Vector{}, law.l2);
+  Sensitivity zero{}, dF;
+  Vector F;
+  rhs_with_sensitivity(law, inc, Y, zero, F, dF);
+  for (int i = 0; i < n_y; ++i)
+    for (int j = 0; j < n_y; ++j)
+      tangent(i, j) = dF[j][i];
+}
+
+IntegrationResult failure(const char* reason, double factor)
+{
+  IntegrationResult r;
+  r.status = Status::failed;
+  r.reason = reason;
+  r.suggested_step_factor = factor;
+  return r;
+}
+
+void copy_tangent(const Sensitivity& S, Tangent& tangent)
+{
+  for (int i = 0; i < n_y; ++i)
+    for (int j = 0; j < n_y; ++j)
+      tangent(i, j) = S[j][i];
+}
+
+} // namespace
+
+MicropolarWuLaw::MicropolarWuLaw(const WuConstants& constants, double internal_length,
+                                 const IntegrationControls& controls)
+    : C(constants), l(internal_length), controls(controls)
+{
+}
+
+void MicropolarWuLaw::rate(const std::array<double, n_generalized>& stress,
+                           const StrainIncrement& increment,
+                           std::array<double, n_generalized>& stress_rate) const
+{
+  const LawData law = make_law_data(C, l, controls);
+  Vector dE;
+  for (unsigned int i = 0; i < n_generalized; ++i)
+    dE[i] = increment[i];
+  const auto inc = make_increment(dE, law.l2);
+  if (!rhs(law, inc, stress, stress_rate))
+    stress_rate.fill(0.0);
+}
+
+IntegrationResult MicropolarWuLaw::integrate(const State& start,
+                                             const StrainIncrement& increment, State& end,
+                                             Tangent* tangent) const noexcept
+{
+  return integrate_with_substeps(start, increment, end, tangent, 0);
+}
+
+IntegrationResult MicropolarWuLaw::integrate_with_substeps(
+    const State& start, const StrainIncrement& increment, State& end, Tangent* tangent,
+    unsigned int fixed_substeps) const noexcept
+{
+  const LawData law = make_law_data(C, l, controls);
+  const Vector Y0 = to_vector(start);
+  const double inv_l = 1.0 / l;
+  end = start;
+
+  auto fail = [&](const char* reason, double factor)
+  {
+    end = start;
+    if (tangent)
+    {
+      // Linear part at the start state, or at an isotropic state of the
+      // same magnitude when the start state itself is not compressive.
+      Vector Yf = Y0;
+      if (!(Y0[0] + Y0[1] + Y0[2] < law.min_tr_T) || !finite_input(start, increment))
+      {
+        const double norm = weighted_norm(Y0, inv_l);
+        const double p = std::max(controls.minimum_pressure,
+                                  std::isfinite(norm) ? norm / std::sqrt(3.0)
+                                                      : controls.minimum_pressure);
+        Yf = {-p, -p, -p, 0, 0, 0, 0};
+      }
+      linear_tangent(law, Yf, *tangent);
+      if (!is_finite(*tangent))
+      {
+        // stresses near the overflow limit: any finite matrix will do, the
+        // host cuts the step
+        *tangent = Tangent{};
+        for (unsigned int i = 0; i < n_generalized; ++i)
+          (*tangent)(i, i) = std::abs(C.C1) * (i < n_stress ? 1.0 : l * l);
+      }
+    }
+    return failure(reason, factor);
+  };
+  const char* tension = "mean stress reached zero or tension during the increment";
+  // the last guard: no non-finite value leaves the law
+  const char* overflow = "the update overflowed: a non-finite stress, void ratio or "
+                         "tangent at the end of the increment";
+
+  if (!finite_input(start, increment))
+    return fail("non-finite value in the start state or the strain increment", 0.25);
+  if (!(Y0[0] + Y0[1] + Y0[2] < law.min_tr_T))
+    return fail("mean stress at the start of the increment is not compressive", 0.25);
+
+  Vector dE;
+  for (unsigned int i = 0; i < n_generalized; ++i)
+    dE[i] = increment[i];
+  const auto inc = make_increment(dE, law.l2);
+  const double scale0 =
+      std::max(weighted_norm(Y0, inv_l), 3.0 * controls.minimum_pressure);
+
+  auto finish = [&](const Vector& Yn, IntegrationResult result)
+  {
+    from_vector(Yn, end);
+    end.void_ratio = updated_void_ratio(start.void_ratio, increment);
+    end.accumulated_deviatoric_strain =
+        start.accumulated_deviatoric_strain + equivalent_deviatoric_strain(increment);
+    if (!is_finite(end) || (tangent && !is_finite(*tangent)) ||
+        !std::isfinite(result.error_estimate))
+      return fail(overflow, 0.25);
+    return result;
+  };
+
+  // First guess of the substep count from the relative rate at the start,
+  // as law (a): one RK4 step per relative stress change of about 0.1.
+  Vector F0;
+  rhs(law, inc, Y0, F0);
+  const double relative_rate = weighted_norm(F0, inv_l) / scale0;
+  const double rho = 0.2 * std::pow(controls.tolerance / 1e-6, 0.2);
+  const double first_guess = relative_rate / rho;
+  if (fixed_substeps > 0 && first_guess <= 1.25 * fixed_substeps &&
+      fixed_substeps <= controls.max_substeps)
+  {
+    // frozen count: one pass, smooth in the increment
+    Vector Yn;
+    IntegrationResult result;
+    result.n_substeps = fixed_substeps;
+    if (tangent)
+    {
+      Sensitivity S;
+      if (!runge_kutta_with_sensitivity(law, inc, Y0, fixed_substeps, Yn, S))
+        return fail(tension, 0.25);
+      copy_tangent(S, *tangent);
+    }
+    else if (!runge_kutta(law, inc, Y0, fixed_substeps, Yn))
+      return fail(tension, 0.25);
+    return finish(Yn, result);
+  }
+  unsigned int n = std::max(1u, static_cast<unsigned int>(std::ceil(first_guess)));
+  // within a step the count only grows
+  n = std::min(std::max(n, fixed_substeps), controls.max_substeps);
+
+  // Step doubling as in law (a): the RK4 error of Y_n is about 16/15 of its
+  // distance to Y_2n, accepted below half the tolerance.
+  Vector Yn, Y2n;
+  if (!runge_kutta(law, inc, Y0, n, Yn))
+    return fail(tension, 0.25);
+  double err = 0;
+  while (true)
+  {
+    if (!runge_kutta(law, inc, Y0, 2 * n, Y2n))
+      return fail(tension, 0.25);
+    Vector diff;
+    for (int i = 0; i < n_y; ++i)
+      diff[i] = Y2n[i] - Yn[i];
+    const double scale = std::max(scale0, weighted_norm(Yn, inv_l));
+    err = (16.0 / 15.0) * weighted_norm(diff, inv_l) / scale;
+    if (err <= error_safety * controls.tolerance)
+      break;
+    if (2 * n > controls.max_substeps)
+      return fail("substepping did not reach the tolerance", 0.25);
+    n *= 2;
+    Yn = Y2n;
+  }
+
+  IntegrationResult result;
+  result.n_substeps = n;
+  result.error_estimate = err;
+  result.suggested_step_factor =
+      err > 0
+          ? std::min(2.0, 0.9 * std::pow(error_safety * controls.tolerance / err, 0.2))
+          : 2.0;
+
+  if (tangent)
+  {
+    // the same discrete update, now with its exact derivative
+    Sensitivity S;
+    if (!runge_kutta_with_sensitivity(law, inc, Y0, n, Yn, S))
+      return fail(tension, 0.25);
+    copy_tangent(S, *tangent);
+  }
+  return finish(Yn, result);
+}
+
+} // namespace cosserat::material
