@@ -17,6 +17,7 @@ target_compile_options(cosserat_material_core PRIVATE -O3)
 add_library(cosserat_material SHARED
   law_registry.cc
   builtin_laws.cc
+  wu_registration.cc
   material_parameters.cc
   ${PROJECT_SOURCE_DIR}/common/input_error.cc
   ${PROJECT_SOURCE_DIR}/common/parameter_file.cc
