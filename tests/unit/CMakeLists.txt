@@ -4,7 +4,8 @@ add_executable(material_tests
   test_admissibility.cc
   test_material_tangent.cc
   test_material_properties.cc
-  test_material_stress.cc)
+  test_material_stress.cc
+  test_law_wu.cc)
 target_link_libraries(material_tests PRIVATE cosserat_material_core GTest::gtest_main)
 target_compile_options(material_tests PRIVATE -O2)
 gtest_discover_tests(material_tests DISCOVERY_TIMEOUT 60)
