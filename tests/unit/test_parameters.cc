@@ -42,12 +42,13 @@ TEST(Registry, HoldsTheThreeLawsWithDescriptions)
   EXPECT_NE(material::find_law("micropolar hypoplastic"), nullptr);
   EXPECT_NE(material::find_law("micropolar hypoplastic void ratio"), nullptr);
   EXPECT_NE(material::find_law("micropolar elastic"), nullptr);
+  EXPECT_NE(material::find_law("micropolar wu"), nullptr);
   EXPECT_EQ(material::find_law("hypoplastic"), nullptr);
   for (const auto& e : material::registered_laws())
     EXPECT_GT(e.description.size(), 20u);
-  EXPECT_EQ(
-      material::law_selection(),
-      "micropolar hypoplastic|micropolar hypoplastic void ratio|micropolar elastic");
+  EXPECT_EQ(material::law_selection(),
+            "micropolar hypoplastic|micropolar hypoplastic void ratio|micropolar elastic|"
+            "micropolar wu");
 }
 
 TEST(MaterialSection, CalibratesFromTriaxialQuantitiesOrTakesConstants)
