@@ -6,6 +6,7 @@
 #include "common/input_error.h"
 #include "material/hypoplastic_law.h"
 #include "material/law_registry.h"
+#include "material/wu_calibration.h"
 
 #include <deal.II/base/patterns.h>
 
@@ -109,6 +110,30 @@ MaterialSection parse_material_section(ParameterHandler& prm,
                                " exceeds the friction angle " +
                                prm.get("Friction angle") +
                                " deg: legal, but no sand dilates that much");
+      }
+    }
+    // The Wu conditions make the calibrated failure state stationary, but
+    // the triaxial path may stop at an earlier one (docs/theory.md, law (c)).
+    if (const auto* w = dynamic_cast<const MicropolarWuLaw*>(m.law.get());
+        w && prm.get("Constants given as") == "triaxial quantities")
+    {
+      const double R_f = failure_stress_ratio(prm.get_double("Friction angle"));
+      const WuTriaxialLimit lim = wu_triaxial_limit(w->constants(), 2.0 * R_f);
+      if (!lim.found || std::abs(lim.stress_ratio - R_f) > 1e-3 * R_f)
+      {
+        std::ostringstream msg;
+        msg << "'" << section_path << "/" << law_subsection(entry->name)
+            << "': the calibrated failure state sigma1/sigma3 = " << R_f
+            << " is not reached in triaxial compression; the path from the isotropic "
+               "state becomes stationary ";
+        if (lim.found)
+          msg << "at sigma1/sigma3 = " << lim.stress_ratio << " (phi = "
+              << std::asin((lim.stress_ratio - 1) / (lim.stress_ratio + 1)) * 180.0 /
+                     3.14159265358979323846
+              << " deg, psi = " << lim.dilatancy_angle << " deg)";
+        else
+          msg << "only above sigma1/sigma3 = " << 2.0 * R_f << " or not at all";
+        m.warnings.push_back(msg.str());
       }
     }
     const auto limits = m.law->void_ratio_limits();
