@@ -322,8 +322,8 @@ void copy_tangent(const Sensitivity& S, Tangent& tangent)
 } // namespace
 
 MicropolarWuLaw::MicropolarWuLaw(const WuConstants& constants, double internal_length,
-                                 const IntegrationControls& controls)
-    : C(constants), l(internal_length), controls(controls)
+                                 const IntegrationControls& integration_controls)
+    : C(constants), l(internal_length), controls(integration_controls)
 {
 }
 

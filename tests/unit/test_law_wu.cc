@@ -324,6 +324,15 @@ std::vector<PathRow> compression_path(const MaterialLaw& law, double sigma_c,
   return rows;
 }
 
+/// rate() of either law.
+void rate_of(const MaterialLaw& law, const Vec7& y, const StrainIncrement& d, Vec7& r)
+{
+  if (const auto* w = dynamic_cast<const MicropolarWuLaw*>(&law))
+    w->rate(y, d, r);
+  else
+    dynamic_cast<const MicropolarHypoplasticLaw&>(law).rate(y, 0.6, d, r);
+}
+
 double peak_ratio(const std::vector<PathRow>& rows, double* at = nullptr)
 {
   double best = 0;
@@ -624,10 +633,10 @@ TEST(MicropolarWu, ZeroIncrementLeavesTheStateAndGivesTheLinearPart)
         law.integrate(s, p, ep, nullptr);
         law.integrate(s, m, em, nullptr);
         const auto yp = generalized_stress(ep), ym = generalized_stress(em);
-        Vec7 r;
+        Vec7 cd;
         for (unsigned int i = 0; i < 7; ++i)
-          r[i] = (yp[i] - ym[i]) / (2 * h);
-        return r;
+          cd[i] = (yp[i] - ym[i]) / (2 * h);
+        return cd;
       };
       const double h = 1e-7 * (j < 5 ? 1.0 : 1.0 / l);
       const Vec7 c1 = central(h), c2 = central(0.5 * h);
@@ -897,7 +906,6 @@ TEST(WuElementTest, PlaneStrainCompressionOfBothLaws)
   const MicropolarHypoplasticLaw law_a(calibrate(defaults), 1.0);
   const MicropolarWuLaw law_c(calibrate_wu(defaults), 1.0);
   const double sc = -100.0;
-  double E_a = 0;
   for (const MaterialLaw* law :
        {static_cast<const MaterialLaw*>(&law_a), static_cast<const MaterialLaw*>(&law_c)})
   {
@@ -915,7 +923,23 @@ TEST(WuElementTest, PlaneStrainCompressionOfBothLaws)
               << (end.sigma1 - before.sigma1) / before.sigma1
               << "), sigma33/sigma2 = " << end.sigma33 / sc << "\n";
     EXPECT_GT(peak, 1.5);
-    if (law == &law_a)
-      E_a = E;
+    // the initial slope is the rate law's at the isotropic state with the
+    // in-plane lateral rate that keeps sigma2 (bisection of sigma2_rate = 0)
+    auto lateral = [&](double n)
+    {
+      StrainIncrement d;
+      d.strain = {-1.0, n, 0.0, 0.0, 0.0};
+      Vec7 r;
+      rate_of(*law, {sc, sc, sc, 0, 0, 0, 0}, d, r);
+      return r;
+    };
+    double lo = 0.0, hi = 1.0;
+    ASSERT_LT(lateral(lo)[1] * lateral(hi)[1], 0.0);
+    for (int it = 0; it < 100; ++it)
+    {
+      const double mid = 0.5 * (lo + hi);
+      ((lateral(mid)[1] < 0) == (lateral(lo)[1] < 0) ? lo : hi) = mid;
+    }
+    EXPECT_NEAR(E, -lateral(lo)[0], 1e-4 * std::abs(E));
   }
 }
