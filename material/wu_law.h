@@ -12,7 +12,7 @@
 
 namespace cosserat::material
 {
-/// The four dimensionless constants C1..C4 of eqs. 3.24 and 4.38-4.40.
+/// The four dimensionless constants C1..C4 [-] of eqs. 3.24 and 4.38-4.40.
 /// (They are not those of eq. 3.27: here C2 multiplies the stress-power
 /// term, C3 and C4 the quadratic terms.)
 struct WuConstants
@@ -42,6 +42,8 @@ struct WuConstants
 class MicropolarWuLaw : public MaterialLaw
 {
 public:
+  /// @p internal_length is l [mm] of eqs. 4.39-4.40; @p controls those of
+  /// law (a) (tolerance, maximum substeps, minimum mean pressure [kPa]).
   MicropolarWuLaw(const WuConstants& constants, double internal_length,
                   const IntegrationControls& controls = {});
 
