@@ -41,6 +41,12 @@ struct LawEntry
   std::function<std::unique_ptr<MaterialLaw>(dealii::ParameterHandler&,
                                              const CommonLawParameters&)>
       create;
+  /// Optional: warnings about legal but doubtful input, given the entries
+  /// (inside the law's subsection), the law built from them and the path of
+  /// the subsection for the messages.
+  std::function<std::vector<std::string>(dealii::ParameterHandler&, const MaterialLaw&,
+                                         const std::string&)>
+      warnings;
 };
 
 /// The registry of the laws (common/registry.h).

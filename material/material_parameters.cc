@@ -111,6 +111,10 @@ MaterialSection parse_material_section(ParameterHandler& prm,
                                " deg: legal, but no sand dilates that much");
       }
     }
+    if (entry->warnings)
+      for (auto& w :
+           entry->warnings(prm, *m.law, section_path + "/" + law_subsection(entry->name)))
+        m.warnings.push_back(std::move(w));
     const auto limits = m.law->void_ratio_limits();
     if (std::isfinite(limits.second) && m.initial_void_ratio > limits.second)
     {
