@@ -1,8 +1,7 @@
-// Assembly of the bordered Newton system: the cell kernel of eq. 5.2 with
-// the material point's consistent tangent (B^T sigma, B^T K B), pressures,
-// the derivative of the loads with respect to the load factor, and the
-// path measure with its gradient.
-#include "element/generalized_strain.h"
+// Assembly of the bordered Newton system: the loop over the cells, the cell
+// kernel (element/cell_kernel.h) and the distribution into the residual,
+// the tangent, the load direction and the path gradient.
+#include "element/cell_kernel.h"
 #include "solver/cosserat_solver.h"
 
 #include <deal.II/base/quadrature_lib.h>
@@ -30,152 +29,61 @@ CosseratSolver::AssemblyStatus CosseratSolver::assemble(AssemblyMode mode)
 
   const QGauss<2> quadrature(fe.degree + 1);
   const QGauss<1> face_quadrature(fe.degree + 1);
-  FEValues<2> fe_values(fe, quadrature,
-                        update_values | update_gradients | update_JxW_values |
-                            update_quadrature_points);
-  FEFaceValues<2> fe_face(fe, face_quadrature,
-                          update_values | update_normal_vectors | update_JxW_values);
+  element::ScratchData scratch(fe, quadrature, face_quadrature);
   const unsigned int n = fe.n_dofs_per_cell();
-  FullMatrix<double> cell_matrix(n, n);
-  Vector<double> cell_rhs(n), cell_fint(n), cell_fdir(n), cell_path(n);
-  std::vector<types::global_dof_index> dofs(n);
+  element::CopyData copy(n);
   std::vector<double> du(n);
-  std::vector<Tensor<1, 2>> mean_grad;
-  element::StrainMatrix B;
-  std::array<std::array<double, n_generalized>, 64> KB; // K * B_l for one point, n <= 64
-  AssertThrow(n <= 64, ExcMessage("too many DoFs per cell"));
+  const element::CellMode cell_mode = mode == AssemblyMode::newton ? element::CellMode::newton
+                                      : mode == AssemblyMode::residual
+                                          ? element::CellMode::residual
+                                          : element::CellMode::committed_forces;
+  element::CellKernelSettings kernel;
+  kernel.bbar = settings.discretization.bbar;
+  kernel.freeze_substeps = settings.newton.freeze_substeps;
 
   const auto pressures = problem.pressure_conditions();
-  const bool freeze = settings.newton.freeze_substeps;
+  std::vector<element::FacePressure> face_pressures;
   AssemblyStatus status;
+  element::CellStatus material;
 
   for (const auto& cell : dof_handler.active_cell_iterators())
   {
     if (!cell->is_locally_owned())
       continue;
-    fe_values.reinit(cell);
-    cell->get_dof_indices(dofs);
+    cell->get_dof_indices(copy.dofs);
     for (unsigned int k = 0; k < n; ++k)
-      du[k] = solution[dofs[k]] - committed[dofs[k]];
-    if (settings.discretization.bbar)
-      element::mean_gradients(fe_values, mean_grad);
-    auto data = history.get_data(cell);
-    const material::MaterialLaw& law = *settings.laws[cell->material_id()];
-    cell_matrix = 0;
-    cell_rhs = 0;
-    cell_fint = 0;
-    cell_fdir = 0;
-    cell_path = 0;
-
-    for (unsigned int q = 0; q < quadrature.size(); ++q)
-    {
-      element::strain_matrix(fe_values, q, mean_grad, settings.discretization.bbar, B);
-      const double w = fe_values.JxW(q);
-      element::PointHistory& point = *data[q];
-      material::Tangent K;
-      if (mode != AssemblyMode::committed_forces)
-      {
-        const material::StrainIncrement dE = element::strain_increment(B, du);
-        const auto result = law.integrate_with_substeps(point.committed, dE, point.trial,
-                                                        with_matrix ? &K : nullptr,
-                                                        freeze ? point.substeps : 0u);
-        if (result.ok())
-        {
-          if (freeze)
-            point.substeps = result.n_substeps;
-        }
-        else
-        {
-          if (status.material_ok || result.step_factor < status.material_factor)
-            status.reason = result.message;
-          status.material_ok = false;
-          status.material_factor = std::min(status.material_factor, result.step_factor);
-        }
-        // path measure: the equivalent deviatoric strain increment
-        status.path += material::equivalent_deviatoric_strain(dE) * w;
-        if (with_matrix)
-        {
-          const auto g = material::equivalent_deviatoric_strain_gradient(dE);
-          for (unsigned int k = 0; k < n; ++k)
-          {
-            double s = 0;
-            for (unsigned int i = 0; i < n_generalized; ++i)
-              s += B[k][i] * g[i];
-            cell_path(k) += s * w;
-          }
-        }
-      }
-      const auto sigma =
-          (mode == AssemblyMode::committed_forces ? point.committed : point.trial)
-              .generalized();
-      for (unsigned int k = 0; k < n; ++k)
-      {
-        double s = 0;
-        for (unsigned int i = 0; i < n_generalized; ++i)
-          s += B[k][i] * sigma[i];
-        cell_fint(k) += s * w;
-      }
-      if (with_matrix)
-      {
-        for (unsigned int l = 0; l < n; ++l)
-          for (unsigned int i = 0; i < n_generalized; ++i)
-          {
-            double s = 0;
-            for (unsigned int j = 0; j < n_generalized; ++j)
-              s += K(i, j) * B[l][j];
-            KB[l][i] = s;
-          }
-        for (unsigned int k = 0; k < n; ++k)
-          for (unsigned int l = 0; l < n; ++l)
-          {
-            double s = 0;
-            for (unsigned int i = 0; i < n_generalized; ++i)
-              s += B[k][i] * KB[l][i];
-            cell_matrix(k, l) += s * w;
-          }
-      }
-    }
-    for (unsigned int k = 0; k < n; ++k)
-      cell_rhs(k) = -cell_fint(k);
+      du[k] = solution[copy.dofs[k]] - committed[copy.dofs[k]];
+    element::assemble_cell(cell, du, *settings.laws[cell->material_id()],
+                           history.get_data(cell), cell_mode, kernel, scratch, copy);
+    material.merge(copy.status);
+    for (const double p : copy.path_terms)
+      status.path += p;
 
     // pressures: traction -p n on the displacement components, and their
     // secant slope in lambda like the prescribed values'
+    face_pressures.clear();
     for (const unsigned int f : cell->face_indices())
       if (cell->face(f)->at_boundary())
         for (const auto& pc : pressures)
           if (cell->face(f)->boundary_id() == pc.boundary_id)
-          {
-            fe_face.reinit(cell, f);
-            const double p = pc.pressure(lambda_trial);
-            const double dp = (pc.pressure(lambda_committed + load_step) -
-                               pc.pressure(lambda_committed)) /
-                              load_step;
-            for (unsigned int q = 0; q < face_quadrature.size(); ++q)
-              for (unsigned int k = 0; k < n; ++k)
-              {
-                const unsigned int c = fe.system_to_component_index(k).first;
-                if (c < 2)
-                {
-                  const double traction = fe_face.normal_vector(q)[c] *
-                                          fe_face.shape_value_component(k, q, c) *
-                                          fe_face.JxW(q);
-                  cell_rhs(k) -= p * traction;
-                  cell_fdir(k) -= dp * traction;
-                }
-              }
-          }
+            face_pressures.push_back(
+                {f, pc.pressure(lambda_trial),
+                 (pc.pressure(lambda_committed + load_step) - pc.pressure(lambda_committed)) /
+                     load_step});
+    if (!face_pressures.empty())
+      element::assemble_pressures(cell, face_pressures, scratch, copy);
 
     if (with_matrix)
     {
-      constraints.distribute_local_to_global(cell_matrix, cell_rhs, dofs, matrix, rhs);
+      constraints.distribute_local_to_global(copy.matrix, copy.rhs, copy.dofs, matrix, rhs);
       // f_lambda = dp/dlambda - K_fD du_D/dlambda
-      direction_constraints.distribute_local_to_global(cell_fdir, dofs, load_direction,
-                                                       cell_matrix);
-      path_gradient.add(dofs, cell_path);
+      direction_constraints.distribute_local_to_global(copy.load_slope, copy.dofs,
+                                                       load_direction, copy.matrix);
+      path_gradient.add(copy.dofs, copy.path_gradient);
     }
     else
-      constraints.distribute_local_to_global(cell_rhs, dofs, rhs);
-    f_int.add(dofs, cell_fint);
+      constraints.distribute_local_to_global(copy.rhs, copy.dofs, rhs);
+    f_int.add(copy.dofs, copy.internal);
   }
   if (with_matrix)
   {
@@ -186,8 +94,10 @@ CosseratSolver::AssemblyStatus CosseratSolver::assemble(AssemblyMode mode)
   rhs.compress(VectorOperation::add);
   f_int.compress(VectorOperation::add);
 
-  status.material_ok = Utilities::MPI::min(status.material_ok ? 1 : 0, comm) == 1;
-  status.material_factor = Utilities::MPI::min(status.material_factor, comm);
+  status.material_ok = Utilities::MPI::min(material.material_ok ? 1 : 0, comm) == 1;
+  status.step_factor = Utilities::MPI::min(material.step_factor, comm);
+  status.reason = material.message;
+  status.n_unreliable = Utilities::MPI::sum(material.n_unreliable, comm);
   status.path = Utilities::MPI::sum(status.path, comm);
   return status;
 }

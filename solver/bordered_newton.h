@@ -66,7 +66,7 @@ struct StepTarget
 struct Evaluation
 {
   bool material_ok = true;
-  double material_factor = 1.0; ///< smallest step factor asked by failing points
+  double step_factor = 1.0; ///< smallest step factor asked by failing points
   std::string reason;           ///< why a material point failed
   double force = 0;             ///< relative force residual
   double moment = 0;            ///< relative moment residual
@@ -103,7 +103,7 @@ struct NewtonOutcome
   double force_residual = 0;          ///< relative, last evaluation
   double moment_residual = 0;         ///< relative, last evaluation
   double constraint_residual = 0;     ///< relative, last evaluation
-  double material_factor = 1;         ///< smallest suggested factor of failing points
+  double step_factor = 1;         ///< smallest suggested factor of failing points
   double lambda = 0;                  ///< load factor reached
   double path = 0;                    ///< path measure g reached
   std::string reason;                 ///< why it failed, with the numbers
@@ -175,7 +175,7 @@ NewtonOutcome solve_bordered(System& system, const StepTarget& target,
     out.path = e.path;
     if (!e.material_ok)
     {
-      out.material_factor = e.material_factor;
+      out.step_factor = e.step_factor;
       out.reason = "material point failed: " + e.reason;
       return out;
     }

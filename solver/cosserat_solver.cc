@@ -371,7 +371,7 @@ Evaluation CosseratSolver::evaluate()
   const AssemblyStatus status = assemble(AssemblyMode::newton);
   Evaluation e;
   e.material_ok = status.material_ok;
-  e.material_factor = status.material_factor;
+  e.step_factor = status.step_factor;
   e.reason = status.reason;
   e.path = status.path;
   last_path = status.path;

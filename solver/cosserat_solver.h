@@ -204,8 +204,9 @@ private:
   struct AssemblyStatus
   {
     bool material_ok = true;
-    double material_factor = 1.0;
+    double step_factor = 1.0; ///< smallest factor a material point asked for
     const char* reason = "";
+    unsigned int n_unreliable = 0; ///< material points with an unchecked accuracy
     double path = 0; ///< integral of the equivalent deviatoric strain increment
   };
 

@@ -145,7 +145,7 @@ bool StepController::rejected(const NewtonOutcome& outcome)
 {
   ++n_cutbacks;
   ++n_cutbacks_in_row;
-  const double factor = std::min(s.cutback_factor, outcome.material_factor);
+  const double factor = std::min(s.cutback_factor, outcome.step_factor);
   if (final_load_step)
   {
     // the final load-controlled step failed: go on along the path instead
