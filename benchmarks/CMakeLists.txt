@@ -5,6 +5,7 @@ if(NOT benchmark_FOUND)
 endif()
 add_executable(material_point_benchmark material_point_benchmark.cc)
 target_link_libraries(material_point_benchmark PRIVATE cosserat_testing benchmark::benchmark)
+cosserat_setup_plain_target(material_point_benchmark)
 
 add_executable(fe_benchmark fe_benchmark.cc)
 target_link_libraries(fe_benchmark cosserat_fe_application)

@@ -5,7 +5,8 @@ add_library(cosserat_common STATIC
   parameter_file.cc
   run_directory.cc
   interrupt.cc
-  memory.cc)
+  memory.cc
+  plot.cc)
 target_include_directories(cosserat_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cosserat_common cosserat_version)
 set_target_properties(cosserat_common PROPERTIES POSITION_INDEPENDENT_CODE ON)

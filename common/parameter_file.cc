@@ -1,5 +1,7 @@
 #include "common/parameter_file.h"
 
+#include "common/run_directory.h"
+
 #include "common/input_error.h"
 
 #include <deal.II/base/exceptions.h>
@@ -321,9 +323,15 @@ bool take_override(const std::vector<std::string>& args, std::size_t& i,
 
 void write_used_parameters(const dealii::ParameterHandler& prm, const std::string& path)
 {
-  std::ofstream out(path);
+  std::ostringstream out;
   prm.print_parameters(out, dealii::ParameterHandler::PRM);
-  if (!out)
-    throw InputError("cannot write '" + path + "'");
+  try
+  {
+    write_file_atomically(path, out.str());
+  }
+  catch (const std::exception& e)
+  {
+    throw InputError("cannot write '" + path + "': " + e.what());
+  }
 }
 } // namespace cosserat

@@ -58,10 +58,12 @@ std::string parameters_outside_output(const dealii::ParameterHandler& prm);
 /// parameters_outside_output), as a message, or "".
 std::string first_parameter_difference(const std::string& then, const std::string& now);
 
-/// Write the parameters in @p prm to @p path in .prm format.
+/// Write the parameters in @p prm to @p path in .prm format, atomically
+/// (write_file_atomically); an InputError if it cannot be written.
 void write_used_parameters(const dealii::ParameterHandler& prm, const std::string& path);
 
-/// Run @p parse (which reads entries from @p prm), turning deal.II's
-/// exceptions into an InputError that names @p file.
+/// The message of @p e for the user: for a deal.II exception the text of
+/// its print_info() on one line (no file, line or backtrace banner), for
+/// any other exception what().
 std::string deal_ii_message(const std::exception& e);
 } // namespace cosserat

@@ -110,7 +110,8 @@ void assemble_cell(const DoFHandler<2>::active_cell_iterator& cell,
       }
     }
     const auto sigma =
-        (mode == CellMode::committed_forces ? point.committed : point.trial).generalized();
+        (mode == CellMode::committed_forces ? point.committed : point.trial)
+            .generalized();
     for (unsigned int k = 0; k < n; ++k)
     {
       double s = 0;

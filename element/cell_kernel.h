@@ -91,11 +91,11 @@ struct CopyData
   explicit CopyData(unsigned int dofs_per_cell = 0);
   void reset();
 
-  dealii::FullMatrix<double> matrix;   ///< B^T K B
-  dealii::Vector<double> rhs;          ///< -(internal force) + pressure loads
-  dealii::Vector<double> internal;     ///< B^T sigma
-  dealii::Vector<double> load_slope;   ///< d(pressure loads)/d(lambda)
-  dealii::Vector<double> path_gradient;///< d(path)/d(local DoF increments)
+  dealii::FullMatrix<double> matrix;    ///< B^T K B
+  dealii::Vector<double> rhs;           ///< -(internal force) + pressure loads
+  dealii::Vector<double> internal;      ///< B^T sigma
+  dealii::Vector<double> load_slope;    ///< d(pressure loads)/d(lambda)
+  dealii::Vector<double> path_gradient; ///< d(path)/d(local DoF increments)
   std::vector<dealii::types::global_dof_index> dofs;
   /// Path measure of each quadrature point (added one by one by the host,
   /// so the global sum keeps the order of a plain loop).

@@ -15,6 +15,7 @@ list(REMOVE_ITEM _core_sources ${_registrations} ${_parameter_layer})
 add_library(cosserat_material_core STATIC ${_core_sources})
 target_include_directories(cosserat_material_core PUBLIC ${PROJECT_SOURCE_DIR})
 set_target_properties(cosserat_material_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+cosserat_setup_plain_target(cosserat_material_core)
 
 add_library(cosserat_material SHARED ${_parameter_layer} ${_registrations})
 target_link_libraries(cosserat_material cosserat_material_core cosserat_common)

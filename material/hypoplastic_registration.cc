@@ -140,7 +140,7 @@ COSSERAT_REGISTER_LAW(hypoplastic,
                        "Micropolar hypoplastic law, eqs. 4.28-4.29 (reduces to eq. 3.27 "
                        "without curvature).",
                        cosserat::material::declare_hypoplastic_constants,
-                       cosserat::material::create_hypoplastic})
+                       cosserat::material::create_hypoplastic, nullptr})
 COSSERAT_REGISTER_LAW(hypoplastic_void_ratio,
                       {"micropolar hypoplastic void ratio",
                        "Micropolar hypoplastic law with void-ratio dependence, eqs. "
@@ -150,4 +150,4 @@ COSSERAT_REGISTER_LAW(hypoplastic_void_ratio,
                          cosserat::material::declare_hypoplastic_constants(prm);
                          cosserat::material::declare_void_ratio_dependence(prm);
                        },
-                       cosserat::material::create_void_ratio_hypoplastic})
+                       cosserat::material::create_void_ratio_hypoplastic, nullptr})

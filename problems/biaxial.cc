@@ -183,24 +183,17 @@ public:
     return s.str();
   }
 
-  std::string plot_script(const std::string& csv, const std::string& png) const override
+  plot::Figure response_figure() const override
   {
-    std::ostringstream gp;
-    gp << "set datafile separator ','\n"
-       << "set terminal pngcairo size 900,900 font ',11'\n"
-       << "set output '" << png << "'\n"
-       << "set multiplot layout 2,1 title 'biaxial test'\n"
-       << "set grid\nset key off\n"
-       << "set xlabel 'axial strain -eps_1 [%]'\n"
-       << "set ylabel 'stress ratio sigma_1/sigma_3 [-]'\n"
-       << "plot '" << csv
-       << "' every ::1 using (-100*$2):7 with linespoints lw 2 pt 7 ps 0.4\n"
-       << "set ylabel 'volumetric strain eps_v [%] (dilation positive)'\n"
-       << "plot '" << csv
-       << "' every ::1 using (-100*$2):(100*$5) with linespoints lw 2 pt 7 "
-          "ps 0.4 lc rgb '#c0392b'\n"
-       << "unset multiplot\n";
-    return gp.str();
+    plot::Figure f;
+    f.title = "biaxial test";
+    f.panels = {{"axial strain -eps_1 [%]",
+                 "stress ratio sigma_1/sigma_3 [-]",
+                 {{"(-100*$2)", "7"}}},
+                {"axial strain -eps_1 [%]",
+                 "volumetric strain eps_v [%] (dilation positive)",
+                 {{"(-100*$2)", "(100*$5)", "#c0392b"}}}};
+    return f;
   }
 
 private:

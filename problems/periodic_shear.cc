@@ -144,42 +144,30 @@ public:
     return s.str();
   }
 
-  std::string plot_script(const std::string& csv, const std::string& png) const override
+  plot::Figure response_figure() const override
   {
-    std::ostringstream gp;
-    gp << "set datafile separator ','\n"
-       << "set terminal pngcairo size 900,900 font ',11'\n"
-       << "set output '" << png << "'\n"
-       << "set multiplot layout 2,1 title 'periodic shear'\n"
-       << "set grid\nset key off\n"
-       << "set xlabel 'shear strain U/H [%]'\n"
-       << "set ylabel 'shear stress / normal stress [-]'\n"
-       << "plot '" << csv
-       << "' every ::1 using (100*$2):(-$3/$4) with linespoints lw 2 pt 7 ps 0.4\n"
-       << "set ylabel 'vertical strain [%] (dilation positive)'\n"
-       << "plot '" << csv
-       << "' every ::1 using (100*$2):(100*$5) with linespoints lw 2 pt 7 ps 0.4 "
-          "lc rgb '#c0392b'\n"
-       << "unset multiplot\n";
-    return gp.str();
+    plot::Figure f;
+    f.title = "periodic shear";
+    f.panels = {{"shear strain U/H [%]",
+                 "shear stress / normal stress [-]",
+                 {{"(100*$2)", "(-$3/$4)"}}},
+                {"shear strain U/H [%]",
+                 "vertical strain [%] (dilation positive)",
+                 {{"(100*$2)", "(100*$5)", "#c0392b"}}}};
+    return f;
   }
 
-  std::string profile_plot_script(const std::string& csv,
-                                  const std::string& png) const override
+  plot::Figure profile_figure() const override
   {
-    std::ostringstream gp;
-    gp << "set datafile separator ','\n"
-       << "set terminal pngcairo size 1000,700 font ',11'\n"
-       << "set output '" << png << "'\n"
-       << "set multiplot layout 1,2 title 'periodic shear: profile along the layer "
-          "height'\n"
-       << "set grid\nset key off\nset ylabel 'y [mm]'\n"
-       << "set xlabel 'Cosserat rotation omega [rad]'\n"
-       << "plot '" << csv << "' every ::1 using 4:1 with lines lw 2\n"
-       << "set xlabel 'horizontal displacement u1 [mm]'\n"
-       << "plot '" << csv << "' every ::1 using 2:1 with lines lw 2 lc rgb '#c0392b'\n"
-       << "unset multiplot\n";
-    return gp.str();
+    plot::Figure f;
+    f.title = "periodic shear: profile along the layer height";
+    f.width = 1000;
+    f.height = 700;
+    f.side_by_side = true;
+    f.panels = {
+        {"Cosserat rotation omega [rad]", "y [mm]", {{"4", "1", "", false}}},
+        {"horizontal displacement u1 [mm]", "y [mm]", {{"2", "1", "#c0392b", false}}}};
+    return f;
   }
 
 private:

@@ -10,6 +10,7 @@
  * steps lambda with automatic step control.
  */
 
+#include "common/plot.h"
 #include "common/registry.h"
 #include "material/material_point.h"
 
@@ -133,23 +134,16 @@ public:
   virtual std::vector<PeriodicCondition> periodic_conditions() const { return {}; }
   /// A profile of nodal values along a boundary (none by default).
   virtual ProfileRequest profile() const { return {}; }
-  /// Gnuplot script drawing the profile CSV (empty: no plot).
-  virtual std::string profile_plot_script(const std::string& csv,
-                                          const std::string& png) const
-  {
-    (void)csv;
-    (void)png;
-    return "";
-  }
+  /// Figure of the profile CSV (empty: no plot).
+  virtual plot::Figure profile_figure() const { return {}; }
 
   /// Header and one row of the global-response CSV.
   virtual std::string response_header() const = 0;
   virtual std::vector<double> response_row(const ResponseData& data) const = 0;
   /// Short text for the progress line, e.g. "eps1 = -0.0123".
   virtual std::string progress_text(double lambda) const = 0;
-  /// Columns (1-based) of the response CSV for the plot: x, y1, y2, labels.
-  virtual std::string plot_script(const std::string& csv,
-                                  const std::string& png) const = 0;
+  /// Figure of the response CSV (columns of response_header(), 1-based).
+  virtual plot::Figure response_figure() const = 0;
 };
 
 /// Registered problems.

@@ -132,28 +132,18 @@ public:
     return s.str();
   }
 
-  std::string plot_script(const std::string& csv, const std::string& png) const override
+  plot::Figure response_figure() const override
   {
-    std::ostringstream gp;
-    gp << "set datafile separator ','\n"
-       << "set terminal pngcairo size 900,1200 font ',11'\n"
-       << "set output '" << png << "'\n"
-       << "set multiplot layout 3,1 title 'simple shear under a rigid plate'\n"
-       << "set grid\nset key off\n"
-       << "set xlabel 'shear strain U/H [%]'\n"
-       << "set ylabel 'shear force on the plate [N/m]'\n"
-       << "plot '" << csv
-       << "' every ::1 using (100*$2):3 with linespoints lw 2 pt 7 ps 0.4\n"
-       << "set ylabel 'shear stress [kPa]'\n"
-       << "plot '" << csv
-       << "' every ::1 using (100*$2):4 with linespoints lw 2 pt 7 ps 0.4 "
-          "lc rgb '#27ae60'\n"
-       << "set ylabel 'vertical strain [%] (dilation positive)'\n"
-       << "plot '" << csv
-       << "' every ::1 using (100*$2):(100*$6) with linespoints lw 2 pt 7 ps 0.4 "
-          "lc rgb '#c0392b'\n"
-       << "unset multiplot\n";
-    return gp.str();
+    plot::Figure f;
+    f.title = "simple shear under a rigid plate";
+    f.height = 1200;
+    f.panels = {
+        {"shear strain U/H [%]", "shear force on the plate [N/m]", {{"(100*$2)", "3"}}},
+        {"shear strain U/H [%]", "shear stress [kPa]", {{"(100*$2)", "4", "#27ae60"}}},
+        {"shear strain U/H [%]",
+         "vertical strain [%] (dilation positive)",
+         {{"(100*$2)", "(100*$6)", "#c0392b"}}}};
+    return f;
   }
 
 private:

@@ -33,10 +33,10 @@ CosseratSolver::AssemblyStatus CosseratSolver::assemble(AssemblyMode mode)
   const unsigned int n = fe.n_dofs_per_cell();
   element::CopyData copy(n);
   std::vector<double> du(n);
-  const element::CellMode cell_mode = mode == AssemblyMode::newton ? element::CellMode::newton
-                                      : mode == AssemblyMode::residual
-                                          ? element::CellMode::residual
-                                          : element::CellMode::committed_forces;
+  const element::CellMode cell_mode =
+      mode == AssemblyMode::newton     ? element::CellMode::newton
+      : mode == AssemblyMode::residual ? element::CellMode::residual
+                                       : element::CellMode::committed_forces;
   element::CellKernelSettings kernel;
   kernel.bbar = settings.discretization.bbar;
   kernel.freeze_substeps = settings.newton.freeze_substeps;
@@ -66,16 +66,17 @@ CosseratSolver::AssemblyStatus CosseratSolver::assemble(AssemblyMode mode)
       if (cell->face(f)->at_boundary())
         for (const auto& pc : pressures)
           if (cell->face(f)->boundary_id() == pc.boundary_id)
-            face_pressures.push_back(
-                {f, pc.pressure(lambda_trial),
-                 (pc.pressure(lambda_committed + load_step) - pc.pressure(lambda_committed)) /
-                     load_step});
+            face_pressures.push_back({f, pc.pressure(lambda_trial),
+                                      (pc.pressure(lambda_committed + load_step) -
+                                       pc.pressure(lambda_committed)) /
+                                          load_step});
     if (!face_pressures.empty())
       element::assemble_pressures(cell, face_pressures, scratch, copy);
 
     if (with_matrix)
     {
-      constraints.distribute_local_to_global(copy.matrix, copy.rhs, copy.dofs, matrix, rhs);
+      constraints.distribute_local_to_global(copy.matrix, copy.rhs, copy.dofs, matrix,
+                                             rhs);
       // f_lambda = dp/dlambda - K_fD du_D/dlambda
       direction_constraints.distribute_local_to_global(copy.load_slope, copy.dofs,
                                                        load_direction, copy.matrix);

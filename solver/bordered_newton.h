@@ -67,10 +67,10 @@ struct Evaluation
 {
   bool material_ok = true;
   double step_factor = 1.0; ///< smallest step factor asked by failing points
-  std::string reason;           ///< why a material point failed
-  double force = 0;             ///< relative force residual
-  double moment = 0;            ///< relative moment residual
-  double path = 0;              ///< g(u), the path measure of the step so far
+  std::string reason;       ///< why a material point failed
+  double force = 0;         ///< relative force residual
+  double moment = 0;        ///< relative moment residual
+  double path = 0;          ///< g(u), the path measure of the step so far
 };
 
 /// Outcome of a linear solve.
@@ -103,7 +103,7 @@ struct NewtonOutcome
   double force_residual = 0;          ///< relative, last evaluation
   double moment_residual = 0;         ///< relative, last evaluation
   double constraint_residual = 0;     ///< relative, last evaluation
-  double step_factor = 1;         ///< smallest suggested factor of failing points
+  double step_factor = 1;             ///< smallest suggested factor of failing points
   double lambda = 0;                  ///< load factor reached
   double path = 0;                    ///< path measure g reached
   std::string reason;                 ///< why it failed, with the numbers

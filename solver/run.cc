@@ -3,6 +3,8 @@
 // summary.
 #include "solver/cosserat_solver.h"
 
+#include "postprocess/postprocessor.h"
+
 #include "common/interrupt.h"
 #include "common/run_directory.h"
 
@@ -272,25 +274,10 @@ int CosseratSolver::run(const RunOptions& options)
       std::cerr << text.str() << std::endl;
     return interrupt_exit_status(signal);
   }
-  if (root && settings.output.plot)
-  {
-    const std::string gp = dir + "/response.gp";
-    std::ofstream(gp) << problem.plot_script(dir + "/response.csv",
-                                             dir + "/response.png");
-    if (std::system("command -v gnuplot >/dev/null 2>&1") == 0 &&
-        std::system(("gnuplot '" + gp + "' 2>/dev/null").c_str()) != 0)
-      pcout << "cosserat: gnuplot failed on " << gp << "\n";
-    const std::string profile_script =
-        problem.profile_plot_script(dir + "/profile.csv", dir + "/profile.png");
-    if (!profile_script.empty())
-    {
-      const std::string pgp = dir + "/profile.gp";
-      std::ofstream(pgp) << profile_script;
-      if (std::system("command -v gnuplot >/dev/null 2>&1") == 0 &&
-          std::system(("gnuplot '" + pgp + "' 2>/dev/null").c_str()) != 0)
-        pcout << "cosserat: gnuplot failed on " << pgp << "\n";
-    }
-  }
+  // figures and other products of the finished outputs (postprocess/)
+  const postprocess::RunOutput run_output{problem, dir, settings.output.plot};
+  if (root)
+    pcout << postprocess::run_all(run_output);
   const StopReason reason = control->stop_reason();
   const int status = reason == StopReason::no_convergence ? 3 : 0;
   std::ostringstream summary;
@@ -319,9 +306,11 @@ int CosseratSolver::run(const RunOptions& options)
   summary << "cosserat: results in " << dir
           << "/: solution.pvd (open in ParaView; its time is the load factor), "
              "response.csv, "
-          << (settings.output.plot ? "response.png, " : "")
-          << (problem.profile().enabled ? "profile.csv, profile.png, " : "")
-          << "steps.csv, summary.txt, used_parameters.prm, run_info.txt\n";
+          << (problem.profile().enabled ? "profile.csv, " : "");
+  for (const auto& e : postprocess::postprocessor_registry().entries())
+    for (const auto& f : e.create()->files(run_output))
+      summary << f << ", ";
+  summary << "steps.csv, summary.txt, used_parameters.prm, run_info.txt\n";
   pcout << summary.str();
   if (root)
     write_file_atomically(dir + "/summary.txt", summary.str());

@@ -39,3 +39,22 @@ set_tests_properties(cosserat_reliability PROPERTIES TIMEOUT 600)
 set_property(TEST cosserat_point_cli cosserat_cli cosserat_mpi_1_vs_2_ranks cosserat_path_following_snap_back cosserat_problems band_analysis_synthetic cosserat_restart cosserat_reliability APPEND PROPERTY LABELS regression)
 set_property(TEST cosserat_mpi_1_vs_2_ranks cosserat_path_following_snap_back cosserat_problems
   cosserat_restart APPEND PROPERTY LABELS mpi)
+
+# Reference tests: an input and the outputs it must reproduce, compared by
+# numdiff (tests/regression/reference/NAME.test; run_reference_test.sh
+# explains the format and rewrites the references with --update).
+file(GLOB _reference_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/reference/*.test)
+foreach(_test ${_reference_tests})
+  get_filename_component(_name ${_test} NAME_WE)
+  file(STRINGS ${_test} _mpi REGEX "^MPI: *[0-9]+")
+  string(REGEX REPLACE "^MPI: *" "" _ranks "${_mpi}")
+  add_test(NAME reference.${_name}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_reference_test.sh
+            $<TARGET_FILE:cosserat> ${_test} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(reference.${_name} PROPERTIES PROCESSORS ${_ranks} TIMEOUT 600
+    LABELS regression
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  if(_ranks GREATER 1)
+    set_property(TEST reference.${_name} APPEND PROPERTY LABELS mpi)
+  endif()
+endforeach()

@@ -13,6 +13,7 @@ add_executable(material_tests
   test_material_stress.cc
   ${_law_tests})
 target_link_libraries(material_tests PRIVATE cosserat_testing GTest::gtest_main)
+cosserat_setup_plain_target(material_tests)
 gtest_discover_tests(material_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # Every registered law through the same checks (needs the registry).
@@ -27,7 +28,8 @@ target_link_libraries(point_tests cosserat_point GTest::gtest_main)
 cosserat_setup_target(point_tests)
 gtest_discover_tests(point_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
-set(_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+# escaped, so that the list reaches ENVIRONMENT whole through gtest_discover_tests
+set(_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1\\;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 
 # Finite-element tests on small meshes (one MPI rank).
 add_executable(fe_tests test_fe.cc)

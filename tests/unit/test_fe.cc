@@ -51,10 +51,7 @@ public:
     return {double(r.step)};
   }
   std::string progress_text(double) const override { return ""; }
-  std::string plot_script(const std::string&, const std::string&) const override
-  {
-    return "";
-  }
+  plot::Figure response_figure() const override { return {}; }
 };
 
 /// A unit square, one element, loaded like a biaxial test: bottom u2 = 0,

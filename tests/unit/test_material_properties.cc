@@ -252,7 +252,9 @@ TEST(MicropolarHypoplastic, LargeIncrementsAreAccurateOrRefused)
         ref = next;
       }
       if (ok)
+      {
         EXPECT_LT(relative_difference(end, ref, l, &start), 2 * controls.tolerance);
+      }
     }
     EXPECT_GT(accepted, 50u);
   }
