@@ -45,7 +45,7 @@ struct ExtractedQuantities
   double fit_strain_begin = 0, fit_strain_end = 0;
   /// Deviator at the first point of the fit [kPa] (the fit line passes through it).
   double fit_deviator_begin = 0;
-  double stiffness_ratio;  ///< E_i/|sigma_c| [-]
+  double stiffness_ratio; ///< E_i/|sigma_c| [-]
   double poisson_ratio; ///< nu_i = -d eps_lateral / d eps_axial at the start, clamped to
                         ///< [0, 0.49] [-]
   double poisson_ratio_unclamped; ///< the same slope before clamping [-]

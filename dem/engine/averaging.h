@@ -44,7 +44,8 @@ struct StressAverage
 /// Stress of eq. 2.16 over the ball of diameter @p diameter at @p centre:
 /// contacts whose contact point lies inside, V the solid volume inside.
 template <int dim>
-StressAverage<dim> average_stress(const Simulation<dim>& sim, const Vec<dim>& centre, double diameter);
+StressAverage<dim> average_stress(const Simulation<dim>& sim, const Vec<dim>& centre,
+                                  double diameter);
 
 /// Best-fit velocity gradient L (v ~ v0 + L (x - x0)) of the particles whose
 /// centres lie in the ball (eqs. 2.18-2.20); D = sym(L). Needs dim+1 particles.
@@ -53,16 +54,19 @@ Tensor<dim> best_fit_velocity_gradient(const Simulation<dim>& sim, const Vec<dim
                                        double diameter, std::size_t* n_used = nullptr);
 /// The same from given positions and velocities.
 template <int dim>
-Tensor<dim> best_fit_velocity_gradient(const std::vector<Vec<dim>>& x, const std::vector<Vec<dim>>& v);
+Tensor<dim> best_fit_velocity_gradient(const std::vector<Vec<dim>>& x,
+                                       const std::vector<Vec<dim>>& v);
 
 /// Volume-weighted mean of the simplex velocity gradients of eq. 2.17 on the
 /// Delaunay tessellation of the particle centres inside the ball.
 template <int dim>
 Tensor<dim> delaunay_velocity_gradient(const Simulation<dim>& sim, const Vec<dim>& centre,
-                                       double diameter, std::size_t* n_simplices = nullptr);
+                                       double diameter,
+                                       std::size_t* n_simplices = nullptr);
 /// The same from given positions and velocities.
 template <int dim>
-Tensor<dim> delaunay_velocity_gradient(const std::vector<Vec<dim>>& x, const std::vector<Vec<dim>>& v,
+Tensor<dim> delaunay_velocity_gradient(const std::vector<Vec<dim>>& x,
+                                       const std::vector<Vec<dim>>& v,
                                        std::size_t* n_simplices = nullptr);
 
 /**
@@ -80,7 +84,8 @@ Tensor<dim> delaunay_velocity_gradient(const std::vector<Vec<dim>>& x, const std
  * eq. 2.24, which vanishes for a particle enclosing the sphere.
  */
 template <int dim>
-Spin<dim> average_rotation(const Simulation<dim>& sim, const Vec<dim>& centre, double radius);
+Spin<dim> average_rotation(const Simulation<dim>& sim, const Vec<dim>& centre,
+                           double radius);
 
 /// Principal values (ascending) of a symmetric 2x2 or 3x3 tensor.
 template <int dim>
@@ -94,14 +99,15 @@ struct GridAverage
   StressAverage<dim> stress;
   Tensor<dim> velocity_gradient{}; ///< best fit
   Spin<dim> rotation{};
-  double solid_fraction = 0;       ///< solid volume / averaging volume
+  double solid_fraction = 0; ///< solid volume / averaging volume
 };
 
 /// Averages on a regular grid of spacing @p spacing over [lo, hi] with
 /// averaging diameter @p diameter.
 template <int dim>
 std::vector<GridAverage<dim>> map_to_grid(const Simulation<dim>& sim, const Vec<dim>& lo,
-                                          const Vec<dim>& hi, double spacing, double diameter);
+                                          const Vec<dim>& hi, double spacing,
+                                          double diameter);
 
 /// Write grid averages as CSV (stress in kPa, compression negative) and VTU.
 template <int dim>
@@ -126,9 +132,9 @@ struct AsymmetryRow
  * is in the top fifth, outside where it is in the bottom two fifths.
  */
 template <int dim>
-std::vector<AsymmetryRow> stress_asymmetry_study(const Simulation<dim>& sim, const Vec<dim>& lo,
-                                                 const Vec<dim>& hi,
-                                                 const std::vector<double>& ratios = {4.0, 2.0, 1.2});
+std::vector<AsymmetryRow>
+stress_asymmetry_study(const Simulation<dim>& sim, const Vec<dim>& lo, const Vec<dim>& hi,
+                       const std::vector<double>& ratios = {4.0, 2.0, 1.2});
 
 /// Intersection of two balls (2D: area, as volume per unit thickness) [m^3].
 template <int dim>

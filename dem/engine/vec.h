@@ -23,17 +23,20 @@ struct Vec
 
   Vec& operator+=(const Vec& o)
   {
-    for (int d = 0; d < dim; ++d) c[d] += o.c[d];
+    for (int d = 0; d < dim; ++d)
+      c[d] += o.c[d];
     return *this;
   }
   Vec& operator-=(const Vec& o)
   {
-    for (int d = 0; d < dim; ++d) c[d] -= o.c[d];
+    for (int d = 0; d < dim; ++d)
+      c[d] -= o.c[d];
     return *this;
   }
   Vec& operator*=(double s)
   {
-    for (int d = 0; d < dim; ++d) c[d] *= s;
+    for (int d = 0; d < dim; ++d)
+      c[d] *= s;
     return *this;
   }
 };
@@ -67,7 +70,8 @@ template <int dim>
 inline double dot(const Vec<dim>& a, const Vec<dim>& b)
 {
   double s = 0;
-  for (int d = 0; d < dim; ++d) s += a.c[d] * b.c[d];
+  for (int d = 0; d < dim; ++d)
+    s += a.c[d] * b.c[d];
   return s;
 }
 template <int dim>
@@ -83,7 +87,8 @@ inline double norm(const Vec<dim>& a)
 
 inline Vec<3> cross(const Vec<3>& a, const Vec<3>& b)
 {
-  return {{{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}}};
+  return {{{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0]}}};
 }
 
 /// Rotational quantity (spin, torque, rotational spring) of a dimension.
@@ -91,15 +96,30 @@ template <int dim>
 using Spin = std::conditional_t<dim == 2, double, Vec<3>>;
 
 /// n x w: in 2D w is the out-of-plane component.
-inline Vec<2> cross(const Vec<2>& n, double w) { return {{{n[1] * w, -n[0] * w}}}; }
+inline Vec<2> cross(const Vec<2>& n, double w)
+{
+  return {{{n[1] * w, -n[0] * w}}};
+}
 /// l x f: the out-of-plane component in 2D.
-inline double cross(const Vec<2>& l, const Vec<2>& f) { return l[0] * f[1] - l[1] * f[0]; }
+inline double cross(const Vec<2>& l, const Vec<2>& f)
+{
+  return l[0] * f[1] - l[1] * f[0];
+}
 /// w x r for a 2D spin w.
-inline Vec<2> cross(double w, const Vec<2>& r) { return {{{-w * r[1], w * r[0]}}}; }
+inline Vec<2> cross(double w, const Vec<2>& r)
+{
+  return {{{-w * r[1], w * r[0]}}};
+}
 
 /// Component of a spin along a direction: zero in 2D (spins are normal to the plane).
-inline double spin_along(const Vec<2>&, double) { return 0.0; }
-inline double spin_along(const Vec<3>& n, const Vec<3>& w) { return dot(n, w); }
+inline double spin_along(const Vec<2>&, double)
+{
+  return 0.0;
+}
+inline double spin_along(const Vec<3>& n, const Vec<3>& w)
+{
+  return dot(n, w);
+}
 
 /// Spin with all components zero.
 template <int dim>
@@ -108,18 +128,42 @@ inline Spin<dim> zero_spin()
   return Spin<dim>{};
 }
 
-inline double spin_norm(double w) { return std::abs(w); }
-inline double spin_norm(const Vec<3>& w) { return norm(w); }
-inline double spin_dot(double a, double b) { return a * b; }
-inline double spin_dot(const Vec<3>& a, const Vec<3>& b) { return dot(a, b); }
+inline double spin_norm(double w)
+{
+  return std::abs(w);
+}
+inline double spin_norm(const Vec<3>& w)
+{
+  return norm(w);
+}
+inline double spin_dot(double a, double b)
+{
+  return a * b;
+}
+inline double spin_dot(const Vec<3>& a, const Vec<3>& b)
+{
+  return dot(a, b);
+}
 
 /// A spin along the normal n (3D) of magnitude s; no such spin in 2D.
-inline double spin_from_normal(const Vec<2>&, double) { return 0.0; }
-inline Vec<3> spin_from_normal(const Vec<3>& n, double s) { return s * n; }
+inline double spin_from_normal(const Vec<2>&, double)
+{
+  return 0.0;
+}
+inline Vec<3> spin_from_normal(const Vec<3>& n, double s)
+{
+  return s * n;
+}
 
 /// Component @p d of a spin in three-dimensional terms (2D: only d = 2 is non-zero).
-inline double spin_component(double w, int d) { return d == 2 ? w : 0.0; }
-inline double spin_component(const Vec<3>& w, int d) { return w[d]; }
+inline double spin_component(double w, int d)
+{
+  return d == 2 ? w : 0.0;
+}
+inline double spin_component(const Vec<3>& w, int d)
+{
+  return w[d];
+}
 
 /// Volume of a ball of radius r: a disk of unit thickness in 2D [m^3].
 template <int dim>

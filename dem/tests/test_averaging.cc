@@ -20,7 +20,8 @@ template <int dim>
 Simulation<dim> five_particles(double r, double w)
 {
   Simulation<dim> sim;
-  auto spin = [](double s) {
+  auto spin = [](double s)
+  {
     if constexpr (dim == 2)
       return s;
     else
@@ -38,8 +39,14 @@ Simulation<dim> five_particles(double r, double w)
   return sim;
 }
 
-double z_of(double w) { return w; }
-double z_of(const Vec<3>& w) { return w[2]; }
+double z_of(double w)
+{
+  return w;
+}
+double z_of(const Vec<3>& w)
+{
+  return w[2];
+}
 } // namespace
 
 template <int dim>
@@ -62,8 +69,14 @@ void check_five_particle_example()
   EXPECT_NEAR(z_of(average_rotation<dim>(sim, o, 2.5 * r)), -f * w / 5, 1e-12);
 }
 
-TEST(DemAveraging, FiveParticleRotationExampleInTwoDimensions) { check_five_particle_example<2>(); }
-TEST(DemAveraging, FiveParticleRotationExampleInThreeDimensions) { check_five_particle_example<3>(); }
+TEST(DemAveraging, FiveParticleRotationExampleInTwoDimensions)
+{
+  check_five_particle_example<2>();
+}
+TEST(DemAveraging, FiveParticleRotationExampleInThreeDimensions)
+{
+  check_five_particle_example<3>();
+}
 
 TEST(DemAveraging, RigidRotationOfAPackingIsRecovered)
 {
@@ -73,7 +86,8 @@ TEST(DemAveraging, RigidRotationOfAPackingIsRecovered)
   for (int i = 0; i < 20; ++i)
     for (int j = 0; j < 20; ++j)
     {
-      const Vec<2> x{{i * 1e-3 + rng.uniform(-1e-4, 1e-4), j * 1e-3 + rng.uniform(-1e-4, 1e-4)}};
+      const Vec<2> x{
+          {i * 1e-3 + rng.uniform(-1e-4, 1e-4), j * 1e-3 + rng.uniform(-1e-4, 1e-4)}};
       const Vec<2> c{{9.5e-3, 9.5e-3}};
       sim.add_particle(x, 0.45e-3, cross(omega, x - c), omega);
     }
@@ -93,16 +107,20 @@ void check_affine_field()
   SeededRandom rng(11);
   Tensor<dim> L;
   for (auto& row : L)
-    for (auto& v : row) v = rng.uniform(-1, 1);
+    for (auto& v : row)
+      v = rng.uniform(-1, 1);
   Vec<dim> v0;
-  for (int d = 0; d < dim; ++d) v0[d] = rng.uniform(-1, 1);
+  for (int d = 0; d < dim; ++d)
+    v0[d] = rng.uniform(-1, 1);
   std::vector<Vec<dim>> x, v;
   for (int k = 0; k < 60; ++k)
   {
     Vec<dim> p, u = v0;
-    for (int d = 0; d < dim; ++d) p[d] = rng.uniform(0, 0.01);
+    for (int d = 0; d < dim; ++d)
+      p[d] = rng.uniform(0, 0.01);
     for (int i = 0; i < dim; ++i)
-      for (int j = 0; j < dim; ++j) u[i] += L[i][j] * p[j];
+      for (int j = 0; j < dim; ++j)
+        u[i] += L[i][j] * p[j];
     x.push_back(p);
     v.push_back(u);
   }
@@ -118,8 +136,14 @@ void check_affine_field()
     }
 }
 
-TEST(DemAveraging, BestFitAndDelaunayRecoverAnAffineVelocityField2D) { check_affine_field<2>(); }
-TEST(DemAveraging, BestFitAndDelaunayRecoverAnAffineVelocityField3D) { check_affine_field<3>(); }
+TEST(DemAveraging, BestFitAndDelaunayRecoverAnAffineVelocityField2D)
+{
+  check_affine_field<2>();
+}
+TEST(DemAveraging, BestFitAndDelaunayRecoverAnAffineVelocityField3D)
+{
+  check_affine_field<3>();
+}
 
 // One interior particle moves against a simple shear: the tessellation
 // average depends on the hull's velocities only, the best fit sees it.
@@ -142,7 +166,8 @@ TEST(DemAveraging, InteriorParticleChangesTheBestFitNotTheDelaunayAverage)
 
 TEST(DemAveraging, BallIntersectionVolumes)
 {
-  EXPECT_NEAR(ball_intersection_volume<2>(1, 1, 1), 2 * M_PI / 3 - std::sqrt(3.0) / 2, 1e-12);
+  EXPECT_NEAR(ball_intersection_volume<2>(1, 1, 1), 2 * M_PI / 3 - std::sqrt(3.0) / 2,
+              1e-12);
   EXPECT_NEAR(ball_intersection_volume<3>(1, 1, 1), 5 * M_PI / 12, 1e-12);
   EXPECT_NEAR(ball_intersection_volume<2>(3, 1, 1), M_PI, 1e-12);
   EXPECT_EQ(ball_intersection_volume<3>(1, 1, 2.5), 0.0);
@@ -169,7 +194,7 @@ TEST(DemAveraging, StressOfAPairFollowsEq216)
   sim.v[1] = {{0, 0}};
   sim.step();
   const auto a = average_stress<2>(sim, {{r, 0}}, 10 * r);
-  const double V = M_PI * 25 * r * r; // the averaging circle
+  const double V = M_PI * 25 * r * r;                 // the averaging circle
   EXPECT_NEAR(a.volume, 2 * M_PI * r * r, 1e-12 * V); // solid volume inside
   EXPECT_NEAR(a.region_volume, V, 1e-12 * V);
   ASSERT_EQ(a.n_contacts, 1u);
@@ -179,7 +204,8 @@ TEST(DemAveraging, StressOfAPairFollowsEq216)
   EXPECT_NEAR(a.sigma[0][1], -l[0] * f0[1] / V, 1e-9 * std::abs(l[0] * f0[1] / V));
   EXPECT_NEAR(a.sigma[1][0], -l[1] * f0[0] / V, 1e-6 * std::abs(l[0] * f0[0] / V));
   EXPECT_LT(a.sigma[0][0], 0); // compression negative
-  EXPECT_NEAR(a.skew, 0.5 * std::abs(a.sigma[0][1] - a.sigma[1][0]), 1e-12 * std::abs(a.sigma[0][0]));
+  EXPECT_NEAR(a.skew, 0.5 * std::abs(a.sigma[0][1] - a.sigma[1][0]),
+              1e-12 * std::abs(a.sigma[0][0]));
   EXPECT_GT(a.skew, 0.01 * std::abs(a.sigma[0][0]));
 }
 
