@@ -27,7 +27,15 @@ add_library(cosserat_dem_engine STATIC
   engine/field_maps.cc)
 target_include_directories(cosserat_dem_engine PUBLIC ${COSSERAT_ROOT})
 target_link_libraries(cosserat_dem_engine PUBLIC OpenMP::OpenMP_CXX PRIVATE CGAL::CGAL)
-target_compile_options(cosserat_dem_engine PRIVATE -O3)
+# The engine is not a deal.II target (no deal_ii_setup_target), and deal.II
+# empties CMAKE_CXX_FLAGS_RELEASE, so without flags of its own it would be
+# compiled without optimisation (-O0: 16 times slower in dem_benchmark).
+set(COSSERAT_DEM_ENGINE_FLAGS "-O3" CACHE STRING
+    "Optimisation flags of the DEM engine and dem_benchmark in Release builds")
+separate_arguments(cosserat_dem_engine_flags UNIX_COMMAND "${COSSERAT_DEM_ENGINE_FLAGS}")
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  target_compile_options(cosserat_dem_engine PRIVATE ${cosserat_dem_engine_flags})
+endif()
 
 # Parameter files (deal.II ParameterHandler) and the programme's run logic.
 add_library(cosserat_dem_app STATIC app/dem_parameters.cc app/run.cc app/calibration_link.cc)
@@ -81,5 +89,7 @@ if(COSSERAT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(dem_benchmark ${COSSERAT_ROOT}/benchmarks/dem_benchmark.cc)
   target_link_libraries(dem_benchmark PRIVATE cosserat_dem_engine benchmark::benchmark)
-  target_compile_options(dem_benchmark PRIVATE -O3)
+  if(CMAKE_BUILD_TYPE STREQUAL "Release")
+    target_compile_options(dem_benchmark PRIVATE ${cosserat_dem_engine_flags})
+  endif()
 endif()
