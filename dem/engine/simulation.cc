@@ -354,9 +354,14 @@ unsigned int Simulation<dim>::add_wall(const Wall<dim>& wall)
 template <int dim>
 void Simulation<dim>::set_radius(std::uint32_t i, double rr)
 {
+  if (!(rr > 0))
+    throw std::invalid_argument("particle radius must be positive");
   r[i] = rr;
   m[i] = contact.density * ball_volume<dim>(rr);
   inertia[i] = inertia_factor<dim>() * m[i] * rr * rr;
+  // The neighbour and wall lists hold the pairs within the radii plus the
+  // skin at the last build: a larger radius can reach beyond them.
+  neighbours_valid = false;
   forces_valid = false;
 }
 

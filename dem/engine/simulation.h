@@ -245,7 +245,8 @@ public:
 
   /// Set all radii to r_i * factor (radius expansion), updating masses.
   void scale_radii(double factor);
-  /// Set one radius (and mass).
+  /// Set one radius (and mass); the neighbour and wall lists are rebuilt at
+  /// the next force evaluation.
   void set_radius(std::uint32_t i, double r);
 
   /// Critical time step of eqs. 2.12-2.13 over the current contacts (or, without

@@ -406,3 +406,58 @@ TEST(DemContact, TangentialSpringSpinsWithARigidRotationAboutTheNormal)
       << ft0[0] << " " << ft0[1] << " " << ft0[2] << " -> " << ft[0] << " " << ft[1]
       << " " << ft[2];
 }
+
+namespace
+{
+/// Particles 1 mm apart from each other and from a wall, out of reach of the
+/// neighbour and wall lists (radius plus the default skin of half a radius)
+/// when the lists are built; then a radius grows into contact.
+template <int dim>
+void radius_change_rebuilds_the_lists()
+{
+  ContactParameters p;
+  p.normal_stiffness = 1e6;
+  p.friction = 0.0;
+  const double R = 1e-3;
+  {
+    Simulation<dim> sim(p);
+    sim.set_threads(1);
+    Vec<dim> b{};
+    b[0] = 3e-3;
+    sim.add_particle(Vec<dim>{}, R);
+    sim.add_particle(b, R);
+    sim.compute_forces();
+    EXPECT_EQ(sim.n_contacts(), 0u);
+    sim.set_radius(1, 2.2e-3); // overlap 0.2 mm
+    sim.compute_forces();
+    EXPECT_EQ(sim.n_contacts(), 1u);
+    EXPECT_NEAR(sim.f[0][0], -1e6 * 0.2e-3, 1e-9);
+    EXPECT_NEAR(sim.f[1][0], 1e6 * 0.2e-3, 1e-9);
+  }
+  {
+    Simulation<dim> sim(p);
+    sim.set_threads(1);
+    Wall<dim> wall;
+    wall.point[0] = -3e-3;
+    wall.normal[0] = 1.0;
+    sim.add_wall(wall);
+    sim.add_particle(Vec<dim>{}, R);
+    sim.compute_forces();
+    EXPECT_EQ(sim.walls[0].n_contacts, 0u);
+    sim.set_radius(0, 3.3e-3); // overlap 0.3 mm, wall stiffness k_n
+    sim.compute_forces();
+    EXPECT_EQ(sim.walls[0].n_contacts, 1u);
+    EXPECT_NEAR(sim.f[0][0], 1e6 * 0.3e-3, 1e-9);
+    EXPECT_NEAR(sim.walls[0].force[0], -1e6 * 0.3e-3, 1e-9);
+  }
+}
+} // namespace
+
+// set_radius() forces a rebuild of the neighbour and wall lists: a pair or
+// a wall out of the lists' reach at the last build is found once a radius
+// has grown into contact.
+TEST(DemContact, RadiusChangeRebuildsTheNeighbourAndWallLists)
+{
+  radius_change_rebuilds_the_lists<2>();
+  radius_change_rebuilds_the_lists<3>();
+}
