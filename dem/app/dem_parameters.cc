@@ -138,6 +138,12 @@ void declare_run_parameters(ParameterHandler& prm)
       "Integral part of the servo: each step the wall's integral speed grows by this "
       "fraction of the speed of eq. 2.14, which removes the lag behind a dilating "
       "sample; 0 = the seed's proportional servo [-]");
+  prm.declare_entry(
+      "Axial start-up steps", "1000", Integer(0),
+      "Biaxial test: the axial wall accelerates linearly from rest to its speed over "
+      "this many steps, so that the lateral servo follows the first lateral "
+      "expansion (a jump of the wall speed overshot the lateral stress by 1.2 % in "
+      "3D); 0 = at once [-]");
   prm.declare_entry("Maximum wall velocity", "1.0", Double(0),
                     "Largest servo wall speed [m/s]");
   prm.declare_entry("Stress tolerance", "0.01", Double(0),
@@ -457,6 +463,8 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   e.confining_stress = 1e3 * prm.get_double("Confining stress");
   e.servo_alpha = prm.get_double("Servo relaxation factor");
   e.servo_integral_gain = prm.get_double("Servo integral gain");
+  e.axial_start_steps =
+      static_cast<unsigned int>(prm.get_integer("Axial start-up steps"));
   e.max_wall_velocity = prm.get_double("Maximum wall velocity");
   e.stress_tolerance = prm.get_double("Stress tolerance");
   e.max_isotropic_steps =

@@ -601,9 +601,10 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
   };
   if (!loading)
   {
-    // Axial loading: the lower wall is fixed, the upper one moves at constant speed.
+    // Axial loading: the lower wall is fixed, the upper one moves at constant
+    // speed after its start (below).
     sim.walls[2 * a].velocity = Vec<dim>{};
-    sim.walls[2 * a + 1].velocity = (p.strain_rate * h0) * sim.walls[2 * a + 1].normal;
+    sim.walls[2 * a + 1].velocity = Vec<dim>{};
     if (balls)
       apply_boundary_forces();
     record("axial");
@@ -619,6 +620,15 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
   unsigned int& snap = st.snap;
   for (;;)
   {
+    // The axial wall's speed, ramped from rest over axial_start_steps (from
+    // the step count, so that a resumed test takes the same speeds).
+    const double ramp =
+        p.axial_start_steps == 0
+            ? 1.0
+            : std::min(1.0, static_cast<double>(sim.step_count - start + 1) /
+                                p.axial_start_steps);
+    sim.walls[2 * a + 1].velocity =
+        (ramp * p.strain_rate * h0) * sim.walls[2 * a + 1].normal;
     if (balls)
       apply_boundary_forces();
     else

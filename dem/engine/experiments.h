@@ -52,6 +52,11 @@ struct ExperimentParameters
   /// sample is followed without the constant lag of a proportional servo;
   /// 0 = the seed's proportional servo [-].
   double servo_integral_gain = 0.01;
+  /// Biaxial test: the axial wall accelerates linearly from rest to its speed
+  /// over this many steps (0 = at once). A jump of the wall's speed asks the
+  /// lateral servo for a step in speed that its integral part learns only in
+  /// about 1/g steps; 1000 = 10/g at the default gain [-].
+  unsigned int axial_start_steps = 1000;
   /// Largest servo wall speed [m/s].
   double max_wall_velocity = 1.0;
   /// Isotropic stage ends when every servo stress is within this relative

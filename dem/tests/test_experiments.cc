@@ -386,11 +386,22 @@ TEST(DemExperiments, BiaxialTestIn3DWithPlaneStrainWalls)
   ASSERT_GE(rows.size(), 5u);
   EXPECT_NEAR(rows.front().sigma_lateral / -1e5, 1.0, 0.02);
   EXPECT_NEAR(rows.front().sigma_axial / -1e5, 1.0, 0.02);
-  // Within 1 % once the axial wall has started (after 0.05 % axial strain);
-  // within 2 % in the start-up rows, where the wall's speed jumps from 0.
+  // Within 1 % in every row, the start-up included: the axial wall
+  // accelerates over Axial start-up steps (with a jump of its speed from 0
+  // the first row after 0.01 % strain read 1.18 %).
+  double worst = 0, worst_at = 0;
   for (const auto& r : rows)
-    EXPECT_NEAR(r.servo_error, 0.0, r.eps_axial < -5e-4 ? 0.01 : 0.02)
-        << "eps_axial " << r.eps_axial;
+  {
+    EXPECT_NEAR(r.servo_error, 0.0, 0.01) << "eps_axial " << r.eps_axial;
+    if (std::abs(r.servo_error) > worst)
+    {
+      worst = std::abs(r.servo_error);
+      worst_at = r.eps_axial;
+    }
+  }
+  std::cout << "3D servo: worst error " << worst << " at eps_axial " << worst_at
+            << std::endl;
+  EXPECT_NEAR(rows.back().eps_axial, -0.005, 2e-4);
   // Plane strain: the y walls did not move, yet carry stress.
   EXPECT_LT(rows.back().sigma_plane, -0.3e5);
   EXPECT_LT(rows.back().sigma_axial, rows.back().sigma_lateral);
