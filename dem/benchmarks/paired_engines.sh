@@ -1,0 +1,29 @@
+#!/bin/bash
+# Paired benchmark of the DEM engine of two git revisions (or the work tree):
+#   dem/benchmarks/paired_engines.sh REV_A REV_B|worktree [ROUNDS] [PARTICLES]
+# Builds both engines (dem/engine/simulation.cc and generation.cc, -O3 as the
+# Release build) into one program under the namespaces cosserat_A and
+# cosserat_B, checks that they give bit-for-bit equal results, and times them
+# alternately on the same state. One compile at a time (nice, one core).
+set -euo pipefail
+root=$(git -C "$(dirname "$0")" rev-parse --show-toplevel)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+flags="-O3 -fopenmp -frounding-math -std=gnu++17"
+for side in A B; do
+  rev=$([ $side = A ] && echo "$1" || echo "$2")
+  mkdir -p "$work/$side"
+  if [ "$rev" = worktree ]; then
+    cp -r "$root/dem" "$work/$side/"
+  else
+    git -C "$root" archive "$rev" dem/engine | tar -x -C "$work/$side"
+  fi
+  for f in simulation generation; do
+    nice g++ $flags -Dcosserat=cosserat_$side -I"$work/$side" \
+      -c "$work/$side/dem/engine/$f.cc" -o "$work/${side}_$f.o"
+  done
+  nice g++ $flags -Dcosserat=cosserat_$side "-DPAIRED_NAME(x)=${side}_##x" -I"$work/$side" \
+    -c "$root/dem/benchmarks/paired_engine_driver.cc" -o "$work/${side}_driver.o"
+done
+nice g++ $flags "$root/dem/benchmarks/paired_engines_main.cc" "$work"/*.o -o "$work/paired"
+OMP_WAIT_POLICY=passive "$work/paired" "${3:-15}" "${4:-20000}"
