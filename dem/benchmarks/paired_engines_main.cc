@@ -3,7 +3,8 @@
 // 3D; linear, Hertz, rolling and torsion; two threads), then both step the
 // same saved dense packing alternately, and the best and median rounds are
 // compared. On a loaded machine single runs of dem_benchmark scatter by
-// +-15 %; the alternation inside one process resolves about 1 %.
+// +-15 %; with the same engine on both sides the ratios here scatter by a
+// few per cent (docs/performance.md), so effects of about 5 % are resolved.
 //
 //   paired_engines ROUNDS PARTICLES
 #include <algorithm>
