@@ -3,6 +3,11 @@ cmake_minimum_required(VERSION 3.13)
 include(cmake/ccache.cmake)
 include(cmake/find_dealii.cmake)
 
+# Release unless asked otherwise; before deal.II's set-up, which would
+# otherwise choose its own default (Debug).
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
 # deal.II fixes the compiler and its flags; it must be set up before project().
 deal_ii_initialize_cached_variables()
 project(cosserat LANGUAGES CXX)

@@ -14,11 +14,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <cstdlib>
-#include <unistd.h>
+#include <ctime>
 #include <map>
 #include <memory>
+#include <unistd.h>
 
 using namespace cosserat::dem;
 
@@ -74,7 +74,8 @@ void run(benchmark::State& state, NormalLaw law)
   const std::uint64_t builds0 = sim->n_neighbour_builds();
   // Process CPU time (all threads): the per-core rate, independent of other
   // jobs on the machine.
-  auto cpu_seconds = [] {
+  auto cpu_seconds = []
+  {
     timespec t{};
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
     return t.tv_sec + 1e-9 * t.tv_nsec;
@@ -94,7 +95,8 @@ void run(benchmark::State& state, NormalLaw law)
   state.counters["particle_steps_per_cpu_s"] = static_cast<double>(total) * n / cpu;
   state.counters["coordination"] = contacts_per_particle;
   state.counters["steps_per_list_build"] =
-    static_cast<double>(total) / std::max<std::uint64_t>(1, sim->n_neighbour_builds() - builds0);
+      static_cast<double>(total) /
+      std::max<std::uint64_t>(1, sim->n_neighbour_builds() - builds0);
   state.counters["threads"] = threads;
 }
 

@@ -52,7 +52,8 @@ else()
                                           ${COSSERAT_ROOT}/common/parameter_file.cc
                                           ${COSSERAT_ROOT}/common/run_directory.cc
                                           ${COSSERAT_ROOT}/common/interrupt.cc
-                                          ${COSSERAT_ROOT}/common/memory.cc)
+                                          ${COSSERAT_ROOT}/common/memory.cc
+                                          ${COSSERAT_ROOT}/common/plot.cc)
   target_link_libraries(cosserat_dem_app cosserat_version)
 endif()
 deal_ii_setup_target(cosserat_dem_app)
@@ -82,7 +83,7 @@ if(COSSERAT_BUILD_TESTS)
   add_dependencies(dem_tests cosserat-dem)
   # Sleeping OpenMP waits keep the tests fast on a loaded machine.
   gtest_discover_tests(dem_tests TEST_PREFIX "dem." DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
+    PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive" LABELS dem)
 endif()
 
 if(COSSERAT_BUILD_BENCHMARKS)

@@ -1,4 +1,5 @@
 #include "material/hypoplastic_law.h"
+#include "material/runge_kutta.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,11 +8,14 @@ namespace cosserat::material
 {
 namespace
 {
-constexpr int n_y = n_generalized; // (T11, T22, T33, T12, T21, M31, M32)
+using runge_kutta::copy_tangent;
+using runge_kutta::failure;
+using runge_kutta::finite_input;
+using runge_kutta::n_y;
+using runge_kutta::Sensitivity;
+using runge_kutta::Vector;
+using runge_kutta::weighted_norm;
 constexpr double error_safety = 0.5;
-using Vector = std::array<double, n_y>;
-/// Sensitivity d(Y)/d(increment), stored direction-major: S[j][i] = dY_i/d(dE_j).
-using Sensitivity = std::array<Vector, n_y>;
 
 struct LawData
 {
@@ -149,117 +153,23 @@ inline bool rhs_with_sensitivity(const LawData& law, const IncrementData& inc,
   return true;
 }
 
-/// n classical Runge-Kutta steps over t in [0, 1]. Returns false if the
-/// rate was undefined somewhere on the way.
-bool runge_kutta(const LawData& law, const IncrementData& inc, const Vector& Y0,
-                 unsigned int n, Vector& Y)
+/// n RK4 steps of the law's rate over the increment (material/runge_kutta.h).
+bool rk4(const LawData& law, const IncrementData& inc, const Vector& Y0, unsigned int n,
+         Vector& Y)
 {
-  Y = Y0;
-  const double h = 1.0 / n;
-  Vector k1, k2, k3, k4, tmp;
-  for (unsigned int s = 0; s < n; ++s)
-  {
-    const double t = s * h;
-    if (!rhs(law, inc, Y, t, k1))
-      return false;
-    for (int i = 0; i < n_y; ++i)
-      tmp[i] = Y[i] + (0.5 * h) * k1[i];
-    if (!rhs(law, inc, tmp, t + 0.5 * h, k2))
-      return false;
-    for (int i = 0; i < n_y; ++i)
-      tmp[i] = Y[i] + (0.5 * h) * k2[i];
-    if (!rhs(law, inc, tmp, t + 0.5 * h, k3))
-      return false;
-    for (int i = 0; i < n_y; ++i)
-      tmp[i] = Y[i] + h * k3[i];
-    if (!rhs(law, inc, tmp, t + h, k4))
-      return false;
-    for (int i = 0; i < n_y; ++i)
-      Y[i] += (h / 6.0) * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-  }
-  for (int i = 0; i < n_y; ++i)
-    if (!std::isfinite(Y[i]))
-      return false;
-  return true;
+  return runge_kutta::integrate([&](const Vector& y, double t, Vector& F)
+                                { return rhs(law, inc, y, t, F); },
+                                Y0, n, Y);
 }
 
-/// The same n steps, also propagating the exact derivative of the discrete
-/// update with respect to the increment (Y0 does not depend on it).
-bool runge_kutta_with_sensitivity(const LawData& law, const IncrementData& inc,
-                                  const Vector& Y0, unsigned int n, Vector& Y,
-                                  Sensitivity& S)
+/// The same, with the exact derivative of the update.
+bool rk4_with_sensitivity(const LawData& law, const IncrementData& inc, const Vector& Y0,
+                          unsigned int n, Vector& Y, Sensitivity& S)
 {
-  Y = Y0;
-  for (auto& s : S)
-    s.fill(0.0);
-  const double h = 1.0 / n;
-  Vector k1, k2, k3, k4, tmp;
-  Sensitivity d1, d2, d3, d4, dtmp;
-  auto stage_input = [&](double f, const Vector& k, const Sensitivity& dk)
-  {
-    for (int i = 0; i < n_y; ++i)
-      tmp[i] = Y[i] + f * k[i];
-    for (int j = 0; j < n_y; ++j)
-      for (int i = 0; i < n_y; ++i)
-        dtmp[j][i] = S[j][i] + f * dk[j][i];
-  };
-  for (unsigned int s = 0; s < n; ++s)
-  {
-    const double t = s * h;
-    if (!rhs_with_sensitivity(law, inc, Y, S, t, k1, d1))
-      return false;
-    stage_input(0.5 * h, k1, d1);
-    if (!rhs_with_sensitivity(law, inc, tmp, dtmp, t + 0.5 * h, k2, d2))
-      return false;
-    stage_input(0.5 * h, k2, d2);
-    if (!rhs_with_sensitivity(law, inc, tmp, dtmp, t + 0.5 * h, k3, d3))
-      return false;
-    stage_input(h, k3, d3);
-    if (!rhs_with_sensitivity(law, inc, tmp, dtmp, t + h, k4, d4))
-      return false;
-    const double w = h / 6.0;
-    for (int i = 0; i < n_y; ++i)
-      Y[i] += w * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-    for (int j = 0; j < n_y; ++j)
-      for (int i = 0; i < n_y; ++i)
-        S[j][i] += w * (d1[j][i] + 2.0 * (d2[j][i] + d3[j][i]) + d4[j][i]);
-  }
-  return true;
-}
-
-/// Norm with couple stresses scaled by 1/l, so both parts are stresses.
-double weighted_norm(const Vector& y, double inv_l)
-{
-  double s = 0;
-  for (int i = 0; i < 5; ++i)
-    s += y[i] * y[i];
-  s += inv_l * inv_l * (y[5] * y[5] + y[6] * y[6]);
-  return std::sqrt(s);
-}
-
-Vector to_vector(const State& s)
-{
-  return {s.stress[0], s.stress[1],        s.stress[2],       s.stress[3],
-          s.stress[4], s.couple_stress[0], s.couple_stress[1]};
-}
-
-void from_vector(const Vector& y, State& s)
-{
-  for (int i = 0; i < 5; ++i)
-    s.stress[i] = y[i];
-  s.couple_stress = {y[5], y[6]};
-}
-
-bool finite_input(const State& s, const StrainIncrement& inc)
-{
-  bool ok = std::isfinite(s.void_ratio) && std::isfinite(s.accumulated_deviatoric_strain);
-  for (double x : s.stress)
-    ok = ok && std::isfinite(x);
-  for (double x : s.couple_stress)
-    ok = ok && std::isfinite(x);
-  for (unsigned int i = 0; i < n_generalized; ++i)
-    ok = ok && std::isfinite(inc[i]);
-  return ok;
+  return runge_kutta::integrate_with_sensitivity(
+      [&](const Vector& y, const Sensitivity& dy, double t, Vector& F, Sensitivity& dF)
+      { return rhs_with_sensitivity(law, inc, y, dy, t, F, dF); },
+      Y0, n, Y, S);
 }
 
 /// Tangent of a zero increment (the linear part of the rate) at @p Y.
@@ -273,15 +183,6 @@ void linear_tangent(const LawData& law, const Vector& Y, double e0, Tangent& tan
   for (int i = 0; i < n_y; ++i)
     for (int j = 0; j < n_y; ++j)
       tangent(i, j) = dF[j][i];
-}
-
-IntegrationResult failure(const char* reason, double factor)
-{
-  IntegrationResult r;
-  r.status = Status::failure;
-  r.message = reason;
-  r.step_factor = factor;
-  return r;
 }
 
 } // namespace
@@ -332,7 +233,7 @@ IntegrationResult MicropolarHypoplasticLaw::integrate_with_substeps(
     unsigned int fixed_substeps) const noexcept
 {
   const LawData law{C, l * l, with_void_ratio, vr, -3.0 * controls.minimum_pressure};
-  const Vector Y0 = to_vector(start);
+  const Vector Y0 = start.generalized();
   end = start;
 
   auto fail = [&](const char* reason, double factor)
@@ -408,15 +309,13 @@ IntegrationResult MicropolarHypoplasticLaw::integrate_with_substeps(
     if (tangent)
     {
       Sensitivity S;
-      if (!runge_kutta_with_sensitivity(law, inc, Y0, fixed_substeps, Yn, S))
+      if (!rk4_with_sensitivity(law, inc, Y0, fixed_substeps, Yn, S))
         return fail("mean stress reached zero or tension during the increment", 0.25);
-      for (int i = 0; i < n_y; ++i)
-        for (int j = 0; j < n_y; ++j)
-          (*tangent)(i, j) = S[j][i];
+      copy_tangent(S, *tangent);
     }
-    else if (!runge_kutta(law, inc, Y0, fixed_substeps, Yn))
+    else if (!rk4(law, inc, Y0, fixed_substeps, Yn))
       return fail("mean stress reached zero or tension during the increment", 0.25);
-    from_vector(Yn, end);
+    end.set_generalized(Yn);
     end.void_ratio = updated_void_ratio(start.void_ratio, increment);
     end.accumulated_deviatoric_strain =
         start.accumulated_deviatoric_strain + equivalent_deviatoric_strain(increment);
@@ -433,12 +332,12 @@ IntegrationResult MicropolarHypoplasticLaw::integrate_with_substeps(
   // large increment) that estimate can be low by a factor of a few, hence
   // the safety factor.
   Vector Yn, Y2n;
-  if (!runge_kutta(law, inc, Y0, n, Yn))
+  if (!rk4(law, inc, Y0, n, Yn))
     return fail("mean stress reached zero or tension during the increment", 0.25);
   double err = 0;
   while (true)
   {
-    if (!runge_kutta(law, inc, Y0, 2 * n, Y2n))
+    if (!rk4(law, inc, Y0, 2 * n, Y2n))
       return fail("mean stress reached zero or tension during the increment", 0.25);
     Vector diff;
     for (int i = 0; i < n_y; ++i)
@@ -466,13 +365,11 @@ IntegrationResult MicropolarHypoplasticLaw::integrate_with_substeps(
     // Same discrete update, now with its exact derivative with respect to
     // the increment.
     Sensitivity S;
-    runge_kutta_with_sensitivity(law, inc, Y0, n, Yn, S);
-    for (int i = 0; i < n_y; ++i)
-      for (int j = 0; j < n_y; ++j)
-        (*tangent)(i, j) = S[j][i];
+    rk4_with_sensitivity(law, inc, Y0, n, Yn, S);
+    copy_tangent(S, *tangent);
   }
 
-  from_vector(Yn, end);
+  end.set_generalized(Yn);
   end.void_ratio = updated_void_ratio(start.void_ratio, increment);
   end.accumulated_deviatoric_strain =
       start.accumulated_deviatoric_strain + equivalent_deviatoric_strain(increment);

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Configure and build in ./build (Release).
+# Configure and build in ./build (Release). Extra CMake options may be given
+# in COSSERAT_CMAKE_OPTIONS, e.g. -DCOSSERAT_WARNINGS_AS_ERRORS=ON (as CI does).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release > "$root/build.configure.log" 2>&1 \
+# shellcheck disable=SC2086
+cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release ${COSSERAT_CMAKE_OPTIONS:-} > "$root/build.configure.log" 2>&1 \
   || { cat "$root/build.configure.log"; exit 1; }
 cmake --build "$root/build" -j "$(nproc)"

@@ -11,12 +11,14 @@ with_fe=0
 if [ "${1:-}" = "--fe" ]; then with_fe=1; shift; fi
 jobs=${1:-$(nproc)}
 build="$root/build-sanitize"
-flags="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
+# -O1 for the targets without deal.II (material core, DEM engine), which get
+# no optimisation in Debug builds otherwise; deal.II's targets keep its flags
+flags="-O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Debug -DCOSSERAT_BUILD_BENCHMARKS=OFF \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" > "$build.configure.log" 2>&1 \
   || { cat "$build.configure.log"; exit 1; }
-targets=(material_tests point_tests dem_tests)
+targets=(material_tests law_tests point_tests dem_tests)
 [ $with_fe = 1 ] && targets+=(cosserat)
 cmake --build "$build" -j "$jobs" --target "${targets[@]}"
 # Leaks of MPI and Trilinos at exit are not ours; every other finding fails.
@@ -26,7 +28,7 @@ export COSSERAT_STRESS_SAMPLES=100000 OMP_WAIT_POLICY=passive
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 # the DEM studies and the longest DEM runs stay in the normal suite
 ctest --test-dir "$build" --output-on-failure -j "$jobs" \
-  -R '^(Calibration|BiaxialCalibration|Admissibility|MaterialStress|Micropolar|Tangent|StrainPathDriver|MaterialSection|MixedStages|Overrides|Registry|dem\.)' \
+  -R '^(EveryLaw|RegisteredLaws|Wu|Calibration|BiaxialCalibration|Admissibility|MaterialStress|Micropolar|Tangent|StrainPathDriver|MaterialSection|MixedStages|Overrides|Registry|dem\.)' \
   -E 'Study' --timeout 600
 if [ $with_fe = 0 ]; then
   echo "sanitizer_tests: no finding"

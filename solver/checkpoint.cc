@@ -25,9 +25,10 @@ namespace fs = std::filesystem;
 
 namespace
 {
-const char* magic = "cosserat checkpoint 1";
+// 2: the states carry the laws' internal variables
+const char* magic = "cosserat checkpoint 2";
 /// Doubles per quadrature point in the attached history data.
-constexpr unsigned int state_size = material::n_stress + material::n_couple + 2;
+constexpr unsigned int state_size = material::State::n_values;
 
 using CellStates = std::vector<std::vector<double>>;
 
@@ -178,6 +179,7 @@ void CosseratSolver::write_checkpoint()
         v.insert(v.end(), s.couple_stress.begin(), s.couple_stress.end());
         v.push_back(s.void_ratio);
         v.push_back(s.accumulated_deviatoric_strain);
+        v.insert(v.end(), s.internal.begin(), s.internal.end());
       }
     }
   parallel::distributed::CellDataTransfer<2, 2, CellStates> cell_data(triangulation,
@@ -237,6 +239,8 @@ void CosseratSolver::deserialize_checkpoint()
           x = v[k++];
         s.void_ratio = v[k++];
         s.accumulated_deviatoric_strain = v[k++];
+        for (auto& x : s.internal)
+          x = v[k++];
         p->committed = s;
         p->trial = s;
         p->substeps = 0;

@@ -4,6 +4,7 @@
 
 #include "common/run_directory.h"
 
+#include <algorithm>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/numerics/data_out.h>
@@ -39,20 +40,25 @@ void CosseratSolver::write_fields(unsigned int step, double lambda)
     continuum_rotation,
     relative_rotation,
     rank_field,
-    n_fields
+    n_fixed_fields
   };
-  const char* cell_names[n_fields] = {"T11",
-                                      "T22",
-                                      "T33",
-                                      "T12",
-                                      "T21",
-                                      "M31",
-                                      "M32",
-                                      "void_ratio",
-                                      "accumulated_deviatoric_strain",
-                                      "continuum_rotation",
-                                      "relative_rotation",
-                                      "mpi_rank"};
+  std::vector<std::string> cell_names(material::stress_component_names().begin(),
+                                      material::stress_component_names().end());
+  for (const char* name : {"void_ratio", "accumulated_deviatoric_strain",
+                           "continuum_rotation", "relative_rotation", "mpi_rank"})
+    cell_names.push_back(name);
+  // the laws' own internal variables, one field per name over all materials
+  // (zero in cells whose law does not have it)
+  std::vector<std::vector<unsigned int>> internal_field(settings.laws.size());
+  for (unsigned int m = 0; m < settings.laws.size(); ++m)
+    for (const auto& v : settings.laws[m]->internal_variables())
+    {
+      const auto at = std::find(cell_names.begin(), cell_names.end(), v.name);
+      internal_field[m].push_back(at - cell_names.begin());
+      if (at == cell_names.end())
+        cell_names.push_back(v.name);
+    }
+  const unsigned int n_fields = cell_names.size();
   std::vector<Vector<float>> cell_data(n_fields, Vector<float>(n_cells));
   const QGauss<2> quadrature(fe.degree + 1);
   FEValues<2> fe_values(fe, quadrature, update_values | update_gradients);
@@ -83,6 +89,10 @@ void CosseratSolver::write_fields(unsigned int step, double lambda)
         cell_data[relative_rotation][index] += inv * (values[q][2] - continuum);
       }
       cell_data[rank_field][index] = rank;
+      const auto& fields = internal_field[cell->material_id()];
+      for (unsigned int q = 0; q < data.size(); ++q)
+        for (unsigned int k = 0; k < fields.size(); ++k)
+          cell_data[fields[k]][index] += inv * data[q]->committed.internal[k];
     }
   for (unsigned int i = 0; i < n_fields; ++i)
     data_out.add_data_vector(cell_data[i], cell_names[i], DataOut<2>::type_cell_data);

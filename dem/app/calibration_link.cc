@@ -1,4 +1,6 @@
 #include "dem/app/calibration_link.h"
+
+#include "common/plot.h"
 #include "dem/engine/atomic_file.h"
 #include "dem/engine/particle_io.h"
 
@@ -69,11 +71,8 @@ bool calibration_available()
 
 bool run_gnuplot(const std::string& directory, const std::string& script)
 {
-  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0)
-    return false;
-  const std::string cmd =
-      "cd '" + directory + "' && gnuplot '" + script + "' > /dev/null 2>&1";
-  return std::system(cmd.c_str()) == 0;
+  // as a program in the directory, never through a shell (common/plot.h)
+  return cosserat::plot::run_gnuplot(script, directory).empty();
 }
 
 std::vector<CurvePoint> read_biaxial_curve(const std::string& path)

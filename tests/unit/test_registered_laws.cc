@@ -102,6 +102,70 @@ double norm(const std::array<double, n_generalized>& y, double l)
   return std::sqrt(s);
 }
 
+/// A law with an internal variable, registered only in this test: linear
+/// elasticity (lambda = 0, mu = mu_c = 1000 kPa) that accumulates
+/// l*|dk| in "accumulated_curvature". It shows that a law with its own
+/// state needs nothing outside its files, and puts the hosts' handling of
+/// State::internal under the same checks.
+class CurvatureCountingLaw : public MaterialLaw
+{
+public:
+  IntegrationResult integrate(const State& start, const StrainIncrement& d, State& end,
+                              Tangent* tangent) const noexcept override
+  {
+    end = start;
+    const double mu = 1000;
+    for (unsigned int i = 0; i < n_stress; ++i)
+      end.stress[i] += 2 * mu * d.strain[i];
+    for (unsigned int i = 0; i < n_couple; ++i)
+      end.couple_stress[i] += 2 * mu * d.curvature[i];
+    end.void_ratio = updated_void_ratio(start.void_ratio, d);
+    end.accumulated_deviatoric_strain += equivalent_deviatoric_strain(d);
+    end.internal[0] += std::hypot(d.curvature[0], d.curvature[1]);
+    if (tangent)
+    {
+      *tangent = Tangent{};
+      for (unsigned int i = 0; i < n_generalized; ++i)
+        (*tangent)(i, i) = 2 * mu;
+    }
+    return {};
+  }
+  std::string name() const override { return "test curvature counting"; }
+  double internal_length() const override { return 1.0; }
+  std::vector<InternalVariable> internal_variables() const override
+  {
+    return {{"accumulated_curvature", "1/mm", "sum of |dk| over the increments", 0.0}};
+  }
+};
+
+COSSERAT_REGISTER_LAW(
+    curvature_counting,
+    {"test curvature counting",
+     "Test-only law with one internal variable (accumulated curvature).",
+     [](dealii::ParameterHandler&) {},
+     [](dealii::ParameterHandler&,
+        const CommonLawParameters&) -> std::unique_ptr<MaterialLaw>
+     { return std::make_unique<CurvatureCountingLaw>(); },
+     nullptr})
+
+TEST(RegisteredLaws, ALawWithItsOwnStateIsRegisteredFromItsOwnFile)
+{
+  const LawEntry* e = find_law("test curvature counting");
+  ASSERT_NE(e, nullptr);
+  const auto law = make_law(*e);
+  const auto vars = law->internal_variables();
+  ASSERT_EQ(vars.size(), 1u);
+  EXPECT_EQ(vars[0].name, "accumulated_curvature");
+  State s, end;
+  s.stress = {-100, -100, -100, 0, 0};
+  StrainIncrement d;
+  d.curvature = {3e-3, 4e-3};
+  ASSERT_TRUE(law->integrate(s, d, end, nullptr).ok());
+  EXPECT_NEAR(end.internal[0], 5e-3, 1e-15);
+  EXPECT_EQ(end.internal[1], 0.0);
+  EXPECT_NE(law_selection().find("test curvature counting"), std::string::npos);
+}
+
 class RegisteredLaw : public ::testing::TestWithParam<std::string>
 {
 protected:
@@ -117,7 +181,7 @@ protected:
 TEST(RegisteredLaws, AtLeastTheShippedLawsWithUniqueNamesAndDescriptions)
 {
   const auto names = law_names();
-  ASSERT_GE(names.size(), 3u);
+  ASSERT_GE(names.size(), 5u); // the four shipped laws and the test law here
   EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), names.size());
   for (const auto& e : registered_laws())
   {

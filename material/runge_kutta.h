@@ -1,0 +1,150 @@
+#pragma once
+/**
+ * @file
+ * The substepping the rate-type laws share: n classical Runge-Kutta (RK4)
+ * steps of the local ODE dY/dt = F(Y, t) over t in [0, 1], where Y is the
+ * generalized stress (T, m) and F the law's rate for the whole increment,
+ * optionally carrying the exact derivative of the discrete update with
+ * respect to the increment (seed eqs. 5.8-5.14), and the small helpers
+ * around it. Used by laws (a), (b) and (d); a law supplies its rate as a
+ * callable.
+ */
+
+#include "material/material_point.h"
+
+#include <array>
+#include <cmath>
+
+namespace cosserat::material::runge_kutta
+{
+constexpr int n_y = n_generalized; ///< (T11, T22, T33, T12, T21, M31, M32)
+using Vector = std::array<double, n_y>;
+/// Sensitivity d(Y)/d(increment), stored direction-major: S[j][i] = dY_i/d(dE_j).
+using Sensitivity = std::array<Vector, n_y>;
+
+/**
+ * n RK4 steps from @p Y0. @p rate(Y, t, F) writes F(Y, t) and returns false
+ * where the rate is undefined; then this returns false too, as it does for a
+ * non-finite result.
+ */
+template <class Rate>
+bool integrate(const Rate& rate, const Vector& Y0, unsigned int n, Vector& Y)
+{
+  Y = Y0;
+  const double h = 1.0 / n;
+  Vector k1, k2, k3, k4, tmp;
+  for (unsigned int s = 0; s < n; ++s)
+  {
+    const double t = s * h;
+    if (!rate(Y, t, k1))
+      return false;
+    for (int i = 0; i < n_y; ++i)
+      tmp[i] = Y[i] + (0.5 * h) * k1[i];
+    if (!rate(tmp, t + 0.5 * h, k2))
+      return false;
+    for (int i = 0; i < n_y; ++i)
+      tmp[i] = Y[i] + (0.5 * h) * k2[i];
+    if (!rate(tmp, t + 0.5 * h, k3))
+      return false;
+    for (int i = 0; i < n_y; ++i)
+      tmp[i] = Y[i] + h * k3[i];
+    if (!rate(tmp, t + h, k4))
+      return false;
+    for (int i = 0; i < n_y; ++i)
+      Y[i] += (h / 6.0) * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+  }
+  for (int i = 0; i < n_y; ++i)
+    if (!std::isfinite(Y[i]))
+      return false;
+  return true;
+}
+
+/**
+ * The same n steps, also propagating the exact derivative S of the discrete
+ * update with respect to the increment (Y0 does not depend on it).
+ * @p rate(Y, S, t, F, dF) writes F and its total derivative dF given
+ * dY/d(increment) = S.
+ */
+template <class RateWithSensitivity>
+bool integrate_with_sensitivity(const RateWithSensitivity& rate, const Vector& Y0,
+                                unsigned int n, Vector& Y, Sensitivity& S)
+{
+  Y = Y0;
+  for (auto& s : S)
+    s.fill(0.0);
+  const double h = 1.0 / n;
+  Vector k1, k2, k3, k4, tmp;
+  Sensitivity d1, d2, d3, d4, dtmp;
+  auto stage_input = [&](double f, const Vector& k, const Sensitivity& dk)
+  {
+    for (int i = 0; i < n_y; ++i)
+      tmp[i] = Y[i] + f * k[i];
+    for (int j = 0; j < n_y; ++j)
+      for (int i = 0; i < n_y; ++i)
+        dtmp[j][i] = S[j][i] + f * dk[j][i];
+  };
+  for (unsigned int s = 0; s < n; ++s)
+  {
+    const double t = s * h;
+    if (!rate(Y, S, t, k1, d1))
+      return false;
+    stage_input(0.5 * h, k1, d1);
+    if (!rate(tmp, dtmp, t + 0.5 * h, k2, d2))
+      return false;
+    stage_input(0.5 * h, k2, d2);
+    if (!rate(tmp, dtmp, t + 0.5 * h, k3, d3))
+      return false;
+    stage_input(h, k3, d3);
+    if (!rate(tmp, dtmp, t + h, k4, d4))
+      return false;
+    const double w = h / 6.0;
+    for (int i = 0; i < n_y; ++i)
+      Y[i] += w * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    for (int j = 0; j < n_y; ++j)
+      for (int i = 0; i < n_y; ++i)
+        S[j][i] += w * (d1[j][i] + 2.0 * (d2[j][i] + d3[j][i]) + d4[j][i]);
+  }
+  return true;
+}
+
+/// Norm with couple stresses scaled by 1/l, so both parts are stresses.
+inline double weighted_norm(const Vector& y, double inv_l)
+{
+  double s = 0;
+  for (int i = 0; i < 5; ++i)
+    s += y[i] * y[i];
+  s += inv_l * inv_l * (y[5] * y[5] + y[6] * y[6]);
+  return std::sqrt(s);
+}
+
+/// Whether the start state and the increment are finite.
+inline bool finite_input(const State& s, const StrainIncrement& inc)
+{
+  bool ok = std::isfinite(s.void_ratio) && std::isfinite(s.accumulated_deviatoric_strain);
+  for (double x : s.stress)
+    ok = ok && std::isfinite(x);
+  for (double x : s.couple_stress)
+    ok = ok && std::isfinite(x);
+  for (unsigned int i = 0; i < n_generalized; ++i)
+    ok = ok && std::isfinite(inc[i]);
+  return ok;
+}
+
+/// The tangent from a sensitivity: K(i, j) = S[j][i].
+inline void copy_tangent(const Sensitivity& S, Tangent& tangent)
+{
+  for (int i = 0; i < n_y; ++i)
+    for (int j = 0; j < n_y; ++j)
+      tangent(i, j) = S[j][i];
+}
+
+/// A refused increment: failure, @p message, @p step_factor.
+inline IntegrationResult failure(const char* message, double step_factor)
+{
+  IntegrationResult r;
+  r.status = Status::failure;
+  r.message = message;
+  r.step_factor = step_factor;
+  return r;
+}
+} // namespace cosserat::material::runge_kutta
