@@ -45,32 +45,13 @@ void declare_hypoplastic_constants(ParameterHandler& prm)
             " of eq. 3.27 [-], used when 'Constants given as' is 'C1 to C4'.");
 }
 
-/// The four quantities a triaxial or a biaxial test gives, as entered.
-template <class Quantities>
-Quantities read_test_quantities(ParameterHandler& prm)
-{
-  Quantities q;
-  q.stiffness_ratio = prm.get_double("Stiffness ratio");
-  q.friction_angle = prm.get_double("Friction angle");
-  q.dilatancy_angle = prm.get_double("Dilatancy angle");
-  q.poisson_ratio = prm.get_double("Initial Poisson ratio");
-  return q;
-}
-
 HypoplasticConstants parse_hypoplastic_constants(ParameterHandler& prm,
                                                  const std::string& where)
 {
   if (prm.get("Constants given as") == "C1 to C4")
   {
-    HypoplasticConstants c{prm.get_double("C1"), prm.get_double("C2"),
-                           prm.get_double("C3"), prm.get_double("C4")};
-    for (auto [name, v] :
-         {std::pair{"C1", c.C1}, {"C2", c.C2}, {"C3", c.C3}, {"C4", c.C4}})
-      require_finite(where + "/" + name, v);
-    if (!(c.C1 < 0))
-      throw_bad_entry(where + "/C1", prm.get("C1"),
-                      "negative (C1 tr T is the stiffness; compression is negative)");
-    return c;
+    const auto c = read_constants_c1_to_c4(prm, where);
+    return {c[0], c[1], c[2], c[3]};
   }
   if (prm.get("Constants given as") == "biaxial quantities")
   {

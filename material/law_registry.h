@@ -13,6 +13,7 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <array>
 #include <functional>
 #include <memory>
 #include <string>
@@ -67,6 +68,26 @@ std::string law_subsection(const std::string& name);
 
 /// Find a law by name (nullptr if unknown).
 const LawEntry* find_law(const std::string& name);
+
+/// For a law's registration: the entries C1..C4 of its subsection @p where,
+/// each finite and C1 < 0 (C1 tr T is the stiffness); throws InputError
+/// naming the entry otherwise.
+std::array<double, 4> read_constants_c1_to_c4(dealii::ParameterHandler& prm,
+                                              const std::string& where);
+
+/// For a law's registration: the four test quantities ("Stiffness ratio",
+/// "Friction angle", "Dilatancy angle", "Initial Poisson ratio") of its
+/// subsection, as entered (TriaxialQuantities or BiaxialQuantities).
+template <class Quantities>
+Quantities read_test_quantities(dealii::ParameterHandler& prm)
+{
+  Quantities q;
+  q.stiffness_ratio = prm.get_double("Stiffness ratio");
+  q.friction_angle = prm.get_double("Friction angle");
+  q.dilatancy_angle = prm.get_double("Dilatancy angle");
+  q.poisson_ratio = prm.get_double("Initial Poisson ratio");
+  return q;
+}
 
 } // namespace cosserat::material
 

@@ -60,21 +60,10 @@ WuConstants parse_wu_constants(ParameterHandler& prm, const std::string& where)
 {
   if (prm.get("Constants given as") == "C1 to C4")
   {
-    const WuConstants c{prm.get_double("C1"), prm.get_double("C2"), prm.get_double("C3"),
-                        prm.get_double("C4")};
-    for (auto [name, v] :
-         {std::pair{"C1", c.C1}, {"C2", c.C2}, {"C3", c.C3}, {"C4", c.C4}})
-      require_finite(where + "/" + name, v);
-    if (!(c.C1 < 0))
-      throw_bad_entry(where + "/C1", prm.get("C1"),
-                      "negative (C1 tr T is the stiffness; compression is negative)");
-    return c;
+    const auto c = read_constants_c1_to_c4(prm, where);
+    return {c[0], c[1], c[2], c[3]};
   }
-  TriaxialQuantities q;
-  q.stiffness_ratio = prm.get_double("Stiffness ratio");
-  q.friction_angle = prm.get_double("Friction angle");
-  q.dilatancy_angle = prm.get_double("Dilatancy angle");
-  q.poisson_ratio = prm.get_double("Initial Poisson ratio");
+  const auto q = read_test_quantities<TriaxialQuantities>(prm);
   const std::string problem = check_triaxial_quantities(q);
   if (!problem.empty())
     throw InputError("in entry '" + where + "/" + entry_of_problem(problem) +
