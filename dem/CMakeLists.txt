@@ -24,7 +24,19 @@ add_library(cosserat_dem_engine STATIC
   engine/particle_io.cc
   engine/averaging.cc
   engine/experiments.cc
-  engine/field_maps.cc)
+  engine/field_maps.cc
+  engine/contact_batch_lanes2.cc)
+# The contact batches on 4 lanes (AVX2) are compiled for AVX2 and chosen at
+# run time where the processor has it (contact_batch_lanes2.cc). No fused
+# multiply-adds anywhere in the engine: the batches and the scalar kernel
+# must round alike (and results should not depend on -march).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  target_sources(cosserat_dem_engine PRIVATE engine/contact_batch_lanes4.cc)
+  set_source_files_properties(engine/contact_batch_lanes4.cc PROPERTIES COMPILE_OPTIONS "-mavx2")
+  set_source_files_properties(engine/contact_batch_lanes2.cc PROPERTIES COMPILE_DEFINITIONS
+    COSSERAT_DEM_HAVE_LANES4=1)
+endif()
+target_compile_options(cosserat_dem_engine PRIVATE -ffp-contract=off)
 target_include_directories(cosserat_dem_engine PUBLIC ${COSSERAT_ROOT})
 target_link_libraries(cosserat_dem_engine PUBLIC OpenMP::OpenMP_CXX PRIVATE CGAL::CGAL)
 # The engine is not a deal.II target (no deal_ii_setup_target), and deal.II
@@ -69,6 +81,7 @@ if(COSSERAT_BUILD_TESTS)
   include(GoogleTest)
   add_executable(dem_tests
     tests/test_contact.cc
+    tests/test_contact_batch.cc
     tests/test_motion.cc
     tests/test_averaging.cc
     tests/test_experiments.cc

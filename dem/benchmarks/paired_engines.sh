@@ -9,18 +9,23 @@ set -euo pipefail
 root=$(git -C "$(dirname "$0")" rev-parse --show-toplevel)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-flags="-O3 -fopenmp -frounding-math -std=gnu++17"
+flags="-O3 -fopenmp -ffp-contract=off -std=gnu++17"
 for side in A B; do
   rev=$([ $side = A ] && echo "$1" || echo "$2")
   mkdir -p "$work/$side"
   if [ "$rev" = worktree ]; then
-    cp -r "$root/dem" "$work/$side/"
+    mkdir -p "$work/$side/dem" && cp -r "$root/dem/engine" "$work/$side/dem/"
   else
     git -C "$root" archive "$rev" dem/engine | tar -x -C "$work/$side"
   fi
-  for f in simulation generation; do
-    nice g++ $flags -Dcosserat=cosserat_$side -I"$work/$side" \
-      -c "$work/$side/dem/engine/$f.cc" -o "$work/${side}_$f.o"
+  for f in simulation generation contact_batch_lanes2 contact_batch_lanes4; do
+    src="$work/$side/dem/engine/$f.cc"
+    [ -f "$src" ] || continue # revisions before the contact batches
+    extra=""
+    [ $f = contact_batch_lanes2 ] && extra="-DCOSSERAT_DEM_HAVE_LANES4=1"
+    [ $f = contact_batch_lanes4 ] && extra="-mavx2"
+    nice g++ $flags $extra -Dcosserat=cosserat_$side -I"$work/$side" \
+      -c "$src" -o "$work/${side}_$f.o"
   done
   nice g++ $flags -Dcosserat=cosserat_$side "-DPAIRED_NAME(x)=${side}_##x" -I"$work/$side" \
     -c "$root/dem/benchmarks/paired_engine_driver.cc" -o "$work/${side}_driver.o"

@@ -867,6 +867,30 @@ void Simulation<dim>::compute_forces()
 }
 
 template <int dim>
+void Simulation<dim>::flush_batch(const ContactBatchConstants& c, ContactBatch& b,
+                                  std::vector<V>& tf, std::vector<S>& tt)
+{
+  if constexpr (dim == 3)
+  {
+    evaluate_contact_batch(c, b);
+    // In the order of the list, as the scalar loop adds them.
+    for (int e = 0; e < b.n; ++e)
+    {
+      const std::uint32_t k = b.pair[e], i = b.i[e], j = b.j[e];
+      const V force{{{b.fx[e], b.fy[e], b.fz[e]}}};
+      pairs.history[k].tangential = V{{{b.hx[e], b.hy[e], b.hz[e]}}};
+      pairs.force[k] = force;
+      pairs.normal_force[k] = b.fn[e] == 0.0 ? 1e-300 : b.fn[e];
+      tf[i] += force;
+      tf[j] -= force;
+      tt[i] += S{{{b.tix[e], b.tiy[e], b.tiz[e]}}};
+      tt[j] += S{{{b.tjx[e], b.tjy[e], b.tjz[e]}}};
+    }
+  }
+  b.n = 0;
+}
+
+template <int dim>
 void Simulation<dim>::evaluate_forces(const double h)
 {
   const std::size_t n = x.size();
@@ -901,12 +925,32 @@ void Simulation<dim>::evaluate_forces(const double h)
   if constexpr (dim == 3)
     rotational =
         rotational || (p.torsion_friction > 0.0 && p.torsion_stiffness_ratio > 0.0);
+  // 3D contacts without rolling or torsion resistance go through the SIMD
+  // batches of contact_batch.h (the same results, bit for bit).
+  const bool have_rows = pairs.rows() == n;
+  const bool batched = dim == 3 && batching && !rotational && have_rows;
+  ContactBatchConstants bc;
+  if (batched)
+  {
+    bc.hertz = hertz;
+    bc.damped = damped;
+    bc.tangential = p.tangential_stiffness_ratio > 0.0;
+    bc.tangential_damping = p.tangential_damping;
+    bc.k_lin = pc.k_lin;
+    bc.hertz_prefactor = 4.0 / 3.0 * pc.e_star;
+    bc.two_zeta = 2.0 * pc.zeta;
+    bc.stiffness_ratio = p.tangential_stiffness_ratio;
+    bc.friction = p.friction;
+    bc.dt = h;
+    bc.half_dt = 0.5 * h;
+    if (batches.size() < nt)
+      batches.resize(nt);
+  }
   const std::uint32_t* row_start = pairs.row_start.data();
   const std::uint32_t* pair_j = pairs.j.data();
   ContactHistory<dim>* pair_history = pairs.history.data();
   V* pair_force = pairs.force.data();
   double* pair_normal = pairs.normal_force.data();
-  const bool have_rows = pairs.rows() == n;
 
 #pragma omp parallel num_threads(nt)
   {
@@ -950,6 +994,26 @@ void Simulation<dim>::evaluate_forces(const double h)
             }
             continue;
           }
+          if constexpr (dim == 3)
+            if (batched)
+            {
+              ContactBatch& b = batches[tid];
+              const int e = b.n++;
+              b.pair[e] = k, b.i[e] = static_cast<std::uint32_t>(i), b.j[e] = j;
+              b.dx[e] = d[0], b.dy[e] = d[1], b.dz[e] = d[2];
+              b.dist2[e] = dist2, b.rs[e] = rs, b.ri[e] = ri, b.rj[e] = r[j];
+              b.mi[e] = mi, b.mj[e] = m[j];
+              const V vr = vi - v[j];
+              b.vx[e] = vr[0], b.vy[e] = vr[1], b.vz[e] = vr[2];
+              b.wix[e] = wi[0], b.wiy[e] = wi[1], b.wiz[e] = wi[2];
+              const S& wj = w[j];
+              b.wjx[e] = wj[0], b.wjy[e] = wj[1], b.wjz[e] = wj[2];
+              const V& ht = pair_history[k].tangential;
+              b.hx[e] = ht[0], b.hy[e] = ht[1], b.hz[e] = ht[2];
+              if (b.n == ContactBatch::capacity)
+                flush_batch(bc, b, tf, tt);
+              continue;
+            }
           const double dist = std::sqrt(dist2);
           const V nrm = (1.0 / dist) * d;
           const double delta = rs - dist;
@@ -973,6 +1037,9 @@ void Simulation<dim>::evaluate_forces(const double h)
         }
       }
     }
+    if constexpr (dim == 3)
+      if (batched && batches[tid].n > 0)
+        flush_batch(bc, batches[tid], tf, tt);
     // Wall contacts: the particles that were within reach of a wall at the
     // list build (see wall_within_reach), in the order particle, wall.
     if (nw > 0)

@@ -9,6 +9,7 @@
  * unit thickness (a disk is a cylinder 1 m long), so 2D stresses are in Pa.
  */
 
+#include "dem/engine/contact_batch.h"
 #include "dem/engine/vec.h"
 
 #include <array>
@@ -278,6 +279,14 @@ public:
   /// Advance @p n steps. Velocities are synchronised with positions on return.
   void step(unsigned int n = 1);
 
+  /**
+   * Evaluate 3D particle-particle contacts without rolling or torsion
+   * resistance in SIMD batches (default; contact_batch.h). The results are
+   * bit for bit those of the scalar kernel; false selects the scalar one.
+   */
+  void set_contact_batching(bool on) { batching = on; }
+  bool contact_batching() const { return batching; }
+
   /// Systems smaller than this run the loops on one thread (thread start-up
   /// would cost more than it saves).
   void set_parallel_threshold(std::size_t n) { parallel_threshold = n; }
@@ -375,6 +384,11 @@ public:
 
 private:
   void build_neighbour_list();
+  /// Evaluate the contacts gathered in @p b and add them to the thread's sums.
+  void flush_batch(const ContactBatchConstants& c, ContactBatch& b, std::vector<V>& tf,
+                   std::vector<S>& tt);
+  bool batching = true;
+  std::vector<ContactBatch> batches;
   void finish_step();
   /// Forces at the current state; the springs advance by their rates times h.
   void evaluate_forces(double h);
