@@ -81,9 +81,12 @@ void evaluate(const cosserat::dem::ContactBatchConstants& c,
     const vd wix = load(b.wix + s), wiy = load(b.wiy + s), wiz = load(b.wiz + s);
     const vd wjx = load(b.wjx + s), wjy = load(b.wjy + s), wjz = load(b.wjz + s);
     // v_ij = (v_i - v_j) + a_i (n x w_i) + a_j (n x w_j)
-    const vd vijx = (load(b.vx + s) + (ny * wiz - nz * wiy) * ai) + (ny * wjz - nz * wjy) * aj;
-    const vd vijy = (load(b.vy + s) + (nz * wix - nx * wiz) * ai) + (nz * wjx - nx * wjz) * aj;
-    const vd vijz = (load(b.vz + s) + (nx * wiy - ny * wix) * ai) + (nx * wjy - ny * wjx) * aj;
+    const vd vijx =
+        (load(b.vx + s) + (ny * wiz - nz * wiy) * ai) + (ny * wjz - nz * wjy) * aj;
+    const vd vijy =
+        (load(b.vy + s) + (nz * wix - nx * wiz) * ai) + (nz * wjx - nx * wjz) * aj;
+    const vd vijz =
+        (load(b.vz + s) + (nx * wiy - ny * wix) * ai) + (nx * wjy - ny * wjx) * aj;
     vd m_eff = zero;
     if (c.damped)
     {
@@ -166,7 +169,8 @@ void evaluate(const cosserat::dem::ContactBatchConstants& c,
       fy = pick(active, fy + fty, fy);
       fz = pick(active, fz + ftz, fz);
       // n x f_t, times -a_i and -a_j
-      const vd cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
+      const vd cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz,
+               cz = nx * fty - ny * ftx;
       const vd mai = -ai, maj = -aj;
       tix = pick(active, cx * mai, zero), tiy = pick(active, cy * mai, zero);
       tiz = pick(active, cz * mai, zero);

@@ -76,10 +76,19 @@ TEST(DemContactBatch, TwoAndFourLanesGiveTheSameBits)
     evaluate_contact_batch_lanes2(c, a);
     evaluate_contact_batch_lanes4(c, b);
     const int n = a.n;
-    for (const auto& [x, y] :
-         {std::pair{a.fx, b.fx}, {a.fy, b.fy}, {a.fz, b.fz}, {a.fn, b.fn}, {a.hx, b.hx},
-          {a.hy, b.hy}, {a.hz, b.hz}, {a.tix, b.tix}, {a.tiy, b.tiy}, {a.tiz, b.tiz},
-          {a.tjx, b.tjx}, {a.tjy, b.tjy}, {a.tjz, b.tjz}})
+    for (const auto& [x, y] : {std::pair{a.fx, b.fx},
+                               {a.fy, b.fy},
+                               {a.fz, b.fz},
+                               {a.fn, b.fn},
+                               {a.hx, b.hx},
+                               {a.hy, b.hy},
+                               {a.hz, b.hz},
+                               {a.tix, b.tix},
+                               {a.tiy, b.tiy},
+                               {a.tiz, b.tiz},
+                               {a.tjx, b.tjx},
+                               {a.tjy, b.tjy},
+                               {a.tjz, b.tjz}})
       EXPECT_TRUE(same_bits(x, y, n)) << "variant " << variant;
     // The springs slid where they were long (the cap holds) and the
     // normal forces are positive: the contacts are real ones.
@@ -147,13 +156,15 @@ Simulation<3> continue_run(const std::string& state, bool batching, unsigned int
 template <class T>
 bool same_bits(const std::vector<T>& a, const std::vector<T>& b)
 {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+  return a.size() == b.size() &&
+         std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
 }
 } // namespace
 
 TEST(DemContactBatch, BatchedAndScalarRunsAreBitForBitEqual)
 {
-  for (const auto& [law, e] : {std::pair{NormalLaw::linear, 0.5}, {NormalLaw::hertz, 0.3},
+  for (const auto& [law, e] : {std::pair{NormalLaw::linear, 0.5},
+                               {NormalLaw::hertz, 0.3},
                                {NormalLaw::linear, 1.0}})
   {
     const std::string state = sheared_packing(law, e);
@@ -170,8 +181,8 @@ TEST(DemContactBatch, BatchedAndScalarRunsAreBitForBitEqual)
       ASSERT_EQ(ca.size(), cb.size());
       bool forces_equal = true;
       for (std::size_t k = 0; k < ca.size(); ++k)
-        forces_equal = forces_equal && std::memcmp(&ca[k].force, &cb[k].force,
-                                                   sizeof(ca[k].force)) == 0;
+        forces_equal = forces_equal &&
+                       std::memcmp(&ca[k].force, &cb[k].force, sizeof(ca[k].force)) == 0;
       EXPECT_TRUE(forces_equal);
       EXPECT_EQ(a.elastic_energy(), b.elastic_energy());
       EXPECT_GT(a.n_contacts(), 1500u);
