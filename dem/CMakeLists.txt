@@ -31,10 +31,11 @@ add_library(cosserat_dem_engine STATIC
 # multiply-adds anywhere in the engine: the batches and the scalar kernel
 # must round alike (and results should not depend on -march).
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
-  target_sources(cosserat_dem_engine PRIVATE engine/contact_batch_lanes4.cc)
-  set_source_files_properties(engine/contact_batch_lanes4.cc PROPERTIES COMPILE_OPTIONS "-mavx2")
-  set_source_files_properties(engine/contact_batch_lanes2.cc PROPERTIES COMPILE_DEFINITIONS
-    COSSERAT_DEM_HAVE_LANES4=1)
+  target_sources(cosserat_dem_engine PRIVATE engine/contact_batch_lanes4.cc
+    engine/kick_drift_lanes4.cc)
+  set_source_files_properties(engine/contact_batch_lanes4.cc engine/kick_drift_lanes4.cc
+    PROPERTIES COMPILE_OPTIONS "-mavx2")
+  target_compile_definitions(cosserat_dem_engine PRIVATE COSSERAT_DEM_HAVE_LANES4=1)
 endif()
 target_compile_options(cosserat_dem_engine PRIVATE -ffp-contract=off)
 target_include_directories(cosserat_dem_engine PUBLIC ${COSSERAT_ROOT})

@@ -18,12 +18,11 @@ for side in A B; do
   else
     git -C "$root" archive "$rev" dem/engine | tar -x -C "$work/$side"
   fi
-  for f in simulation generation contact_batch_lanes2 contact_batch_lanes4; do
+  for f in simulation generation contact_batch_lanes2 contact_batch_lanes4 kick_drift_lanes4; do
     src="$work/$side/dem/engine/$f.cc"
-    [ -f "$src" ] || continue # revisions before the contact batches
-    extra=""
-    [ $f = contact_batch_lanes2 ] && extra="-DCOSSERAT_DEM_HAVE_LANES4=1"
-    [ $f = contact_batch_lanes4 ] && extra="-mavx2"
+    [ -f "$src" ] || continue # revisions before the SIMD kernels
+    extra="-DCOSSERAT_DEM_HAVE_LANES4=1"
+    [[ $f = *_lanes4 ]] && extra="$extra -mavx2"
     nice g++ $flags $extra -Dcosserat=cosserat_$side -I"$work/$side" \
       -c "$src" -o "$work/${side}_$f.o"
   done

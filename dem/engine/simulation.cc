@@ -1,6 +1,7 @@
 #include "dem/engine/simulation.h"
 
 #include "dem/engine/binary_io.h"
+#include "dem/engine/kick_drift.h"
 
 #include <algorithm>
 #include <array>
@@ -928,7 +929,7 @@ void Simulation<dim>::evaluate_forces(const double h)
   // 3D contacts without rolling or torsion resistance go through the SIMD
   // batches of contact_batch.h (the same results, bit for bit).
   const bool have_rows = pairs.rows() == n;
-  const bool batched = dim == 3 && batching && !rotational && have_rows;
+  const bool batched = dim == 3 && simd_on && !rotational && have_rows;
   ContactBatchConstants bc;
   if (batched)
   {
@@ -1174,8 +1175,7 @@ void Simulation<dim>::step(unsigned int n_steps)
     const double alpha = contact.local_damping;
     const bool track = x_at_build.size() == n;
     double disp2 = 0;
-#pragma omp parallel for schedule(static) num_threads(nt) reduction(max : disp2)
-    for (std::size_t i = 0; i < n; ++i)
+    auto scalar = [&](std::size_t i)
     {
       if (!fixed[i])
       {
@@ -1185,9 +1185,59 @@ void Simulation<dim>::step(unsigned int n_steps)
       }
       x[i] += dt * v[i]; // fixed particles keep their prescribed velocity
       rotation[i] += dt * w[i];
+    };
+#ifdef COSSERAT_DEM_HAVE_LANES4
+    const bool lanes4 = simd_on && contact_batch_lanes() == 4;
+#else
+    const bool lanes4 = false;
+#endif
+    KickDriftArguments args{};
+    if (lanes4)
+    {
+      args.v = v.data()->c.data(), args.x = x.data()->c.data();
+      args.f = f.data()->c.data();
+      if constexpr (dim == 2)
+        args.w = w.data(), args.rotation = rotation.data(), args.torque = torque.data();
+      else
+        args.w = w.data()->c.data(), args.rotation = rotation.data()->c.data(),
+        args.torque = torque.data()->c.data();
+      args.m = m.data(), args.inertia = inertia.data();
+      args.alpha = alpha, args.half_dt = 0.5 * dt, args.dt = dt;
+      args.close_previous = close_previous;
+    }
+    constexpr std::size_t chunk = 256;
+    const std::size_t n_chunks = (n + chunk - 1) / chunk;
+#pragma omp parallel for schedule(static) num_threads(nt) reduction(max : disp2)
+    for (std::size_t c = 0; c < n_chunks; ++c)
+    {
+      const std::size_t begin = c * chunk, end = std::min(n, begin + chunk);
+      std::size_t i = begin;
+      if (lanes4)
+        while (i < end)
+        {
+          // Runs of whole blocks of 4 free particles go to the AVX2 lanes.
+          std::size_t q = i;
+          while (q + 4 <= end && !(fixed[q] | fixed[q + 1] | fixed[q + 2] | fixed[q + 3]))
+            q += 4;
+          if (q > i)
+          {
+#ifdef COSSERAT_DEM_HAVE_LANES4
+            if constexpr (dim == 2)
+              kick_drift_lanes4_2d(args, i, q - i);
+            else
+              kick_drift_lanes4_3d(args, i, q - i);
+#endif
+            i = q;
+          }
+          if (i < end)
+            scalar(i++);
+        }
+      for (; i < end; ++i)
+        scalar(i);
       // The largest displacement since the list build, for needs_rebuild().
       if (track)
-        disp2 = std::max(disp2, norm_squared(x[i] - x_at_build[i]));
+        for (std::size_t k = begin; k < end; ++k)
+          disp2 = std::max(disp2, norm_squared(x[k] - x_at_build[k]));
     }
     max_displacement2 = disp2;
     displacement_checked = track;

@@ -280,12 +280,14 @@ public:
   void step(unsigned int n = 1);
 
   /**
-   * Evaluate 3D particle-particle contacts without rolling or torsion
-   * resistance in SIMD batches (default; contact_batch.h). The results are
-   * bit for bit those of the scalar kernel; false selects the scalar one.
+   * Use the SIMD kernels (default): 3D particle-particle contacts without
+   * rolling or torsion resistance in batches (contact_batch.h), and the
+   * kicks and drift on AVX2 lanes where the processor has them
+   * (kick_drift.h). The results are bit for bit those of the scalar code;
+   * false selects the scalar code.
    */
-  void set_contact_batching(bool on) { batching = on; }
-  bool contact_batching() const { return batching; }
+  void set_simd(bool on) { simd_on = on; }
+  bool simd() const { return simd_on; }
 
   /// Systems smaller than this run the loops on one thread (thread start-up
   /// would cost more than it saves).
@@ -387,7 +389,7 @@ private:
   /// Evaluate the contacts gathered in @p b and add them to the thread's sums.
   void flush_batch(const ContactBatchConstants& c, ContactBatch& b, std::vector<V>& tf,
                    std::vector<S>& tt);
-  bool batching = true;
+  bool simd_on = true;
   std::vector<ContactBatch> batches;
   void finish_step();
   /// Forces at the current state; the springs advance by their rates times h.

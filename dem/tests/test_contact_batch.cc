@@ -144,11 +144,17 @@ Simulation<3> continue_run(const std::string& state, bool batching, unsigned int
   Simulation<3> sim;
   std::istringstream in(state);
   sim.load_state(in);
-  sim.set_contact_batching(batching);
+  sim.set_simd(batching);
   sim.set_threads(threads);
   sim.set_parallel_threshold(threads > 1 ? 0 : 512);
   // Shear: the top wall slides, so contacts open, close and slide.
   sim.walls.back().velocity[0] = 0.05;
+  // Some particles with a prescribed motion: the AVX2 kicks skip their blocks.
+  for (std::uint32_t i : {0u, 1u, 2u, 37u, 401u})
+  {
+    sim.fixed[i] = 1;
+    sim.v[i] = Vec<3>{{0.01, 0.0, 0.0}};
+  }
   sim.step(400);
   return sim;
 }
@@ -190,4 +196,46 @@ TEST(DemContactBatch, BatchedAndScalarRunsAreBitForBitEqual)
       EXPECT_GT(a.kinetic_energy(), 0.0);
     }
   }
+}
+
+TEST(DemContactBatch, SimdKicksIn2DGiveTheScalarBits)
+{
+  ContactParameters p;
+  p.normal_stiffness = 1e7;
+  p.friction = 0.5;
+  p.local_damping = 0.5;
+  Simulation<2> sim(p);
+  sim.set_threads(1);
+  GenerationParameters g;
+  g.n_particles = 1003; // not a multiple of 4: a scalar tail
+  g.mean_radius = 0.5e-3;
+  g.pore_ratio = 0.2;
+  g.expansion_stages = 5;
+  g.steps_per_stage = 100;
+  g.max_relaxation_steps = 500;
+  const Vec<2> size =
+      box_size_for<2>(1003 * ball_volume<2>(0.5e-3), g.pore_ratio, {{1.0, 1.0}});
+  add_box_walls<2>(sim, Vec<2>{}, size);
+  generate_by_radius_expansion<2>(sim, Vec<2>{}, size, g);
+  std::ostringstream out;
+  sim.save_state(out);
+  auto run = [&](bool simd)
+  {
+    Simulation<2> s;
+    std::istringstream in(out.str());
+    s.load_state(in);
+    s.set_simd(simd);
+    s.walls.back().velocity[0] = 0.05;
+    s.fixed[5] = 1;
+    s.v[5] = Vec<2>{{0.0, 0.01}};
+    s.step(400);
+    return s;
+  };
+  const Simulation<2> a = run(false), b = run(true);
+  EXPECT_TRUE(same_bits(a.x, b.x));
+  EXPECT_TRUE(same_bits(a.v, b.v));
+  EXPECT_TRUE(same_bits(a.w, b.w));
+  EXPECT_TRUE(same_bits(a.rotation, b.rotation));
+  EXPECT_GT(a.kinetic_energy(), 0.0);
+  EXPECT_GT(a.n_contacts(), 1000u);
 }
