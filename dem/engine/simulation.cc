@@ -729,11 +729,18 @@ void Simulation<dim>::build_neighbour_list()
       cell_xr[k][d] = x[i][d];
     cell_xr[k][dim] = r[i];
   }
+  // A compacting packing gains pairs at every build: with a quarter of
+  // headroom the two alternating lists stop reallocating (fresh pages cost
+  // page faults at every build).
   const std::size_t expected = old.size() + n;
-  pairs.j.reserve(expected);
-  pairs.history.reserve(expected);
-  pairs.force.reserve(expected);
-  pairs.normal_force.reserve(expected);
+  if (pairs.j.capacity() < expected)
+  {
+    const std::size_t capacity = expected + expected / 4;
+    pairs.j.reserve(capacity);
+    pairs.history.reserve(capacity);
+    pairs.force.reserve(capacity);
+    pairs.normal_force.reserve(capacity);
+  }
   pairs.row_start.resize(n + 1);
   pairs.row_start[0] = 0;
   const std::size_t old_rows = old.rows();
