@@ -48,6 +48,11 @@ struct ContactBatch
 {
   static constexpr int capacity = 64;
   int n = 0;
+  /// Particle-wall contacts: dx, dy, dz hold the wall's normal, delta the
+  /// overlap, ai the lever r_i - delta, v the whole v_ij, mi the particle's
+  /// mass (the reduced mass), ri its radius (the reduced radius), wj the
+  /// wall's spin; dist2, rs, rj, mj are unused.
+  bool walls = false;
   std::uint32_t pair[capacity], i[capacity], j[capacity];
   alignas(64) double dx[capacity], dy[capacity], dz[capacity];
   alignas(64) double dist2[capacity], rs[capacity], ri[capacity], rj[capacity];
@@ -59,6 +64,8 @@ struct ContactBatch
   alignas(64) double fx[capacity], fy[capacity], fz[capacity], fn[capacity];
   alignas(64) double tix[capacity], tiy[capacity], tiz[capacity];
   alignas(64) double tjx[capacity], tjy[capacity], tjz[capacity];
+  alignas(64) double delta[capacity], ai[capacity]; ///< walls only
+  alignas(64) double k[capacity]; ///< output: the normal tangent stiffness [N/m]
 };
 
 /// SIMD lanes used by evaluate_contact_batch() on this processor (4 or 2).

@@ -67,37 +67,48 @@ void evaluate(const cosserat::dem::ContactBatchConstants& c,
     b.vx[e] = b.vy[e] = b.vz[e] = 0;
     b.wix[e] = b.wiy[e] = b.wiz[e] = b.wjx[e] = b.wjy[e] = b.wjz[e] = 0;
     b.hx[e] = b.hy[e] = b.hz[e] = 0;
+    b.delta[e] = 1e-3, b.ai[e] = 1;
   }
   const vd zero = splat(0.0), one = splat(1.0), half = splat(0.5);
   for (int s = 0; s < n; s += lanes)
   {
-    const vd dx = load(b.dx + s), dy = load(b.dy + s), dz = load(b.dz + s);
-    const vd rs = load(b.rs + s), ri = load(b.ri + s), rj = load(b.rj + s);
-    const vd dist = vsqrt(load(b.dist2 + s));
-    const vd inv = one / dist;
-    const vd nx = dx * inv, ny = dy * inv, nz = dz * inv;
-    const vd delta = rs - dist;
-    const vd ai = ri - half * delta, aj = rj - half * delta;
     const vd wix = load(b.wix + s), wiy = load(b.wiy + s), wiz = load(b.wiz + s);
     const vd wjx = load(b.wjx + s), wjy = load(b.wjy + s), wjz = load(b.wjz + s);
-    // v_ij = (v_i - v_j) + a_i (n x w_i) + a_j (n x w_j)
-    const vd vijx =
-        (load(b.vx + s) + (ny * wiz - nz * wiy) * ai) + (ny * wjz - nz * wjy) * aj;
-    const vd vijy =
-        (load(b.vy + s) + (nz * wix - nx * wiz) * ai) + (nz * wjx - nx * wjz) * aj;
-    const vd vijz =
-        (load(b.vz + s) + (nx * wiy - ny * wix) * ai) + (nx * wjy - ny * wjx) * aj;
-    vd m_eff = zero;
-    if (c.damped)
+    vd nx, ny, nz, delta, ai, aj, vijx, vijy, vijz, m_eff = zero, r_eff = zero;
+    if (!b.walls)
     {
-      const vd mi = load(b.mi + s), mj = load(b.mj + s);
-      m_eff = mi * mj / (mi + mj);
+      const vd dx = load(b.dx + s), dy = load(b.dy + s), dz = load(b.dz + s);
+      const vd rs = load(b.rs + s), ri = load(b.ri + s), rj = load(b.rj + s);
+      const vd dist = vsqrt(load(b.dist2 + s));
+      const vd inv = one / dist;
+      nx = dx * inv, ny = dy * inv, nz = dz * inv;
+      delta = rs - dist;
+      ai = ri - half * delta, aj = rj - half * delta;
+      // v_ij = (v_i - v_j) + a_i (n x w_i) + a_j (n x w_j)
+      vijx = (load(b.vx + s) + (ny * wiz - nz * wiy) * ai) + (ny * wjz - nz * wjy) * aj;
+      vijy = (load(b.vy + s) + (nz * wix - nx * wiz) * ai) + (nz * wjx - nx * wjz) * aj;
+      vijz = (load(b.vz + s) + (nx * wiy - ny * wix) * ai) + (nx * wjy - ny * wjx) * aj;
+      if (c.damped)
+      {
+        const vd mi = load(b.mi + s), mj = load(b.mj + s);
+        m_eff = mi * mj / (mi + mj);
+      }
+      if (c.hertz)
+        r_eff = ri * rj / rs;
+    }
+    else
+    {
+      // Walls: the normal, overlap, lever, v_ij, mass and radius of the
+      // particle come from the gather (j is the wall: a_j = 0).
+      nx = load(b.dx + s), ny = load(b.dy + s), nz = load(b.dz + s);
+      delta = load(b.delta + s), ai = load(b.ai + s), aj = zero;
+      vijx = load(b.vx + s), vijy = load(b.vy + s), vijz = load(b.vz + s);
+      m_eff = load(b.mi + s), r_eff = load(b.ri + s);
     }
     const vd vn = ((zero + nx * vijx) + ny * vijy) + nz * vijz;
     vd k, f_el;
     if (c.hertz)
     {
-      const vd r_eff = ri * rj / rs;
       const vd k_hz = splat(c.hertz_prefactor) * vsqrt(r_eff);
       const vd sd = vsqrt(delta);
       f_el = k_hz * delta * sd;
@@ -178,6 +189,7 @@ void evaluate(const cosserat::dem::ContactBatchConstants& c,
       tjz = pick(active, cz * maj, zero);
     }
     store(b.fx + s, fx), store(b.fy + s, fy), store(b.fz + s, fz), store(b.fn + s, fn);
+    store(b.k + s, k);
     store(b.tix + s, tix), store(b.tiy + s, tiy), store(b.tiz + s, tiz);
     store(b.tjx + s, tjx), store(b.tjy + s, tjy), store(b.tjz + s, tjz);
   }

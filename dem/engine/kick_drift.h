@@ -23,6 +23,8 @@ struct KickDriftArguments
 };
 
 /// Particles [first, first + count), count a multiple of 4, none fixed.
-void kick_drift_lanes4_2d(const KickDriftArguments& a, std::size_t first, std::size_t count);
-void kick_drift_lanes4_3d(const KickDriftArguments& a, std::size_t first, std::size_t count);
+void kick_drift_lanes4_2d(const KickDriftArguments& a, std::size_t first,
+                          std::size_t count);
+void kick_drift_lanes4_3d(const KickDriftArguments& a, std::size_t first,
+                          std::size_t count);
 } // namespace cosserat::dem

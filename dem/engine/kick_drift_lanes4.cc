@@ -84,11 +84,13 @@ void kick_drift(const cosserat::dem::KickDriftArguments& a, std::size_t first,
 
 namespace cosserat::dem
 {
-void kick_drift_lanes4_2d(const KickDriftArguments& a, std::size_t first, std::size_t count)
+void kick_drift_lanes4_2d(const KickDriftArguments& a, std::size_t first,
+                          std::size_t count)
 {
   kick_drift<2>(a, first, count);
 }
-void kick_drift_lanes4_3d(const KickDriftArguments& a, std::size_t first, std::size_t count)
+void kick_drift_lanes4_3d(const KickDriftArguments& a, std::size_t first,
+                          std::size_t count)
 {
   kick_drift<3>(a, first, count);
 }

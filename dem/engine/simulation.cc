@@ -876,26 +876,45 @@ void Simulation<dim>::compute_forces()
 
 template <int dim>
 void Simulation<dim>::flush_batch(const ContactBatchConstants& c, ContactBatch& b,
-                                  std::vector<V>& tf, std::vector<S>& tt)
+                                  std::vector<V>& tf, std::vector<S>& tt,
+                                  double* wall_sums)
 {
   if constexpr (dim == 3)
   {
     evaluate_contact_batch(c, b);
-    // In the order of the list, as the scalar loop adds them.
-    for (int e = 0; e < b.n; ++e)
-    {
-      const std::uint32_t k = b.pair[e], i = b.i[e], j = b.j[e];
-      const V force{{{b.fx[e], b.fy[e], b.fz[e]}}};
-      pairs.history[k].tangential = V{{{b.hx[e], b.hy[e], b.hz[e]}}};
-      pairs.force[k] = force;
-      pairs.normal_force[k] = b.fn[e] == 0.0 ? 1e-300 : b.fn[e];
-      tf[i] += force;
-      tf[j] -= force;
-      tt[i] += S{{{b.tix[e], b.tiy[e], b.tiz[e]}}};
-      tt[j] += S{{{b.tjx[e], b.tjy[e], b.tjz[e]}}};
-    }
+    // In the order of the list, as the scalar loops add them.
+    if (b.walls)
+      for (int e = 0; e < b.n; ++e)
+      {
+        const std::uint32_t hk = b.pair[e], i = b.i[e], k = b.j[e];
+        const V force{{{b.fx[e], b.fy[e], b.fz[e]}}};
+        wall_history[hk].tangential = V{{{b.hx[e], b.hy[e], b.hz[e]}}};
+        wall_contact_force[hk] = force;
+        wall_normal_force[hk] = b.fn[e] == 0.0 ? 1e-300 : b.fn[e];
+        tf[i] += force;
+        tt[i] += S{{{b.tix[e], b.tiy[e], b.tiz[e]}}};
+        double* a = wall_sums + k * (dim + 2);
+        for (int dd = 0; dd < dim; ++dd)
+          a[dd] -= force[dd];
+        a[dim] += b.k[e];
+        a[dim + 1] += 1.0;
+      }
+    else
+      for (int e = 0; e < b.n; ++e)
+      {
+        const std::uint32_t k = b.pair[e], i = b.i[e], j = b.j[e];
+        const V force{{{b.fx[e], b.fy[e], b.fz[e]}}};
+        pairs.history[k].tangential = V{{{b.hx[e], b.hy[e], b.hz[e]}}};
+        pairs.force[k] = force;
+        pairs.normal_force[k] = b.fn[e] == 0.0 ? 1e-300 : b.fn[e];
+        tf[i] += force;
+        tf[j] -= force;
+        tt[i] += S{{{b.tix[e], b.tiy[e], b.tiz[e]}}};
+        tt[j] += S{{{b.tjx[e], b.tjy[e], b.tjz[e]}}};
+      }
   }
   b.n = 0;
+  b.walls = false;
 }
 
 template <int dim>
@@ -937,7 +956,7 @@ void Simulation<dim>::evaluate_forces(const double h)
   // batches of contact_batch.h (the same results, bit for bit).
   const bool have_rows = pairs.rows() == n;
   const bool batched = dim == 3 && simd_on && !rotational && have_rows;
-  ContactBatchConstants bc;
+  ContactBatchConstants bc, wbc;
   if (batched)
   {
     bc.hertz = hertz;
@@ -951,6 +970,14 @@ void Simulation<dim>::evaluate_forces(const double h)
     bc.friction = p.friction;
     bc.dt = h;
     bc.half_dt = 0.5 * h;
+    // Particle-wall contacts: the same spring, the walls' normal law and friction.
+    wbc = bc;
+    wbc.hertz = wc.law == NormalLaw::hertz;
+    wbc.damped = wc.zeta > 0;
+    wbc.k_lin = wc.k_lin;
+    wbc.hertz_prefactor = 4.0 / 3.0 * wc.e_star;
+    wbc.two_zeta = 2.0 * wc.zeta;
+    wbc.friction = p.wall_friction;
     if (batches.size() < nt)
       batches.resize(nt);
   }
@@ -1019,7 +1046,7 @@ void Simulation<dim>::evaluate_forces(const double h)
               const V& ht = pair_history[k].tangential;
               b.hx[e] = ht[0], b.hy[e] = ht[1], b.hz[e] = ht[2];
               if (b.n == ContactBatch::capacity)
-                flush_batch(bc, b, tf, tt);
+                flush_batch(bc, b, tf, tt, nullptr);
               continue;
             }
           const double dist = std::sqrt(dist2);
@@ -1047,7 +1074,7 @@ void Simulation<dim>::evaluate_forces(const double h)
     }
     if constexpr (dim == 3)
       if (batched && batches[tid].n > 0)
-        flush_batch(bc, batches[tid], tf, tt);
+        flush_batch(bc, batches[tid], tf, tt, nullptr);
     // Wall contacts: the particles that were within reach of a wall at the
     // list build (see wall_within_reach), in the order particle, wall.
     if (nw > 0)
@@ -1075,6 +1102,25 @@ void Simulation<dim>::evaluate_forces(const double h)
         const double ai = r[i] - delta;
         const V cp = x[i] - ai * nrm;
         const V vij = v[i] - wall_velocity(k, cp) + ai * cross(nrm, w[i]);
+        if constexpr (dim == 3)
+          if (batched)
+          {
+            ContactBatch& b = batches[tid];
+            b.walls = true;
+            const int e = b.n++;
+            b.pair[e] = static_cast<std::uint32_t>(hk), b.i[e] = i, b.j[e] = k;
+            b.dx[e] = nrm[0], b.dy[e] = nrm[1], b.dz[e] = nrm[2];
+            b.delta[e] = delta, b.ai[e] = ai, b.mi[e] = m[i], b.ri[e] = r[i];
+            b.vx[e] = vij[0], b.vy[e] = vij[1], b.vz[e] = vij[2];
+            b.wix[e] = w[i][0], b.wiy[e] = w[i][1], b.wiz[e] = w[i][2];
+            const S& ww = wl.angular_velocity;
+            b.wjx[e] = ww[0], b.wjy[e] = ww[1], b.wjz[e] = ww[2];
+            const V& ht = wall_history[hk].tangential;
+            b.hx[e] = ht[0], b.hy[e] = ht[1], b.hz[e] = ht[2];
+            if (b.n == ContactBatch::capacity)
+              flush_batch(wbc, b, tf, tt, acc.data());
+            continue;
+          }
         const auto res = contact_kernel<dim>(p, wc, nrm, delta, vij, w[i],
                                              wl.angular_velocity, ai, 0.0, ai, m[i], r[i],
                                              p.wall_friction, wall_history[hk], h);
@@ -1089,7 +1135,12 @@ void Simulation<dim>::evaluate_forces(const double h)
         a[dim + 1] += 1.0;
       }
     }
-    // Reduce the per-thread buffers and add body and external forces.
+    if constexpr (dim == 3)
+      if (batched && batches[tid].n > 0)
+        flush_batch(wbc, batches[tid], tf, tt, wall_acc[tid].data());
+        // The reduction below reads every thread's buffers.
+#pragma omp barrier
+        // Reduce the per-thread buffers and add body and external forces.
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i)
     {

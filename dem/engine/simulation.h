@@ -387,8 +387,9 @@ public:
 private:
   void build_neighbour_list();
   /// Evaluate the contacts gathered in @p b and add them to the thread's sums.
+  /// Wall contacts add their force, stiffness and count to @p wall_sums.
   void flush_batch(const ContactBatchConstants& c, ContactBatch& b, std::vector<V>& tf,
-                   std::vector<S>& tt);
+                   std::vector<S>& tt, double* wall_sums);
   bool simd_on = true;
   std::vector<ContactBatch> batches;
   void finish_step();

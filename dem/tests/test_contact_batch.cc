@@ -120,6 +120,9 @@ std::string sheared_packing(NormalLaw law, double restitution)
   p.wall_friction = 0.3;
   p.restitution = restitution;
   p.local_damping = 0.3;
+  // Walls of their own material under Hertz (a law of their own in the batches).
+  if (law == NormalLaw::hertz)
+    p.wall_material = WallMaterial::rigid;
   Simulation<3> sim(p);
   sim.set_threads(1);
   GenerationParameters g;
@@ -191,6 +194,15 @@ TEST(DemContactBatch, BatchedAndScalarRunsAreBitForBitEqual)
                        std::memcmp(&ca[k].force, &cb[k].force, sizeof(ca[k].force)) == 0;
       EXPECT_TRUE(forces_equal);
       EXPECT_EQ(a.elastic_energy(), b.elastic_energy());
+      unsigned int wall_contacts = 0;
+      for (std::size_t k = 0; k < a.walls.size(); ++k)
+      {
+        EXPECT_EQ(std::memcmp(&a.walls[k].force, &b.walls[k].force, sizeof(Vec<3>)), 0);
+        EXPECT_EQ(a.walls[k].stiffness, b.walls[k].stiffness);
+        EXPECT_EQ(a.walls[k].n_contacts, b.walls[k].n_contacts);
+        wall_contacts += a.walls[k].n_contacts;
+      }
+      EXPECT_GT(wall_contacts, 200u);
       EXPECT_GT(a.n_contacts(), 1500u);
       // The run moved: the state is not the loaded one.
       EXPECT_GT(a.kinetic_energy(), 0.0);
