@@ -134,7 +134,7 @@ void declare_run_parameters(ParameterHandler& prm)
       "alpha of eq. 2.14 [-]; the wall corrects this fraction of its stress error per "
       "step, larger values oscillate in loose 3D samples");
   prm.declare_entry(
-      "Servo integral gain", "0.01", Double(0, 1),
+      "Servo integral gain", "0.2", Double(0, 1),
       "Integral part of the servo: each step the wall's integral speed grows by this "
       "fraction of the speed of eq. 2.14, which removes the lag behind a dilating "
       "sample; 0 = the seed's proportional servo [-]");

@@ -51,7 +51,7 @@ struct ExperimentParameters
   /// fraction of the proportional speed of eq. 2.14, so a steadily dilating
   /// sample is followed without the constant lag of a proportional servo;
   /// 0 = the seed's proportional servo [-].
-  double servo_integral_gain = 0.01;
+  double servo_integral_gain = 0.2;
   /// Biaxial test: the axial wall accelerates linearly from rest to its speed
   /// over this many steps (0 = at once). A jump of the wall's speed asks the
   /// lateral servo for a step in speed that its integral part learns only in

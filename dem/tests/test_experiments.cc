@@ -65,7 +65,7 @@ TEST(DemExperiments, ServoStudy)
   if (!on)
     GTEST_SKIP();
   for (int dim3 = 0; dim3 < 2; ++dim3)
-    for (double gain : {0.0, 0.001, 0.002, 0.005, 0.01, 0.02})
+    for (double gain : {0.0, 0.002, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3})
     {
       auto p = small_test(dim3 ? 400 : 300);
       p.servo_integral_gain = gain;
@@ -127,11 +127,12 @@ TEST(DemExperiments, BiaxialTestWithServoWallsIn2D)
   }
   EXPECT_GT(peak_ratio, 1.5);
   // The servo (eq. 2.14 plus its integral part) holds the target within 1 %
-  // through the dilation (6.4 % with the proportional servo alone), and the
-  // row reports that error.
-  double worst = 0, worst_at = 0;
+  // through the dilation (6.9 % with the proportional servo alone, 0.18 %
+  // with the default integral gain), and the row reports that error.
+  double worst = 0, worst_at = 0, mean = 0;
   for (const auto& r : rows)
   {
+    mean += r.servo_error / rows.size();
     EXPECT_NEAR(r.servo_error, -r.sigma_lateral / 1e6 - 1, 1e-12);
     if (std::abs(r.servo_error) > worst)
     {
@@ -143,6 +144,9 @@ TEST(DemExperiments, BiaxialTestWithServoWallsIn2D)
             << std::endl;
   EXPECT_LT(worst, 0.01);
   EXPECT_GT(worst, 0.0);
+  // No lag behind the dilation: the mean error is 0.18 % with the integral
+  // gain of 0.01 that this servo had before, 0.005 % with 0.2.
+  EXPECT_LT(std::abs(mean), 0.001);
   EXPECT_NEAR(rows.back().eps_axial, -0.03, 0.002);
   EXPECT_GT(rows.back().eps_lateral, 0.0);
 
@@ -430,7 +434,19 @@ TEST(DemExperiments, SimpleShearIn3D)
   EXPECT_NEAR(sim.walls[0].normal[2], -std::sin(std::atan(0.02)), 1e-4);
   EXPECT_NEAR(sim.walls[0].normal[1], 0.0, 1e-12);
   EXPECT_NEAR(rows.back().sigma_axial / -1e5, 1.0, 0.3);
-  EXPECT_GT(rows.back().tau, 0.0);
+  // The shear resistance is mobilised in the direction of shearing: a peak
+  // tau/sigma_n of a granular friction, and a positive mean. (The last row's
+  // tau is no test: this loose 400-sphere sample softens to a few kPa, and
+  // the sign there changes with round-off.)
+  double tau_max = 0, tau_mean = 0;
+  for (const auto& r : rows)
+  {
+    tau_max = std::max(tau_max, r.tau);
+    tau_mean += r.tau / rows.size();
+  }
+  EXPECT_GT(tau_max / 1e5, 0.2);
+  EXPECT_LT(tau_max / 1e5, 0.6);
+  EXPECT_GT(tau_mean / 1e5, 0.05);
 }
 
 TEST(DemCalibrationLink, ExtractsTable31QuantitiesFromACurve)
