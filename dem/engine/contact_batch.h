@@ -1,9 +1,9 @@
 #pragma once
 /**
  * @file
- * Particle-particle contacts of 3D runs evaluated several at a time in SIMD
- * lanes (issue 10, §7). The force loop gathers the touching pairs of its rows
- * into a ContactBatch, evaluate_contact_batch() computes them with the same
+ * Particle-particle and particle-wall contacts of 3D runs evaluated several
+ * at a time in SIMD lanes (issue 10, §7). The force loop gathers the touching pairs of
+ * its rows into a ContactBatch, evaluate_contact_batch() computes them with the same
  * operations, in the same order, as the scalar contact kernel of
  * simulation.cc (normal law, dashpots, the objective tangential spring and
  * Coulomb's cap), so that both give bit-for-bit the same results, and the
@@ -48,8 +48,8 @@ struct ContactBatch
 {
   static constexpr int capacity = 64;
   int n = 0;
-  /// Particle-wall contacts: dx, dy, dz hold the wall's normal, delta the
-  /// overlap, ai the lever r_i - delta, v the whole v_ij, mi the particle's
+  /// Particle-wall contacts (pair unused, j the wall): dx, dy, dz hold the wall's normal,
+  /// delta the overlap, ai the lever r_i - delta, v the whole v_ij, mi the particle's
   /// mass (the reduced mass), ri its radius (the reduced radius), wj the
   /// wall's spin; dist2, rs, rj, mj are unused.
   bool walls = false;
@@ -65,7 +65,8 @@ struct ContactBatch
   alignas(64) double tix[capacity], tiy[capacity], tiz[capacity];
   alignas(64) double tjx[capacity], tjy[capacity], tjz[capacity];
   alignas(64) double delta[capacity], ai[capacity]; ///< walls only
-  alignas(64) double k[capacity]; ///< output: the normal tangent stiffness [N/m]
+  alignas(64) double k[capacity];  ///< output: the normal tangent stiffness [N/m]
+  alignas(64) double bn[capacity]; ///< output: the normal dashpot coefficient [N s/m]
 };
 
 /// SIMD lanes used by evaluate_contact_batch() on this processor (4 or 2).

@@ -189,7 +189,7 @@ void evaluate(const cosserat::dem::ContactBatchConstants& c,
       tjz = pick(active, cz * maj, zero);
     }
     store(b.fx + s, fx), store(b.fy + s, fy), store(b.fz + s, fz), store(b.fn + s, fn);
-    store(b.k + s, k);
+    store(b.k + s, k), store(b.bn + s, bn);
     store(b.tix + s, tix), store(b.tiy + s, tiy), store(b.tiz + s, tiz);
     store(b.tjx + s, tjx), store(b.tjy + s, tjy), store(b.tjz + s, tjz);
   }

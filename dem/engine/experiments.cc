@@ -52,9 +52,14 @@ void servo(Simulation<dim>& s, int k, double target, double area,
   if (wl.stiffness > 0)
   {
     // Eq. 2.14 with the gain from the wall's current contact stiffness, plus
-    // an integral part that learns the speed a dilating sample needs.
+    // an integral part that learns the speed a dilating sample needs. A wall
+    // moving at v for one step changes its force by (k dt + b) v: the
+    // springs by k v dt, the dashpots at once by b v. Without b the gain was
+    // too high where b/dt exceeds k (small steps): the wall chattered at
+    // its speed limit, two steps per period, 8 % off its stress.
+    const double dt = s.time_step();
     const double proportional =
-        p.servo_alpha * area * (target - sigma) / (wl.stiffness * s.time_step());
+        p.servo_alpha * area * (target - sigma) / (wl.stiffness * dt + wl.damping);
     wl.servo_integral =
         std::clamp(wl.servo_integral + p.servo_integral_gain * proportional,
                    -p.max_wall_velocity, p.max_wall_velocity);

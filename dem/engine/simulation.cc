@@ -154,6 +154,7 @@ struct KernelResult
   Spin<dim> torque_j{};
   double normal_force; // signed magnitude along n
   double stiffness;    // normal tangent stiffness
+  double damping;      // normal dashpot coefficient
 };
 
 /// Normal tangent stiffness and elastic normal force at overlap delta.
@@ -198,6 +199,7 @@ contact_kernel(const ContactParameters& p, const NormalCoefficients& nc,
   const double fn_cap = fn > 0 ? fn : 0.0;
   out.normal_force = fn;
   out.stiffness = k;
+  out.damping = b;
   out.force = fn * n;
 
   const double kt = p.tangential_stiffness_ratio * k;
@@ -886,18 +888,20 @@ void Simulation<dim>::flush_batch(const ContactBatchConstants& c, ContactBatch& 
     if (b.walls)
       for (int e = 0; e < b.n; ++e)
       {
-        const std::uint32_t hk = b.pair[e], i = b.i[e], k = b.j[e];
+        const std::uint32_t i = b.i[e], k = b.j[e];
+        const std::size_t hk = std::size_t{i} * walls.size() + k;
         const V force{{{b.fx[e], b.fy[e], b.fz[e]}}};
         wall_history[hk].tangential = V{{{b.hx[e], b.hy[e], b.hz[e]}}};
         wall_contact_force[hk] = force;
         wall_normal_force[hk] = b.fn[e] == 0.0 ? 1e-300 : b.fn[e];
         tf[i] += force;
         tt[i] += S{{{b.tix[e], b.tiy[e], b.tiz[e]}}};
-        double* a = wall_sums + k * (dim + 2);
+        double* a = wall_sums + k * (dim + 3);
         for (int dd = 0; dd < dim; ++dd)
           a[dd] -= force[dd];
         a[dim] += b.k[e];
         a[dim + 1] += 1.0;
+        a[dim + 2] += b.bn[e];
       }
     else
       for (int e = 0; e < b.n; ++e)
@@ -944,7 +948,7 @@ void Simulation<dim>::evaluate_forces(const double h)
   }
   wall_acc.resize(nt);
   for (auto& a : wall_acc)
-    a.assign(nw * (dim + 2), 0.0);
+    a.assign(nw * (dim + 3), 0.0);
   const ContactParameters& p = contact;
   const bool hertz = pc.law == NormalLaw::hertz;
   const bool damped = pc.zeta > 0;
@@ -952,8 +956,9 @@ void Simulation<dim>::evaluate_forces(const double h)
   if constexpr (dim == 3)
     rotational =
         rotational || (p.torsion_friction > 0.0 && p.torsion_stiffness_ratio > 0.0);
-  // 3D contacts without rolling or torsion resistance go through the SIMD
-  // batches of contact_batch.h (the same results, bit for bit).
+  // 3D particle-particle and particle-wall contacts without rolling or
+  // torsion resistance go through the SIMD batches of contact_batch.h (the
+  // same results, bit for bit).
   const bool have_rows = pairs.rows() == n;
   const bool batched = dim == 3 && simd_on && !rotational && have_rows;
   ContactBatchConstants bc, wbc;
@@ -1073,8 +1078,10 @@ void Simulation<dim>::evaluate_forces(const double h)
       }
     }
     if constexpr (dim == 3)
+    {
       if (batched && batches[tid].n > 0)
         flush_batch(bc, batches[tid], tf, tt, nullptr);
+    }
     // Wall contacts: the particles that were within reach of a wall at the
     // list build (see wall_within_reach), in the order particle, wall.
     if (nw > 0)
@@ -1108,7 +1115,7 @@ void Simulation<dim>::evaluate_forces(const double h)
             ContactBatch& b = batches[tid];
             b.walls = true;
             const int e = b.n++;
-            b.pair[e] = static_cast<std::uint32_t>(hk), b.i[e] = i, b.j[e] = k;
+            b.pair[e] = 0, b.i[e] = i, b.j[e] = k;
             b.dx[e] = nrm[0], b.dy[e] = nrm[1], b.dz[e] = nrm[2];
             b.delta[e] = delta, b.ai[e] = ai, b.mi[e] = m[i], b.ri[e] = r[i];
             b.vx[e] = vij[0], b.vy[e] = vij[1], b.vz[e] = vij[2];
@@ -1128,19 +1135,22 @@ void Simulation<dim>::evaluate_forces(const double h)
         wall_normal_force[hk] = res.normal_force == 0.0 ? 1e-300 : res.normal_force;
         tf[i] += res.force;
         tt[i] += res.torque_i;
-        double* a = &acc[k * (dim + 2)];
+        double* a = &acc[k * (dim + 3)];
         for (int dd = 0; dd < dim; ++dd)
           a[dd] -= res.force[dd];
         a[dim] += res.stiffness;
         a[dim + 1] += 1.0;
+        a[dim + 2] += res.damping;
       }
     }
     if constexpr (dim == 3)
+    {
       if (batched && batches[tid].n > 0)
         flush_batch(wbc, batches[tid], tf, tt, wall_acc[tid].data());
-        // The reduction below reads every thread's buffers.
+    }
+    // The reduction below reads every thread's buffers.
 #pragma omp barrier
-        // Reduce the per-thread buffers and add body and external forces.
+    // Reduce the per-thread buffers and add body and external forces.
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i)
     {
@@ -1166,14 +1176,16 @@ void Simulation<dim>::evaluate_forces(const double h)
     Wall<dim>& wl = walls[k];
     wl.force = V{};
     wl.stiffness = 0;
+    wl.damping = 0;
     wl.n_contacts = 0;
     for (unsigned int t = 0; t < nt; ++t)
     {
-      const double* a = &wall_acc[t][k * (dim + 2)];
+      const double* a = &wall_acc[t][k * (dim + 3)];
       for (int dd = 0; dd < dim; ++dd)
         wl.force[dd] += a[dd];
       wl.stiffness += a[dim];
       wl.n_contacts += static_cast<unsigned int>(a[dim + 1]);
+      wl.damping += a[dim + 2];
     }
   }
 }
@@ -1474,7 +1486,7 @@ namespace
 {
 /// Marks a Simulation state and its layout version.
 /// Layout 2: the neighbour list in compressed rows (issue 10, §7).
-constexpr std::uint64_t state_magic = 0x434f5353444d5332ULL; // "COSSDMS2"
+constexpr std::uint64_t state_magic = 0x434f5353444d5333ULL; // "COSSDMS3"
 } // namespace
 
 template <int dim>

@@ -121,6 +121,9 @@ struct Wall
   /// Sum of the contact stiffnesses of the wall's contacts [N/m] (for the servo,
   /// eq. 2.14).
   double stiffness = 0.0;
+  /// Sum of the normal dashpot coefficients of the wall's contacts [N s/m]:
+  /// a wall moving at v feels b v at once, which the servo must count.
+  double damping = 0.0;
   unsigned int n_contacts = 0;
 };
 

@@ -104,6 +104,31 @@ TEST(DemExperiments, ServoStudy)
     }
 }
 
+TEST(DemExperiments, ServoWallsSettleAtTheDefaultTimeStep)
+{
+  // At the default step (safety 0.05) the walls' dashpots react more to a
+  // wall speed than their springs do in one step (b > k dt). A servo gain
+  // from k alone then made the walls chatter at their speed limit, two
+  // steps per period, 8 % off the target for the whole isotropic stage.
+  for (const bool simple_shear : {false, true})
+  {
+    auto c = stiff_contacts();
+    c.normal_stiffness = 1e9;
+    c.wall_friction = simple_shear ? 0.577 : 0.0;
+    Simulation<2> sim(c);
+    sim.set_threads(1);
+    auto p = small_test(300);
+    p.generation.time_step_safety = default_time_step_safety;
+    p.confining_stress = 6e6;
+    p.max_isotropic_steps = 20000;
+    p.final_strain = 0.001;
+    const auto s = simple_shear ? run_simple_shear_test<2>(sim, p, {})
+                                : run_biaxial_test<2>(sim, p, {});
+    EXPECT_TRUE(s.isotropic_converged) << (simple_shear ? "simple shear" : "biaxial");
+    EXPECT_LT(s.isotropic_steps, 10000u);
+  }
+}
+
 TEST(DemExperiments, BiaxialTestWithServoWallsIn2D)
 {
   Simulation<2> sim(stiff_contacts());
