@@ -152,7 +152,7 @@ TEST(DemExperiments, BiaxialTestWithServoWallsIn2D)
   }
   EXPECT_GT(peak_ratio, 1.5);
   // The servo (eq. 2.14 plus its integral part) holds the target within 1 %
-  // through the dilation (6.9 % with the proportional servo alone, 0.18 %
+  // through the dilation (12 % with the proportional servo alone, 0.31 %
   // with the default integral gain), and the row reports that error.
   double worst = 0, worst_at = 0, mean = 0;
   for (const auto& r : rows)
@@ -169,8 +169,8 @@ TEST(DemExperiments, BiaxialTestWithServoWallsIn2D)
             << std::endl;
   EXPECT_LT(worst, 0.01);
   EXPECT_GT(worst, 0.0);
-  // No lag behind the dilation: the mean error is 0.18 % with the integral
-  // gain of 0.01 that this servo had before, 0.005 % with 0.2.
+  // No lag behind the dilation: the mean error is 0.40 % with an integral
+  // gain of 0.01 (the earlier default), 0.02 % with 0.2.
   EXPECT_LT(std::abs(mean), 0.001);
   EXPECT_NEAR(rows.back().eps_axial, -0.03, 0.002);
   EXPECT_GT(rows.back().eps_lateral, 0.0);
