@@ -31,10 +31,13 @@ int main(int argc, char** argv)
                           {2, 0, 1, 1}, {3, 0, 1, 1}, {3, 0, 0, 2}};
   for (const auto& c : cases)
   {
-    const std::string state = A_packing(c[0], 1500, c[1], c[2]);
+    // Each engine generates its own packing (the state formats of two
+    // revisions may differ); equal engines generate equal packings.
+    const std::string state_a = A_packing(c[0], 1500, c[1], c[2]),
+                      state_b = B_packing(c[0], 1500, c[1], c[2]);
     std::uint64_t ha = 0, hb = 0;
-    A_run(c[0], state, 400, c[3], &ha);
-    B_run(c[0], state, 400, c[3], &hb);
+    A_run(c[0], state_a, 400, c[3], &ha);
+    B_run(c[0], state_b, 400, c[3], &hb);
     std::printf("%dD %s%s, %d thread(s): %s\n", c[0], c[1] ? "Hertz" : "linear",
                 c[2] ? " + rolling, torsion" : "", c[3],
                 ha == hb ? "identical" : "DIFFERENT");
@@ -43,13 +46,14 @@ int main(int argc, char** argv)
   const unsigned int steps = std::max(1u, 2000000u / n);
   for (int dim = 2; dim <= 3; ++dim)
   {
-    const std::string state = A_packing(dim, n, 0, false);
+    const std::string state_a = A_packing(dim, n, 0, false),
+                      state_b = B_packing(dim, n, 0, false);
     std::vector<double> ta, tb;
     std::uint64_t h = 0;
     for (int r = 0; r < rounds; ++r)
     {
-      ta.push_back(A_run(dim, state, steps, 1, &h));
-      tb.push_back(B_run(dim, state, steps, 1, &h));
+      ta.push_back(A_run(dim, state_a, steps, 1, &h));
+      tb.push_back(B_run(dim, state_b, steps, 1, &h));
     }
     std::sort(ta.begin(), ta.end());
     std::sort(tb.begin(), tb.end());
