@@ -43,19 +43,10 @@ std::unique_ptr<Simulation<dim>> dense_packing(unsigned int n, NormalLaw law)
   g.steps_per_stage = 100;
   g.max_relaxation_steps = 2000;
   g.seed = 1;
-  double solid = 0;
-  {
-    SeededRandom rng(g.seed);
-    const double rmin = 2 * g.mean_radius / (1 + g.radius_ratio);
-    for (unsigned int i = 0; i < n; ++i)
-      solid += ball_volume<dim>(rng.uniform(rmin, 1.5 * rmin));
-  }
   Vec<dim> aspect;
   for (int d = 0; d < dim; ++d)
     aspect[d] = 1.0;
-  const Vec<dim> size = box_size_for<dim>(solid, g.pore_ratio, aspect);
-  add_box_walls<dim>(*sim, Vec<dim>{}, size);
-  generate_by_radius_expansion<dim>(*sim, Vec<dim>{}, size, g);
+  generate_in_box<dim>(*sim, g, aspect);
   return sim;
 }
 

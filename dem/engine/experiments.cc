@@ -195,13 +195,7 @@ void generate_sample(Simulation<dim>& sim, const ExperimentParameters& p,
   const auto& g = p.generation;
   auto& summary = st.summary;
   // Box extents: width 1, height aspect, depth from the mean diameter.
-  double solid = 0;
-  {
-    SeededRandom rng(g.seed);
-    const double rmin = 2 * g.mean_radius / (1 + g.radius_ratio);
-    for (unsigned int i = 0; i < g.n_particles; ++i)
-      solid += ball_volume<dim>(rng.uniform(rmin, g.radius_ratio * rmin));
-  }
+  const double solid = drawn_solid_volume<dim>(g);
   Vec<dim> size;
   if constexpr (dim == 2)
   {

@@ -190,6 +190,34 @@ generate_by_radius_expansion(Simulation<dim>& sim, const Vec<dim>& lo, const Vec
   return res;
 }
 
+template <int dim>
+double drawn_solid_volume(const GenerationParameters& g)
+{
+  SeededRandom rng(g.seed);
+  const double r_min = 2.0 * g.mean_radius / (1.0 + g.radius_ratio);
+  const double r_max = g.radius_ratio * r_min;
+  double solid = 0;
+  for (unsigned int i = 0; i < g.n_particles; ++i)
+    solid += ball_volume<dim>(rng.uniform(r_min, r_max));
+  return solid;
+}
+
+template <int dim>
+GenerationResult generate_in_box(Simulation<dim>& sim, const GenerationParameters& g,
+                                 const Vec<dim>& aspect)
+{
+  const Vec<dim> size =
+      box_size_for<dim>(drawn_solid_volume<dim>(g), g.pore_ratio, aspect);
+  add_box_walls<dim>(sim, Vec<dim>{}, size);
+  return generate_by_radius_expansion<dim>(sim, Vec<dim>{}, size, g);
+}
+
+template double drawn_solid_volume<2>(const GenerationParameters&);
+template double drawn_solid_volume<3>(const GenerationParameters&);
+template GenerationResult generate_in_box(Simulation<2>&, const GenerationParameters&,
+                                          const Vec<2>&);
+template GenerationResult generate_in_box(Simulation<3>&, const GenerationParameters&,
+                                          const Vec<3>&);
 template void add_box_walls(Simulation<2>&, const Vec<2>&, const Vec<2>&);
 template void add_box_walls(Simulation<3>&, const Vec<3>&, const Vec<3>&);
 template Vec<2> box_size_for(double, double, const Vec<2>&);

@@ -56,6 +56,20 @@ void add_box_walls(Simulation<dim>& sim, const Vec<dim>& lo, const Vec<dim>& hi)
 template <int dim>
 Vec<dim> box_size_for(double solid_volume, double pore_ratio, const Vec<dim>& aspect);
 
+/// Solid volume of the radii generate_by_radius_expansion() draws for @p g
+/// (the same random sequence, before the scaling) [m^3; 2D: per metre].
+template <int dim>
+double drawn_solid_volume(const GenerationParameters& g);
+
+/**
+ * A box of walls from the origin, of the given aspect ratios and of the size
+ * that gives @p g.pore_ratio with drawn_solid_volume(), filled by radius
+ * expansion (the dense samples of the tests and benchmarks).
+ */
+template <int dim>
+GenerationResult generate_in_box(Simulation<dim>& sim, const GenerationParameters& g,
+                                 const Vec<dim>& aspect);
+
 /**
  * Fill the box [lo, hi] (walls already added) by radius expansion. Radii
  * are drawn from the seeded generator, then scaled so the solid volume

@@ -25,6 +25,22 @@ inline __m256d kick(__m256d v, __m256d f, __m256d h, __m256d alpha, bool damping
   return _mm256_add_pd(v, _mm256_mul_pd(fd, h));
 }
 
+/// Kick(s) of 4 velocity components at @p o by their forces, then move
+/// their positions: the translational and the rotational update alike.
+inline void kick_and_move(double* vel, const double* force, double* pos, std::size_t o,
+                          __m256d h, __m256d alpha, __m256d dt, bool damping,
+                          bool close_previous)
+{
+  __m256d v = _mm256_loadu_pd(vel + o);
+  const __m256d f = _mm256_loadu_pd(force + o);
+  if (close_previous)
+    v = kick(v, f, h, alpha, damping);
+  v = kick(v, f, h, alpha, damping);
+  _mm256_storeu_pd(vel + o, v);
+  _mm256_storeu_pd(pos + o,
+                   _mm256_add_pd(_mm256_loadu_pd(pos + o), _mm256_mul_pd(v, dt)));
+}
+
 template <int dim>
 void kick_drift(const cosserat::dem::KickDriftArguments& a, std::size_t first,
                 std::size_t count)
@@ -55,29 +71,11 @@ void kick_drift(const cosserat::dem::KickDriftArguments& a, std::size_t first,
       hw[0] = hi;
     }
     for (int r = 0; r < dim; ++r)
-    {
-      const std::size_t o = p * dim + 4 * r;
-      __m256d v = _mm256_loadu_pd(a.v + o);
-      const __m256d f = _mm256_loadu_pd(a.f + o);
-      if (a.close_previous)
-        v = kick(v, f, hv[r], alpha, damping);
-      v = kick(v, f, hv[r], alpha, damping);
-      _mm256_storeu_pd(a.v + o, v);
-      _mm256_storeu_pd(a.x + o,
-                       _mm256_add_pd(_mm256_loadu_pd(a.x + o), _mm256_mul_pd(v, dt)));
-    }
+      kick_and_move(a.v, a.f, a.x, p * dim + 4 * r, hv[r], alpha, dt, damping,
+                    a.close_previous);
     for (int r = 0; r < spin_components; ++r)
-    {
-      const std::size_t o = p * spin_components + 4 * r;
-      __m256d w = _mm256_loadu_pd(a.w + o);
-      const __m256d t = _mm256_loadu_pd(a.torque + o);
-      if (a.close_previous)
-        w = kick(w, t, hw[r], alpha, damping);
-      w = kick(w, t, hw[r], alpha, damping);
-      _mm256_storeu_pd(a.w + o, w);
-      _mm256_storeu_pd(a.rotation + o, _mm256_add_pd(_mm256_loadu_pd(a.rotation + o),
-                                                     _mm256_mul_pd(w, dt)));
-    }
+      kick_and_move(a.w, a.torque, a.rotation, p * spin_components + 4 * r, hw[r], alpha,
+                    dt, damping, a.close_previous);
   }
 }
 } // namespace

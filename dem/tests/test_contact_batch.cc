@@ -133,10 +133,7 @@ std::string sheared_packing(NormalLaw law, double restitution)
   g.steps_per_stage = 100;
   g.max_relaxation_steps = 500;
   g.seed = 5;
-  const Vec<3> size =
-      box_size_for<3>(800 * ball_volume<3>(0.5e-3), g.pore_ratio, {{1.0, 1.0, 1.0}});
-  add_box_walls<3>(sim, Vec<3>{}, size);
-  generate_by_radius_expansion<3>(sim, Vec<3>{}, size, g);
+  generate_in_box<3>(sim, g, {{1.0, 1.0, 1.0}});
   std::ostringstream out;
   sim.save_state(out);
   return out.str();
@@ -225,10 +222,7 @@ TEST(DemContactBatch, SimdKicksIn2DGiveTheScalarBits)
   g.expansion_stages = 5;
   g.steps_per_stage = 100;
   g.max_relaxation_steps = 500;
-  const Vec<2> size =
-      box_size_for<2>(1003 * ball_volume<2>(0.5e-3), g.pore_ratio, {{1.0, 1.0}});
-  add_box_walls<2>(sim, Vec<2>{}, size);
-  generate_by_radius_expansion<2>(sim, Vec<2>{}, size, g);
+  generate_in_box<2>(sim, g, {{1.0, 1.0}});
   std::ostringstream out;
   sim.save_state(out);
   auto run = [&](bool simd)

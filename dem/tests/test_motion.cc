@@ -272,16 +272,7 @@ double dense_packing_drift(unsigned int n, double safety, unsigned int steps,
   g.steps_per_stage = 100;
   g.max_relaxation_steps = 1000;
   g.time_step_safety = 0.05;
-  double solid = 0;
-  {
-    SeededRandom rng(g.seed);
-    const double rmin = 2 * g.mean_radius / (1 + g.radius_ratio);
-    for (unsigned int i = 0; i < n; ++i)
-      solid += ball_volume<2>(rng.uniform(rmin, g.radius_ratio * rmin));
-  }
-  const Vec<2> size = box_size_for<2>(solid, g.pore_ratio, {{1.0, 1.0}});
-  add_box_walls<2>(sim, {{0, 0}}, size);
-  generate_by_radius_expansion<2>(sim, {{0, 0}}, size, g);
+  generate_in_box<2>(sim, g, {{1.0, 1.0}});
   // Undamped and frictionless from here on, with random velocities that make
   // the kinetic energy comparable to the elastic one.
   sim.contact.local_damping = 0.0;
