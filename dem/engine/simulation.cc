@@ -1257,7 +1257,9 @@ void Simulation<dim>::step(unsigned int n_steps)
       rotation[i] += dt * w[i];
     };
 #ifdef COSSERAT_DEM_HAVE_LANES4
-    const bool lanes4 = simd_on && contact_batch_lanes() == 4;
+    // The particle arrays as flat doubles: Vec<dim> is dim doubles, no padding.
+    static_assert(sizeof(V) == dim * sizeof(double) && sizeof(S) % sizeof(double) == 0);
+    const bool lanes4 = n > 0 && simd_on && contact_batch_lanes() == 4;
 #else
     const bool lanes4 = false;
 #endif
