@@ -702,6 +702,7 @@ void run_free_motion(const RunParameters& rp, const std::string& dir)
           << "total energy: " << first_total << " J at the start, " << last_total
           << " J at the end, wall work " << wall_work << " J\n"
           << "threads: " << sim.threads() << "\n"
+          << "SIMD: " << sim.simd_description() << "\n"
           << "wall time: " << wall << " s\n"
           << "files: " << dir << "/energy.csv, particles_final.csv"
           << (rp.output.vtu ? ", particles.pvd, contacts.pvd" : "") << ", log.txt\n";
@@ -899,6 +900,7 @@ void run_test(const RunParameters& rp, const std::string& dir, const RunContext&
           << "loading stage: " << summary.loading_steps << " steps\n"
           << "steps: " << sim.step_count << " in all\n"
           << curve_summary(out.csv, shear) << "threads: " << sim.threads() << "\n"
+          << "SIMD: " << sim.simd_description() << "\n"
           << "wall time: " << wall << " s"
           << (ctx.checkpoint ? " (over the restarts)" : "") << "\n"
           << "files: " << dir << "/" << csv_name

@@ -870,6 +870,20 @@ double Simulation<dim>::wall_shift(std::size_t k) const
 }
 
 template <int dim>
+std::string Simulation<dim>::simd_description() const
+{
+  if (!simd_on)
+    return "off (scalar kernels)";
+  const int lanes = contact_batch_lanes();
+  std::string s = lanes == 4 ? "AVX2, 4 doubles: " : "SSE2, 2 doubles: ";
+  if constexpr (dim == 3)
+    s += lanes == 4 ? "contacts and kicks" : "contacts";
+  else
+    s += lanes == 4 ? "kicks" : "none in 2D";
+  return s;
+}
+
+template <int dim>
 void Simulation<dim>::compute_forces()
 {
   displacement_checked = false;

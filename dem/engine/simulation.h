@@ -291,6 +291,9 @@ public:
    */
   void set_simd(bool on) { simd_on = on; }
   bool simd() const { return simd_on; }
+  /// What runs in SIMD lanes on this processor, for logs (e.g. "AVX2, 4
+  /// doubles: contacts and kicks").
+  std::string simd_description() const;
 
   /// Systems smaller than this run the loops on one thread (thread start-up
   /// would cost more than it saves).
