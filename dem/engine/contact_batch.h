@@ -22,7 +22,8 @@
 
 namespace cosserat::dem
 {
-/// Constants of the particle-particle contact law, shared by a batch.
+/// Constants of one kind of contact (particle-particle or particle-wall), shared by a
+/// batch.
 struct ContactBatchConstants
 {
   bool hertz = false;              ///< Hertz (else linear) normal law
