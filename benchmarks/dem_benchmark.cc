@@ -7,6 +7,7 @@
 // Arguments: number of particles, number of threads. Counters:
 // particle_steps_per_s (real time), particle_steps_per_s_per_thread, and
 // particle_steps_per_cpu_s (process CPU time: the rate per busy core).
+#include "dem/benchmarks/benchmark_packing.h"
 #include "dem/engine/generation.h"
 #include "dem/engine/simulation.h"
 
@@ -27,22 +28,8 @@ namespace
 template <int dim>
 std::unique_ptr<Simulation<dim>> dense_packing(unsigned int n, NormalLaw law)
 {
-  ContactParameters p;
-  p.normal_law = law;
-  p.normal_stiffness = 1e7;
-  p.youngs_modulus = 1e9;
-  p.friction = 0.5;
-  p.local_damping = 0.7;
-  auto sim = std::make_unique<Simulation<dim>>(p);
-  GenerationParameters g;
-  g.n_particles = n;
-  g.mean_radius = 0.5e-3;
-  // Dense: below the loosest jammed packing in both dimensions.
-  g.pore_ratio = dim == 2 ? 0.2 : 0.6;
-  g.expansion_stages = 10;
-  g.steps_per_stage = 100;
-  g.max_relaxation_steps = 2000;
-  g.seed = 1;
+  auto sim = std::make_unique<Simulation<dim>>(benchmark_packing::contact(law));
+  const GenerationParameters g = benchmark_packing::generation<dim>(n);
   Vec<dim> aspect;
   for (int d = 0; d < dim; ++d)
     aspect[d] = 1.0;

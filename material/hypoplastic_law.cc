@@ -15,7 +15,6 @@ using runge_kutta::n_y;
 using runge_kutta::Sensitivity;
 using runge_kutta::Vector;
 using runge_kutta::weighted_norm;
-constexpr double error_safety = 0.5;
 
 struct LawData
 {
@@ -327,38 +326,19 @@ IntegrationResult MicropolarHypoplasticLaw::integrate_with_substeps(
   // within a step the count only grows
   n = std::min(std::max(n, fixed_substeps), controls.max_substeps);
 
-  // Step-doubling check: the RK4 error of Y_n is about 16/15 of its
-  // distance to Y_2n. Far from the asymptotic regime (a few substeps over a
-  // large increment) that estimate can be low by a factor of a few, hence
-  // the safety factor.
-  Vector Yn, Y2n;
-  if (!rk4(law, inc, Y0, n, Yn))
-    return fail("mean stress reached zero or tension during the increment", 0.25);
+  // The substep count from step doubling (runge_kutta::step_doubling).
+  Vector Yn;
   double err = 0;
-  while (true)
-  {
-    if (!rk4(law, inc, Y0, 2 * n, Y2n))
-      return fail("mean stress reached zero or tension during the increment", 0.25);
-    Vector diff;
-    for (int i = 0; i < n_y; ++i)
-      diff[i] = Y2n[i] - Yn[i];
-    const double scale = std::max(scale0, weighted_norm(Yn, inv_l));
-    err = (16.0 / 15.0) * weighted_norm(diff, inv_l) / scale;
-    if (err <= error_safety * controls.tolerance)
-      break;
-    if (2 * n > controls.max_substeps)
-      return fail("substepping did not reach the tolerance", 0.25);
-    n *= 2;
-    Yn = Y2n;
-  }
+  if (const char* why = runge_kutta::step_doubling(
+          [&](unsigned int m, Vector& Y) { return rk4(law, inc, Y0, m, Y); }, controls,
+          scale0, inv_l, "mean stress reached zero or tension during the increment", n,
+          Yn, err))
+    return fail(why, 0.25);
 
   IntegrationResult result;
   result.n_substeps = n;
   result.error_estimate = err;
-  result.step_factor =
-      err > 0
-          ? std::min(2.0, 0.9 * std::pow(error_safety * controls.tolerance / err, 0.2))
-          : 2.0;
+  result.step_factor = runge_kutta::step_factor_for_error(err, controls.tolerance);
 
   if (tangent)
   {

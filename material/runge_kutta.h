@@ -12,6 +12,7 @@
 
 #include "material/material_point.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -136,6 +137,53 @@ inline void copy_tangent(const Sensitivity& S, Tangent& tangent)
   for (int i = 0; i < n_y; ++i)
     for (int j = 0; j < n_y; ++j)
       tangent(i, j) = S[j][i];
+}
+
+/// Fraction of the tolerance the step-doubling estimate must stay below [-].
+constexpr double error_safety = 0.5;
+
+/**
+ * Step doubling from @p n substeps: the RK4 error of Y_n is about 16/15 of
+ * its distance to Y_2n (far from the asymptotic regime that estimate can be
+ * low by a factor of a few, hence error_safety). @p step(m, Y) integrates
+ * the increment with m substeps into Y and returns false where the rate is
+ * undefined. On success returns nullptr with @p n the accepted count, @p Yn
+ * its result and @p err its relative error estimate (over max(@p scale0,
+ * |Y_n|)); otherwise the reason: @p step_failure, or the tolerance not
+ * reached within controls.max_substeps.
+ */
+template <class Step>
+const char* step_doubling(const Step& step, const IntegrationControls& controls,
+                          double scale0, double inv_l, const char* step_failure,
+                          unsigned int& n, Vector& Yn, double& err)
+{
+  Vector Y2n;
+  if (!step(n, Yn))
+    return step_failure;
+  err = 0;
+  while (true)
+  {
+    if (!step(2 * n, Y2n))
+      return step_failure;
+    Vector diff;
+    for (int i = 0; i < n_y; ++i)
+      diff[i] = Y2n[i] - Yn[i];
+    const double scale = std::max(scale0, weighted_norm(Yn, inv_l));
+    err = (16.0 / 15.0) * weighted_norm(diff, inv_l) / scale;
+    if (err <= error_safety * controls.tolerance)
+      return nullptr;
+    if (2 * n > controls.max_substeps)
+      return "substepping did not reach the tolerance";
+    n *= 2;
+    Yn = Y2n;
+  }
+}
+
+/// The step factor suggested by a step-doubling error @p err (at most 2).
+inline double step_factor_for_error(double err, double tolerance)
+{
+  return err > 0 ? std::min(2.0, 0.9 * std::pow(error_safety * tolerance / err, 0.2))
+                 : 2.0;
 }
 
 /// A refused increment: failure, @p message, @p step_factor.

@@ -2,6 +2,7 @@
 // once per engine with -Dcosserat=cosserat_A or cosserat_B and
 // -DPAIRED_NAME(x)=A_##x or B_##x, so that two engine versions live in one
 // program.
+#include "dem/benchmarks/benchmark_packing.h"
 #include "dem/engine/generation.h"
 #include "dem/engine/simulation.h"
 
@@ -41,29 +42,10 @@ void fnv(std::uint64_t& h, const std::vector<T>& v)
 template <int dim>
 std::string packing(unsigned int n, NormalLaw law, bool rolling)
 {
-  ContactParameters p;
-  p.normal_law = law;
-  p.normal_stiffness = 1e7;
-  p.youngs_modulus = 1e9;
-  p.friction = 0.5;
-  p.local_damping = 0.7;
-  if (rolling)
-  {
-    p.rolling_stiffness_ratio = 0.5;
-    p.rolling_friction = 0.1;
-    p.torsion_stiffness_ratio = 0.5;
-    p.torsion_friction = 0.1;
-  }
-  Simulation<dim> sim(p);
+  Simulation<dim> sim(benchmark_packing::contact(law, rolling));
   sim.set_threads(1);
-  GenerationParameters g;
-  g.n_particles = n;
-  g.mean_radius = 0.5e-3;
-  g.pore_ratio = dim == 2 ? 0.2 : 0.6;
-  g.expansion_stages = 10;
-  g.steps_per_stage = 100;
-  g.max_relaxation_steps = 2000;
-  g.seed = 1;
+  const GenerationParameters g = benchmark_packing::generation<dim>(n);
+  // The box as generate_in_box() makes it, spelt out: older engines lack it.
   double solid = 0;
   {
     SeededRandom rng(g.seed);

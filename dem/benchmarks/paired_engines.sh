@@ -26,7 +26,8 @@ for side in A B; do
     nice g++ $flags $extra -Dcosserat=cosserat_$side -I"$work/$side" \
       -c "$src" -o "$work/${side}_$f.o"
   done
-  nice g++ $flags -Dcosserat=cosserat_$side "-DPAIRED_NAME(x)=${side}_##x" -I"$work/$side" \
+  # The engine of this side first; benchmark_packing.h from the work tree.
+  nice g++ $flags -Dcosserat=cosserat_$side "-DPAIRED_NAME(x)=${side}_##x" -I"$work/$side" -I"$root" \
     -c "$root/dem/benchmarks/paired_engine_driver.cc" -o "$work/${side}_driver.o"
 done
 nice g++ $flags "$root/dem/benchmarks/paired_engines_main.cc" "$work"/*.o -o "$work/paired"

@@ -1157,13 +1157,15 @@ void Simulation<dim>::evaluate_forces(const double h)
         a[dim + 2] += res.damping;
       }
     }
-    if constexpr (dim == 3)
+    if (batched)
     {
-      if (batched && batches[tid].n > 0)
-        flush_batch(wbc, batches[tid], tf, tt, wall_acc[tid].data());
-    }
-    // The reduction below reads every thread's buffers.
+      if constexpr (dim == 3)
+        if (batches[tid].n > 0)
+          flush_batch(wbc, batches[tid], tf, tt, wall_acc[tid].data());
+          // The reduction below reads every thread's buffers (batched is the
+          // same on all threads; without batches the wall loop's barrier does).
 #pragma omp barrier
+    }
     // Reduce the per-thread buffers and add body and external forces.
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i)
