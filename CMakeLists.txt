@@ -14,9 +14,6 @@ project(cosserat LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
-if(NOT CMAKE_BUILD_TYPE)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
-endif()
 # deal.II empties the per-configuration flags and gives its own targets its
 # own; the targets without deal.II (the material core, its tests and
 # benchmarks, the DEM engine) get CMake's usual ones, so that the build type

@@ -1,5 +1,7 @@
 // cosserat-point: calibration and element tests of one material point.
+#include "common/exit_status.h"
 #include "common/input_error.h"
+#include "common/interrupt.h"
 #include "common/parameter_file.h"
 #include "common/run_directory.h"
 #include "common/version.h"
@@ -23,7 +25,7 @@ namespace
 {
 using namespace cosserat;
 
-const char* usage =
+const std::string usage =
     "usage:\n"
     "  cosserat-point calibrate [--test triaxial|biaxial] --E E_over_sigma_c --phi DEG\n"
     "                           --psi DEG --nu NU [--csv]\n"
@@ -41,7 +43,8 @@ const char* usage =
     "  cosserat-point --parameters   (or: cosserat-point parameters)\n"
     "      print all parameters of 'run' with their defaults and documentation\n"
     "  cosserat-point --version\n"
-    "      print the version and the commit of the build\n";
+    "      print the version and the commit of the build\n" +
+    exit_status_help();
 
 double number_argument(const std::string& name, const std::string& text)
 {
@@ -63,17 +66,23 @@ int calibrate_command(const std::vector<std::string>& args)
   material::TriaxialQuantities q;
   bool csv = false;
   std::string test = "triaxial";
+  bool test_given = false;
   bool seen[4] = {false, false, false, false};
   for (std::size_t i = 0; i < args.size(); ++i)
   {
     const std::string& a = args[i];
     if (a == "--csv")
     {
+      if (csv)
+        throw InputError("argument --csv is given twice: give it once");
       csv = true;
       continue;
     }
     if (a == "--test")
     {
+      if (test_given)
+        throw InputError("argument --test is given twice: give it once");
+      test_given = true;
       if (i + 1 >= args.size())
         throw InputError("argument --test needs a value: triaxial or biaxial");
       test = args[++i];
@@ -91,6 +100,8 @@ int calibrate_command(const std::vector<std::string>& args)
       throw InputError("argument " + a + " needs a value");
     const double x = number_argument(a, args[++i]);
     const auto k = it - names.begin();
+    if (seen[k])
+      throw InputError("argument " + a + " is given twice: give it once");
     seen[k] = true;
     (k == 0   ? q.stiffness_ratio
      : k == 1 ? q.friction_angle
@@ -115,6 +126,11 @@ int calibrate_command(const std::vector<std::string>& args)
                                                            : "--nu";
     throw InputError(std::string("argument ") + arg + ": " + problem);
   }
+  // legal but doubtful, as in a material section (material/material_parameters.cc)
+  if (q.dilatancy_angle > q.friction_angle)
+    std::cerr << "cosserat-point: warning: --psi " << q.dilatancy_angle
+              << " exceeds the friction angle --phi " << q.friction_angle
+              << " deg: legal, but no sand dilates that much\n";
   material::HypoplasticConstants c;
   double out_of_plane_ratio = 1.0;
   if (biaxial)
@@ -132,6 +148,14 @@ int calibrate_command(const std::vector<std::string>& args)
   }
   else
     c = material::calibrate(q);
+  // the admissibility of the constants made, as wherever constants are used
+  bool warning = false;
+  const std::string summary = material::admissibility_summary(
+      c, warning,
+      biaxial ? material::CalibrationTest::biaxial : material::CalibrationTest::triaxial,
+      q.friction_angle);
+  if (warning)
+    std::cerr << "cosserat-point: warning: " << summary << "\n";
   if (csv)
   {
     std::cout << "C1,C2,C3,C4\n"
@@ -162,14 +186,7 @@ int calibrate_command(const std::vector<std::string>& args)
             << "\n  C2 = " << c.C2 << "\n  C3 = " << c.C3 << "\n  C4 = " << c.C4 << "\n"
             << std::defaultfloat << "\n"
             << material::format_admissibility_report(material::check_admissibility(c));
-  bool warning = false;
-  std::cout << "Summary: "
-            << material::admissibility_summary(c, warning,
-                                               biaxial
-                                                   ? material::CalibrationTest::biaxial
-                                                   : material::CalibrationTest::triaxial,
-                                               q.friction_angle)
-            << "\n";
+  std::cout << "Summary: " << summary << "\n";
   return 0;
 }
 
@@ -187,6 +204,8 @@ int check_command(const std::vector<std::string>& args)
     if (i + 1 >= args.size())
       throw InputError("argument " + args[i] + " needs a value");
     const auto k = it - names.begin();
+    if (seen[k])
+      throw InputError("argument " + args[i] + " is given twice: give it once");
     v[k] = number_argument(args[i], args[i + 1]);
     seen[k] = true;
     ++i;
@@ -201,7 +220,10 @@ int check_command(const std::vector<std::string>& args)
   const material::HypoplasticConstants c{v[0], v[1], v[2], v[3]};
   std::cout << material::format_admissibility_report(material::check_admissibility(c));
   bool warning = false;
-  std::cout << "Summary: " << material::admissibility_summary(c, warning) << "\n";
+  const std::string summary = material::admissibility_summary(c, warning);
+  std::cout << "Summary: " << summary << "\n";
+  if (warning)
+    std::cerr << "cosserat-point: warning: " << summary << "\n";
   return 0;
 }
 
@@ -209,6 +231,10 @@ void declare(dealii::ParameterHandler& prm)
 {
   point::StrainPathParameters::declare_parameters(prm);
 }
+
+/// Whether `run` has started writing results (for the exit status of a
+/// failure: 2 before, 3 after).
+bool running = false;
 
 int run_command(const std::vector<std::string>& args)
 {
@@ -247,11 +273,8 @@ int run_command(const std::vector<std::string>& args)
   }
   catch (const InputError& e)
   {
-    const std::string what = e.what();
-    for (const auto& o : overrides)
-      if (what.find("'" + o.substr(0, o.find('=')) + "'") != std::string::npos)
-        throw InputError("in --set \"" + o + "\": " + what);
-    throw InputError("in parameter file '" + file + "': " + what);
+    // name the origin of each value: the file and line, a --set, the default
+    throw InputError(name_entry_origins(e.what(), prm, file, overrides));
   }
   const auto programme = par.programme();
   par.output_directory = expand_placeholders(par.output_directory, "Output/Directory",
@@ -259,13 +282,32 @@ int run_command(const std::vector<std::string>& args)
                                              { return parameter_value(prm, path); });
   for (const auto& w : par.material.warnings)
     std::cerr << "cosserat-point: warning: " << w << "\n";
+  for (const auto& w : par.warnings)
+    std::cerr << "cosserat-point: warning: " << w << "\n";
+  // what the constants do, as at the start of a finite-element run; the
+  // plane-strain warning matters to plane-strain paths only
+  if (par.material.hypoplastic)
+  {
+    bool warning = false;
+    const std::string line = material::admissibility_summary(
+        par.material.constants, warning, par.material.calibrated_test,
+        par.material.calibrated_friction_angle);
+    warning = warning && (par.mixed || par.test_type == point::TestType::biaxial);
+    if (warning || !quiet)
+      (warning ? std::cerr : std::cout)
+          << (warning ? "cosserat-point: warning: Material: "
+                      : "cosserat-point: Material: ")
+          << line << "\n";
+  }
 
   namespace fs = std::filesystem;
   const fs::path dir(par.output_directory);
   std::vector<std::string> command_line = {"cosserat-point", "run"};
   command_line.insert(command_line.end(), args.begin(), args.end());
   prepare_output_directory(dir.string(), "Output/Directory", overwrite || par.overwrite,
-                           "cosserat-point", command_line);
+                           "cosserat-point", command_line, false);
+  running = true;
+  install_interrupt_handlers();
   {
     std::ostringstream used;
     used << "# " << version_text("cosserat-point") << "; see run_info.txt\n";
@@ -300,18 +342,11 @@ int run_command(const std::vector<std::string>& args)
       ++next_report;
     }
   };
-  std::vector<point::ResponseRow> rows;
-  try
-  {
-    rows = point::run_strain_path(*par.material.law, programme, progress);
-  }
-  catch (const point::StrainPathError& e)
-  {
-    std::cerr << "cosserat-point: error: " << e.what() << "\n";
-    write_file_atomically((dir / "summary.txt").string(),
-                          std::string("cosserat-point: stopped: ") + e.what() + "\n");
-    return 3;
-  }
+  // SIGINT/SIGTERM end the run after the current increment; a run takes
+  // seconds, so there is no checkpoint: the output holds the rows done
+  const auto result = point::follow_strain_path(*par.material.law, programme, progress,
+                                                [] { return interrupt_signal() != 0; });
+  const auto& rows = result.rows;
   const std::string csv = (dir / "response.csv").string();
   point::write_csv(rows, csv);
   const auto last = point::derived_quantities(rows.back());
@@ -321,15 +356,27 @@ int run_command(const std::vector<std::string>& args)
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::ostringstream summary;
-  summary << std::setprecision(6) << "cosserat-point: done: " << rows.size() - 1
-          << " increments in " << seconds << " s\n"
-          << "  final: eps_axial = " << last.eps_axial << ", eps_vol = " << last.eps_vol
-          << ", sigma_1 = " << last.sigma_1 << " kPa, sigma_3 = " << last.sigma_3
+  const int signal = interrupt_signal();
+  if (result.interrupted)
+    summary << "cosserat-point: interrupted by " << interrupt_name(signal) << ": "
+            << result.stop_reason
+            << "; response.csv holds the increments done (run again to complete it)\n";
+  else if (!result.stop_reason.empty())
+    summary << "cosserat-point: run stopped: " << result.stop_reason
+            << "; response.csv holds the increments done\n";
+  else
+    summary << std::setprecision(6) << "cosserat-point: done: " << rows.size() - 1
+            << " increments in " << seconds << " s\n";
+  summary << std::setprecision(6) << "  final: eps_axial = " << last.eps_axial
+          << ", eps_vol = " << last.eps_vol << ", sigma_1 = " << last.sigma_1
+          << " kPa, sigma_3 = " << last.sigma_3
           << " kPa, sigma_1/sigma_3 = " << last.stress_ratio << " (peak " << peak << ")\n"
           << "  results in " << dir.string()
           << "/: response.csv, response.png, summary.txt, used_parameters.prm, "
              "run_info.txt\n";
   write_file_atomically((dir / "summary.txt").string(), summary.str());
+  if (!result.stop_reason.empty())
+    std::cerr << summary.str().substr(0, summary.str().find('\n') + 1);
   std::cout << summary.str();
   if (par.plot)
   {
@@ -345,12 +392,17 @@ int run_command(const std::vector<std::string>& args)
       std::cout << "  gnuplot not found: wrote the script "
                 << (dir / "response.gp").string() << " but no PNG\n";
   }
-  return 0;
+  release_run_directory();
+  if (result.interrupted)
+    return interrupt_exit_status(signal);
+  return result.stop_reason.empty() ? exit_done : exit_run_stopped;
 }
 } // namespace
 
 int main(int argc, char** argv)
 {
+  // a file-size limit fails a write (reported) instead of killing the run
+  ignore_file_size_signal();
   std::vector<std::string> args(argv + 1, argv + argc);
   try
   {
@@ -369,11 +421,18 @@ int main(int argc, char** argv)
       return run_command(args);
     if (command == "--version")
     {
+      if (!args.empty())
+        throw InputError("--version takes no other argument (found '" + args[0] + "')");
       std::cout << version_text("cosserat-point") << "\n";
       return 0;
     }
     if (command == "parameters" || command == "--parameters")
     {
+      if (!args.empty())
+        throw InputError("'" + command +
+                         "' prints every entry and takes no other "
+                         "argument (found '" +
+                         args[0] + "')\n" + usage);
       dealii::ParameterHandler prm;
       declare(prm);
       prm.print_parameters(std::cout, dealii::ParameterHandler::PRM);
@@ -381,14 +440,11 @@ int main(int argc, char** argv)
     }
     throw InputError("unknown command '" + command + "'\n" + usage);
   }
-  catch (const InputError& e)
+  catch (...)
   {
-    std::cerr << "cosserat-point: error: " << e.what() << "\n";
-    return 2;
-  }
-  catch (const std::exception& e)
-  {
-    std::cerr << "cosserat-point: error: " << cosserat::deal_ii_message(e) << "\n";
-    return 1;
+    std::string message;
+    const int status = describe_current_exception("cosserat-point", running, message);
+    std::cerr << message << "\n";
+    return status;
   }
 }

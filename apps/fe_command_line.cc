@@ -2,7 +2,9 @@
 
 #include "material/admissibility.h"
 
+#include "common/exit_status.h"
 #include "common/input_error.h"
+#include "common/interrupt.h"
 #include "common/memory.h"
 #include "common/parameter_file.h"
 #include "common/run_directory.h"
@@ -33,18 +35,44 @@ std::vector<std::string> all_material_sections()
   return names;
 }
 
-const char* usage =
+const std::string usage =
     "usage: cosserat FILE.prm [--set \"Subsection/Entry=value\"]... [--overwrite] "
     "[--quiet]\n"
-    "                         [--force] [--restart DIR]\n"
+    "                         [--force] [--restart DIR [--previous-checkpoint]]\n"
     "       cosserat --parameters   (print every entry with its help)\n"
     "       cosserat --version\n"
     "  --overwrite    replace the results of an earlier run in Output/Directory\n"
     "  --restart DIR  continue the run in DIR from its last checkpoint\n"
+    "  --previous-checkpoint  with --restart: from the checkpoint before the last\n"
     "  --quiet        print only the progress lines and the summary\n"
-    "  --force        run even if the memory estimate exceeds the available memory\n"
-    "exit status: 0 done, 1 internal error, 2 bad input, 3 stopped without "
-    "convergence, 130/143 interrupted (SIGINT/SIGTERM)\n";
+    "  --force        run even if the memory estimate exceeds the available memory\n" +
+    exit_status_help();
+
+/// The command line that continues a run in @p dir from its checkpoint.
+std::string restart_command(const std::string& program, const std::string& file,
+                            const std::vector<std::string>& overrides,
+                            const std::string& dir, unsigned int n_ranks)
+{
+  auto quote = [](const std::string& a)
+  { return a.find_first_of(" \t\"'{}") == std::string::npos ? a : "\"" + a + "\""; };
+  std::string c;
+  if (n_ranks > 1 || under_mpi_launcher())
+    c = "mpirun -np " + std::to_string(n_ranks) + " ";
+  c += quote(program) + " " + quote(file);
+  for (const auto& o : overrides)
+    if (o.rfind("Output/", 0) != 0) // the Output subsection may change
+      c += " --set " + quote(o);
+  return c + " --restart " + quote(dir);
+}
+
+/// Refuse arguments after an option that prints and ends (--parameters ...).
+void refuse_extra_arguments(const std::vector<std::string>& args, std::size_t i)
+{
+  if (args.size() > 1)
+    throw InputError("option " + args[i] +
+                     " prints and ends, and takes no other argument (found '" +
+                     args[i == 0 ? 1 : 0] + "')\n" + usage);
+}
 
 /// Memory of a run: a base (libraries, MPI, Trilinos) and bytes per cell,
 /// from peak resident sizes measured at 1,600-25,600 cells with the direct
@@ -61,6 +89,13 @@ void declare_application_parameters(ParameterHandler& prm)
     text += " '" + e.name + "': " + e.description + ".";
   prm.declare_entry("Problem", "biaxial",
                     dealii::Patterns::Selection(problems::problem_selection()), text);
+  prm.declare_entry(
+      "Acknowledge plane-strain friction angle", "false", dealii::Patterns::Bool(),
+      "The start of a run says for each material what its constants do in triaxial "
+      "and in plane-strain tests, with a warning when plane strain mobilises another "
+      "friction angle than the calibrated one (the Table 6.1 constants: 35 deg in "
+      "triaxial compression, 57 deg in plane strain; docs/theory.md). true: the input "
+      "knows this, and the line is a note instead of a warning.");
   for (const auto& e : problems::registered_problems())
   {
     prm.enter_subsection(e.subsection);
@@ -73,7 +108,7 @@ void declare_application_parameters(ParameterHandler& prm)
   StepControlParameters::declare_parameters(prm);
   PathFollowingParameters::declare_parameters(prm);
   OutputParameters::declare_parameters(prm);
-  problems::VoidRatioField::declare_parameters(prm);
+  problems::declare_initial_state_parameters(prm);
   for (const auto& s : all_material_sections())
   {
     prm.enter_subsection(s);
@@ -108,12 +143,14 @@ Application read_application(ParameterHandler& prm, const std::string& file,
         prm.leave_subsection();
       }
     auto& s = app.settings;
+    const bool acknowledged = prm.get_bool("Acknowledge plane-strain friction angle");
     s.discretization.parse_parameters(prm);
     s.newton.parse_parameters(prm);
     s.linear.parse_parameters(prm);
     s.steps.parse_parameters(prm);
     s.path.parse_parameters(prm);
     s.output.parse_parameters(prm);
+    std::vector<problems::MaterialDefaults> materials;
     for (const auto& section : app.problem->material_sections())
     {
       prm.enter_subsection(section);
@@ -122,13 +159,14 @@ Application read_application(ParameterHandler& prm, const std::string& file,
         const auto m = material::parse_material_section(prm, section);
         app.warnings.insert(app.warnings.end(), m.warnings.begin(), m.warnings.end());
         s.laws.push_back(m.law);
-        s.initial_void_ratio.push_back(m.initial_void_ratio);
+        materials.push_back({section, m.initial_void_ratio, m.law->void_ratio_limits()});
         if (m.hypoplastic)
         {
           bool warning = false;
           const std::string line = material::admissibility_summary(
               m.constants, warning, m.calibrated_test, m.calibrated_friction_angle);
-          app.material_summaries.emplace_back(section + ": " + line, warning);
+          app.material_summaries.emplace_back(section + ": " + line,
+                                              warning && !acknowledged);
         }
       }
       catch (...)
@@ -138,31 +176,19 @@ Application read_application(ParameterHandler& prm, const std::string& file,
       }
       prm.leave_subsection();
     }
-    const auto sections = app.problem->material_sections();
-    s.void_ratio_field = problems::VoidRatioField::parse(
+    // the initial state, and every void ratio in it against the law at its place
+    const auto choice = problems::parse_initial_state_parameters(
         prm, std::filesystem::path(file).parent_path().string());
-    if (s.void_ratio_field->overrides_materials())
-    {
-      // every value that defines the field against the law at its place
-      const auto& problem = *app.problem;
-      auto id = [&](const dealii::Point<2>& x)
-      { return std::min<std::size_t>(problem.material_id(x), s.laws.size() - 1); };
-      s.void_ratio_field->check(
-          [&](const dealii::Point<2>& x) { return s.laws[id(x)]->void_ratio_limits(); },
-          [&](const dealii::Point<2>& x) { return sections[id(x)]; });
-    }
+    s.initial_state =
+        problems::InitialState(std::move(materials), choice.source, choice.margin);
+    const auto& problem = *app.problem;
+    s.initial_state.check([&](const dealii::Point<2>& x)
+                          { return problem.material_id(x); });
   }
   catch (const InputError& e)
   {
-    // name the origin of the value: a --set override or the file
-    const std::string what = e.what();
-    for (const auto& o : overrides)
-    {
-      const std::string path = o.substr(0, o.find('='));
-      if (what.find("'" + path + "'") != std::string::npos)
-        throw InputError("in --set \"" + o + "\": " + what);
-    }
-    throw InputError("in parameter file '" + file + "': " + what);
+    // name the origin of each value: the file and line, a --set, the default
+    throw InputError(name_entry_origins(e.what(), prm, file, overrides));
   }
   app.settings.output.directory = expand_placeholders(
       app.settings.output.directory, "Output/Directory",
@@ -170,12 +196,13 @@ Application read_application(ParameterHandler& prm, const std::string& file,
   return app;
 }
 
-int run_application(MPI_Comm comm, const std::vector<std::string>& args)
+int run_application(MPI_Comm comm, const std::vector<std::string>& args, bool& running,
+                    const std::string& program)
 {
   const bool root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
   std::string file, restart;
   std::vector<std::string> overrides;
-  bool overwrite = false, quiet = false, force = false;
+  bool overwrite = false, quiet = false, force = false, previous_checkpoint = false;
   auto flag = [&](bool& f, const std::string& name)
   {
     if (f)
@@ -188,12 +215,14 @@ int run_application(MPI_Comm comm, const std::vector<std::string>& args)
       continue;
     if (args[i] == "--help" || args[i] == "-h")
     {
+      refuse_extra_arguments(args, i);
       if (root)
         std::cout << usage;
       return 0;
     }
     else if (args[i] == "--parameters")
     {
+      refuse_extra_arguments(args, i);
       ParameterHandler prm;
       declare_application_parameters(prm);
       if (root)
@@ -202,6 +231,7 @@ int run_application(MPI_Comm comm, const std::vector<std::string>& args)
     }
     else if (args[i] == "--version")
     {
+      refuse_extra_arguments(args, i);
       if (root)
         std::cout << version_text("cosserat") << "\n";
       return 0;
@@ -212,13 +242,15 @@ int run_application(MPI_Comm comm, const std::vector<std::string>& args)
       flag(quiet, args[i]);
     else if (args[i] == "--force")
       flag(force, args[i]);
+    else if (args[i] == "--previous-checkpoint")
+      flag(previous_checkpoint, args[i]);
     else if (args[i] == "--restart")
     {
       if (!restart.empty())
-        throw InputError("option --restart is given twice\n" + std::string(usage));
+        throw InputError("option --restart is given twice\n" + usage);
       if (i + 1 >= args.size() || args[i + 1].rfind("--", 0) == 0)
         throw InputError("--restart needs the directory of the run to continue\n" +
-                         std::string(usage));
+                         usage);
       restart = args[++i];
     }
     else if (args[i].rfind("--", 0) == 0)
@@ -234,6 +266,9 @@ int run_application(MPI_Comm comm, const std::vector<std::string>& args)
   if (!restart.empty() && overwrite)
     throw InputError("--restart continues a run and --overwrite replaces one: give only "
                      "one of them");
+  if (previous_checkpoint && restart.empty())
+    throw InputError("--previous-checkpoint chooses the checkpoint of a --restart: give "
+                     "--restart DIR too");
 
   ParameterHandler prm;
   declare_application_parameters(prm);
@@ -247,12 +282,34 @@ int run_application(MPI_Comm comm, const std::vector<std::string>& args)
   RunOptions options;
   options.used_parameters = used.str();
   options.quiet = quiet;
+  options.restart_command = restart_command(
+      program, file, overrides, restart.empty() ? app.settings.output.directory : restart,
+      dealii::Utilities::MPI::n_mpi_processes(comm));
   if (!restart.empty())
   {
     if (app.settings.output.overwrite)
       throw InputError("--restart continues a run, but 'Output/Overwrite' = true in '" +
                        file + "' would replace it: set it to false");
-    const CheckpointInfo info = read_checkpoint_info(restart);
+    // rank 0 takes the folder's lock and verifies the checkpoint before
+    // anything is read; every rank learns the outcome
+    CheckpointInfo info;
+    std::string failure;
+    if (root)
+      try
+      {
+        lock_run_directory(restart, "--restart", "cosserat");
+        info = read_checkpoint_info(restart, previous_checkpoint);
+      }
+      catch (const InputError& e)
+      {
+        failure = e.what();
+      }
+    failure = dealii::Utilities::MPI::broadcast(comm, failure, 0);
+    if (!failure.empty())
+      throw InputError(failure);
+    info.folder = dealii::Utilities::MPI::broadcast(comm, info.folder, 0);
+    info.parameters = dealii::Utilities::MPI::broadcast(comm, info.parameters, 0);
+    info.n_ranks = dealii::Utilities::MPI::broadcast(comm, info.n_ranks, 0);
     ParameterHandler then;
     declare_application_parameters(then);
     try
@@ -317,11 +374,29 @@ int run_application(MPI_Comm comm, const std::vector<std::string>& args)
     for (const auto& [line, warning] : app.material_summaries)
       if (warning || !quiet)
         (warning ? std::cerr : std::cout)
-            << (warning ? "cosserat: warning: " : "cosserat: ") << line << "\n";
+            << (warning ? "cosserat: warning: " : "cosserat: note: ") << line << "\n";
     for (const auto& w : app.warnings)
       std::cerr << "cosserat: warning: " << w << "\n";
   }
-  CosseratSolver solver(comm, app.settings, *app.problem);
-  return solver.run(options);
+  running = true;
+  // a failure ends the solver before it travels on: deal.II's TimerOutput
+  // prints a banner about skipped output when it dies during an exception
+  auto solver = std::make_unique<CosseratSolver>(comm, app.settings, *app.problem);
+  std::exception_ptr failure;
+  int status = exit_done;
+  try
+  {
+    status = solver->run(options);
+  }
+  catch (...)
+  {
+    failure = std::current_exception();
+  }
+  solver.reset();
+  if (failure)
+    std::rethrow_exception(failure);
+  if (root)
+    release_run_directory();
+  return status;
 }
 } // namespace cosserat::apps

@@ -34,6 +34,11 @@ struct Application
 Application read_application(dealii::ParameterHandler& prm, const std::string& file,
                              const std::vector<std::string>& overrides);
 
-/// main() of `cosserat`: returns the exit status.
-int run_application(MPI_Comm comm, const std::vector<std::string>& args);
+/// main() of `cosserat`: returns the exit status. @p running becomes true
+/// when the run starts writing its results (before it, a failure is bad
+/// input, exit 2; after it, exit 3).
+/// @p program is how the program was called (argv[0]), for the restart
+/// command printed after an interrupt.
+int run_application(MPI_Comm comm, const std::vector<std::string>& args, bool& running,
+                    const std::string& program = "cosserat");
 } // namespace cosserat::apps

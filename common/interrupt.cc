@@ -1,8 +1,11 @@
 #include "common/interrupt.h"
 
+#include "common/output_file.h"
+
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdlib>
 
 namespace cosserat
 {
@@ -26,6 +29,8 @@ void install_interrupt_handlers()
   action.sa_flags = SA_RESTART;
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
+  // a file-size limit fails the write (reported) instead of killing the run
+  ignore_file_size_signal();
 }
 
 int interrupt_signal()
@@ -44,5 +49,22 @@ const char* interrupt_name(int signal)
   default:
     return "a signal";
   }
+}
+bool under_mpi_launcher()
+{
+  for (const char* name :
+       {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "SLURM_STEP_ID"})
+    if (std::getenv(name))
+      return true;
+  return false;
+}
+
+std::string interrupt_description(int signal)
+{
+  std::string text = interrupt_name(signal);
+  if (signal == SIGTERM && under_mpi_launcher())
+    text += " (mpirun passes Ctrl-C on to the ranks as SIGTERM, as a batch system's "
+            "time limit does)";
+  return text;
 }
 } // namespace cosserat

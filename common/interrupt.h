@@ -7,6 +7,8 @@
  * signal number (130 for SIGINT, 143 for SIGTERM).
  */
 
+#include <string>
+
 namespace cosserat
 {
 /// Install the handlers (idempotent). A second signal of the same kind while
@@ -24,4 +26,11 @@ inline int interrupt_exit_status(int signal)
 
 /// "SIGINT", "SIGTERM" or "signal N".
 const char* interrupt_name(int signal);
+
+/// Whether the process was started by an MPI launcher (mpirun, srun).
+bool under_mpi_launcher();
+
+/// interrupt_name(), and for SIGTERM under an MPI launcher the note that
+/// mpirun passes a Ctrl-C on to the ranks as SIGTERM.
+std::string interrupt_description(int signal);
 } // namespace cosserat

@@ -1,5 +1,8 @@
 #include "common/memory.h"
 
+#include <sys/resource.h>
+
+#include <algorithm>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -23,6 +26,20 @@ std::uint64_t read_number(const char* path)
   {
     return std::numeric_limits<std::uint64_t>::max();
   }
+}
+/// A "Key:  N kB" line of /proc/self/status in bytes (0 if absent).
+std::uint64_t process_status_bytes(const std::string& key)
+{
+  std::ifstream status("/proc/self/status");
+  std::string word;
+  while (status >> word)
+    if (word == key)
+    {
+      std::uint64_t kb = 0;
+      status >> kb;
+      return kb * 1024;
+    }
+  return 0;
 }
 } // namespace
 
@@ -49,6 +66,15 @@ std::uint64_t available_memory_bytes()
   }
   if (limit < (std::uint64_t(1) << 60) && used < limit)
     available = std::min(available, limit - used);
+  // ulimit -v (address space) and -d (data segment), less what is mapped now
+  const std::uint64_t mapped = process_status_bytes("VmSize:");
+  for (const int resource : {RLIMIT_AS, RLIMIT_DATA})
+  {
+    struct rlimit r;
+    if (::getrlimit(resource, &r) == 0 && r.rlim_cur != RLIM_INFINITY)
+      available = std::min<std::uint64_t>(available,
+                                          r.rlim_cur > mapped ? r.rlim_cur - mapped : 0);
+  }
   return available == std::numeric_limits<std::uint64_t>::max() ? 0 : available;
 }
 

@@ -2,8 +2,9 @@
 /**
  * @file
  * The memory a job may use, for the programs' refusal of jobs that cannot
- * fit: the smaller of the kernel's MemAvailable and the cgroup's limit minus
- * its current use.
+ * fit: the smallest of the kernel's MemAvailable, the cgroup's limit minus
+ * its current use, and the process's limits (ulimit -v, ulimit -d) minus what
+ * it has mapped already.
  */
 
 #include <cstdint>

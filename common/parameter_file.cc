@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 
@@ -82,7 +83,77 @@ std::string collapse_spaces(const std::string& s)
     out += (out.empty() ? "" : " ") + word;
   return out;
 }
+
+/// Call @p f(line, key, is_entry) for every 'subsection' (key: its path
+/// "A/B") and 'set' statement (key: "A/B/Entry") of a parameter file's text.
+void for_each_statement(
+    const std::string& text,
+    const std::function<void(unsigned int, const std::string&, bool)>& f)
+{
+  std::istringstream in(text);
+  std::string raw;
+  std::vector<std::string> path;
+  unsigned int line = 0;
+  while (std::getline(in, raw))
+  {
+    ++line;
+    const auto hash = raw.find('#');
+    const std::string t =
+        collapse_spaces(hash == std::string::npos ? raw : raw.substr(0, hash));
+    if (t.rfind("subsection ", 0) == 0)
+    {
+      path.push_back(t.substr(11));
+      std::string sub;
+      for (const auto& p : path)
+        sub += (sub.empty() ? "" : "/") + p;
+      f(line, sub, false);
+    }
+    else if (t == "end" && !path.empty())
+      path.pop_back();
+    else if (t.rfind("set ", 0) == 0)
+    {
+      const auto eq = t.find('=');
+      std::string key;
+      for (const auto& p : path)
+        key += p + "/";
+      key += collapse_spaces(
+          t.substr(4, eq == std::string::npos ? std::string::npos : eq - 4));
+      f(line, key, true);
+    }
+  }
+}
 } // namespace
+
+const std::vector<RenamedParameter>& renamed_parameters()
+{
+  // every "confining" entry is a pressure, positive, in the program's unit
+  static const std::vector<RenamedParameter> renamed = {
+      {"Element test", "Strain path", "the subsection of cosserat-point's loading path"},
+      {"Strain path/Confining stress", "Strain path/Confining pressure",
+       "a pressure, positive: 100 where 'Confining stress' was -100 [kPa]"},
+      {"Loading/Confining stress", "Loading/Confining pressure",
+       "the same positive value [kPa]"}};
+  return renamed;
+}
+
+std::string renamed_parameter_message(const std::string& path)
+{
+  for (const auto& r : renamed_parameters())
+    if (path == r.old_path || path.rfind(r.old_path + "/", 0) == 0)
+    {
+      // an entry of a renamed subsection may itself be renamed there
+      std::string now = r.new_path + path.substr(r.old_path.size());
+      std::string note = r.note;
+      for (const auto& inner : renamed_parameters())
+        if (now == inner.old_path)
+        {
+          now = inner.new_path;
+          note += "; " + inner.note;
+        }
+      return "'" + path + "' was renamed: write '" + now + "' (" + note + ")";
+    }
+  return "";
+}
 
 void check_text_and_duplicates(const std::string& text, const std::string& file)
 {
@@ -104,37 +175,25 @@ void check_text_and_duplicates(const std::string& text, const std::string& file)
     }
     i += n;
   }
-  // an entry set twice in the same subsection
-  std::istringstream in(text);
-  std::string raw;
-  std::vector<std::string> path;
+  // the old name of a renamed subsection or entry; an entry set twice in the
+  // same subsection
   std::map<std::string, unsigned int> first_line;
-  line = 0;
-  while (std::getline(in, raw))
-  {
-    ++line;
-    const auto hash = raw.find('#');
-    const std::string t =
-        collapse_spaces(hash == std::string::npos ? raw : raw.substr(0, hash));
-    if (t.rfind("subsection ", 0) == 0)
-      path.push_back(t.substr(11));
-    else if (t == "end" && !path.empty())
-      path.pop_back();
-    else if (t.rfind("set ", 0) == 0)
-    {
-      const auto eq = t.find('=');
-      std::string key;
-      for (const auto& p : path)
-        key += p + "/";
-      key += collapse_spaces(
-          t.substr(4, eq == std::string::npos ? std::string::npos : eq - 4));
-      const auto [it, inserted] = first_line.emplace(key, line);
-      if (!inserted)
-        throw InputError("parameter file '" + file + "' line " + std::to_string(line) +
-                         ": entry '" + key + "' is set again (first on line " +
-                         std::to_string(it->second) + "): set each entry once");
-    }
-  }
+  for_each_statement(
+      text,
+      [&](unsigned int at, const std::string& key, bool entry)
+      {
+        const std::string where =
+            "parameter file '" + file + "' line " + std::to_string(at);
+        const std::string renamed = renamed_parameter_message(key);
+        if (!renamed.empty())
+          throw InputError(where + ": " + renamed);
+        if (!entry)
+          return;
+        const auto [it, inserted] = first_line.emplace(key, at);
+        if (!inserted)
+          throw InputError(where + ": entry '" + key + "' is set again (first on line " +
+                           std::to_string(it->second) + "): set each entry once");
+      });
 }
 
 void parse_parameter_file(dealii::ParameterHandler& prm, const std::string& file)
@@ -258,6 +317,9 @@ void apply_overrides(dealii::ParameterHandler& prm,
                        "' is malformed: it must read \"Subsection/Entry=value\"");
     const std::string path = o.substr(0, eq);
     const std::string value = o.substr(eq + 1);
+    const std::string renamed = renamed_parameter_message(path);
+    if (!renamed.empty())
+      throw InputError("override '" + o + "' is not valid: " + renamed);
     std::vector<std::string> parts;
     std::size_t begin = 0;
     while (true)
@@ -319,6 +381,64 @@ bool take_override(const std::vector<std::string>& args, std::size_t& i,
                        o + "\"): give it once");
   overrides.push_back(o);
   return true;
+}
+
+std::string name_entry_origins(const std::string& message,
+                               const dealii::ParameterHandler& prm,
+                               const std::string& file,
+                               const std::vector<std::string>& overrides)
+{
+  std::map<std::string, std::string> origin;
+  for (const auto& [name, value] : flatten_parameters(prm))
+    origin[name] = "default";
+  {
+    // the lines of the file that set entries
+    std::ifstream in(file);
+    std::stringstream text;
+    text << in.rdbuf();
+    for_each_statement(text.str(),
+                       [&](unsigned int line, const std::string& key, bool entry)
+                       {
+                         if (entry)
+                           origin[key] = file + ", line " + std::to_string(line);
+                       });
+  }
+  for (const auto& o : overrides)
+    origin[o.substr(0, o.find('='))] = "--set \"" + o + "\"";
+
+  std::string out;
+  bool named = false;
+  std::map<std::string, bool> done;
+  std::size_t i = 0;
+  while (i < message.size())
+  {
+    const auto a = message.find('\'', i);
+    const auto b = a == std::string::npos ? a : message.find('\'', a + 1);
+    if (b == std::string::npos)
+    {
+      out += message.substr(i);
+      break;
+    }
+    const std::string name = message.substr(a + 1, b - a - 1);
+    const auto it = origin.find(name);
+    std::size_t stop = b + 1;
+    if (it == origin.end() || done[name])
+    {
+      out += message.substr(i, stop - i);
+      i = stop;
+      continue;
+    }
+    // after " = value" when the message gives the value
+    if (message.compare(stop, 3, " = ") == 0)
+    {
+      const auto space = message.find_first_of(" ,;:", stop + 3);
+      stop = space == std::string::npos ? message.size() : space;
+    }
+    out += message.substr(i, stop - i) + " (" + it->second + ")";
+    done[name] = named = true;
+    i = stop;
+  }
+  return named ? out : "in parameter file '" + file + "': " + message;
 }
 
 void write_used_parameters(const dealii::ParameterHandler& prm, const std::string& path)

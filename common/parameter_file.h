@@ -13,6 +13,22 @@
 
 namespace cosserat
 {
+/// A subsection or entry that was renamed: its old name is refused with a
+/// message naming the new one (and @p note, e.g. a change of sign).
+struct RenamedParameter
+{
+  std::string old_path; ///< "Subsection" or "Subsection/Entry"
+  std::string new_path;
+  std::string note;
+};
+
+/// The renamed subsections and entries of the three programs.
+const std::vector<RenamedParameter>& renamed_parameters();
+
+/// If @p path ("Subsection/Sub/Entry", or a subsection path) or one of its
+/// subsections is a renamed one, the message naming the new name; else "".
+std::string renamed_parameter_message(const std::string& path);
+
 /**
  * Parse @p file into @p prm (whose entries are declared). Unknown or
  * malformed entries, unknown subsections, a missing file, a directory and a
@@ -21,9 +37,10 @@ namespace cosserat
  */
 void parse_parameter_file(dealii::ParameterHandler& prm, const std::string& file);
 
-/// Refuse text that is not a parameter file (control bytes, invalid UTF-8)
-/// and an entry set twice in the same subsection; the InputError names the
-/// line. Called by parse_parameter_file.
+/// Refuse text that is not a parameter file (control bytes, invalid UTF-8),
+/// an entry set twice in the same subsection and the old name of a renamed
+/// subsection or entry; the InputError names the line. Called by
+/// parse_parameter_file.
 void check_text_and_duplicates(const std::string& text, const std::string& file);
 
 /// Whether @p text holds a line other than blanks and '#' comments.
@@ -57,6 +74,15 @@ std::string parameters_outside_output(const dealii::ParameterHandler& prm);
 /// The first entry in which @p now differs from @p then (texts of
 /// parameters_outside_output), as a message, or "".
 std::string first_parameter_difference(const std::string& then, const std::string& now);
+
+/// @p message (of an InputError about entries of @p prm) with the origin of
+/// every entry it names: after "'Subsection/Entry'" (and its " = value") it
+/// inserts "(--set \"...\")", "(FILE, line N)" or "(default)". A message
+/// that names no entry gets the prefix "in parameter file 'FILE': ".
+std::string name_entry_origins(const std::string& message,
+                               const dealii::ParameterHandler& prm,
+                               const std::string& file,
+                               const std::vector<std::string>& overrides);
 
 /// Write the parameters in @p prm to @p path in .prm format, atomically
 /// (write_file_atomically); an InputError if it cannot be written.

@@ -64,10 +64,14 @@ else()
   target_sources(cosserat_dem_app PRIVATE ${COSSERAT_ROOT}/common/input_error.cc
                                           ${COSSERAT_ROOT}/common/parameter_file.cc
                                           ${COSSERAT_ROOT}/common/run_directory.cc
+                                          ${COSSERAT_ROOT}/common/output_file.cc
+                                          ${COSSERAT_ROOT}/common/file_manifest.cc
+                                          ${COSSERAT_ROOT}/common/exit_status.cc
                                           ${COSSERAT_ROOT}/common/interrupt.cc
                                           ${COSSERAT_ROOT}/common/memory.cc
                                           ${COSSERAT_ROOT}/common/plot.cc)
-  target_link_libraries(cosserat_dem_app cosserat_version)
+  find_package(ZLIB REQUIRED)
+  target_link_libraries(cosserat_dem_app cosserat_version ZLIB::ZLIB)
 endif()
 deal_ii_setup_target(cosserat_dem_app)
 # Vec<dim>{{x, y}} initialises std::array members with single braces.

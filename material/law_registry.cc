@@ -42,7 +42,7 @@ const LawEntry* find_law(const std::string& name)
 std::array<double, 4> read_constants_c1_to_c4(dealii::ParameterHandler& prm,
                                               const std::string& where)
 {
-  const std::array<const char*, 4> names{"C1", "C2", "C3", "C4"};
+  const std::array<const char*, 4> names{{"C1", "C2", "C3", "C4"}};
   std::array<double, 4> c;
   for (unsigned int i = 0; i < 4; ++i)
   {

@@ -85,8 +85,8 @@ struct State
   /// Generalized stress (T11, T22, T33, T12, T21, M31, M32).
   std::array<double, n_generalized> generalized() const
   {
-    return {stress[0], stress[1],        stress[2],       stress[3],
-            stress[4], couple_stress[0], couple_stress[1]};
+    return {{stress[0], stress[1], stress[2], stress[3], stress[4], couple_stress[0],
+             couple_stress[1]}};
   }
   /// Set stress and couple stress from a generalized vector.
   void set_generalized(const std::array<double, n_generalized>& g)

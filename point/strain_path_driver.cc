@@ -179,46 +179,36 @@ IncrementOutcome advance(const material::MaterialLaw& law, const Point& from,
 const std::array<std::string, n_controls>& strain_control_names()
 {
   static const std::array<std::string, n_controls> names = {
-      "eps11", "eps22", "eps33", "gamma12", "rot12", "kappa1", "kappa2"};
+      {"eps11", "eps22", "eps33", "gamma12", "rot12", "kappa1", "kappa2"}};
   return names;
 }
 
 const std::array<std::string, n_controls>& stress_control_names()
 {
   static const std::array<std::string, n_controls> names = {
-      "sig11", "sig22", "sig33", "tau12", "skew12", "m31", "m32"};
+      {"sig11", "sig22", "sig33", "tau12", "skew12", "m31", "m32"}};
   return names;
 }
 
 std::array<double, n_controls> to_control_strain(const StrainIncrement& e)
 {
-  return {e.strain[0],
-          e.strain[1],
-          e.strain[2],
-          e.strain[3] + e.strain[4],
-          e.strain[3] - e.strain[4],
-          e.curvature[0],
-          e.curvature[1]};
+  return {{e.strain[0], e.strain[1], e.strain[2], e.strain[3] + e.strain[4],
+           e.strain[3] - e.strain[4], e.curvature[0], e.curvature[1]}};
 }
 
 StrainIncrement from_control_strain(const std::array<double, n_controls>& x)
 {
   StrainIncrement e;
-  e.strain = {x[0], x[1], x[2], 0.5 * (x[3] + x[4]), 0.5 * (x[3] - x[4])};
-  e.curvature = {x[5], x[6]};
+  e.strain = {{x[0], x[1], x[2], 0.5 * (x[3] + x[4]), 0.5 * (x[3] - x[4])}};
+  e.curvature = {{x[5], x[6]}};
   return e;
 }
 
 std::array<double, n_controls> to_control_stress(const State& s)
 {
   const auto& T = s.stress;
-  return {T[0],
-          T[1],
-          T[2],
-          0.5 * (T[3] + T[4]),
-          0.5 * (T[3] - T[4]),
-          s.couple_stress[0],
-          s.couple_stress[1]};
+  return {{T[0], T[1], T[2], 0.5 * (T[3] + T[4]), 0.5 * (T[3] - T[4]), s.couple_stress[0],
+           s.couple_stress[1]}};
 }
 
 DerivedQuantities derived_quantities(const ResponseRow& row)
@@ -246,11 +236,23 @@ std::vector<ResponseRow> run_strain_path(const material::MaterialLaw& law,
                                          const LoadingProgramme& programme,
                                          const ProgressCallback& progress)
 {
+  auto result = follow_strain_path(law, programme, progress, {});
+  if (!result.stop_reason.empty())
+    throw StrainPathError(result.stop_reason);
+  return std::move(result.rows);
+}
+
+StrainPathResult follow_strain_path(const material::MaterialLaw& law,
+                                    const LoadingProgramme& programme,
+                                    const ProgressCallback& progress,
+                                    const std::function<bool()>& stop)
+{
+  StrainPathResult result;
   unsigned int total = 0;
   for (const auto& s : programme.stages)
     total += std::max(1u, s.n_increments);
 
-  std::vector<ResponseRow> rows;
+  std::vector<ResponseRow>& rows = result.rows;
   rows.reserve(total + 1);
   Point current;
   current.state = programme.initial_state;
@@ -291,7 +293,8 @@ std::vector<ResponseRow> run_strain_path(const material::MaterialLaw& law,
             << ", even after cutting the increment 4096 times; the last converged "
                "state is at eps11 = "
             << current.strain[0];
-        throw StrainPathError(msg.str());
+        result.stop_reason = msg.str();
+        return result;
       }
       for (unsigned int c = 0; c < n_controls; ++c)
         guess[c] = next.strain[c] - current.strain[c];
@@ -301,9 +304,18 @@ std::vector<ResponseRow> run_strain_path(const material::MaterialLaw& law,
                       current.state, out.substeps, out.iterations});
       if (progress)
         progress(step, total);
+      if (stop && stop())
+      {
+        std::ostringstream msg;
+        msg << "stopped at increment " << step << " of " << total << " (stage " << si + 1
+            << ", " << stage.label << ")";
+        result.stop_reason = msg.str();
+        result.interrupted = true;
+        return result;
+      }
     }
   }
-  return rows;
+  return result;
 }
 
 LoadingProgramme standard_programme(TestType type, double confining_stress,
@@ -316,8 +328,8 @@ LoadingProgramme standard_programme(TestType type, double confining_stress,
   if (!(max_increment > 0))
     throw std::invalid_argument("the maximum increment must be positive");
   LoadingProgramme p;
-  p.initial_state.stress = {confining_stress, confining_stress, confining_stress, 0.0,
-                            0.0};
+  p.initial_state.stress = {
+      {confining_stress, confining_stress, confining_stress, 0.0, 0.0}};
   p.initial_state.void_ratio = initial_void_ratio;
 
   double previous = type == TestType::isotropic ? confining_stress : 0.0;

@@ -112,6 +112,23 @@ std::vector<ResponseRow> run_strain_path(const material::MaterialLaw& law,
                                          const LoadingProgramme& programme,
                                          const ProgressCallback& progress = {});
 
+/// A run that may end early, with the rows done until then.
+struct StrainPathResult
+{
+  std::vector<ResponseRow> rows; ///< the initial state and every converged increment
+  /// Why the run ended before the end of the programme ("" if it did not):
+  /// the law gave up (the message of StrainPathError), or @p stop said so.
+  std::string stop_reason;
+  bool interrupted = false; ///< ended because @p stop returned true
+};
+
+/// As run_strain_path(), but keeps the rows when the law gives up, and asks
+/// @p stop after every increment whether to end there (e.g. on SIGINT).
+StrainPathResult follow_strain_path(const material::MaterialLaw& law,
+                                    const LoadingProgramme& programme,
+                                    const ProgressCallback& progress,
+                                    const std::function<bool()>& stop);
+
 /// Kinds of standard element tests.
 enum class TestType
 {

@@ -1,6 +1,7 @@
 #include "point/strain_path_parameters.h"
 
 #include "common/input_error.h"
+#include "common/void_ratio_range.h"
 
 #include <deal.II/base/patterns.h>
 
@@ -29,7 +30,7 @@ std::string trim(const std::string& s)
 
 void StrainPathParameters::declare_parameters(ParameterHandler& prm)
 {
-  prm.enter_subsection("Element test");
+  prm.enter_subsection("Strain path");
   {
     prm.declare_entry(
         "Test type", "triaxial compression", Patterns::Selection(test_types),
@@ -39,9 +40,10 @@ void StrainPathParameters::declare_parameters(ParameterHandler& prm)
         "isotropic: sig11 = sig22 = sig33 ramped; simple shear: gamma12 "
         "controlled, eps11 = eps33 = 0, sig22 constant, skew12 = 0; mixed: the "
         "stages of 'Mixed stages'.");
-    prm.declare_entry("Confining stress", "-100", Patterns::Double(),
-                      "Initial isotropic stress and cell pressure sigma_c [kPa], < 0 "
-                      "(compression negative).");
+    prm.declare_entry("Confining pressure", "100", Patterns::Double(),
+                      "Initial isotropic pressure and cell pressure p_c [kPa], > 0 (a "
+                      "pressure: the stresses are sigma_c = -p_c, compression "
+                      "negative).");
     prm.declare_entry(
         "Targets", "-0.2", Patterns::List(Patterns::Double(), 1),
         "End values of the consecutive stages: axial strain eps11 [-] "
@@ -67,7 +69,7 @@ void StrainPathParameters::declare_parameters(ParameterHandler& prm)
         "Directory", "results/strain_path", Patterns::Anything(),
         "Directory for response.csv, response.png, summary.txt, run_info.txt and "
         "used_parameters.prm. {Subsection/Entry} is replaced by that entry's value, "
-        "e.g. results/triaxial_{Test/Confining stress}.");
+        "e.g. results/triaxial_{Strain path/Confining pressure}.");
     prm.declare_entry("Plot", "true", Patterns::Bool(),
                       "Make response.png with gnuplot.");
     prm.declare_entry(
@@ -84,7 +86,7 @@ void StrainPathParameters::declare_parameters(ParameterHandler& prm)
 
 void StrainPathParameters::parse_parameters(ParameterHandler& prm)
 {
-  prm.enter_subsection("Element test");
+  prm.enter_subsection("Strain path");
   {
     test_type_name = prm.get("Test type");
     mixed = test_type_name == "mixed";
@@ -98,18 +100,19 @@ void StrainPathParameters::parse_parameters(ParameterHandler& prm)
     for (const auto& [name, type] : types)
       if (name == test_type_name)
         test_type = type;
-    confining_stress = prm.get_double("Confining stress");
-    if (!std::isfinite(confining_stress) || !(confining_stress < 0))
-      throw_bad_entry("Element test/Confining stress", prm.get("Confining stress"),
-                      "a finite number < 0 (compression negative)");
+    const double pressure = prm.get_double("Confining pressure");
+    if (!std::isfinite(pressure) || !(pressure > 0))
+      throw_bad_entry("Strain path/Confining pressure", prm.get("Confining pressure"),
+                      "a finite number > 0 (a pressure)");
+    confining_stress = -pressure;
     targets.clear();
     for (const auto& t : dealii::Utilities::split_string_list(prm.get("Targets")))
       targets.push_back(dealii::Utilities::string_to_double(t));
     for (double t : targets)
-      require_finite("Element test/Targets", t);
+      require_finite("Strain path/Targets", t);
     max_increment = prm.get_double("Maximum increment");
     if (!(max_increment > 0 && max_increment <= 0.05))
-      throw_bad_entry("Element test/Maximum increment", prm.get("Maximum increment"),
+      throw_bad_entry("Strain path/Maximum increment", prm.get("Maximum increment"),
                       "in (0, 0.05]");
     mixed_stages = prm.get("Mixed stages");
     if (!mixed)
@@ -118,20 +121,20 @@ void StrainPathParameters::parse_parameters(ParameterHandler& prm)
                                     test_type == TestType::biaxial ||
                                     test_type == TestType::oedometric;
       if (compression_test && !(targets.front() < 0))
-        throw_bad_entry("Element test/Targets", prm.get("Targets"),
+        throw_bad_entry("Strain path/Targets", prm.get("Targets"),
                         "negative for " + test_type_name +
                             " (compression is negative): the first stage must compress");
       if (test_type == TestType::triaxial_extension && !(targets.front() > 0))
-        throw_bad_entry("Element test/Targets", prm.get("Targets"),
+        throw_bad_entry("Strain path/Targets", prm.get("Targets"),
                         "positive for triaxial extension: the first stage must extend");
       if (test_type == TestType::isotropic)
         for (double t : targets)
           if (!(t < 0))
-            throw_bad_entry("Element test/Targets", prm.get("Targets"),
+            throw_bad_entry("Strain path/Targets", prm.get("Targets"),
                             "negative stresses [kPa] for the isotropic test");
     }
     else if (trim(mixed_stages).empty())
-      throw_bad_entry("Element test/Mixed stages", "''",
+      throw_bad_entry("Strain path/Mixed stages", "''",
                       "at least one stage when Test type = mixed");
   }
   prm.leave_subsection();
@@ -155,6 +158,25 @@ void StrainPathParameters::parse_parameters(ParameterHandler& prm)
     throw;
   }
   prm.leave_subsection();
+  // the same range check as every initial void ratio of the FE program
+  check_void_ratio(material.initial_void_ratio, material.law->void_ratio_limits(),
+                   default_void_ratio_margin, "entry 'Material/Initial void ratio'", "",
+                   "Material");
+  // strains far beyond any test: legal, but the results mean little
+  const double limit =
+      test_type == TestType::simple_shear ? 2 * large_strain : large_strain;
+  if (!mixed && test_type != TestType::isotropic)
+    for (const double t : targets)
+      if (std::abs(t) > limit)
+      {
+        std::ostringstream w;
+        w << "'Strain path/Targets' = " << t << " drives the material point to "
+          << 100 * std::abs(t) << " % " << (limit > large_strain ? "shear" : "axial")
+          << " strain: legal, but far beyond the strains of the element tests its "
+             "constants come from, where the results of a rate law mean little";
+        warnings.push_back(w.str());
+        break;
+      }
 }
 
 std::vector<Stage> parse_mixed_stages(const std::string& text)
@@ -178,7 +200,7 @@ std::vector<Stage> parse_mixed_stages(const std::string& text)
     {
       const auto eq = w.find('=');
       const std::string where =
-          "Element test/Mixed stages, stage " + std::to_string(index);
+          "Strain path/Mixed stages, stage " + std::to_string(index);
       if (eq == std::string::npos)
         throw InputError("entry '" + where + "': '" + w +
                          "' is not of the form name=value");
@@ -230,7 +252,7 @@ std::vector<Stage> parse_mixed_stages(const std::string& text)
     stages.push_back(s);
   }
   if (stages.empty())
-    throw InputError("entry 'Element test/Mixed stages' holds no stage");
+    throw InputError("entry 'Strain path/Mixed stages' holds no stage");
   return stages;
 }
 
@@ -243,8 +265,8 @@ LoadingProgramme StrainPathParameters::programme() const
     return p;
   }
   LoadingProgramme p;
-  p.initial_state.stress = {confining_stress, confining_stress, confining_stress, 0.0,
-                            0.0};
+  p.initial_state.stress = {
+      {confining_stress, confining_stress, confining_stress, 0.0, 0.0}};
   p.initial_state.void_ratio = material.initial_void_ratio;
   p.stages = parse_mixed_stages(mixed_stages);
   return p;

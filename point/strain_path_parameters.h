@@ -1,11 +1,11 @@
 #pragma once
 /**
  * @file
- * Parameter file of the element-test driver `cosserat-point run FILE.prm`.
+ * Parameter file of the strain-path driver `cosserat-point run FILE.prm`.
  *
- *   subsection Element test
- *     set Test type        = triaxial compression
- *     set Confining stress = -100     # [kPa]
+ *   subsection Strain path
+ *     set Test type          = triaxial compression
+ *     set Confining pressure = 100      # [kPa], positive
  *     set Targets          = -0.2     # end values of the stages
  *     set Maximum increment = 1e-4
  *     set Mixed stages     =          # for Test type = mixed
@@ -33,11 +33,19 @@ struct StrainPathParameters
   std::string test_type_name;
   bool mixed = false;
   TestType test_type = TestType::triaxial_compression;
+  /// The initial isotropic stress and cell stress sigma_c [kPa], negative:
+  /// minus the entry 'Strain path/Confining pressure'.
   double confining_stress = -100.0;
   std::vector<double> targets;
   double max_increment = 1e-4;
   std::string mixed_stages;
   std::string output_directory;
+  /// Legal but doubtful input (e.g. a strain target beyond large_strain),
+  /// for the program to print.
+  std::vector<std::string> warnings;
+  /// Axial strain magnitude of a target above which a warning is given
+  /// (twice that for the shear strain of simple shear) [-].
+  static constexpr double large_strain = 0.5;
   bool plot = true;
   bool overwrite = false;
   material::MaterialSection material;

@@ -83,9 +83,12 @@ public:
     require_finite(s + "Soft zone size", soft_size);
     if (soft_size < 0)
       throw_bad_entry(s + "Soft zone size", prm.get("Soft zone size"), ">= 0");
-    multiple("Soft zone size", soft_size);
-    multiple("Soft zone x", soft_x);
-    multiple("Soft zone y", soft_y);
+    if (soft_size > 0) // Soft zone size = 0: no soft zone, its place is not used
+    {
+      multiple("Soft zone size", soft_size);
+      multiple("Soft zone x", soft_x);
+      multiple("Soft zone y", soft_y);
+    }
     if (soft_size > 0 && (soft_x < 0 || soft_y < 0 || soft_x + soft_size > W + 1e-12 ||
                           soft_y + soft_size > H + 1e-12))
       throw_bad_entry(s + "Soft zone x", prm.get("Soft zone x"),
@@ -126,7 +129,7 @@ public:
   material::State initial_state(const dealii::Point<2>&, unsigned int) const override
   {
     material::State s;
-    s.stress = {-p, -p, -p, 0.0, 0.0};
+    s.stress = {{-p, -p, -p, 0.0, 0.0}};
     return s;
   }
 

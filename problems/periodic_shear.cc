@@ -88,7 +88,7 @@ public:
   material::State initial_state(const dealii::Point<2>&, unsigned int) const override
   {
     material::State s;
-    s.stress = {-p, -p, -p, 0.0, 0.0};
+    s.stress = {{-p, -p, -p, 0.0, 0.0}};
     return s;
   }
 

@@ -12,6 +12,7 @@
 
 #include "common/plot.h"
 #include "common/registry.h"
+#include "element/field_components.h"
 #include "material/material_point.h"
 
 #include <deal.II/base/parameter_handler.h>
@@ -26,13 +27,11 @@
 
 namespace cosserat::problems
 {
-/// Field components of the FE system.
-enum FieldComponent : unsigned int
-{
-  u1 = 0,
-  u2 = 1,
-  omega = 2
-};
+// the components (u1, u2, omega) of the FE system, defined with it
+using element::FieldComponent;
+using element::omega;
+using element::u1;
+using element::u2;
 
 /// A prescribed value of one component, on a boundary or at one vertex.
 /// The value may vary with position and load (total value, not increment).

@@ -36,7 +36,9 @@ inline void require_multiple_of_mesh_size(const std::string& entry,
   const double n = x / h;
   if (std::abs(n - std::round(n)) > 1e-8 * std::max(1.0, n) ||
       std::round(n) < double(minimum_cells))
-    throw_bad_entry(entry, x_text, "a multiple of the mesh size h = " + h_text);
+    throw_bad_entry(entry, x_text,
+                    "a multiple of the mesh size '" +
+                        entry.substr(0, entry.rfind('/') + 1) + "Mesh size' = " + h_text);
 }
 
 /// Cells per direction of the coarse mesh of a width x height rectangle of
@@ -53,6 +55,6 @@ inline std::array<unsigned int, 3> coarse_layout(double width, double height, do
     ny /= 2;
     ++refinements;
   }
-  return {nx, ny, refinements};
+  return {{nx, ny, refinements}};
 }
 } // namespace cosserat::problems

@@ -83,7 +83,7 @@ public:
   material::State initial_state(const dealii::Point<2>&, unsigned int) const override
   {
     material::State s;
-    s.stress = {-p0, -p0, -p0, 0.0, 0.0};
+    s.stress = {{-p0, -p0, -p0, 0.0, 0.0}};
     return s;
   }
 

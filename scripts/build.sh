@@ -4,6 +4,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 # shellcheck disable=SC2086
-cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release ${COSSERAT_CMAKE_OPTIONS:-} > "$root/build.configure.log" 2>&1 \
-  || { cat "$root/build.configure.log"; exit 1; }
+mkdir -p "$root/build"
+cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release ${COSSERAT_CMAKE_OPTIONS:-} > "$root/build/configure.log" 2>&1 \
+  || { cat "$root/build/configure.log"; exit 1; }
 cmake --build "$root/build" -j "$(nproc)"

@@ -12,6 +12,8 @@ packages=(
   numdiff ccache
   clang-format            # scripts/check_format.sh
   python3-matplotlib      # scripts/plot_field.py
+  paraview python3-paraview  # the test that opens the outputs in ParaView (pvbatch)
+  xvfb xauth              # a display for pvbatch, which renders through X
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -14,10 +14,11 @@ build="$root/build-sanitize"
 # -O1 for the targets without deal.II (material core, DEM engine), which get
 # no optimisation in Debug builds otherwise; deal.II's targets keep its flags
 flags="-O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
+mkdir -p "$build"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Debug -DCOSSERAT_BUILD_BENCHMARKS=OFF \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" > "$build.configure.log" 2>&1 \
-  || { cat "$build.configure.log"; exit 1; }
+  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" > "$build/configure.log" 2>&1 \
+  || { cat "$build/configure.log"; exit 1; }
 targets=(material_tests law_tests point_tests dem_tests)
 [ $with_fe = 1 ] && targets+=(cosserat)
 cmake --build "$build" -j "$jobs" --target "${targets[@]}"
@@ -26,9 +27,10 @@ export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export COSSERAT_STRESS_SAMPLES=100000 OMP_WAIT_POLICY=passive
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-# the DEM studies and the longest DEM runs stay in the normal suite
-ctest --test-dir "$build" --output-on-failure -j "$jobs" \
-  -R '^(EveryLaw|RegisteredLaws|Wu|Calibration|BiaxialCalibration|Admissibility|MaterialStress|Micropolar|Tangent|StrainPathDriver|MaterialSection|MixedStages|Overrides|Registry|dem\.)' \
+# every test of the targets built, by label: a new law's tests (test_law_*.cc,
+# in material_tests) are sanitized without editing this script; the DEM
+# studies stay in the normal suite
+ctest --test-dir "$build" --output-on-failure -j "$jobs" -L '^(material|dem)$' \
   -E 'Study' --timeout 600
 if [ $with_fe = 0 ]; then
   echo "sanitizer_tests: no finding"

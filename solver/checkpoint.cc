@@ -2,18 +2,26 @@
 // step's increment (the predictor) and the quadrature-point history through
 // p4est's save/load with attached data; the scalars, the step controller and
 // the output state in a rank-0 archive. A checkpoint is written into
-// checkpoint.new/ and swapped in by two renames, so a kill at any moment
-// leaves a complete checkpoint/ (or checkpoint.old/ during the swap).
+// checkpoint.new/, read back into a manifest of the sizes and checksums of its
+// files (common/file_manifest.h), and only then swapped in by two renames:
+// checkpoint/ becomes checkpoint.previous/ and checkpoint.new/ becomes
+// checkpoint/. A kill or a failed write at any moment leaves the earlier
+// complete checkpoint in place; a restart verifies the manifest before it
+// reads anything.
 #include "solver/cosserat_solver.h"
 
+#include "common/file_manifest.h"
 #include "common/input_error.h"
+#include "common/parameter_file.h"
 #include "common/run_directory.h"
 #include "solver/binary_io.h"
+#include "solver/collective_output.h"
 
 #include <deal.II/distributed/cell_data_transfer.h>
 #include <deal.II/distributed/cell_data_transfer.templates.h>
 #include <deal.II/distributed/solution_transfer.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -25,8 +33,10 @@ namespace fs = std::filesystem;
 
 namespace
 {
-// 2: the states carry the laws' internal variables
-const char* magic = "cosserat checkpoint 2";
+// 2: the states carry the laws' internal variables; 3: a manifest of the
+// files with their sizes and checksums
+const char* magic = "cosserat checkpoint 3";
+const char* manifest_format = "cosserat checkpoint format 3";
 /// Doubles per quadrature point in the attached history data.
 constexpr unsigned int state_size = material::State::n_values;
 
@@ -45,20 +55,52 @@ void read_header(std::istream& in, CheckpointInfo& info)
 }
 } // namespace
 
-CheckpointInfo read_checkpoint_info(const std::string& run_directory)
+namespace
+{
+/// The step of the checkpoint in @p folder from its info.txt, or "".
+std::string step_of(const std::string& folder)
+{
+  std::ifstream in(folder + "/info.txt");
+  std::string word, step;
+  in >> word >> step;
+  return word == "step" ? step : "";
+}
+} // namespace
+
+CheckpointInfo read_checkpoint_info(const std::string& run_directory, bool previous)
 {
   std::error_code ec;
-  std::string folder = run_directory + "/checkpoint";
-  if (!fs::exists(folder + "/state.bin", ec) &&
-      fs::exists(run_directory + "/checkpoint.old/state.bin", ec))
-    folder = run_directory + "/checkpoint.old";
+  const std::string where = "--restart " + run_directory;
   if (!fs::is_directory(run_directory, ec))
-    throw InputError("--restart " + run_directory + ": no such directory");
-  if (!fs::exists(folder + "/state.bin", ec))
-    throw InputError("--restart " + run_directory +
-                     ": the directory holds no checkpoint (no checkpoint/state.bin); "
-                     "checkpoints are written every 'Output/Checkpoint every steps' "
-                     "steps or 'Output/Checkpoint every minutes', and on SIGINT/SIGTERM");
+    throw InputError(where + ": no such directory");
+  const std::string current = run_directory + "/" + checkpoint_folders::current,
+                    next = run_directory + "/" + checkpoint_folders::next,
+                    earlier = run_directory + "/" + checkpoint_folders::previous;
+  std::string folder = previous ? earlier : current;
+  // a kill between the two renames of a swap leaves no checkpoint/, but a
+  // complete checkpoint.new/ (its manifest is written last)
+  if (!previous && !fs::exists(current, ec))
+    folder = check_manifest(next, manifest_format).empty() ? next : earlier;
+  if (!fs::exists(folder + "/state.bin", ec) && !fs::exists(folder + "/" + manifest_file))
+    throw InputError(
+        where + (previous ? ": the directory holds no earlier checkpoint (no " +
+                                std::string(checkpoint_folders::previous) + "/)"
+                          : std::string(": the directory holds no checkpoint (no "
+                                        "checkpoint/state.bin); checkpoints are written "
+                                        "every 'Output/Checkpoint every steps' steps or "
+                                        "'Output/Checkpoint every minutes', and on "
+                                        "SIGINT/SIGTERM")));
+  // every file is checked before any is used
+  const std::string problem = check_manifest(folder, manifest_format);
+  if (!problem.empty())
+  {
+    std::string hint;
+    if (!previous && folder != earlier &&
+        check_manifest(earlier, manifest_format).empty())
+      hint = "; the earlier checkpoint " + earlier + " (step " + step_of(earlier) +
+             ") is intact: add --previous-checkpoint to continue from it";
+    throw InputError(where + ": the checkpoint cannot be used: " + problem + hint);
+  }
   CheckpointInfo info;
   info.folder = folder;
   std::ifstream in(folder + "/state.bin", std::ios::binary);
@@ -68,8 +110,7 @@ CheckpointInfo read_checkpoint_info(const std::string& run_directory)
   }
   catch (const std::exception& e)
   {
-    throw InputError("--restart " + run_directory + ": cannot read " + folder +
-                     "/state.bin (" + e.what() + ")");
+    throw InputError(where + ": cannot read " + folder + "/state.bin (" + e.what() + ")");
   }
   return info;
 }
@@ -151,14 +192,37 @@ void CosseratSolver::write_checkpoint()
   TimerOutput::Scope t(timer, "checkpoint");
   const bool root = Utilities::MPI::this_mpi_process(comm) == 0;
   const std::string dir = settings.output.directory;
-  const std::string next = dir + "/checkpoint.new", current = dir + "/checkpoint",
-                    old = dir + "/checkpoint.old";
-  if (root)
-  {
-    fs::remove_all(next);
-    fs::create_directories(next);
-  }
-  MPI_Barrier(comm);
+  const std::string next = dir + "/" + checkpoint_folders::next,
+                    current = dir + "/" + checkpoint_folders::current,
+                    earlier = dir + "/" + checkpoint_folders::previous;
+  // p4est aborts the process when it cannot write its file: make sure first
+  // that the files fit (disk space, file-size limit)
+  collective_output(
+      comm,
+      [&]()
+      {
+        if (!root)
+          return;
+        std::error_code ec;
+        fs::remove_all(next, ec);
+        fs::create_directories(next, ec);
+        if (ec)
+          throw OutputError("cannot create '" + next + "': " + ec.message());
+        const double cells = triangulation.n_global_active_cells();
+        const double q = std::pow(fe.degree + 1, 2);
+        const double largest = cells * std::max(2.0 * fe.n_dofs_per_cell() * 8 + 64,
+                                                q * state_size * 8 + 64);
+        try
+        {
+          check_room(next, std::uint64_t(1.25 * largest + 65536),
+                     std::uint64_t(2.5 * largest + 1e6), "the checkpoint");
+        }
+        catch (...)
+        {
+          fs::remove_all(next, ec); // the earlier checkpoint stays
+          throw;
+        }
+      });
 
   // the order of the attached data is the order of deserialize_checkpoint()
   TrilinosWrappers::MPI::Vector previous(locally_owned, locally_relevant, comm);
@@ -185,24 +249,48 @@ void CosseratSolver::write_checkpoint()
   parallel::distributed::CellDataTransfer<2, 2, CellStates> cell_data(triangulation,
                                                                       true);
   cell_data.prepare_for_serialization(states);
-  triangulation.save(next + "/mesh");
-
-  if (root)
+  std::string failure;
+  try
   {
-    write_file_atomically(next + "/state.bin", checkpoint_archive());
-    std::ostringstream info;
-    info << "step " << progress.step << "\nload factor " << lambda_committed << "\n"
-         << problem.progress_text(lambda_committed) << "\nranks "
-         << Utilities::MPI::n_mpi_processes(comm) << "\n";
-    write_file_atomically(next + "/info.txt", info.str());
-    std::error_code ec;
-    fs::remove_all(old, ec);
-    if (fs::exists(current))
-      fs::rename(current, old);
-    fs::rename(next, current);
-    fs::remove_all(old, ec);
+    triangulation.save(next + "/mesh");
+  }
+  catch (const std::exception& e)
+  {
+    failure =
+        "cannot write the checkpoint's mesh into '" + next + "': " + deal_ii_message(e);
   }
   MPI_Barrier(comm);
+  if (root && failure.empty())
+    try
+    {
+      write_file_atomically(next + "/state.bin", checkpoint_archive());
+      std::ostringstream info;
+      info << "step " << progress.step << "\nload factor " << lambda_committed << "\n"
+           << problem.progress_text(lambda_committed) << "\nranks "
+           << Utilities::MPI::n_mpi_processes(comm) << "\n";
+      write_file_atomically(next + "/info.txt", info.str());
+      // what is on disk now, read back: the manifest is the last file, so a
+      // folder with a manifest is complete
+      write_manifest(next, manifest_format);
+      const std::string check = check_manifest(next, manifest_format);
+      if (!check.empty())
+        throw OutputError("the checkpoint read back differs: " + check);
+      std::error_code ec;
+      fs::remove_all(earlier, ec);
+      if (fs::exists(current))
+        rename_durably(current, earlier);
+      rename_durably(next, current);
+    }
+    catch (const std::exception& e)
+    {
+      failure = e.what();
+    }
+  if (root && !failure.empty())
+  {
+    std::error_code ec;
+    fs::remove_all(next, ec); // the earlier checkpoint stays
+  }
+  throw_if_any_failed(comm, failure);
 }
 
 void CosseratSolver::deserialize_checkpoint()

@@ -1,6 +1,7 @@
 #include "solver/cosserat_solver.h"
 
 #include "common/parameter_file.h"
+#include "solver/tie_constraints.h"
 
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/base/utilities.h>
@@ -134,6 +135,8 @@ void CosseratSolver::setup(const std::string& checkpoint)
   dof_handler.distribute_dofs(fe);
   locally_owned = dof_handler.locally_owned_dofs();
   DoFTools::extract_locally_relevant_dofs(dof_handler, locally_relevant);
+  // a tie couples every rank's part of a boundary to one master DoF
+  add_tie_masters(dof_handler, fe, problem.tie_conditions(), comm, locally_relevant);
 
   solution.reinit(locally_owned, locally_relevant, comm);
   committed.reinit(locally_owned, locally_relevant, comm);
@@ -170,7 +173,7 @@ void CosseratSolver::setup(const std::string& checkpoint)
   }
   lambda_committed = lambda_trial = 0;
 
-  // quadrature-point history, initial state from the problem
+  // quadrature-point history, initial state (problems/initial_state.h)
   const QGauss<2> quadrature(fe.degree + 1);
   FEValues<2> fe_values(fe, quadrature, update_quadrature_points);
   for (const auto& cell : dof_handler.active_cell_iterators())
@@ -185,12 +188,8 @@ void CosseratSolver::setup(const std::string& checkpoint)
       fe_values.reinit(cell);
       for (unsigned int q = 0; q < quadrature.size(); ++q)
       {
-        material::State s =
-            problem.initial_state(fe_values.quadrature_point(q), cell->material_id());
-        s.void_ratio =
-            settings.void_ratio_field && settings.void_ratio_field->overrides_materials()
-                ? settings.void_ratio_field->value(fe_values.quadrature_point(q))
-                : settings.initial_void_ratio.at(cell->material_id());
+        const material::State s = settings.initial_state.at(
+            problem, fe_values.quadrature_point(q), cell->material_id());
         data[q]->committed = s;
         data[q]->trial = s;
       }
@@ -340,12 +339,8 @@ void CosseratSolver::make_constraints(AffineConstraints<double>& c,
   // ties: every DoF of the component on the boundary follows one master
   for (const auto& tie : problem.tie_conditions())
   {
-    const IndexSet dofs = DoFTools::extract_boundary_dofs(
-        dof_handler, fe.component_mask(extract[tie.component]), {tie.boundary_id});
-    types::global_dof_index first =
-        dofs.n_elements() ? *dofs.begin() : numbers::invalid_dof_index;
-    const types::global_dof_index master = Utilities::MPI::min(first, comm);
-    for (const auto i : dofs)
+    const types::global_dof_index master = tie_master(dof_handler, fe, tie, comm);
+    for (const auto i : tied_dofs(dof_handler, fe, tie))
       if (i != master && locally_relevant.is_element(i) && !c.is_constrained(i))
       {
         c.add_line(i);
@@ -638,10 +633,10 @@ std::vector<std::array<double, 4>> CosseratSolver::profile(types::boundary_id id
           {
             const auto face = cell->face(f);
             const types::global_dof_index key = face->vertex_dof_index(v, 0);
-            rows[key] = {face->vertex(v)[coordinate],
-                         committed[face->vertex_dof_index(v, 0)],
-                         committed[face->vertex_dof_index(v, 1)],
-                         committed[face->vertex_dof_index(v, 2)]};
+            rows[key] = {{face->vertex(v)[coordinate],
+                          committed[face->vertex_dof_index(v, 0)],
+                          committed[face->vertex_dof_index(v, 1)],
+                          committed[face->vertex_dof_index(v, 2)]}};
           }
   std::vector<double> flat;
   for (const auto& [key, row] : rows)
@@ -653,8 +648,8 @@ std::vector<std::array<double, 4>> CosseratSolver::profile(types::boundary_id id
   std::map<types::global_dof_index, std::array<double, 4>> merged;
   for (const auto& part : all)
     for (std::size_t k = 0; k + 4 < part.size(); k += 5)
-      merged[types::global_dof_index(part[k])] = {part[k + 1], part[k + 2], part[k + 3],
-                                                  part[k + 4]};
+      merged[types::global_dof_index(part[k])] = {
+          {part[k + 1], part[k + 2], part[k + 3], part[k + 4]}};
   std::vector<std::array<double, 4>> out;
   for (const auto& [key, row] : merged)
     out.push_back(row);

@@ -18,8 +18,8 @@
 
 #include "element/point_history.h"
 #include "material/material_point.h"
+#include "problems/initial_state.h"
 #include "problems/problem.h"
-#include "problems/void_ratio_field.h"
 #include "solver/bordered_newton.h"
 #include "solver/fe_parameters.h"
 #include "solver/linear_solver.h"
@@ -55,11 +55,9 @@ struct SolverSettings
   OutputParameters output;
   /// One law per material id of the problem.
   std::vector<std::shared_ptr<const material::MaterialLaw>> laws;
-  /// Initial void ratio per material id.
-  std::vector<double> initial_void_ratio;
-  /// The initial void-ratio field; when it overrides the materials it
-  /// replaces initial_void_ratio.
-  std::shared_ptr<const problems::VoidRatioField> void_ratio_field;
+  /// The initial state: the problem's stress, the void ratio of the
+  /// initial-state source or of the material sections (problems/initial_state.h).
+  problems::InitialState initial_state;
 };
 
 /// The settings of the step controller from the parameter subsections.
@@ -76,22 +74,37 @@ struct RunOptions
   std::string checkpoint;
   /// Only the progress lines and the summary on standard output.
   bool quiet = false;
+  /// The command that continues the run, for the message after an interrupt
+  /// (e.g. "mpirun -np 2 cosserat biaxial.prm --restart results/biaxial").
+  std::string restart_command;
 };
 
 /// What a checkpoint says about itself, readable without a solver.
 struct CheckpointInfo
 {
-  std::string folder;     ///< the folder read (checkpoint/ or checkpoint.old/)
+  std::string folder;     ///< the folder read (see read_checkpoint_info)
   std::string parameters; ///< the used parameters of the run
   unsigned int step = 0;
   unsigned int n_ranks = 0;
   double lambda = 0;
 };
 
-/// Find and read the checkpoint of the run in @p run_directory (its
-/// checkpoint/ folder, or checkpoint.old/ when a kill hit the swap of the
-/// two). Throws InputError if there is none or it is unreadable.
-CheckpointInfo read_checkpoint_info(const std::string& run_directory);
+/// The folders of the checkpoints inside a run directory.
+namespace checkpoint_folders
+{
+inline constexpr const char* current = "checkpoint";
+inline constexpr const char* next = "checkpoint.new";          ///< being written
+inline constexpr const char* previous = "checkpoint.previous"; ///< the one before
+} // namespace checkpoint_folders
+
+/// Find, verify and read the checkpoint of the run in @p run_directory: its
+/// checkpoint/ folder (or, when a kill hit the swap, the complete
+/// checkpoint.new/ or checkpoint.previous/), or with @p previous the earlier
+/// one in checkpoint.previous/. Every file is checked against the manifest
+/// (sizes, checksums, format) before anything is read. Throws InputError
+/// naming the file if there is none or it is damaged.
+CheckpointInfo read_checkpoint_info(const std::string& run_directory,
+                                    bool previous = false);
 
 /// The solver. One object per run.
 class CosseratSolver
@@ -141,9 +154,6 @@ public:
 
   /// Committed history of all locally owned quadrature points (for tests).
   std::vector<material::State> local_states() const;
-
-  /// Newton statistics of all steps so far (for tests and benchmarks).
-  const std::vector<NewtonOutcome>& step_log() const { return log; }
 
   /// Assemble the residual and the tangent at the current trial solution
   /// once and return the wall time (for benchmarks).
@@ -273,7 +283,6 @@ private:
   dealii::CellDataStorage<typename dealii::Triangulation<2>::cell_iterator,
                           element::PointHistory>
       history;
-  std::vector<NewtonOutcome> log;
   std::vector<std::pair<double, std::string>> pvd_records;
   dealii::TrilinosWrappers::MPI::Vector previous_increment; // of the last converged step
   double previous_dlambda = 0, previous_path = 0, last_path = 0;

@@ -3,6 +3,7 @@
 #include "solver/cosserat_solver.h"
 
 #include "common/run_directory.h"
+#include "solver/collective_output.h"
 
 #include <algorithm>
 #include <deal.II/base/quadrature_lib.h>
@@ -106,28 +107,34 @@ void CosseratSolver::write_fields(unsigned int step, double lambda)
     return base + "." +
            Utilities::int_to_string(r, Utilities::needed_digits(n_ranks - 1)) + ".vtu";
   };
-  {
-    std::ostringstream piece;
-    data_out.write_vtu(piece);
-    write_file_atomically(dir + "/" + piece_name(Utilities::MPI::this_mpi_process(comm)),
+  // a failed write on any rank stops every rank (collective_output)
+  collective_output(comm,
+                    [&]()
+                    {
+                      std::ostringstream piece;
+                      data_out.write_vtu(piece);
+                      write_file_atomically(
+                          dir + "/" + piece_name(Utilities::MPI::this_mpi_process(comm)),
                           piece.str());
-  }
-  MPI_Barrier(comm);
-  if (Utilities::MPI::this_mpi_process(comm) == 0)
-  {
-    std::vector<std::string> pieces;
-    for (unsigned int r = 0; r < n_ranks; ++r)
-      pieces.push_back(piece_name(r));
-    std::ostringstream pvtu;
-    data_out.write_pvtu_record(pvtu, pieces);
-    write_file_atomically(dir + "/" + base + ".pvtu", pvtu.str());
-    // the pvd time axis is the load factor
-    auto records = pvd_records;
-    records.emplace_back(lambda, base + ".pvtu");
-    std::ostringstream pvd;
-    DataOutBase::write_pvd_record(pvd, records);
-    write_file_atomically(dir + "/solution.pvd", pvd.str());
-  }
+                    });
+  collective_output(comm,
+                    [&]()
+                    {
+                      if (Utilities::MPI::this_mpi_process(comm) != 0)
+                        return;
+                      std::vector<std::string> pieces;
+                      for (unsigned int r = 0; r < n_ranks; ++r)
+                        pieces.push_back(piece_name(r));
+                      std::ostringstream pvtu;
+                      data_out.write_pvtu_record(pvtu, pieces);
+                      write_file_atomically(dir + "/" + base + ".pvtu", pvtu.str());
+                      // the pvd time axis is the load factor
+                      auto records = pvd_records;
+                      records.emplace_back(lambda, base + ".pvtu");
+                      std::ostringstream pvd;
+                      DataOutBase::write_pvd_record(pvd, records);
+                      write_file_atomically(dir + "/solution.pvd", pvd.str());
+                    });
   pvd_records.emplace_back(lambda, base + ".pvtu");
   write_profile(step);
 }
@@ -138,8 +145,7 @@ void CosseratSolver::write_profile(unsigned int step)
   if (!request.enabled)
     return;
   const auto rows = profile(request.boundary, request.coordinate);
-  if (Utilities::MPI::this_mpi_process(comm) != 0)
-    return;
+  const bool root = Utilities::MPI::this_mpi_process(comm) == 0;
   const std::string dir = settings.output.directory;
   std::ostringstream name;
   name << "profile_" << std::setw(5) << std::setfill('0') << step << ".csv";
@@ -149,7 +155,13 @@ void CosseratSolver::write_profile(unsigned int step)
   for (const auto& r : rows)
     text << r[0] << "," << r[1] << "," << r[2] << "," << r[3] << "\n";
   // profile.csv is always the latest complete profile
-  for (const std::string& file : {name.str(), std::string("profile.csv")})
-    write_file_atomically(dir + "/" + file, text.str());
+  collective_output(
+      comm,
+      [&]()
+      {
+        for (const std::string& file : {name.str(), std::string("profile.csv")})
+          if (root)
+            write_file_atomically(dir + "/" + file, text.str());
+      });
 }
 } // namespace cosserat::solver

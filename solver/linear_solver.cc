@@ -1,5 +1,7 @@
 #include "solver/linear_solver.h"
 
+#include "solver/solver_resources.h"
+
 #include "common/parameter_file.h"
 
 #include <deal.II/dofs/dof_tools.h>
@@ -85,10 +87,16 @@ LinearSolver::solve_direct(const TrilinosWrappers::SparseMatrix& matrix,
       solver.solve(*x[i], *b[i]);
     }
   }
+  catch (const std::bad_alloc&)
+  {
+    throw; // the run stops (exit 3): a smaller step needs the same memory
+  }
   catch (const std::exception& e)
   {
     r.ok = false;
     r.error = p.direct_solver + ": " + deal_ii_message(e);
+    // no memory for the factors is no reason to cut the step back
+    throw_if_out_of_memory(p.direct_solver, r.error);
   }
   return r;
 }

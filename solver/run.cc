@@ -7,6 +7,7 @@
 
 #include "common/interrupt.h"
 #include "common/run_directory.h"
+#include "solver/collective_output.h"
 
 #include <chrono>
 #include <cstdlib>
@@ -68,11 +69,16 @@ void remove_outputs_after(const std::string& dir, unsigned int step)
 
 void CosseratSolver::write_csv_files() const
 {
-  if (Utilities::MPI::this_mpi_process(comm) != 0)
-    return;
   const std::string dir = settings.output.directory;
-  write_file_atomically(dir + "/response.csv", progress.response_text);
-  write_file_atomically(dir + "/steps.csv", progress.steps_text);
+  collective_output(comm,
+                    [&]()
+                    {
+                      if (Utilities::MPI::this_mpi_process(comm) != 0)
+                        return;
+                      write_file_atomically(dir + "/response.csv",
+                                            progress.response_text);
+                      write_file_atomically(dir + "/steps.csv", progress.steps_text);
+                    });
 }
 
 int CosseratSolver::run(const RunOptions& options)
@@ -84,8 +90,13 @@ int CosseratSolver::run(const RunOptions& options)
   install_interrupt_handlers();
   static std::ostream discard(nullptr);
   std::ostream& detail = options.quiet || !root ? discard : std::cout;
-  if (root && !restart)
-    write_file_atomically(dir + "/used_parameters.prm", options.used_parameters);
+  collective_output(comm,
+                    [&]()
+                    {
+                      if (root && !restart)
+                        write_file_atomically(dir + "/used_parameters.prm",
+                                              options.used_parameters);
+                    });
   const auto t_start = std::chrono::steady_clock::now();
   setup(options.checkpoint);
   pcout << "cosserat: " << triangulation.n_global_active_cells() << " cells, "
@@ -207,7 +218,6 @@ int CosseratSolver::run(const RunOptions& options)
     control->accepted(outcome, lambda_committed, committed_load, outcome.path);
     ++progress.step;
     const unsigned int step = progress.step;
-    log.push_back(outcome);
     const double elapsed = progress.wall_time_before + seconds_since(t_start);
     pcout << "  step " << std::setw(4) << step << "  "
           << problem.progress_text(lambda_committed)
@@ -265,10 +275,12 @@ int CosseratSolver::run(const RunOptions& options)
     write_checkpoint();
     std::ostringstream text;
     text << "cosserat: interrupted at step " << step << " ("
-         << problem.progress_text(lambda_committed) << ") by " << interrupt_name(signal)
-         << "; the output holds the last converged step, and 'cosserat FILE.prm "
-            "--restart "
-         << dir << "' continues the run";
+         << problem.progress_text(lambda_committed) << ") by "
+         << interrupt_description(signal)
+         << "; the output holds the last converged step, and '"
+         << (options.restart_command.empty() ? "cosserat FILE.prm --restart " + dir
+                                             : options.restart_command)
+         << "' continues the run";
     pcout << text.str() << std::endl;
     if (root)
       std::cerr << text.str() << std::endl;
@@ -276,8 +288,12 @@ int CosseratSolver::run(const RunOptions& options)
   }
   // figures and other products of the finished outputs (postprocess/)
   const postprocess::RunOutput run_output{problem, dir, settings.output.plot};
-  if (root)
-    pcout << postprocess::run_all(run_output);
+  collective_output(comm,
+                    [&]()
+                    {
+                      if (root)
+                        pcout << postprocess::run_all(run_output);
+                    });
   const StopReason reason = control->stop_reason();
   const int status = reason == StopReason::no_convergence ? 3 : 0;
   std::ostringstream summary;
@@ -312,8 +328,12 @@ int CosseratSolver::run(const RunOptions& options)
       summary << f << ", ";
   summary << "steps.csv, summary.txt, used_parameters.prm, run_info.txt\n";
   pcout << summary.str();
-  if (root)
-    write_file_atomically(dir + "/summary.txt", summary.str());
+  collective_output(comm,
+                    [&]()
+                    {
+                      if (root)
+                        write_file_atomically(dir + "/summary.txt", summary.str());
+                    });
   if (!options.quiet)
     timer.print_summary();
   return status;

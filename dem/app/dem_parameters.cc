@@ -126,9 +126,9 @@ void declare_run_parameters(ParameterHandler& prm)
 
   prm.enter_subsection("Loading");
   prm.declare_entry(
-      "Confining stress", "6000", Double(0),
-      "Isotropic stress, lateral stress of the biaxial test and vertical stress of "
-      "simple shear, magnitude [kPa]");
+      "Confining pressure", "6000", Double(0),
+      "Isotropic pressure, lateral pressure of the biaxial test and vertical pressure "
+      "of simple shear, positive [kPa]");
   prm.declare_entry(
       "Servo relaxation factor", "0.3", Double(1e-6, 1.0),
       "alpha of eq. 2.14 [-]; the wall corrects this fraction of its stress error per "
@@ -460,7 +460,7 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
 
   prm.enter_subsection("Loading");
   auto& e = r.experiment;
-  e.confining_stress = 1e3 * prm.get_double("Confining stress");
+  e.confining_stress = 1e3 * prm.get_double("Confining pressure");
   e.servo_alpha = prm.get_double("Servo relaxation factor");
   e.servo_integral_gain = prm.get_double("Servo integral gain");
   e.axial_start_steps =
@@ -477,7 +477,7 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   if (r.test != TestKind::free_motion)
   {
     if (!(e.confining_stress > 0))
-      throw bad("Loading/Confining stress", "must be positive");
+      throw bad("Loading/Confining pressure", "must be positive");
     if (!(e.strain_rate > 0))
       throw bad("Loading/Strain rate", "must be positive");
     if (!(e.final_strain > 0))

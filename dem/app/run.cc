@@ -1,5 +1,6 @@
 #include "dem/app/run.h"
 
+#include "common/exit_status.h"
 #include "common/interrupt.h"
 #include "common/memory.h"
 #include "common/parameter_file.h"
@@ -1061,6 +1062,7 @@ void run_parameter_file(const RunOptions& options)
   const std::string& dir = rp.output.directory;
   if (restart)
   {
+    lock_run_directory(dir, "--restart", "cosserat-dem"); // one run per directory
     const std::string path = checkpoint_path(dir);
     if (!fs::is_regular_file(path))
       throw InputError(
@@ -1132,7 +1134,8 @@ int cosserat_dem_main(int argc, char** argv)
       "[--overwrite]\n"
       "           (default biaxial: the DEM biaxial tests are plane strain)\n"
       "       cosserat-dem --parameters   (every entry with its default and help)\n"
-      "       cosserat-dem --version\n";
+      "       cosserat-dem --version\n" +
+      exit_status_help(); // the list of the three programs
   try
   {
     if (argc < 2)

@@ -112,7 +112,7 @@ std::string biaxial_prm(const std::string& dir, const std::string& extra = "")
          "subsection Contact\n set Normal stiffness = 2e8\nend\n"
          "subsection Sample\n set Number of particles = 300\n set Expansion stages = 10\n"
          " set Steps per stage = 100\nend\n"
-         "subsection Loading\n set Confining stress = 1000\n set Strain rate = 10\n"
+         "subsection Loading\n set Confining pressure = 1000\n set Strain rate = 10\n"
          " set Final strain = 0.04\nend\n"
          "subsection Calibration\n set Enabled = false\nend\n"
          "subsection Output\n set Directory = " +

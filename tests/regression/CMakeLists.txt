@@ -36,9 +36,31 @@ add_test(NAME cosserat_reliability
           $<TARGET_FILE:cosserat> $<TARGET_FILE:cosserat-point> ${PROJECT_SOURCE_DIR} ${dem_exe})
 set_tests_properties(cosserat_reliability PROPERTIES TIMEOUT 600)
 
-set_property(TEST cosserat_point_cli cosserat_cli cosserat_mpi_1_vs_2_ranks cosserat_path_following_snap_back cosserat_problems band_analysis_synthetic cosserat_restart cosserat_reliability APPEND PROPERTY LABELS regression)
+# Faults that must not pass silently (issue: checked checkpoints, full disks,
+# one run per directory, void ratios in range) and every shipped FE input on
+# 1 and 2 ranks under a time limit.
+add_test(NAME cosserat_faults
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_faults.sh
+          $<TARGET_FILE:cosserat> $<TARGET_FILE:cosserat-point> ${PROJECT_SOURCE_DIR} ${dem_exe})
+set_tests_properties(cosserat_faults PROPERTIES TIMEOUT 600)
+add_test(NAME cosserat_shipped_inputs_on_1_and_2_ranks
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_shipped_inputs.sh
+          $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR} 240)
+set_tests_properties(cosserat_shipped_inputs_on_1_and_2_ranks PROPERTIES PROCESSORS 2
+  TIMEOUT 1200)
+
+# ParaView (pvbatch) reads the FE and DEM outputs; skipped (77) without it.
+add_test(NAME paraview_reads_the_outputs
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paraview_outputs.sh
+          $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR} ${dem_exe})
+set_tests_properties(paraview_reads_the_outputs PROPERTIES PROCESSORS 2 TIMEOUT 600
+  SKIP_RETURN_CODE 77)
+
+set_property(TEST cosserat_point_cli cosserat_cli cosserat_mpi_1_vs_2_ranks cosserat_path_following_snap_back cosserat_problems band_analysis_synthetic cosserat_restart cosserat_reliability cosserat_faults cosserat_shipped_inputs_on_1_and_2_ranks
+  paraview_reads_the_outputs APPEND PROPERTY LABELS regression)
 set_property(TEST cosserat_mpi_1_vs_2_ranks cosserat_path_following_snap_back cosserat_problems
-  cosserat_restart APPEND PROPERTY LABELS mpi)
+  cosserat_restart cosserat_shipped_inputs_on_1_and_2_ranks paraview_reads_the_outputs
+  APPEND PROPERTY LABELS mpi)
 
 # Reference tests: an input and the outputs it must reproduce, compared by
 # numdiff (tests/regression/reference/NAME.test; run_reference_test.sh

@@ -81,7 +81,7 @@ expect_error "check unknown" "\-\-C5" -- "$exe" check --C5 1
 cp "$source_dir/parameters/biaxial_loading_unloading.prm" "$work/biax.prm"
 "$exe" run "$work/biax.prm" --set "Output/Directory=$work/biax" \
   --set "Material/Micropolar hypoplastic/Constants given as=biaxial quantities" \
-  --set "Element test/Targets=-0.25" --set "Element test/Maximum increment=1e-3" \
+  --set "Strain path/Targets=-0.25" --set "Strain path/Maximum increment=1e-3" \
   > "$work/biax_log" 2>&1 || fail "biaxial-quantities run: $(cat "$work/biax_log")"
 grep -q "sigma_1/sigma_3 = 3.690" "$work/biax_log" || fail "biaxial-quantities run: $(tail -3 "$work/biax_log")"
 expect_error "biaxial section no solution" "biaxial quantities" -- "$exe" run "$work/biax.prm" \
@@ -112,9 +112,11 @@ bad() { # NAME PATTERN SED-EXPRESSION
 }
 bad "l <= 0" "Internal length" 's/set Internal length = 1.0/set Internal length = 0/'
 bad "unknown law" "micropolar hypoplastik" 's/set Law             = micropolar hypoplastic/set Law = micropolar hypoplastik/'
-bad "wrong sign target" "Targets" 's/set Targets           = -0.2/set Targets = 0.2/'
-bad "positive cell pressure" "Confining stress" 's/set Confining stress  = -100/set Confining stress = 100/'
-bad "unknown entry" "Maximum incremnt" 's/set Maximum increment = 1e-4/set Maximum incremnt = 1e-4/'
+bad "wrong sign target" "Targets" 's/set Targets *= -0.2/set Targets = 0.2/'
+bad "negative cell pressure" "Confining pressure" 's/set Confining pressure = 100/set Confining pressure = -100/'
+bad "old name of the cell pressure" "write 'Strain path/Confining pressure'" 's/set Confining pressure = 100/set Confining stress = -100/'
+bad "old name of the subsection" "write 'Strain path'" 's/subsection Strain path/subsection Element test/'
+bad "unknown entry" "Maximum incremnt" 's/set Maximum increment *= 1e-4/set Maximum incremnt = 1e-4/'
 bad "malformed number" "bad.prm" 's/set Friction angle        = 35/set Friction angle = 3x5/'
 bad "friction angle" "friction angle" 's/set Friction angle        = 35/set Friction angle = 120/'
 grep -q "bad.prm" <<<"$("$exe" run "$work/bad.prm" 2>&1)" || fail "file not named"
@@ -127,6 +129,33 @@ mkdir -p "$work/dir.prm"
 expect_error "directory" "is a directory" -- "$exe" run "$work/dir.prm"
 grep -q "^cosserat-point [0-9.]* (commit " <<<"$("$exe" --version)" || fail "--version: $("$exe" --version 2>&1)"
 grep -q "subsection" <<<"$("$exe" --parameters)" || fail "--parameters lists no parameters"
+
+# repeated arguments, extra arguments and doubtful input
+expect_error "--E twice" "\-\-E is given twice" -- "$exe" calibrate --E 200 --phi 35 --psi 10 --nu 0.2 --E 300
+expect_error "--C1 twice" "\-\-C1 is given twice" -- "$exe" check --C1 -55 --C1 -56 --C2 -142 --C3 -523 --C4 -151
+expect_error "--parameters with an argument" "takes no other argument" -- "$exe" --parameters --set "Material/Law=x"
+"$exe" calibrate --E 200 --phi 30 --psi 35 --nu 0.2 > "$work/psi.out" 2> "$work/psi.err" || fail "calibrate with psi > phi failed"
+grep -q "cosserat-point: warning: --psi 35 exceeds the friction angle --phi 30" "$work/psi.err" \
+  || fail "calibrate gives no warning for psi > phi: $(cat "$work/psi.err")"
+"$exe" run "$work/run.prm" --set "Output/Directory=$work/strain99" --set "Strain path/Targets=-0.99" \
+  --set "Strain path/Maximum increment=1e-3" --set "Output/Plot=false" > "$work/s99.out" 2> "$work/s99.err"
+grep -q "warning: 'Strain path/Targets' = -0.99 drives the material point to 99 % axial strain" "$work/s99.err" \
+  || fail "no warning for 99 % strain: $(cat "$work/s99.err")"
+
+# SIGINT: stop after the current increment, keep the rows done, exit 130
+"$exe" run "$work/run.prm" --set "Output/Directory=$work/int" --set "Strain path/Maximum increment=2e-7" \
+  --set "Output/Plot=false" > "$work/int.out" 2> "$work/int.err" &
+pid=$!
+for _ in $(seq 1 200); do grep -q "increment" "$work/int.out" 2> /dev/null && break; sleep 0.05; done
+kill -INT $pid
+wait $pid
+rc=$?
+[ "$rc" -eq 130 ] || fail "SIGINT: exit $rc, not 130: $(cat "$work/int.err")"
+grep -q "interrupted by SIGINT" "$work/int.err" || fail "SIGINT: no message: $(cat "$work/int.err")"
+rows=$(($(wc -l < "$work/int/response.csv") - 1))
+[ "$rows" -gt 1 ] && [ "$rows" -lt 1000001 ] || fail "SIGINT: response.csv has $rows rows"
+grep -q "interrupted" "$work/int/summary.txt" || fail "SIGINT: summary.txt does not say so"
+grep -q -- "--restart" "$work/int.err" && fail "SIGINT: suggests --restart, which cosserat-point has not"
 
 if [ "$failures" -eq 0 ]; then echo "cosserat-point CLI: all checks passed"; exit 0; fi
 echo "cosserat-point CLI: $failures check(s) failed"; exit 1

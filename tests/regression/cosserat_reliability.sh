@@ -60,7 +60,7 @@ refuse() { # pattern, then arguments
   [ -e "$work/x" ] && fail "a refused run ('$*') created its output directory"
   return 0
 }
-refuse "in --set \"Biaxial test/Axial strain=0.05\"" "$prm" --set "Biaxial test/Axial strain=0.05"
+refuse "(--set \"Biaxial test/Axial strain=0.05\")" "$prm" --set "Biaxial test/Axial strain=0.05"
 refuse "there is no subsection 'Biaxal test'" "$prm" --set "Biaxal test/Mesh size=1"
 refuse "gives 'Biaxial test/Mesh size' twice" "$prm" --set "Biaxial test/Mesh size=1" --set "Biaxial test/Mesh size=2"
 refuse "option --overwrite is given twice" "$prm" --overwrite --overwrite

@@ -22,7 +22,7 @@ inline material::State random_state(std::mt19937& rng, double l)
   const double skew = 0.03 * p * u(rng);
   s.stress[3] = shear + skew;
   s.stress[4] = shear - skew;
-  s.couple_stress = {0.05 * p * l * u(rng), 0.05 * p * l * u(rng)};
+  s.couple_stress = {{0.05 * p * l * u(rng), 0.05 * p * l * u(rng)}};
   s.void_ratio = 0.6 + 0.1 * u(rng);
   return s;
 }
@@ -46,7 +46,7 @@ inline material::StrainIncrement random_increment(std::mt19937& rng, double magn
     d.strain[i] = s * x[i];
   if (plane_strain)
     d.strain[2] = 0.0;
-  d.curvature = {s * x[5] / l, s * x[6] / l};
+  d.curvature = {{s * x[5] / l, s * x[6] / l}};
   return d;
 }
 

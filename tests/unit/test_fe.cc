@@ -212,7 +212,8 @@ solver::SolverSettings settings(std::shared_ptr<const material::MaterialLaw> law
 {
   solver::SolverSettings s;
   s.laws = {law};
-  s.initial_void_ratio = {0.6};
+  s.initial_state =
+      problems::InitialState({{"Material", 0.6, law->void_ratio_limits()}}, nullptr, 0.1);
   s.newton.force_tolerance = 1e-11;
   s.newton.moment_tolerance = 1e-11;
   s.newton.correction_tolerance = 1e-11;
@@ -329,7 +330,10 @@ TEST(FiniteElement, TiedTopMovesAsARigidPlate)
     RigidPlate problem(tied);
     auto s = settings(stiff);
     s.laws = {stiff, soft};
-    s.initial_void_ratio = {0.6, 0.6};
+    s.initial_state =
+        problems::InitialState({{"Material", 0.6, stiff->void_ratio_limits()},
+                                {"Material soft", 0.6, soft->void_ratio_limits()}},
+                               nullptr, 0.1);
     solver::CosseratSolver fe(MPI_COMM_WORLD, s, problem);
     fe.setup();
     ASSERT_TRUE(fe.solve_step(0.0, 1.0).converged);
@@ -576,7 +580,7 @@ TEST(FiniteElement, BadInputNamesTheEntryAndTheFile)
             std::string::npos);
   // a value given by --set is reported as coming from --set, not from the file
   EXPECT_NE(message("Biaxial test/Axial strain=0.05")
-                .find("in --set \"Biaxial test/Axial strain=0.05\""),
+                .find("(--set \"Biaxial test/Axial strain=0.05\")"),
             std::string::npos);
   EXPECT_EQ(message("Biaxial test/Axial strain=0.05").find("bad_biaxial.prm"),
             std::string::npos);

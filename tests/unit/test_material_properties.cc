@@ -155,7 +155,7 @@ TEST(MicropolarHypoplastic, RelativeRotationCouplesToTheSkewStress)
   EXPECT_GT(skew_stiffness, 0.1 * K(0, 0));
 }
 
-TEST(MicropolarHypoplastic, RateIndependence)
+TEST(MicropolarHypoplastic, TheStateAtTheEndOfAPathDoesNotDependOnHowFinelyItIsCut)
 {
   std::mt19937 rng(9);
   for (double l : {0.2, 1.0})
@@ -166,7 +166,7 @@ TEST(MicropolarHypoplastic, RateIndependence)
       const State start = random_state(rng, l);
       // a two-leg path: axial compression, then a random direction
       StrainIncrement leg1;
-      leg1.strain = {-0.01, 0.002, 0.002, 0, 0};
+      leg1.strain = {{-0.01, 0.002, 0.002, 0, 0}};
       const StrainIncrement leg2 = random_increment(rng, 0.01, l);
       auto follow = [&](int n)
       {
@@ -193,7 +193,7 @@ TEST(MicropolarHypoplastic, RateIndependence)
   }
 }
 
-TEST(MicropolarHypoplastic, Objectivity)
+TEST(MicropolarHypoplastic, RotatingTheStateAndTheIncrementRotatesTheResult)
 {
   std::mt19937 rng(13);
   const double l = 0.6;

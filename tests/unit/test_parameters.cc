@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
 
 using namespace cosserat;
 
@@ -117,7 +118,7 @@ TEST(MaterialSection, RefusesBadValuesNamingTheEntry)
   EXPECT_EQ(material_error("set Internal length = 0.3"), "");
 }
 
-TEST(MixedStages, ParsesAndRefuses)
+TEST(MixedStages, ReadsTheStagesAndRefusesBadOnesNamingThem)
 {
   const auto stages =
       point::parse_mixed_stages("eps11=-0.05 sig22=-100 n=50; eps11=-0.01 n=10");
@@ -150,7 +151,7 @@ TEST(Overrides, SetEntriesAndRefuseUnknownOnes)
   dealii::ParameterHandler prm;
   point::StrainPathParameters::declare_parameters(prm);
   apply_overrides(prm,
-                  {"Material/Internal length=0.25", "Element test/Targets=-0.1, -0.05"});
+                  {"Material/Internal length=0.25", "Strain path/Targets=-0.1, -0.05"});
   prm.enter_subsection("Material");
   EXPECT_EQ(prm.get_double("Internal length"), 0.25);
   prm.leave_subsection();
@@ -158,4 +159,75 @@ TEST(Overrides, SetEntriesAndRefuseUnknownOnes)
   EXPECT_THROW(apply_overrides(prm, {"Material/Internal length=abc"}), InputError);
   EXPECT_THROW(apply_overrides(prm, {"Material"}), InputError);
   EXPECT_THROW(apply_overrides(prm, {"Nowhere/Internal length=1"}), InputError);
+}
+
+namespace
+{
+/// The message of the InputError @p f throws, or "".
+std::string input_error(const std::function<void()>& f)
+{
+  try
+  {
+    f();
+  }
+  catch (const InputError& e)
+  {
+    return e.what();
+  }
+  return "";
+}
+} // namespace
+
+TEST(RenamedParameters, TheOldNamesAreRefusedWithAMessageNamingTheNewOnes)
+{
+  dealii::ParameterHandler prm;
+  point::StrainPathParameters::declare_parameters(prm);
+  const std::string file = ::testing::TempDir() + "/renamed.prm";
+  auto parse = [&](const std::string& text)
+  {
+    std::ofstream(file) << text;
+    return input_error([&] { parse_parameter_file(prm, file); });
+  };
+  std::string m = parse("subsection Element test\n  set Targets = -0.1\nend\n");
+  EXPECT_NE(m.find("line 1: 'Element test' was renamed: write 'Strain path'"),
+            std::string::npos)
+      << m;
+  m = parse(
+      "subsection Strain path\n  set Targets = -0.1\n  set Confining stress = -100\n"
+      "end\n");
+  EXPECT_NE(m.find("line 3: 'Strain path/Confining stress' was renamed: write "
+                   "'Strain path/Confining pressure'"),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find("positive"), std::string::npos) << m;
+  // the DEM's entry of the same meaning
+  m = parse("subsection Loading\n  set Confining stress = 6000\nend\n");
+  EXPECT_NE(m.find("write 'Loading/Confining pressure'"), std::string::npos) << m;
+  m = input_error([&] { apply_overrides(prm, {"Element test/Confining stress=-100"}); });
+  EXPECT_NE(m.find("write 'Strain path/Confining pressure'"), std::string::npos) << m;
+  EXPECT_EQ(parse("subsection Strain path\n  set Confining pressure = 100\nend\n"), "");
+}
+
+TEST(EntryOrigins, AValueIsNamedWithItsLineInTheFileItsSetOrTheDefault)
+{
+  dealii::ParameterHandler prm;
+  point::StrainPathParameters::declare_parameters(prm);
+  const std::string file = ::testing::TempDir() + "/origins.prm";
+  std::ofstream(file)
+      << "# a comment\nsubsection Strain path\n  set Targets = 0.2\nend\n";
+  const std::vector<std::string> overrides = {"Strain path/Maximum increment=0.1"};
+  const std::string m = name_entry_origins(
+      "entry 'Strain path/Targets' = 0.2 is not allowed with 'Strain path/Maximum "
+      "increment' = 0.1 and 'Strain path/Test type'",
+      prm, file, overrides);
+  EXPECT_NE(m.find("'Strain path/Targets' = 0.2 (" + file + ", line 3)"),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find("'Strain path/Maximum increment' = 0.1 (--set \"Strain path/Maximum "
+                   "increment=0.1\")"),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find("'Strain path/Test type' (default)"), std::string::npos) << m;
+  EXPECT_EQ(name_entry_origins("nothing named", prm, file, {}),
+            "in parameter file '" + file + "': nothing named");
 }

@@ -3,7 +3,7 @@
 // shear under a rigid plate, and the initial void-ratio field.
 #include "apps/fe_command_line.h"
 #include "common/input_error.h"
-#include "problems/void_ratio_field.h"
+#include "problems/initial_state_file.h"
 #include "solver/cosserat_solver.h"
 
 #include <deal.II/base/mpi.h>
@@ -247,9 +247,20 @@ double linear(double x, double y)
 {
   return 0.6 + 0.002 * x - 0.001 * y;
 }
+
+/// The biaxial problem with the void-ratio law (b) in both materials.
+const char* biaxial_with_law_b = R"(
+set Problem = biaxial
+subsection Material normal
+  set Law = micropolar hypoplastic void ratio
+end
+subsection Material soft
+  set Law = micropolar hypoplastic void ratio
+end
+)";
 } // namespace
 
-TEST(VoidRatioField, BilinearInterpolationOfAGridReproducesALinearField)
+TEST(InitialState, BilinearInterpolationOfAGridReproducesALinearField)
 {
   std::ostringstream csv;
   csv << "# a linear field on an uneven rectilinear grid\nx,y,e\n";
@@ -257,32 +268,34 @@ TEST(VoidRatioField, BilinearInterpolationOfAGridReproducesALinearField)
   for (const double y : ys)
     for (const double x : xs)
       csv << x << "," << y << "," << linear(x, y) << "\n";
-  const auto samples = problems::VoidRatioField::read_file(write("grid.csv", csv.str()));
-  const auto field = problems::VoidRatioField::from_samples(samples);
-  EXPECT_TRUE(field->is_grid());
+  const auto samples = problems::read_void_ratio_file(write("grid.csv", csv.str()));
+  const problems::SampledVoidRatio field(samples);
+  EXPECT_TRUE(field.is_grid());
   for (double x = 0.3; x < 25; x += 1.7)
     for (double y = 0.2; y < 100; y += 6.1)
-      EXPECT_NEAR(field->value(Point<2>(x, y)), linear(x, y), 1e-14);
+      EXPECT_NEAR(field.value(Point<2>(x, y)), linear(x, y), 1e-14);
   // outside the grid: the nearest grid value
-  EXPECT_NEAR(field->value(Point<2>(30, -5)), linear(25, 0), 1e-14);
+  EXPECT_NEAR(field.value(Point<2>(30, -5)), linear(25, 0), 1e-14);
+  // at the grid points: the values as read
+  EXPECT_DOUBLE_EQ(field.value(Point<2>(7.5, 40)), linear(7.5, 40));
 }
 
-TEST(VoidRatioField, ScatteredDataUseNearestOrInverseDistance)
+TEST(InitialState, ScatteredDataUseNearestOrInverseDistance)
 {
-  std::vector<problems::VoidRatioSample> s = {{Point<2>(0, 0), 0.6, "a"},
-                                              {Point<2>(10, 0), 0.8, "b"},
-                                              {Point<2>(0, 7), 0.7, "c"}};
-  const auto nearest = problems::VoidRatioField::from_samples(s, false);
-  EXPECT_FALSE(nearest->is_grid());
-  EXPECT_DOUBLE_EQ(nearest->value(Point<2>(6, 0.5)), 0.8);
-  EXPECT_DOUBLE_EQ(nearest->value(Point<2>(0.5, 5)), 0.7);
-  const auto idw = problems::VoidRatioField::from_samples(s, true, 2);
+  std::vector<problems::InitialValueSample> s = {{Point<2>(0, 0), 0.6, "a"},
+                                                 {Point<2>(10, 0), 0.8, "b"},
+                                                 {Point<2>(0, 7), 0.7, "c"}};
+  const problems::SampledVoidRatio nearest(s, false);
+  EXPECT_FALSE(nearest.is_grid());
+  EXPECT_DOUBLE_EQ(nearest.value(Point<2>(6, 0.5)), 0.8);
+  EXPECT_DOUBLE_EQ(nearest.value(Point<2>(0.5, 5)), 0.7);
+  const problems::SampledVoidRatio idw(s, true, 2);
   // midway between a and b, c farther: the two nearest equally weighted
-  EXPECT_NEAR(idw->value(Point<2>(5, 0)), 0.7, 1e-14);
-  EXPECT_DOUBLE_EQ(idw->value(Point<2>(0, 7)), 0.7); // at a sample
+  EXPECT_NEAR(idw.value(Point<2>(5, 0)), 0.7, 1e-14);
+  EXPECT_DOUBLE_EQ(idw.value(Point<2>(0, 7)), 0.7); // at a sample
 }
 
-TEST(VoidRatioField, ReadsAPointFieldFromAVtu)
+TEST(InitialState, ReadsAPointFieldFromAVtu)
 {
   // an ascii VTU: two quads, point field void_ratio linear in x and y
   std::ostringstream vtu;
@@ -302,13 +315,13 @@ TEST(VoidRatioField, ReadsAPointFieldFromAVtu)
   for (int i = 0; i < 6; ++i)
     vtu << linear(px[i], py[i]) << "\n";
   vtu << "</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
-  const auto samples = problems::VoidRatioField::read_file(write("field.vtu", vtu.str()));
+  const auto samples = problems::read_void_ratio_file(write("field.vtu", vtu.str()));
   ASSERT_EQ(samples.size(), 6u);
   EXPECT_DOUBLE_EQ(samples[5].value, linear(2, 1));
   EXPECT_NE(samples[5].origin.find("point 5"), std::string::npos);
 }
 
-TEST(VoidRatioField, ReadsACompressedCellFieldWrittenByDealii)
+TEST(InitialState, ReadsACompressedCellFieldWrittenByDealii)
 {
   Triangulation<2> tria;
   GridGenerator::subdivided_hyper_rectangle(tria, {5, 8}, Point<2>(0, 0),
@@ -326,23 +339,23 @@ TEST(VoidRatioField, ReadsACompressedCellFieldWrittenByDealii)
     std::ofstream file(path);
     out.write_vtu(file); // zlib-compressed inline binary, deal.II's default
   }
-  const auto samples = problems::VoidRatioField::read_file(path);
+  const auto samples = problems::read_void_ratio_file(path);
   ASSERT_EQ(samples.size(), 40u);
   for (const auto& s : samples)
     EXPECT_NEAR(s.value, linear(s.location[0], s.location[1]), 1e-6); // Float32
   // the cell centres form a grid: bilinear, exact for a linear field
-  const auto field = problems::VoidRatioField::from_samples(samples, false);
-  EXPECT_TRUE(field->is_grid());
-  EXPECT_NEAR(field->value(Point<2>(7.3, 12.1)), linear(7.3, 12.1), 1e-6);
+  const problems::SampledVoidRatio field(samples, false);
+  EXPECT_TRUE(field.is_grid());
+  EXPECT_NEAR(field.value(Point<2>(7.3, 12.1)), linear(7.3, 12.1), 1e-6);
 }
 
-TEST(VoidRatioField, BadFilesAndValuesAreRefusedWithThePlace)
+TEST(InitialState, BadFilesAndValuesAreRefusedWithThePlace)
 {
   auto message = [](const std::string& path)
   {
     try
     {
-      problems::VoidRatioField::read_file(path);
+      problems::read_void_ratio_file(path);
     }
     catch (const InputError& e)
     {
@@ -370,21 +383,8 @@ TEST(VoidRatioField, BadFilesAndValuesAreRefusedWithThePlace)
   ParameterHandler prm;
   try
   {
-    read(R"(
-set Problem = biaxial
-subsection Void ratio field
-  set Type = file
-  set File = )" +
-             map + R"(
-end
-subsection Material normal
-  set Law = micropolar hypoplastic void ratio
-end
-subsection Material soft
-  set Law = micropolar hypoplastic void ratio
-end
-)",
-         {}, prm);
+    read(biaxial_with_law_b,
+         {"Void ratio field/Type=file", "Void ratio field/File=" + map}, prm);
     ADD_FAILURE() << "e = 0.95 > e_c (1 + 0.1) = 0.88 was accepted";
   }
   catch (const InputError& e)
@@ -396,7 +396,7 @@ end
   }
 }
 
-TEST(VoidRatioField, RegionsSetTheInitialStateOfTheSolver)
+TEST(InitialState, RegionsSetTheInitialStateOfTheSolver)
 {
   ParameterHandler prm;
   auto app = read(R"(
@@ -434,6 +434,67 @@ end
   const double n = states.size();
   EXPECT_NEAR(in_layer / n, 5.0 * std::hypot(25.0, 20.0) / 2500.0, 0.03);
   EXPECT_NEAR(at_bottom / n, 125.0 / 2500.0, 0.01);
+}
+
+TEST(InitialState, TheMaterialsOwnVoidRatioIsCheckedLikeEveryOther)
+{
+  const std::string biaxial = biaxial_with_law_b;
+  // e_min = 0.5, e_c (1 + 0.1) = 0.88 by default
+  for (const std::string e : {"0.3", "0.95", "0.5"})
+  {
+    ParameterHandler prm;
+    try
+    {
+      read(biaxial, {"Material normal/Initial void ratio=" + e}, prm);
+      ADD_FAILURE() << "e0 = " << e << " was accepted";
+    }
+    catch (const InputError& error)
+    {
+      const std::string m = error.what();
+      EXPECT_NE(m.find("entry 'Material normal/Initial void ratio'"), std::string::npos)
+          << m;
+      EXPECT_NE(m.find("(--set \"Material normal/Initial void ratio=" + e + "\")"),
+                std::string::npos)
+          << m;
+      EXPECT_NE(m.find("outside the range (0.5, 0.88)"), std::string::npos) << m;
+    }
+  }
+  ParameterHandler prm;
+  EXPECT_NO_THROW(read(biaxial, {"Material normal/Initial void ratio=0.87"}, prm));
+  // a field that sets every point replaces the constants: they are not used
+  ParameterHandler field;
+  EXPECT_NO_THROW(read(biaxial,
+                       {"Material normal/Initial void ratio=0.3",
+                        "Void ratio field/Type=constant", "Void ratio field/Value=0.7"},
+                       field));
+}
+
+TEST(InitialState, OnePlaceMergesTheProblemsStressWithTheSourcesAndTheMaterialsVoidRatio)
+{
+  ParameterHandler prm;
+  auto app =
+      read("set Problem = biaxial\n", {"Material soft/Initial void ratio=0.7"}, prm);
+  const auto& init = app.settings.initial_state;
+  ASSERT_EQ(init.materials().size(), 2u);
+  // the 'material' source sets nothing: each material's own constant
+  EXPECT_FALSE(init.source()->sets_void_ratio_everywhere());
+  const auto normal = init.at(*app.problem, Point<2>(20, 50), 0);
+  const auto soft = init.at(*app.problem, Point<2>(5, 15), 1);
+  EXPECT_DOUBLE_EQ(normal.void_ratio, 0.6);
+  EXPECT_DOUBLE_EQ(soft.void_ratio, 0.7);
+  // the problem's stress: the isotropic confining pressure
+  EXPECT_DOUBLE_EQ(normal.stress[0], -100);
+  EXPECT_DOUBLE_EQ(normal.stress[2], -100);
+  EXPECT_DOUBLE_EQ(normal.stress[3], 0);
+  // a constant source replaces both
+  ParameterHandler prm2;
+  auto app2 =
+      read("set Problem = biaxial\n",
+           {"Void ratio field/Type=constant", "Void ratio field/Value=0.65"}, prm2);
+  EXPECT_DOUBLE_EQ(
+      app2.settings.initial_state.at(*app2.problem, Point<2>(5, 15), 1).void_ratio, 0.65);
+  EXPECT_DOUBLE_EQ(
+      app2.settings.initial_state.at(*app2.problem, Point<2>(5, 15), 1).stress[1], -100);
 }
 
 int main(int argc, char** argv)

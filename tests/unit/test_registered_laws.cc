@@ -157,9 +157,9 @@ TEST(RegisteredLaws, ALawWithItsOwnStateIsRegisteredFromItsOwnFile)
   ASSERT_EQ(vars.size(), 1u);
   EXPECT_EQ(vars[0].name, "accumulated_curvature");
   State s, end;
-  s.stress = {-100, -100, -100, 0, 0};
+  s.stress = {{-100, -100, -100, 0, 0}};
   StrainIncrement d;
-  d.curvature = {3e-3, 4e-3};
+  d.curvature = {{3e-3, 4e-3}};
   ASSERT_TRUE(law->integrate(s, d, end, nullptr).ok());
   EXPECT_NEAR(end.internal[0], 5e-3, 1e-15);
   EXPECT_EQ(end.internal[1], 0.0);

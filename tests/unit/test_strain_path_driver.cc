@@ -110,11 +110,11 @@ TEST(StrainPathDriver, MixedControlOfElasticLawMatchesClosedForm)
   const double lambda = 4000, mu = 6000;
   const material::MicropolarElasticLaw law({lambda, mu, 1000}, 1.0);
   LoadingProgramme p;
-  p.initial_state.stress = {-50, -50, -50, 0, 0};
+  p.initial_state.stress = {{-50, -50, -50, 0, 0}};
   Stage s;
   s.n_increments = 3;
-  s.target = {-1e-3, -50, -50, 0, 0, 0, 0};
-  s.stress_controlled = {false, true, true, false, false, false, false};
+  s.target = {{-1e-3, -50, -50, 0, 0, 0, 0}};
+  s.stress_controlled = {{false, true, true, false, false, false, false}};
   p.stages.push_back(s);
   const auto rows = run_strain_path(law, p);
   const double E = mu * (3 * lambda + 2 * mu) / (lambda + mu);
@@ -126,8 +126,8 @@ TEST(StrainPathDriver, MixedControlOfElasticLawMatchesClosedForm)
 TEST(StrainPathDriver, ControlComponentsRoundTrip)
 {
   material::StrainIncrement e;
-  e.strain = {1, 2, 3, 4, 5};
-  e.curvature = {6, 7};
+  e.strain = {{1, 2, 3, 4, 5}};
+  e.curvature = {{6, 7}};
   const auto x = to_control_strain(e);
   EXPECT_EQ(x[3], 9.0);
   EXPECT_EQ(x[4], -1.0);

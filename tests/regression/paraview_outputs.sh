@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# The outputs as a real client reads them: ParaView's pvbatch opens the
+# solution.pvd of a small 2-rank run (arrays, time steps, times) and renders
+# omega to a PNG, the solution.pvd of a run killed by SIGKILL (only complete
+# pieces named), and the particle and contact .pvd files of a small DEM run
+# (tests/regression/paraview_check.py). pvbatch of Debian's paraview renders
+# through X: without a display it runs under xvfb-run. Exit 77 (skipped)
+# when ParaView is not installed (scripts/install_dependencies.sh installs it).
+# Usage: paraview_outputs.sh COSSERAT SOURCE_DIR [COSSERAT-DEM]
+set -u
+exe="$1"
+source_dir="$2"
+dem="${3:-}"
+command -v pvbatch > /dev/null || { echo "SKIP: no pvbatch (apt-get install paraview python3-paraview)"; exit 77; }
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+work=$(mktemp -d)
+pid=""
+trap '[ -n "$pid" ] && kill -9 $pid 2> /dev/null; rm -rf "$work"' EXIT
+check=(pvbatch "$source_dir/tests/regression/paraview_check.py")
+if [ -z "${DISPLAY:-}" ]; then
+  command -v xvfb-run > /dev/null || { echo "FAIL: no display and no xvfb-run"; exit 1; }
+  check=(xvfb-run -a -s "-screen 0 1024x768x24" "${check[@]}")
+fi
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+prm="$source_dir/parameters/biaxial.prm"
+small=(--set "Biaxial test/Mesh size=2.5" --set "Output/Plot=false" --set "Output/Every=1" --quiet)
+
+# a small run on 2 ranks
+mpirun -np 2 "$exe" "$prm" "${small[@]}" --set "Biaxial test/Axial strain=-0.006" \
+  --set "Output/Directory=$work/fe" > "$work/fe.log" 2>&1 || fail "2-rank run: $(tail -3 "$work/fe.log")"
+"${check[@]}" fe "$work/fe" --png "$work/fe/omega_paraview.png" > "$work/check_fe.log" 2>&1 \
+  || fail "ParaView on the 2-rank run: $(grep -v '^ *[0-9]* *0x' "$work/check_fe.log" | tail -5)"
+grep -E "^(solution|omega)" "$work/check_fe.log"
+
+# a run killed with SIGKILL while it writes fields every step
+"$exe" "$prm" "${small[@]}" --set "Biaxial test/Axial strain=-0.05" \
+  --set "Output/Directory=$work/killed" > "$work/killed.log" 2>&1 &
+pid=$!
+for _ in $(seq 1 2400); do
+  [ -f "$work/killed/solution.pvd" ] && [ "$(grep -c '<DataSet' "$work/killed/solution.pvd")" -ge 4 ] && break
+  kill -0 $pid 2> /dev/null || break
+  sleep 0.05
+done
+kill -9 $pid 2> /dev/null || fail "the run ended before it was killed: $(tail -2 "$work/killed.log")"
+wait $pid 2> /dev/null
+pid=""
+"${check[@]}" fe "$work/killed" --killed > "$work/check_killed.log" 2>&1 \
+  || fail "ParaView on the killed run: $(grep -v '^ *[0-9]* *0x' "$work/check_killed.log" | tail -5)"
+grep "^solution" "$work/check_killed.log" | sed 's/^/killed run: /'
+
+# a small DEM biaxial test
+if [ -n "$dem" ]; then
+  "$dem" "$source_dir/parameters/dem_biaxial.prm" --set "Sample/Number of particles=300" \
+    --set "Loading/Final strain=0.01" --set "Output/Directory=$work/dem" --quiet \
+    > "$work/dem.log" 2>&1 || fail "DEM run: $(tail -3 "$work/dem.log")"
+  "${check[@]}" dem "$work/dem" > "$work/check_dem.log" 2>&1 \
+    || fail "ParaView on the DEM run: $(grep -v '^ *[0-9]* *0x' "$work/check_dem.log" | tail -5)"
+  grep -E "^(particles|contacts)" "$work/check_dem.log"
+fi
+[ "$failures" -eq 0 ] && echo "paraview_outputs: ParaView reads every output"
+exit $((failures > 0))
