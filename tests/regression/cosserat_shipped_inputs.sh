@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every shipped finite-element input runs on 1 and on 2 MPI ranks (coarse
-# meshes, a few steps), each run under a time limit, so that a deadlock
+# meshes, 12 steps), each run under a time limit, so that a deadlock
 # between the ranks fails the test instead of hanging it; the responses of 1
 # and 2 ranks agree to 1e-6 (relative to the largest value of each column).
 # Usage: cosserat_shipped_inputs.sh COSSERAT SOURCE_DIR [SECONDS_PER_RUN]
@@ -13,7 +13,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-common=(--set "Output/Plot=false" --set "Output/Every=0" --quiet)
+common=(--set "Output/Plot=false" --set "Output/Every=0" --set "Step control/Maximum steps=12" --quiet)
 
 # one line per shipped input: name, file, then its coarse settings
 inputs=(

@@ -158,4 +158,8 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv))
+    status = main(sys.argv)
+    sys.stdout.flush()
+    # skip the teardown: under Xvfb, destroying the render window's GL context
+    # can raise a GLXBadContext X error after all the work is done
+    os._exit(status)
