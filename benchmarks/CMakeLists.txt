@@ -10,3 +10,7 @@ cosserat_setup_plain_target(material_point_benchmark)
 add_executable(fe_benchmark fe_benchmark.cc)
 target_link_libraries(fe_benchmark cosserat_fe_application)
 cosserat_setup_target(fe_benchmark)
+
+add_executable(output_benchmark output_benchmark.cc)
+target_link_libraries(output_benchmark cosserat_common benchmark::benchmark)
+cosserat_setup_target(output_benchmark)

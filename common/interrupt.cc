@@ -63,8 +63,7 @@ std::string interrupt_description(int signal)
 {
   std::string text = interrupt_name(signal);
   if (signal == SIGTERM && under_mpi_launcher())
-    text += " (mpirun passes Ctrl-C on to the ranks as SIGTERM, as a batch system's "
-            "time limit does)";
+    text += " (under mpirun this is also how a Ctrl-C reaches the ranks)";
   return text;
 }
 } // namespace cosserat

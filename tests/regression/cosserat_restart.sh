@@ -60,7 +60,10 @@ wait $pid 2>/dev/null
 sleep 0.5
 pgrep -f -- "Output/Directory=$work/b" > /dev/null && fail "a rank survived kill -9"
 rows_b=$(wc -l < "$work/b/response.csv")
-killed_at=$(awk '/^step/ { print $2 }' "$work/b/checkpoint/info.txt")
+# a kill during the swap of two checkpoints leaves checkpoint.new/ or .previous/
+for d in checkpoint checkpoint.new checkpoint.previous; do
+  [ -f "$work/b/$d/info.txt" ] && { killed_at=$(awk '/^step/ { print $2 }' "$work/b/$d/info.txt"); break; }
+done
 [ "$rows_b" -lt "$rows_a" ] || fail "the run ended before the kill ($rows_b rows): no kill tested"
 # every file the killed run's indices name is complete
 for pvtu in $(grep -o 'solution_[0-9]*\.pvtu' "$work/b/solution.pvd"); do
@@ -78,9 +81,11 @@ compare "$work/a/response.csv" "$work/b/response.csv" 1e-10 || fail "killed and 
 cmp -s "$work/a/response.csv" "$work/b/response.csv" && identical=" (identical files)" || identical=""
 echo "kill -9 after the checkpoint at step $killed_at, $((rows_b - 1)) rows written; restart on 2 ranks: $((rows_a - 1)) rows agree to 1e-10$identical"
 
-# 2. SIGTERM to both ranks after the checkpoint at step 9
-setsid mpirun -np 2 "$exe" "$prm" "${opts[@]}" --set "Output/Directory=$work/c" \
-  > "$work/c.log" 2> "$work/c.err" &
+# 2. SIGTERM to mpirun and both ranks after the checkpoint at step 9; mpirun
+# kills the ranks odls_base_sigkill_timeout (1 s) after it passed the signal
+# on, less than a step of this mesh on a busy machine: 120 s here
+OMPI_MCA_odls_base_sigkill_timeout=120 setsid mpirun -np 2 "$exe" "$prm" "${opts[@]}" \
+  --set "Output/Directory=$work/c" > "$work/c.log" 2> "$work/c.err" &
 pid=$!
 wait_for_checkpoint "$work/c" 9 $pid || fail "no checkpoint at step >= 9"
 pkill -TERM -f -- "Output/Directory=$work/c" 2>/dev/null
