@@ -5,6 +5,7 @@
 #include "apps/fe_command_line.h"
 #include "common/exit_status.h"
 #include "common/input_error.h"
+#include "common/interrupt.h"
 #include "common/output_file.h"
 #include "common/version.h"
 
@@ -17,6 +18,7 @@ int main(int argc, char** argv)
 {
   // a file-size limit fails a write (reported) instead of killing the run
   cosserat::ignore_file_size_signal();
+  cosserat::under_mpi_launcher(); // decided before MPI_Init sets its variables
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
   if (argc == 2 && std::string(argv[1]) == "--version")
@@ -49,10 +51,6 @@ int main(int argc, char** argv)
       collective = true;
     }
     catch (const cosserat::OutputError&)
-    {
-      collective = true;
-    }
-    catch (const cosserat::ResourceError&)
     {
       collective = true;
     }

@@ -41,11 +41,6 @@ int describe_current_exception(const std::string& program, bool running,
     message = (running ? stopped : refused) + e.what();
     return running ? exit_run_stopped : exit_bad_input;
   }
-  catch (const ResourceError& e)
-  {
-    message = (running ? stopped : refused) + e.what();
-    return running ? exit_run_stopped : exit_bad_input;
-  }
   catch (const std::bad_alloc&)
   {
     message = (running ? stopped : refused) +

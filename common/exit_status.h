@@ -12,7 +12,6 @@
  *   PROGRAM: interrupted ...    exit 130 / 143 after SIGINT / SIGTERM
  */
 
-#include <stdexcept>
 #include <string>
 
 namespace cosserat
@@ -24,15 +23,6 @@ enum ExitStatus : int
   exit_internal_error = 1,
   exit_bad_input = 2,
   exit_run_stopped = 3
-};
-
-/// A resource the run needs could not be had, e.g. the direct solver's work
-/// space (MUMPS INFOG(1) = -13): like std::bad_alloc, bad input (exit 2)
-/// before the run, run stopped (exit 3) during it. Found by every rank alike.
-class ResourceError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
 };
 
 /// The list of the exit statuses for --help (several lines, each indented

@@ -50,13 +50,20 @@ const char* interrupt_name(int signal)
     return "a signal";
   }
 }
+
 bool under_mpi_launcher()
 {
-  for (const char* name :
-       {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "SLURM_STEP_ID"})
-    if (std::getenv(name))
-      return true;
-  return false;
+  // the first call decides: MPI_Init of a process started without a
+  // launcher (a singleton) sets the same variables
+  static const bool launched = []()
+  {
+    for (const char* name :
+         {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "SLURM_STEP_ID"})
+      if (std::getenv(name))
+        return true;
+    return false;
+  }();
+  return launched;
 }
 
 std::string interrupt_description(int signal)

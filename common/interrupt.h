@@ -27,7 +27,9 @@ inline int interrupt_exit_status(int signal)
 /// "SIGINT", "SIGTERM" or "signal N".
 const char* interrupt_name(int signal);
 
-/// Whether the process was started by an MPI launcher (mpirun, srun).
+/// Whether the process was started by an MPI launcher (mpirun, srun). The
+/// first call decides, and must come before MPI_Init (which sets the same
+/// environment for a process started alone).
 bool under_mpi_launcher();
 
 /// interrupt_name(), and for SIGTERM under an MPI launcher the note that

@@ -1,7 +1,5 @@
 #include "solver/linear_solver.h"
 
-#include "solver/solver_resources.h"
-
 #include "common/parameter_file.h"
 
 #include <deal.II/dofs/dof_tools.h>
@@ -95,8 +93,6 @@ LinearSolver::solve_direct(const TrilinosWrappers::SparseMatrix& matrix,
   {
     r.ok = false;
     r.error = p.direct_solver + ": " + deal_ii_message(e);
-    // no memory for the factors is no reason to cut the step back
-    throw_if_out_of_memory(p.direct_solver, r.error);
   }
   return r;
 }

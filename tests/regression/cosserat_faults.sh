@@ -61,6 +61,11 @@ for e in 0.3 0.95; do
   expect 2 $? "Material/Initial void ratio" "$work/pvr$e.log" "cosserat-point e0 = $e"
 done
 echo "1. void ratios 0.3 and 0.95 (law (b): e_min = 0.5, e_c (1 + 0.1) = 0.88) refused by both programs"
+# the memory estimate counts the address-space limit of the process
+bash -c 'ulimit -v 800000; exec "$@"' -- "$exe" "$prm" --set "Biaxial test/Mesh size=0.3125" \
+  --set "Output/Directory=$work/mem" > "$work/mem.log" 2>&1
+expect 2 $? "set by 'Biaxial test/Mesh size'" "$work/mem.log" "a job above ulimit -v"
+[ -e "$work/mem" ] && fail "the job above ulimit -v created its directory"
 
 # 2. damaged checkpoints
 ck=(--set "Output/Checkpoint every steps=2")

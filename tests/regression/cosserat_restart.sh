@@ -94,6 +94,11 @@ status=$?
 # each rank exits with 143; mpirun itself reports a failure with its own code
 [ "$status" -ne 0 ] || fail "SIGTERM gave exit 0"
 grep -q "interrupted at step" "$work/c.err" || fail "no 'interrupted at step' on stderr"
+# the command that continues it, with mpirun and the file, without Output entries
+grep -q "by SIGTERM (under mpirun this is also how a Ctrl-C reaches the ranks)" "$work/c.err" \
+  || fail "the SIGTERM under mpirun is not explained: $(cat "$work/c.err")"
+grep -q "'mpirun -np 2 $exe $prm --set \"Biaxial test/Mesh size=1.25\" --restart $work/c' continues" \
+  "$work/c.err" || fail "no restart command with mpirun -np 2: $(grep interrupted "$work/c.err")"
 step_c=$(awk '/^step/ { print $2 }' "$work/c/checkpoint/info.txt")
 rows_c=$(wc -l < "$work/c/response.csv")
 [ "$rows_c" -eq $((step_c + 2)) ] || fail "response.csv has $rows_c lines, the checkpoint is at step $step_c"
@@ -112,6 +117,8 @@ kill -INT $pid
 wait $pid
 status=$?
 [ "$status" -eq 130 ] || fail "SIGINT gave exit $status, not 130"
+grep -q "by SIGINT; the output holds the last converged step, and '$exe $prm --set" "$work/h.err" \
+  || fail "the restart command after SIGINT without mpirun: $(grep interrupted "$work/h.err")"
 "$exe" "$prm" "${opts[@]}" --set "Output/Directory=$work/h" --restart "$work/h" \
   > "$work/h2.log" 2>&1 || fail "restart after SIGINT: $(tail -3 "$work/h2.log")"
 [ "$(wc -l < "$work/h/response.csv")" -eq "$rows_a" ] || fail "restart after SIGINT: row count"

@@ -38,7 +38,7 @@ public:
   material::State initial_state(const Point<2>&, unsigned int) const override
   {
     material::State s;
-    s.stress = {-100, -100, -100, 0, 0};
+    s.stress = {{-100, -100, -100, 0, 0}};
     return s;
   }
   std::vector<problems::PressureCondition> pressure_conditions() const override
@@ -235,8 +235,8 @@ TEST(FiniteElement, SingleElementEqualsTheMaterialPointDriver)
   p.initial_state = problem.initial_state({}, 0);
   point::Stage load, unload;
   load.stress_controlled[1] = unload.stress_controlled[1] = true;
-  load.target = {-0.02, -100, 0, 0, 0, 0, 0};
-  unload.target = {-0.015, -100, 0, 0, 0, 0, 0};
+  load.target = {{-0.02, -100, 0, 0, 0, 0, 0}};
+  unload.target = {{-0.015, -100, 0, 0, 0, 0, 0}};
   load.n_increments = unload.n_increments = 50;
   p.stages = {load, unload};
   const auto rows = point::run_strain_path(*law, p);
@@ -282,9 +282,9 @@ TEST(FiniteElement, PatchTestWithBbar)
     fe.commit();
     // exact generalized strain and stress of the homogeneous field
     material::StrainIncrement e;
-    e.strain = {A[0][0], A[1][1], 0.0, A[0][1] + w0, A[1][0] - w0};
+    e.strain = {{A[0][0], A[1][1], 0.0, A[0][1] + w0, A[1][0] - w0}};
     material::State expected, start;
-    start.stress = {-100, -100, -100, 0, 0};
+    start.stress = {{-100, -100, -100, 0, 0}};
     law->integrate(start, e, expected, nullptr);
     for (const auto& st : fe.local_states())
     {
