@@ -39,6 +39,7 @@ enable_testing()
 # One library per folder, in the order they depend on each other.
 add_subdirectory(common)
 add_subdirectory(material)
+add_subdirectory(abaqus)
 add_subdirectory(point)
 add_subdirectory(element)
 add_subdirectory(problems)

@@ -241,6 +241,7 @@ int run_command(const std::vector<std::string>& args)
   parse_parameter_file(prm, file);
   apply_overrides(prm, overrides);
   point::StrainPathParameters par;
+  par.input_directory = std::filesystem::path(file).parent_path().string();
   try
   {
     par.parse_parameters(prm);
@@ -313,7 +314,10 @@ int run_command(const std::vector<std::string>& args)
     return 3;
   }
   const std::string csv = (dir / "response.csv").string();
-  point::write_csv(rows, csv);
+  std::vector<std::string> internal_names;
+  for (const auto& v : par.material.law->internal_variables())
+    internal_names.push_back(v.name);
+  point::write_csv(rows, csv, internal_names);
   const auto last = point::derived_quantities(rows.back());
   double peak = 0;
   for (const auto& r : rows)

@@ -1,12 +1,11 @@
 #include "apps/fe_command_line.h"
 
-#include "material/admissibility.h"
-
 #include "common/input_error.h"
 #include "common/memory.h"
 #include "common/parameter_file.h"
 #include "common/run_directory.h"
 #include "common/version.h"
+#include "element/abaqus_uel.h"
 #include "material/material_parameters.h"
 
 #include <deal.II/base/patterns.h>
@@ -74,6 +73,7 @@ void declare_application_parameters(ParameterHandler& prm)
   PathFollowingParameters::declare_parameters(prm);
   OutputParameters::declare_parameters(prm);
   problems::VoidRatioField::declare_parameters(prm);
+  element::UelSettings::declare_parameters(prm);
   for (const auto& s : all_material_sections())
   {
     prm.enter_subsection(s);
@@ -119,17 +119,14 @@ Application read_application(ParameterHandler& prm, const std::string& file,
       prm.enter_subsection(section);
       try
       {
-        const auto m = material::parse_material_section(prm, section);
+        const auto m = material::parse_material_section(
+            prm, section, std::filesystem::path(file).parent_path().string());
         app.warnings.insert(app.warnings.end(), m.warnings.begin(), m.warnings.end());
         s.laws.push_back(m.law);
         s.initial_void_ratio.push_back(m.initial_void_ratio);
-        if (m.hypoplastic)
-        {
-          bool warning = false;
-          const std::string line = material::admissibility_summary(
-              m.constants, warning, m.calibrated_test, m.calibrated_friction_angle);
-          app.material_summaries.emplace_back(section + ": " + line, warning);
-        }
+        if (!m.summary.text.empty())
+          app.material_summaries.emplace_back(section + ": " + m.summary.text,
+                                              m.summary.warning);
       }
       catch (...)
       {
@@ -139,6 +136,19 @@ Application read_application(ParameterHandler& prm, const std::string& file,
       prm.leave_subsection();
     }
     const auto sections = app.problem->material_sections();
+    // an Abaqus UEL integrates its cells; the points only hold its SVARS
+    s.uel = element::UelSettings::parse(
+        prm, sections.size(), std::filesystem::path(file).parent_path().string());
+    if (s.uel && (s.discretization.displacement_degree != 1 ||
+                  s.discretization.rotation_degree != 1))
+      throw_bad_entry("Discretization/Displacement degree",
+                      std::to_string(s.discretization.displacement_degree) +
+                          " (rotation " +
+                          std::to_string(s.discretization.rotation_degree) + ")",
+                      "1 for u and omega with Element/Type = abaqus uel (4 nodes)");
+    if (s.uel)
+      for (auto& law : s.laws)
+        law = std::make_shared<element::UelPointState>(s.uel, law->internal_length());
     s.void_ratio_field = problems::VoidRatioField::parse(
         prm, std::filesystem::path(file).parent_path().string());
     if (s.void_ratio_field->overrides_materials())

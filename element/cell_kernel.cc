@@ -2,6 +2,8 @@
 #include "element/cell_kernel.h"
 
 #include <algorithm>
+#include <cmath>
+#include <sstream>
 
 namespace cosserat::element
 {
@@ -30,10 +32,38 @@ void CellStatus::merge(const CellStatus& other)
   n_unreliable += other.n_unreliable;
   if (other.material_ok)
     return;
-  if (material_ok || other.step_factor < step_factor)
+  if (material_ok || other.step_factor < step_factor ||
+      (other.step_factor == step_factor && other.element < element))
+  {
     message = other.message;
+    element = other.element;
+    point = other.point;
+    x = other.x;
+  }
   material_ok = false;
   step_factor = std::min(step_factor, other.step_factor);
+}
+
+std::string describe_failure(const CellStatus& local, MPI_Comm comm)
+{
+  // the rank holding the smallest factor (and the lowest element among equal
+  // ones) tells the others
+  const double factor = local.material_ok ? 1e300 : local.step_factor;
+  const auto all =
+      Utilities::MPI::all_gather(comm, std::make_pair(factor, local.element));
+  unsigned int owner = 0;
+  for (unsigned int r = 1; r < all.size(); ++r)
+    if (all[r] < all[owner])
+      owner = r;
+  std::ostringstream text;
+  if (Utilities::MPI::this_mpi_process(comm) == owner)
+  {
+    text << "element " << local.element;
+    if (local.point > 0)
+      text << ", point " << local.point;
+    text << " at (" << local.x[0] << ", " << local.x[1] << "): " << local.message;
+  }
+  return Utilities::MPI::broadcast(comm, text.str(), owner);
 }
 
 CopyData::CopyData(unsigned int n)
@@ -50,6 +80,23 @@ void CopyData::reset()
   path_gradient = 0;
   path_terms.clear();
   status = CellStatus{};
+}
+
+void add_path_measure(const StrainMatrix& B, const material::StrainIncrement& dE,
+                      double w, bool with_gradient, CopyData& copy)
+{
+  // the equivalent deviatoric strain increment
+  copy.path_terms.push_back(material::equivalent_deviatoric_strain(dE) * w);
+  if (!with_gradient)
+    return;
+  const auto g = material::equivalent_deviatoric_strain_gradient(dE);
+  for (unsigned int k = 0; k < B.size(); ++k)
+  {
+    double s = 0;
+    for (unsigned int i = 0; i < n_generalized; ++i)
+      s += B[k][i] * g[i];
+    copy.path_gradient(k) += s * w;
+  }
 }
 
 void assemble_cell(const DoFHandler<2>::active_cell_iterator& cell,
@@ -77,8 +124,17 @@ void assemble_cell(const DoFHandler<2>::active_cell_iterator& cell,
     if (mode != CellMode::committed_forces)
     {
       const material::StrainIncrement dE = strain_increment(B, du);
-      const auto result = law.integrate_with_substeps(
-          point.committed, dE, point.trial, with_matrix ? &K : nullptr,
+      material::PointContext where;
+      where.element = static_cast<unsigned int>(cell->global_active_cell_index() + 1);
+      where.point = q + 1;
+      const Point<2>& xq = fe_values.quadrature_point(q);
+      where.coordinates = {xq[0], xq[1], 0.0};
+      where.characteristic_length = std::sqrt(cell->measure());
+      where.time = settings.time;
+      where.time_increment = settings.time_increment;
+      where.increment = settings.increment;
+      const auto result = law.integrate_at(
+          where, point.committed, dE, point.trial, with_matrix ? &K : nullptr,
           settings.freeze_substeps ? point.substeps : 0u);
       if (result.ok())
       {
@@ -93,21 +149,12 @@ void assemble_cell(const DoFHandler<2>::active_cell_iterator& cell,
         failed.material_ok = false;
         failed.step_factor = result.step_factor;
         failed.message = result.message;
+        failed.element = where.element;
+        failed.point = where.point;
+        failed.x = {where.coordinates[0], where.coordinates[1]};
         copy.status.merge(failed);
       }
-      // path measure: the equivalent deviatoric strain increment
-      copy.path_terms.push_back(material::equivalent_deviatoric_strain(dE) * w);
-      if (with_matrix)
-      {
-        const auto g = material::equivalent_deviatoric_strain_gradient(dE);
-        for (unsigned int k = 0; k < n; ++k)
-        {
-          double s = 0;
-          for (unsigned int i = 0; i < n_generalized; ++i)
-            s += B[k][i] * g[i];
-          copy.path_gradient(k) += s * w;
-        }
-      }
+      add_path_measure(B, dE, w, with_matrix, copy);
     }
     const auto sigma =
         (mode == CellMode::committed_forces ? point.committed : point.trial)

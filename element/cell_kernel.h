@@ -19,6 +19,7 @@
 #include "element/point_history.h"
 #include "material/material_point.h"
 
+#include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_values.h>
@@ -27,6 +28,7 @@
 
 #include <array>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace cosserat::element
@@ -44,6 +46,11 @@ struct CellKernelSettings
 {
   bool bbar = true;            ///< selective reduced integration, eq. 5.6
   bool freeze_substeps = true; ///< keep the law's substep count within a step
+  /// Pseudo time of the step for the material points (material::PointContext):
+  /// the load factor at its start and its trial increment.
+  double time = 0.0, time_increment = 1.0;
+  /// 1-based number of the step being solved (Abaqus' KINC).
+  unsigned int increment = 1;
 };
 
 /// A pressure on one face: value at the trial load factor and its secant
@@ -80,10 +87,24 @@ struct CellStatus
   const char* message = "";
   /// Material points that returned an unreliable state.
   unsigned int n_unreliable = 0;
+  /// Where the point of the smallest factor is: 1-based global number of
+  /// its cell (cell->global_active_cell_index() + 1, the same on any number
+  /// of ranks), 1-based point number and its coordinates [mm].
+  unsigned int element = 0, point = 0;
+  std::array<double, 2> x{};
 
-  /// Merge another status, keeping the message of the smallest factor.
+  /// Merge another status, keeping the message and place of the smallest
+  /// factor (of the lowest element among equal factors).
   void merge(const CellStatus& other);
 };
+
+/**
+ * Over all ranks of @p comm (collective): where the failing point of the
+ * smallest factor is and why, e.g. "element 12, point 3 at (1.5, 2.25):
+ * the UMAT returned ..." (point 0: the element as a whole, a UEL's). Call
+ * when some rank has a failed point.
+ */
+std::string describe_failure(const CellStatus& local, MPI_Comm comm);
 
 /// One cell's contribution.
 struct CopyData
@@ -113,6 +134,13 @@ void assemble_cell(const dealii::DoFHandler<2>::active_cell_iterator& cell,
                    const std::vector<std::shared_ptr<PointHistory>>& points,
                    CellMode mode, const CellKernelSettings& settings,
                    ScratchData& scratch, CopyData& copy);
+
+/// Add the path measure of one point, the equivalent deviatoric strain
+/// increment of @p dE times the weight @p w, to copy.path_terms and, if
+/// @p with_gradient, its derivative in the local DoFs (through @p B) to
+/// copy.path_gradient.
+void add_path_measure(const StrainMatrix& B, const material::StrainIncrement& dE,
+                      double w, bool with_gradient, CopyData& copy);
 
 /// Add the pressure loads -p n on the displacement components of the faces
 /// in @p pressures to copy.rhs, and their slopes to copy.load_slope.

@@ -49,4 +49,4 @@ COSSERAT_REGISTER_LAW(elastic,
                       {"micropolar elastic",
                        "Micropolar linear elasticity, eqs. 4.36-4.37 (verification law).",
                        cosserat::material::declare_elastic,
-                       cosserat::material::create_elastic, nullptr})
+                       cosserat::material::create_elastic, nullptr, nullptr})

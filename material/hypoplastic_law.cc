@@ -8,13 +8,9 @@ namespace cosserat::material
 {
 namespace
 {
-using runge_kutta::copy_tangent;
-using runge_kutta::failure;
-using runge_kutta::finite_input;
 using runge_kutta::n_y;
 using runge_kutta::Sensitivity;
 using runge_kutta::Vector;
-using runge_kutta::weighted_norm;
 
 struct LawData
 {
@@ -152,25 +148,6 @@ inline bool rhs_with_sensitivity(const LawData& law, const IncrementData& inc,
   return true;
 }
 
-/// n RK4 steps of the law's rate over the increment (material/runge_kutta.h).
-bool rk4(const LawData& law, const IncrementData& inc, const Vector& Y0, unsigned int n,
-         Vector& Y)
-{
-  return runge_kutta::integrate([&](const Vector& y, double t, Vector& F)
-                                { return rhs(law, inc, y, t, F); },
-                                Y0, n, Y);
-}
-
-/// The same, with the exact derivative of the update.
-bool rk4_with_sensitivity(const LawData& law, const IncrementData& inc, const Vector& Y0,
-                          unsigned int n, Vector& Y, Sensitivity& S)
-{
-  return runge_kutta::integrate_with_sensitivity(
-      [&](const Vector& y, const Sensitivity& dy, double t, Vector& F, Sensitivity& dF)
-      { return rhs_with_sensitivity(law, inc, y, dy, t, F, dF); },
-      Y0, n, Y, S);
-}
-
 /// Tangent of a zero increment (the linear part of the rate) at @p Y.
 /// Used as the fallback tangent; finite whenever trT < 0.
 void linear_tangent(const LawData& law, const Vector& Y, double e0, Tangent& tangent)
@@ -232,131 +209,19 @@ IntegrationResult MicropolarHypoplasticLaw::integrate_with_substeps(
     unsigned int fixed_substeps) const noexcept
 {
   const LawData law{C, l * l, with_void_ratio, vr, -3.0 * controls.minimum_pressure};
-  const Vector Y0 = start.generalized();
-  end = start;
-
-  auto fail = [&](const char* reason, double factor)
-  {
-    end = start;
-    if (tangent)
-    {
-      // Linear part at the start state, or at an isotropic state of the
-      // same magnitude when the start state itself is not compressive.
-      Vector Yf = Y0;
-      if (!(Y0[0] + Y0[1] + Y0[2] < law.min_tr_T) || !finite_input(start, increment))
-      {
-        const double p = std::max(controls.minimum_pressure,
-                                  std::isfinite(weighted_norm(Y0, 1.0 / l))
-                                      ? weighted_norm(Y0, 1.0 / l) / std::sqrt(3.0)
-                                      : controls.minimum_pressure);
-        Yf = {-p, -p, -p, 0, 0, 0, 0};
-      }
-      linear_tangent(law, Yf, std::isfinite(start.void_ratio) ? start.void_ratio : 0.6,
-                     *tangent);
-      if (!is_finite(*tangent))
-      {
-        // stresses near the overflow limit: any finite matrix will do, the
-        // host cuts the step
-        *tangent = Tangent{};
-        for (unsigned int i = 0; i < n_generalized; ++i)
-          (*tangent)(i, i) = std::abs(C.C1) * (i < n_stress ? 1.0 : l * l);
-      }
-    }
-    return failure(reason, factor);
-  };
-  // the last guard: no non-finite value leaves the law
-  const char* overflow = "the update overflowed: a non-finite stress, void ratio or "
-                         "tangent at the end of the increment";
-
-  if (!finite_input(start, increment))
-    return fail("non-finite value in the start state or the strain increment", 0.25);
-  if (!(Y0[0] + Y0[1] + Y0[2] < law.min_tr_T))
-    return fail("mean stress at the start of the increment is not compressive", 0.25);
-
   Vector dE;
   for (unsigned int i = 0; i < n_generalized; ++i)
     dE[i] = increment[i];
   const auto inc = make_increment(dE, law.l2, start.void_ratio);
-
-  const double inv_l = 1.0 / l;
-  const double scale0 =
-      std::max(weighted_norm(Y0, inv_l), 3.0 * controls.minimum_pressure);
-
-  // First guess of the substep count from the relative rate at the start:
-  // one RK4 step per relative stress change of about 0.1 keeps the local
-  // error near the default tolerance.
-  Vector F0;
-  rhs(law, inc, Y0, 0.0, F0);
-  const double relative_rate = weighted_norm(F0, inv_l) / scale0;
-  const double rho = 0.2 * std::pow(controls.tolerance / 1e-6, 0.2);
-  const double first_guess = relative_rate / rho;
-  if (fixed_substeps > 0 && first_guess <= 1.25 * fixed_substeps &&
-      fixed_substeps <= controls.max_substeps)
-  {
-    // frozen count: one pass, smooth in the increment
-    Vector Yn;
-    IntegrationResult result;
-    result.n_substeps = fixed_substeps;
-    if (first_guess > fixed_substeps)
-    {
-      // kept below the count this increment would choose: accepted for
-      // smoothness, but no error estimate vouches for it
-      result.status = Status::unreliable;
-      result.message = "frozen substep count below the first guess of this increment; "
-                       "local error not checked";
-    }
-    if (tangent)
-    {
-      Sensitivity S;
-      if (!rk4_with_sensitivity(law, inc, Y0, fixed_substeps, Yn, S))
-        return fail("mean stress reached zero or tension during the increment", 0.25);
-      copy_tangent(S, *tangent);
-    }
-    else if (!rk4(law, inc, Y0, fixed_substeps, Yn))
-      return fail("mean stress reached zero or tension during the increment", 0.25);
-    end.set_generalized(Yn);
-    end.void_ratio = updated_void_ratio(start.void_ratio, increment);
-    end.accumulated_deviatoric_strain =
-        start.accumulated_deviatoric_strain + equivalent_deviatoric_strain(increment);
-    if (!is_finite(end) || (tangent && !is_finite(*tangent)))
-      return fail(overflow, 0.25);
-    return result;
-  }
-  unsigned int n = std::max(1u, static_cast<unsigned int>(std::ceil(first_guess)));
-  // within a step the count only grows
-  n = std::min(std::max(n, fixed_substeps), controls.max_substeps);
-
-  // The substep count from step doubling (runge_kutta::step_doubling).
-  Vector Yn;
-  double err = 0;
-  if (const char* why = runge_kutta::step_doubling(
-          [&](unsigned int m, Vector& Y) { return rk4(law, inc, Y0, m, Y); }, controls,
-          scale0, inv_l, "mean stress reached zero or tension during the increment", n,
-          Yn, err))
-    return fail(why, 0.25);
-
-  IntegrationResult result;
-  result.n_substeps = n;
-  result.error_estimate = err;
-  result.step_factor = runge_kutta::step_factor_for_error(err, controls.tolerance);
-
-  if (tangent)
-  {
-    // Same discrete update, now with its exact derivative with respect to
-    // the increment.
-    Sensitivity S;
-    rk4_with_sensitivity(law, inc, Y0, n, Yn, S);
-    copy_tangent(S, *tangent);
-  }
-
-  end.set_generalized(Yn);
-  end.void_ratio = updated_void_ratio(start.void_ratio, increment);
-  end.accumulated_deviatoric_strain =
-      start.accumulated_deviatoric_strain + equivalent_deviatoric_strain(increment);
-  if (!is_finite(end) || (tangent && !is_finite(*tangent)) ||
-      !std::isfinite(result.error_estimate))
-    return fail(overflow, 0.25);
-  return result;
+  return runge_kutta::integrate_increment(
+      [&](const Vector& y, double t, Vector& F) { return rhs(law, inc, y, t, F); },
+      [&](const Vector& y, const Sensitivity& dy, double t, Vector& F, Sensitivity& dF)
+      { return rhs_with_sensitivity(law, inc, y, dy, t, F, dF); },
+      [&](const Vector& Y, Tangent& K) {
+        linear_tangent(law, Y, std::isfinite(start.void_ratio) ? start.void_ratio : 0.6,
+                       K);
+      },
+      std::abs(C.C1), l, controls, start, increment, end, tangent, fixed_substeps);
 }
 
 } // namespace cosserat::material

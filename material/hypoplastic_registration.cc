@@ -2,6 +2,7 @@
 // (a) and (b): the constants given directly or calibrated from a triaxial or
 // a biaxial test, and the void-ratio dependence of eqs. 4.30-4.32.
 #include "common/input_error.h"
+#include "material/admissibility.h"
 #include "material/calibration.h"
 #include "material/hypoplastic_law.h"
 #include "material/law_registry.h"
@@ -113,6 +114,40 @@ create_void_ratio_hypoplastic(ParameterHandler& prm, const CommonLawParameters& 
                                                     common.controls);
 }
 
+/// The test the constants were calibrated for (none when given as C1..C4).
+CalibrationTest calibrated_test(ParameterHandler& prm)
+{
+  const std::string given = prm.get("Constants given as");
+  return given == "triaxial quantities"  ? CalibrationTest::triaxial
+         : given == "biaxial quantities" ? CalibrationTest::biaxial
+                                         : CalibrationTest::none;
+}
+
+std::vector<std::string> hypoplastic_warnings(ParameterHandler& prm, const MaterialLaw&,
+                                              const std::string& where)
+{
+  if (calibrated_test(prm) == CalibrationTest::none ||
+      !(prm.get_double("Dilatancy angle") > prm.get_double("Friction angle")))
+    return {};
+  return {"'" + where + "/Dilatancy angle' = " + prm.get("Dilatancy angle") +
+          " exceeds the friction angle " + prm.get("Friction angle") +
+          " deg: legal, but no sand dilates that much"};
+}
+
+// The admissibility of the constants in use, against the test they were
+// calibrated for (material/admissibility.h).
+LawSummary hypoplastic_summary(ParameterHandler& prm, const MaterialLaw& law)
+{
+  const auto* h = dynamic_cast<const MicropolarHypoplasticLaw*>(&law);
+  if (!h)
+    return {};
+  const CalibrationTest test = calibrated_test(prm);
+  LawSummary s;
+  s.text = admissibility_summary(
+      h->constants(), s.warning, test,
+      test == CalibrationTest::none ? 0.0 : prm.get_double("Friction angle"));
+  return s;
+}
 } // namespace
 } // namespace cosserat::material
 
@@ -121,7 +156,9 @@ COSSERAT_REGISTER_LAW(hypoplastic,
                        "Micropolar hypoplastic law, eqs. 4.28-4.29 (reduces to eq. 3.27 "
                        "without curvature).",
                        cosserat::material::declare_hypoplastic_constants,
-                       cosserat::material::create_hypoplastic, nullptr})
+                       cosserat::material::create_hypoplastic,
+                       cosserat::material::hypoplastic_warnings,
+                       cosserat::material::hypoplastic_summary})
 COSSERAT_REGISTER_LAW(hypoplastic_void_ratio,
                       {"micropolar hypoplastic void ratio",
                        "Micropolar hypoplastic law with void-ratio dependence, eqs. "
@@ -131,4 +168,6 @@ COSSERAT_REGISTER_LAW(hypoplastic_void_ratio,
                          cosserat::material::declare_hypoplastic_constants(prm);
                          cosserat::material::declare_void_ratio_dependence(prm);
                        },
-                       cosserat::material::create_void_ratio_hypoplastic, nullptr})
+                       cosserat::material::create_void_ratio_hypoplastic,
+                       cosserat::material::hypoplastic_warnings,
+                       cosserat::material::hypoplastic_summary})

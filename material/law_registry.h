@@ -28,6 +28,16 @@ struct CommonLawParameters
   IntegrationControls controls;
   /// Path of the material section, for messages, e.g. "Material soft".
   std::string section;
+  /// Folder of the parameter file, for relative paths in a law's entries
+  /// (empty: the working directory).
+  std::string input_directory;
+};
+
+/// A line a law's registration adds to the programs' start-up report.
+struct LawSummary
+{
+  std::string text;     ///< empty: nothing to report
+  bool warning = false; ///< whether the line is a warning
 };
 
 /// One registered law.
@@ -48,6 +58,10 @@ struct LawEntry
   std::function<std::vector<std::string>(dealii::ParameterHandler&, const MaterialLaw&,
                                          const std::string&)>
       warnings;
+  /// Optional: a one-line summary of the law built from the entries (inside
+  /// the law's subsection) for the start-up report, e.g. the admissibility
+  /// of the hypoplastic constants.
+  std::function<LawSummary(dealii::ParameterHandler&, const MaterialLaw&)> summary;
 };
 
 /// The registry of the laws (common/registry.h).

@@ -4,7 +4,6 @@
 #include <sstream>
 
 #include "common/input_error.h"
-#include "material/hypoplastic_law.h"
 #include "material/law_registry.h"
 
 #include <deal.II/base/patterns.h>
@@ -52,7 +51,8 @@ void declare_material_section(ParameterHandler& prm)
 }
 
 MaterialSection parse_material_section(ParameterHandler& prm,
-                                       const std::string& section_path)
+                                       const std::string& section_path,
+                                       const std::string& input_directory)
 {
   MaterialSection m;
   m.law_name = prm.get("Law");
@@ -64,6 +64,7 @@ MaterialSection parse_material_section(ParameterHandler& prm,
   CommonLawParameters common;
   common.internal_length = m.internal_length;
   common.section = section_path;
+  common.input_directory = input_directory;
   prm.enter_subsection("Integration");
   try
   {
@@ -89,32 +90,12 @@ MaterialSection parse_material_section(ParameterHandler& prm,
   try
   {
     m.law = entry->create(prm, common);
-    // Keep what the admissibility summary needs: the constants in use and
-    // the test they were calibrated for.
-    if (const auto* h = dynamic_cast<const MicropolarHypoplasticLaw*>(m.law.get()))
-    {
-      m.hypoplastic = true;
-      m.constants = h->constants();
-      const std::string given = prm.get("Constants given as");
-      m.calibrated_test = given == "triaxial quantities"  ? CalibrationTest::triaxial
-                          : given == "biaxial quantities" ? CalibrationTest::biaxial
-                                                          : CalibrationTest::none;
-      if (m.calibrated_test != CalibrationTest::none)
-      {
-        m.calibrated_friction_angle = prm.get_double("Friction angle");
-        const double psi = prm.get_double("Dilatancy angle");
-        if (psi > m.calibrated_friction_angle)
-          m.warnings.push_back("'" + section_path + "/" + law_subsection(entry->name) +
-                               "/Dilatancy angle' = " + prm.get("Dilatancy angle") +
-                               " exceeds the friction angle " +
-                               prm.get("Friction angle") +
-                               " deg: legal, but no sand dilates that much");
-      }
-    }
     if (entry->warnings)
       for (auto& w :
            entry->warnings(prm, *m.law, section_path + "/" + law_subsection(entry->name)))
         m.warnings.push_back(std::move(w));
+    if (entry->summary)
+      m.summary = entry->summary(prm, *m.law);
     const auto limits = m.law->void_ratio_limits();
     if (std::isfinite(limits.second) && m.initial_void_ratio > limits.second)
     {

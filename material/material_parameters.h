@@ -45,6 +45,7 @@ std::string hypoplastic_material_section(const std::string& section_name,
                                          double internal_length);
 } // namespace cosserat::material
 
+#include "material/law_registry.h"
 #include "material/material_point.h"
 
 #include <deal.II/base/parameter_handler.h>
@@ -60,14 +61,9 @@ struct MaterialSection
   double internal_length = 1.0;    ///< [mm]
   double initial_void_ratio = 0.6; ///< [-]
   std::shared_ptr<const MaterialLaw> law;
-  /// Whether the law is one of the hypoplastic laws of eq. 3.27; then
-  /// constants holds C1..C4, and calibrated_test / calibrated_friction_angle
-  /// say what they were calibrated for (none when given as C1 to C4).
-  /// Together they are the arguments of admissibility_summary().
-  bool hypoplastic = false;
-  HypoplasticConstants constants;
-  CalibrationTest calibrated_test = CalibrationTest::none;
-  double calibrated_friction_angle = 0; ///< [deg]
+  /// The law's line for the start-up report (its registration's summary
+  /// hook), e.g. the admissibility of C1..C4; empty if it has none.
+  LawSummary summary;
   /// Legal but doubtful input (psi > phi, e0 above e_c), for the programs to print.
   std::vector<std::string> warnings;
 };
@@ -76,7 +72,10 @@ struct MaterialSection
 void declare_material_section(dealii::ParameterHandler& prm);
 
 /// Parse a material section (call inside it) and build its law. Throws
-/// InputError naming "@p section_path/Entry" on bad values.
+/// InputError naming "@p section_path/Entry" on bad values. Relative paths
+/// in a law's entries are taken from @p input_directory (the parameter
+/// file's folder; empty: the working directory).
 MaterialSection parse_material_section(dealii::ParameterHandler& prm,
-                                       const std::string& section_path);
+                                       const std::string& section_path,
+                                       const std::string& input_directory = "");
 } // namespace cosserat::material

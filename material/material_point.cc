@@ -53,6 +53,44 @@ equivalent_deviatoric_strain_gradient(const StrainIncrement& increment)
   g[c21] = f * s12;
   return g;
 }
+void MaterialLaw::initialize_state(State& s) const
+{
+  const auto vars = internal_variables();
+  s.internal.resize(vars.size());
+  for (std::size_t i = 0; i < vars.size(); ++i)
+    s.internal[i] = vars[i].initial_value;
+}
+
+void serialize(const State& s, std::vector<double>& out)
+{
+  out.insert(out.end(), s.stress.begin(), s.stress.end());
+  out.insert(out.end(), s.couple_stress.begin(), s.couple_stress.end());
+  out.push_back(s.void_ratio);
+  out.push_back(s.accumulated_deviatoric_strain);
+  out.push_back(static_cast<double>(s.internal.size()));
+  out.insert(out.end(), s.internal.begin(), s.internal.end());
+}
+
+bool deserialize(const std::vector<double>& in, std::size_t& k, State& s)
+{
+  const std::size_t fixed = n_generalized + 3;
+  if (k + fixed > in.size())
+    return false;
+  const double count = in[k + fixed - 1];
+  if (!(count >= 0 && count == std::floor(count) && k + fixed + count <= in.size()))
+    return false;
+  for (unsigned int i = 0; i < n_stress; ++i)
+    s.stress[i] = in[k + i];
+  for (unsigned int i = 0; i < n_couple; ++i)
+    s.couple_stress[i] = in[k + n_stress + i];
+  s.void_ratio = in[k + n_generalized];
+  s.accumulated_deviatoric_strain = in[k + n_generalized + 1];
+  const auto first = in.begin() + static_cast<std::ptrdiff_t>(k + fixed);
+  s.internal.assign(first, first + static_cast<std::ptrdiff_t>(count));
+  k += fixed + static_cast<std::size_t>(count);
+  return true;
+}
+
 bool is_finite(const State& s)
 {
   for (double x : s.stress)

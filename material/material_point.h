@@ -52,9 +52,6 @@ const std::array<const char*, n_generalized>& stress_component_names();
 /// Names of the generalized strain components: E11, E22, E33, E12, E21, k1, k2.
 const std::array<const char*, n_generalized>& strain_component_names();
 
-/// Largest number of law-specific internal variables a state holds.
-inline constexpr unsigned int max_internal_variables = 4;
-
 /// A law-specific internal variable, as the law declares it
 /// (MaterialLaw::internal_variables()). Hosts store, checkpoint, write and
 /// plot the values under these names without knowing the law.
@@ -79,8 +76,11 @@ struct State
   /// sqrt(2/3)*|dev sym(dE)| over the increments [-], updated by every law.
   double accumulated_deviatoric_strain = 0.0;
   /// The law's own internal variables, in the order of
-  /// MaterialLaw::internal_variables(); unused entries stay zero.
-  std::array<double, max_internal_variables> internal{};
+  /// MaterialLaw::internal_variables(), as many as it declares (an Abaqus
+  /// UMAT's NSTATV may be in the hundreds); MaterialLaw::initialize_state()
+  /// sizes it. Empty for laws without any, so copying a state allocates
+  /// nothing for them.
+  std::vector<double> internal;
 
   /// Generalized stress (T11, T22, T33, T12, T21, M31, M32).
   std::array<double, n_generalized> generalized() const
@@ -96,8 +96,33 @@ struct State
     for (unsigned int i = 0; i < n_couple; ++i)
       couple_stress[i] = g[n_stress + i];
   }
-  /// Number of doubles of a state in serialized form.
-  static constexpr unsigned int n_values = n_generalized + 2 + max_internal_variables;
+};
+
+/// Append @p s to @p out: the generalized stress, the void ratio, the
+/// accumulated deviatoric strain, the number of internal values and the
+/// values (for checkpoints).
+void serialize(const State& s, std::vector<double>& out);
+/// Read a state written by serialize() from @p in at position @p k, which
+/// is advanced; false (and @p k unchanged) if @p in ends too early or the
+/// count is not a whole number.
+bool deserialize(const std::vector<double>& in, std::size_t& k, State& s);
+
+/**
+ * Where and when a host integrates a material point, for laws that need it
+ * (an Abaqus UMAT's NOEL, NPT, COORDS, CELENT, TIME, DTIME, JSTEP(1),
+ * KINC); the project's own laws ignore it. The pseudo time is the load
+ * factor in `cosserat` and the number of increments in `cosserat-point`.
+ */
+struct PointContext
+{
+  unsigned int element = 1;            ///< 1-based number of the element (cell)
+  unsigned int point = 1;              ///< 1-based number of the point in it
+  std::array<double, 3> coordinates{}; ///< of the point [mm]
+  double characteristic_length = 1.0;  ///< of the element [mm]
+  double time = 0.0;                   ///< pseudo time at the start of the increment
+  double time_increment = 1.0;         ///< pseudo-time increment
+  unsigned int step = 1;               ///< 1-based loading step (Abaqus' KSTEP)
+  unsigned int increment = 1;          ///< 1-based increment number (KINC)
 };
 
 /// Increment of the generalized strain over one step (seed eq. 5.5).
@@ -207,6 +232,20 @@ public:
     return integrate(start, increment, end, tangent);
   }
 
+  /**
+   * integrate_with_substeps() at a known place and time (@p where). Hosts
+   * that know the element, the point and the time call this; laws that need
+   * them (the Abaqus UMAT host) override it. Never throws.
+   */
+  virtual IntegrationResult integrate_at(const PointContext& where, const State& start,
+                                         const StrainIncrement& increment, State& end,
+                                         Tangent* tangent,
+                                         unsigned int substeps) const noexcept
+  {
+    (void)where;
+    return integrate_with_substeps(start, increment, end, tangent, substeps);
+  }
+
   /// Registered name of the law.
   virtual std::string name() const = 0;
 
@@ -214,8 +253,17 @@ public:
   virtual double internal_length() const = 0;
 
   /// The law's own internal variables, stored in State::internal in this
-  /// order (at most max_internal_variables); none by default.
+  /// order; none by default.
   virtual std::vector<InternalVariable> internal_variables() const { return {}; }
+
+  /**
+   * Complete a host's initial state: State::internal gets the declared
+   * variables at their initial values. A law may derive more from the rest
+   * of the state (the UMAT host puts the void ratio into its STATEV slot).
+   * Hosts call it once per point, after setting the stress and the void
+   * ratio, and never during a run.
+   */
+  virtual void initialize_state(State& s) const;
 
   /// Bounds (e_min, e_c) of the void ratio the law is defined for: an
   /// initial void ratio must lie above the first and, within a margin,

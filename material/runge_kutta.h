@@ -195,4 +195,143 @@ inline IntegrationResult failure(const char* message, double step_factor)
   r.step_factor = step_factor;
   return r;
 }
+
+/**
+ * One increment of a rate-type law (laws (a), (b), (d)): the checks of the
+ * input, the first guess of the substep count, the frozen count of a Newton
+ * step (MaterialLaw::integrate_with_substeps()), step doubling, the exact
+ * tangent of the accepted pass, the variables every law updates (void ratio
+ * by eq. 4.32, accumulated deviatoric strain) and the last guard against
+ * non-finite values. On failure end = start and the tangent is the linear
+ * part at the start state (or at an isotropic state of the same norm when
+ * the start is not compressive), or a positive diagonal when even that
+ * overflows.
+ *
+ * The law supplies its rate for this increment, @p rate(Y, t, F) and
+ * @p rate_with_sensitivity(Y, S, t, F, dF) as for integrate() and
+ * integrate_with_sensitivity(); @p linear_tangent(Y, K), the tangent of a
+ * zero increment at Y; @p stiffness (|C1|) for the diagonal of the last
+ * resort and @p l its internal length [mm].
+ */
+template <class Rate, class RateWithSensitivity, class LinearTangent>
+IntegrationResult
+integrate_increment(const Rate& rate, const RateWithSensitivity& rate_with_sensitivity,
+                    const LinearTangent& linear_tangent, double stiffness, double l,
+                    const IntegrationControls& controls, const State& start,
+                    const StrainIncrement& increment, State& end, Tangent* tangent,
+                    unsigned int fixed_substeps) noexcept
+{
+  const Vector Y0 = start.generalized();
+  const double inv_l = 1.0 / l;
+  const double min_tr_T = -3.0 * controls.minimum_pressure;
+  end = start;
+
+  auto fail = [&](const char* reason, double factor)
+  {
+    end = start;
+    if (tangent)
+    {
+      // Linear part at the start state, or at an isotropic state of the
+      // same magnitude when the start state itself is not compressive.
+      Vector Yf = Y0;
+      if (!(Y0[0] + Y0[1] + Y0[2] < min_tr_T) || !finite_input(start, increment))
+      {
+        const double norm = weighted_norm(Y0, inv_l);
+        const double p = std::max(controls.minimum_pressure,
+                                  std::isfinite(norm) ? norm / std::sqrt(3.0)
+                                                      : controls.minimum_pressure);
+        Yf = {-p, -p, -p, 0, 0, 0, 0};
+      }
+      linear_tangent(Yf, *tangent);
+      if (!is_finite(*tangent))
+      {
+        // stresses near the overflow limit: any finite matrix will do, the
+        // host cuts the step
+        *tangent = Tangent{};
+        for (unsigned int i = 0; i < n_generalized; ++i)
+          (*tangent)(i, i) = stiffness * (i < n_stress ? 1.0 : l * l);
+      }
+    }
+    return failure(reason, factor);
+  };
+  const char* tension = "mean stress reached zero or tension during the increment";
+  // the last guard: no non-finite value leaves the law
+  const char* overflow = "the update overflowed: a non-finite stress, void ratio or "
+                         "tangent at the end of the increment";
+
+  if (!finite_input(start, increment))
+    return fail("non-finite value in the start state or the strain increment", 0.25);
+  if (!(Y0[0] + Y0[1] + Y0[2] < min_tr_T))
+    return fail("mean stress at the start of the increment is not compressive", 0.25);
+
+  const double scale0 =
+      std::max(weighted_norm(Y0, inv_l), 3.0 * controls.minimum_pressure);
+
+  auto finish = [&](const Vector& Yn, IntegrationResult result)
+  {
+    end.set_generalized(Yn);
+    end.void_ratio = updated_void_ratio(start.void_ratio, increment);
+    end.accumulated_deviatoric_strain =
+        start.accumulated_deviatoric_strain + equivalent_deviatoric_strain(increment);
+    if (!is_finite(end) || (tangent && !is_finite(*tangent)) ||
+        !std::isfinite(result.error_estimate))
+      return fail(overflow, 0.25);
+    return result;
+  };
+  auto passes = [&](unsigned int m, Vector& Y) { return integrate(rate, Y0, m, Y); };
+  auto passes_with_tangent = [&](unsigned int m, Vector& Y)
+  {
+    Sensitivity S;
+    if (!integrate_with_sensitivity(rate_with_sensitivity, Y0, m, Y, S))
+      return false;
+    copy_tangent(S, *tangent);
+    return true;
+  };
+
+  // First guess of the substep count from the relative rate at the start:
+  // one RK4 step per relative stress change of about 0.1 keeps the local
+  // error near the default tolerance.
+  Vector F0{}; // written: the start state is compressive (checked above)
+  rate(Y0, 0.0, F0);
+  const double relative_rate = weighted_norm(F0, inv_l) / scale0;
+  const double rho = 0.2 * std::pow(controls.tolerance / 1e-6, 0.2);
+  const double first_guess = relative_rate / rho;
+  if (fixed_substeps > 0 && first_guess <= 1.25 * fixed_substeps &&
+      fixed_substeps <= controls.max_substeps)
+  {
+    // frozen count: one pass, smooth in the increment
+    Vector Yn;
+    IntegrationResult result;
+    result.n_substeps = fixed_substeps;
+    if (first_guess > fixed_substeps)
+    {
+      // kept below the count this increment would choose: accepted for
+      // smoothness, but no error estimate vouches for it
+      result.status = Status::unreliable;
+      result.message = "frozen substep count below the first guess of this increment; "
+                       "local error not checked";
+    }
+    if (!(tangent ? passes_with_tangent(fixed_substeps, Yn) : passes(fixed_substeps, Yn)))
+      return fail(tension, 0.25);
+    return finish(Yn, result);
+  }
+  unsigned int n = std::max(1u, static_cast<unsigned int>(std::ceil(first_guess)));
+  // within a step the count only grows
+  n = std::min(std::max(n, fixed_substeps), controls.max_substeps);
+
+  Vector Yn;
+  double err = 0;
+  if (const char* why =
+          step_doubling(passes, controls, scale0, inv_l, tension, n, Yn, err))
+    return fail(why, 0.25);
+
+  IntegrationResult result;
+  result.n_substeps = n;
+  result.error_estimate = err;
+  result.step_factor = step_factor_for_error(err, controls.tolerance);
+  // the same discrete update, now with its exact derivative
+  if (tangent && !passes_with_tangent(n, Yn))
+    return fail(tension, 0.25);
+  return finish(Yn, result);
+}
 } // namespace cosserat::material::runge_kutta

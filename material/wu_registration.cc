@@ -117,4 +117,4 @@ COSSERAT_REGISTER_LAW(wu, {"micropolar wu",
                            "Micropolar form of Wu's (1992) hypoplastic law, eqs. "
                            "4.39-4.40 (reduces to eq. 3.24 without curvature).",
                            cosserat::material::declare_wu, cosserat::material::create_wu,
-                           cosserat::material::wu_warnings})
+                           cosserat::material::wu_warnings, nullptr})

@@ -75,12 +75,16 @@ bool solve(std::vector<std::vector<double>> A, std::vector<double>& b)
 struct Point
 {
   State state;
-  Vec strain{}; // total control strain
+  Vec strain{};            // total control strain
+  double time = 0;         // pseudo time: increments done, cut ones in part
+  unsigned int pieces = 0; // increments done, cut ones each
 };
 
 struct IncrementOutcome
 {
   bool ok = false;
+  /// Why the material point refused the last try (the law's message).
+  const char* refusal = nullptr;
   unsigned int substeps = 0;
   unsigned int iterations = 0;
 };
@@ -90,8 +94,14 @@ struct IncrementOutcome
 /// the unknown strains.
 IncrementOutcome try_increment(const material::MaterialLaw& law, const Point& from,
                                const std::array<bool, n_controls>& stress_controlled,
-                               const Vec& target, Vec dx, Point& to)
+                               const Vec& target, Vec dx, double dtime,
+                               unsigned int stage, Point& to)
 {
+  material::PointContext where; // one element, one point
+  where.time = from.time;
+  where.time_increment = dtime;
+  where.step = stage;
+  where.increment = from.pieces + 1;
   std::vector<unsigned int> unknown;
   for (unsigned int c = 0; c < n_controls; ++c)
     if (stress_controlled[c])
@@ -111,9 +121,13 @@ IncrementOutcome try_increment(const material::MaterialLaw& law, const Point& fr
   {
     Tangent K;
     State end;
-    const auto res = law.integrate(from.state, from_control_strain(dx), end, &K);
+    const auto res =
+        law.integrate_at(where, from.state, from_control_strain(dx), end, &K, 0);
     if (!res.ok())
+    {
+      out.refusal = res.message;
       return out;
+    }
     out.substeps = res.n_substeps;
     out.iterations = it;
     const Vec y = to_control_stress(end);
@@ -129,6 +143,8 @@ IncrementOutcome try_increment(const material::MaterialLaw& law, const Point& fr
       to.state = end;
       for (unsigned int c = 0; c < n_controls; ++c)
         to.strain[c] = from.strain[c] + dx[c];
+      to.time = from.time + dtime;
+      to.pieces = from.pieces + 1;
       out.ok = true;
       return out;
     }
@@ -149,10 +165,10 @@ IncrementOutcome try_increment(const material::MaterialLaw& law, const Point& fr
 /// Advance to the targets, halving the increment when it is refused.
 IncrementOutcome advance(const material::MaterialLaw& law, const Point& from,
                          const std::array<bool, n_controls>& stress_controlled,
-                         const Vec& target, const Vec& guess, Point& to,
-                         unsigned int depth)
+                         const Vec& target, const Vec& guess, double dtime,
+                         unsigned int stage, Point& to, unsigned int depth)
 {
-  auto out = try_increment(law, from, stress_controlled, target, guess, to);
+  auto out = try_increment(law, from, stress_controlled, target, guess, dtime, stage, to);
   if (out.ok || depth >= 12)
     return out;
   // Cut: go half-way (strain and stress targets interpolated), then on.
@@ -165,11 +181,12 @@ IncrementOutcome advance(const material::MaterialLaw& law, const Point& from,
     half_guess[c] = 0.5 * guess[c];
   }
   Point middle;
-  auto first = advance(law, from, stress_controlled, mid, half_guess, middle, depth + 1);
+  auto first = advance(law, from, stress_controlled, mid, half_guess, 0.5 * dtime, stage,
+                       middle, depth + 1);
   if (!first.ok)
     return first;
-  auto second =
-      advance(law, middle, stress_controlled, target, half_guess, to, depth + 1);
+  auto second = advance(law, middle, stress_controlled, target, half_guess, 0.5 * dtime,
+                        stage, to, depth + 1);
   second.substeps += first.substeps;
   second.iterations += first.iterations;
   return second;
@@ -254,6 +271,7 @@ std::vector<ResponseRow> run_strain_path(const material::MaterialLaw& law,
   rows.reserve(total + 1);
   Point current;
   current.state = programme.initial_state;
+  law.initialize_state(current.state);
   rows.push_back({0, 0, current.strain, current.state, 0, 0});
 
   unsigned int step = 0;
@@ -281,16 +299,17 @@ std::vector<ResponseRow> run_strain_path(const material::MaterialLaw& law,
         target[c] = start + f * (final_target[c] - start);
       }
       Point next;
-      const auto out =
-          advance(law, current, stage.stress_controlled, target, guess, next, 0);
+      const auto out = advance(law, current, stage.stress_controlled, target, guess, 1.0,
+                               static_cast<unsigned int>(si + 1), next, 0);
       if (!out.ok)
       {
         std::ostringstream msg;
         msg << "the material point could not follow stage " << si + 1 << " ("
             << stage.label << ") at increment " << k << " of " << n
-            << ", even after cutting the increment 4096 times; the last converged "
-               "state is at eps11 = "
-            << current.strain[0];
+            << ", even after cutting the increment 4096 times ("
+            << (out.refusal ? std::string("element 1, point 1: ") + out.refusal
+                            : std::string("the mixed control did not converge"))
+            << "); the last converged state is at eps11 = " << current.strain[0];
         throw StrainPathError(msg.str());
       }
       for (unsigned int c = 0; c < n_controls; ++c)

@@ -11,20 +11,25 @@
 
 namespace cosserat::point
 {
-std::string csv_header()
+std::string csv_header(const std::vector<std::string>& internal_names)
 {
+  std::string internal;
+  for (const auto& name : internal_names)
+    internal += "," + name;
   std::string stresses;
   for (const char* name : material::stress_component_names())
     stresses += std::string(name) + ",";
   return "step,stage,eps11,eps22,eps33,gamma12,rot12,kappa1,kappa2," + stresses +
          "void_ratio,eps_axial,eps_vol,sigma_1,sigma_3,p,q,stress_ratio,substeps,"
-         "iterations";
+         "iterations" +
+         internal;
 }
 
-void write_csv(const std::vector<ResponseRow>& rows, const std::string& path)
+void write_csv(const std::vector<ResponseRow>& rows, const std::string& path,
+               const std::vector<std::string>& internal_names)
 {
   std::ostringstream out;
-  out << csv_header() << '\n' << std::setprecision(10);
+  out << csv_header(internal_names) << '\n' << std::setprecision(10);
   for (const auto& r : rows)
   {
     const auto d = derived_quantities(r);
@@ -37,7 +42,10 @@ void write_csv(const std::vector<ResponseRow>& rows, const std::string& path)
       out << ',' << x;
     out << ',' << r.state.void_ratio << ',' << d.eps_axial << ',' << d.eps_vol << ','
         << d.sigma_1 << ',' << d.sigma_3 << ',' << d.p << ',' << d.q << ','
-        << d.stress_ratio << ',' << r.substeps << ',' << r.iterations << '\n';
+        << d.stress_ratio << ',' << r.substeps << ',' << r.iterations;
+    for (std::size_t k = 0; k < internal_names.size(); ++k)
+      out << ',' << (k < r.state.internal.size() ? r.state.internal[k] : 0.0);
+    out << '\n';
   }
   write_file_atomically(path, out.str());
 }

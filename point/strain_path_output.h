@@ -11,12 +11,15 @@
 
 namespace cosserat::point
 {
-/// Header line of the element-test CSV.
-std::string csv_header();
+/// Header line of the element-test CSV; the law's internal variables
+/// (@p internal_names, MaterialLaw::internal_variables()) come last.
+std::string csv_header(const std::vector<std::string>& internal_names = {});
 
 /// Write all rows as CSV (strains as fractions, stresses in kPa,
-/// couple stresses in kPa*mm, compression negative).
-void write_csv(const std::vector<ResponseRow>& rows, const std::string& path);
+/// couple stresses in kPa*mm, compression negative), with one column per
+/// name of @p internal_names at the end.
+void write_csv(const std::vector<ResponseRow>& rows, const std::string& path,
+               const std::vector<std::string>& internal_names = {});
 
 /**
  * Write a gnuplot script next to @p png_path and run it, giving the stress

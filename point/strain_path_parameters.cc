@@ -147,7 +147,7 @@ void StrainPathParameters::parse_parameters(ParameterHandler& prm)
   prm.enter_subsection("Material");
   try
   {
-    material = material::parse_material_section(prm, "Material");
+    material = material::parse_material_section(prm, "Material", input_directory);
   }
   catch (...)
   {

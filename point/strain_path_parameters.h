@@ -41,6 +41,9 @@ struct StrainPathParameters
   bool plot = true;
   bool overwrite = false;
   material::MaterialSection material;
+  /// Folder of the parameter file, for relative paths in the material
+  /// section (set before parse_parameters(); empty: the working directory).
+  std::string input_directory;
 
   static void declare_parameters(dealii::ParameterHandler& prm);
   /// Throws InputError naming the entry on bad values.

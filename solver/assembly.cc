@@ -1,6 +1,7 @@
 // Assembly of the bordered Newton system: the loop over the cells, the cell
 // kernel (element/cell_kernel.h) and the distribution into the residual,
 // the tangent, the load direction and the path gradient.
+#include "element/abaqus_uel.h"
 #include "element/cell_kernel.h"
 #include "solver/cosserat_solver.h"
 
@@ -32,7 +33,7 @@ CosseratSolver::AssemblyStatus CosseratSolver::assemble(AssemblyMode mode)
   element::ScratchData scratch(fe, quadrature, face_quadrature);
   const unsigned int n = fe.n_dofs_per_cell();
   element::CopyData copy(n);
-  std::vector<double> du(n);
+  std::vector<double> du(n), u(settings.uel ? n : 0);
   const element::CellMode cell_mode =
       mode == AssemblyMode::newton     ? element::CellMode::newton
       : mode == AssemblyMode::residual ? element::CellMode::residual
@@ -40,6 +41,9 @@ CosseratSolver::AssemblyStatus CosseratSolver::assemble(AssemblyMode mode)
   element::CellKernelSettings kernel;
   kernel.bbar = settings.discretization.bbar;
   kernel.freeze_substeps = settings.newton.freeze_substeps;
+  kernel.time = lambda_committed;
+  kernel.time_increment = lambda_trial - lambda_committed;
+  kernel.increment = progress.step + 1;
 
   const auto pressures = problem.pressure_conditions();
   std::vector<element::FacePressure> face_pressures;
@@ -53,8 +57,16 @@ CosseratSolver::AssemblyStatus CosseratSolver::assemble(AssemblyMode mode)
     cell->get_dof_indices(copy.dofs);
     for (unsigned int k = 0; k < n; ++k)
       du[k] = solution[copy.dofs[k]] - committed[copy.dofs[k]];
-    element::assemble_cell(cell, du, *settings.laws[cell->material_id()],
-                           history.get_data(cell), cell_mode, kernel, scratch, copy);
+    if (settings.uel)
+    {
+      for (unsigned int k = 0; k < n; ++k)
+        u[k] = solution[copy.dofs[k]];
+      element::assemble_cell_uel(cell, u, du, *settings.uel, history.get_data(cell),
+                                 cell_mode, kernel, scratch, copy);
+    }
+    else
+      element::assemble_cell(cell, du, *settings.laws[cell->material_id()],
+                             history.get_data(cell), cell_mode, kernel, scratch, copy);
     material.merge(copy.status);
     for (const double p : copy.path_terms)
       status.path += p;
@@ -97,7 +109,8 @@ CosseratSolver::AssemblyStatus CosseratSolver::assemble(AssemblyMode mode)
 
   status.material_ok = Utilities::MPI::min(material.material_ok ? 1 : 0, comm) == 1;
   status.step_factor = Utilities::MPI::min(material.step_factor, comm);
-  status.reason = material.message;
+  if (!status.material_ok)
+    status.reason = element::describe_failure(material, comm);
   status.n_unreliable = Utilities::MPI::sum(material.n_unreliable, comm);
   status.path = Utilities::MPI::sum(status.path, comm);
   return status;

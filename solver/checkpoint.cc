@@ -25,10 +25,9 @@ namespace fs = std::filesystem;
 
 namespace
 {
-// 2: the states carry the laws' internal variables
-const char* magic = "cosserat checkpoint 2";
-/// Doubles per quadrature point in the attached history data.
-constexpr unsigned int state_size = material::State::n_values;
+// 2: the states carry the laws' internal variables; 3: as many as each
+// law declares (material::serialize)
+const char* magic = "cosserat checkpoint 3";
 
 using CellStates = std::vector<std::vector<double>>;
 
@@ -173,14 +172,7 @@ void CosseratSolver::write_checkpoint()
     {
       auto& v = states[cell->active_cell_index()];
       for (const auto& p : history.get_data(cell))
-      {
-        const material::State& s = p->committed;
-        v.insert(v.end(), s.stress.begin(), s.stress.end());
-        v.insert(v.end(), s.couple_stress.begin(), s.couple_stress.end());
-        v.push_back(s.void_ratio);
-        v.push_back(s.accumulated_deviatoric_strain);
-        v.insert(v.end(), s.internal.begin(), s.internal.end());
-      }
+        material::serialize(p->committed, v);
     }
   parallel::distributed::CellDataTransfer<2, 2, CellStates> cell_data(triangulation,
                                                                       true);
@@ -225,26 +217,22 @@ void CosseratSolver::deserialize_checkpoint()
     {
       const auto& v = states[cell->active_cell_index()];
       auto data = history.get_data(cell);
-      AssertThrow(v.size() == data.size() * state_size,
-                  ExcMessage("the checkpoint's history does not fit the mesh: " +
-                             std::to_string(v.size()) + " values for " +
-                             std::to_string(data.size()) + " quadrature points"));
       std::size_t k = 0;
       for (auto& p : data)
       {
         material::State s;
-        for (auto& x : s.stress)
-          x = v[k++];
-        for (auto& x : s.couple_stress)
-          x = v[k++];
-        s.void_ratio = v[k++];
-        s.accumulated_deviatoric_strain = v[k++];
-        for (auto& x : s.internal)
-          x = v[k++];
+        AssertThrow(material::deserialize(v, k, s) &&
+                        s.internal.size() == p->committed.internal.size(),
+                    ExcMessage("the checkpoint's history does not fit the mesh and the "
+                               "laws: " +
+                               std::to_string(v.size()) + " values for " +
+                               std::to_string(data.size()) + " quadrature points"));
         p->committed = s;
         p->trial = s;
         p->substeps = 0;
       }
+      AssertThrow(k == v.size(), ExcMessage("the checkpoint's history does not fit the "
+                                            "mesh: values left over"));
     }
 }
 } // namespace cosserat::solver

@@ -191,6 +191,7 @@ void CosseratSolver::setup(const std::string& checkpoint)
             settings.void_ratio_field && settings.void_ratio_field->overrides_materials()
                 ? settings.void_ratio_field->value(fe_values.quadrature_point(q))
                 : settings.initial_void_ratio.at(cell->material_id());
+        settings.laws[cell->material_id()]->initialize_state(s);
         data[q]->committed = s;
         data[q]->trial = s;
       }

@@ -42,6 +42,11 @@
 #include <string>
 #include <vector>
 
+namespace cosserat::element
+{
+struct UelSettings; // element/abaqus_uel.h
+}
+
 namespace cosserat::solver
 {
 /// Everything the solver needs besides the mesh and the problem.
@@ -60,6 +65,9 @@ struct SolverSettings
   /// The initial void-ratio field; when it overrides the materials it
   /// replaces initial_void_ratio.
   std::shared_ptr<const problems::VoidRatioField> void_ratio_field;
+  /// An Abaqus user element on every cell in place of the cell kernel
+  /// (element/abaqus_uel.h); null: the project's element.
+  std::shared_ptr<const element::UelSettings> uel;
 };
 
 /// The settings of the step controller from the parameter subsections.
@@ -204,8 +212,8 @@ private:
   struct AssemblyStatus
   {
     bool material_ok = true;
-    double step_factor = 1.0; ///< smallest factor a material point asked for
-    const char* reason = "";
+    double step_factor = 1.0;      ///< smallest factor a material point asked for
+    std::string reason;            ///< where and why a material point failed
     unsigned int n_unreliable = 0; ///< material points with an unchecked accuracy
     double path = 0; ///< integral of the equivalent deviatoric strain increment
   };

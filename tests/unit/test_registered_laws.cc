@@ -52,9 +52,7 @@ State admissible_state(const MaterialLaw& law, std::mt19937& rng)
   if (std::isfinite(e_c))
     s.void_ratio =
         e_min + (0.3 + 0.4 * std::uniform_real_distribution<>(0, 1)(rng)) * (e_c - e_min);
-  const auto vars = law.internal_variables();
-  for (unsigned int i = 0; i < vars.size(); ++i)
-    s.internal[i] = vars[i].initial_value;
+  law.initialize_state(s);
   return s;
 }
 
@@ -94,6 +92,11 @@ StrainIncrement rotate(const StrainIncrement& d, double a)
   return r;
 }
 
+std::vector<InternalVariable> vars_of(const MaterialLaw& law)
+{
+  return law.internal_variables();
+}
+
 double norm(const std::array<double, n_generalized>& y, double l)
 {
   double s = 0;
@@ -114,6 +117,14 @@ public:
                               Tangent* tangent) const noexcept override
   {
     end = start;
+    if (start.internal.size() != 1)
+    {
+      IntegrationResult r;
+      r.status = Status::failure;
+      r.message = "the state does not hold the accumulated curvature";
+      r.step_factor = 0.25;
+      return r;
+    }
     const double mu = 1000;
     for (unsigned int i = 0; i < n_stress; ++i)
       end.stress[i] += 2 * mu * d.strain[i];
@@ -146,7 +157,7 @@ COSSERAT_REGISTER_LAW(
      [](dealii::ParameterHandler&,
         const CommonLawParameters&) -> std::unique_ptr<MaterialLaw>
      { return std::make_unique<CurvatureCountingLaw>(); },
-     nullptr})
+     nullptr, nullptr})
 
 TEST(RegisteredLaws, ALawWithItsOwnStateIsRegisteredFromItsOwnFile)
 {
@@ -160,9 +171,13 @@ TEST(RegisteredLaws, ALawWithItsOwnStateIsRegisteredFromItsOwnFile)
   s.stress = {-100, -100, -100, 0, 0};
   StrainIncrement d;
   d.curvature = {3e-3, 4e-3};
+  // a host that does not initialise the state is refused, not overrun
+  EXPECT_FALSE(law->integrate(s, d, end, nullptr).ok());
+  law->initialize_state(s);
+  ASSERT_EQ(s.internal.size(), 1u);
   ASSERT_TRUE(law->integrate(s, d, end, nullptr).ok());
+  ASSERT_EQ(end.internal.size(), 1u);
   EXPECT_NEAR(end.internal[0], 5e-3, 1e-15);
-  EXPECT_EQ(end.internal[1], 0.0);
   EXPECT_NE(law_selection().find("test curvature counting"), std::string::npos);
 }
 
@@ -195,12 +210,16 @@ TEST_P(RegisteredLaw, BuildsFromItsDefaultsUnderItsName)
   EXPECT_EQ(law->name(), GetParam());
   EXPECT_GT(law->internal_length(), 0.0);
   const auto vars = law->internal_variables();
-  EXPECT_LE(vars.size(), max_internal_variables);
+  State s;
+  law->initialize_state(s);
+  ASSERT_EQ(s.internal.size(), vars.size());
+  std::set<std::string> names;
   for (const auto& v : vars)
   {
     EXPECT_FALSE(v.name.empty());
     EXPECT_EQ(v.name.find(' '), std::string::npos) << v.name;
     EXPECT_FALSE(v.unit.empty()) << v.name;
+    EXPECT_TRUE(names.insert(v.name).second) << v.name;
   }
 }
 
@@ -216,8 +235,9 @@ TEST_P(RegisteredLaw, ZeroIncrementLeavesTheStateUnchanged)
     for (unsigned int i = 0; i < n_generalized; ++i)
       EXPECT_DOUBLE_EQ(end.generalized()[i], s.generalized()[i]) << i;
     EXPECT_DOUBLE_EQ(end.void_ratio, s.void_ratio);
-    for (unsigned int i = 0; i < max_internal_variables; ++i)
-      EXPECT_DOUBLE_EQ(end.internal[i], s.internal[i]);
+    ASSERT_EQ(end.internal.size(), s.internal.size());
+    for (unsigned int i = 0; i < s.internal.size(); ++i)
+      EXPECT_DOUBLE_EQ(end.internal[i], s.internal[i]) << vars_of(*law)[i].name;
   }
 }
 

@@ -1,0 +1,115 @@
+C     Test UMATs for the Abaqus UMAT host (abaqus/umat_law.h), in the
+C     fixed form and with the declarations Abaqus users write.
+C
+C     UMAT: isotropic linear elasticity. PROPS(1) = E, PROPS(2) = nu.
+C     Any NDI, NSHR (engineering shear strains); SSE is the strain energy
+C     density accumulated with the trapezoidal rule.
+      SUBROUTINE UMAT(STRESS,STATEV,DDSDDE,SSE,SPD,SCD,
+     1 RPL,DDSDDT,DRPLDE,DRPLDT,
+     2 STRAN,DSTRAN,TIME,DTIME,TEMP,DTEMP,PREDEF,DPRED,CMNAME,
+     3 NDI,NSHR,NTENS,NSTATV,PROPS,NPROPS,COORDS,DROT,PNEWDT,
+     4 CELENT,DFGRD0,DFGRD1,NOEL,NPT,LAYER,KSPT,JSTEP,KINC)
+      INCLUDE 'aba_param.inc'
+      CHARACTER*80 CMNAME
+      DIMENSION STRESS(NTENS),STATEV(NSTATV),
+     1 DDSDDE(NTENS,NTENS),DDSDDT(NTENS),DRPLDE(NTENS),
+     2 STRAN(NTENS),DSTRAN(NTENS),TIME(2),PREDEF(1),DPRED(1),
+     3 PROPS(NPROPS),COORDS(3),DROT(3,3),DFGRD0(3,3),DFGRD1(3,3),
+     4 JSTEP(4)
+      DIMENSION OLD(6)
+      CALL ELASTIC_TANGENT(PROPS(1), PROPS(2), NDI, NTENS, DDSDDE)
+      DO I = 1, NTENS
+        OLD(I) = STRESS(I)
+        DO J = 1, NTENS
+          STRESS(I) = STRESS(I) + DDSDDE(I, J) * DSTRAN(J)
+        END DO
+      END DO
+      DO I = 1, NTENS
+        SSE = SSE + 0.5D0 * (OLD(I) + STRESS(I)) * DSTRAN(I)
+      END DO
+      RETURN
+      END
+C
+C     The isotropic elastic DDSDDE for NDI direct and NTENS - NDI shear
+C     components.
+      SUBROUTINE ELASTIC_TANGENT(E, ANU, NDI, NTENS, DDSDDE)
+      INCLUDE 'aba_param.inc'
+      DIMENSION DDSDDE(NTENS, NTENS)
+      G = E / (2.D0 * (1.D0 + ANU))
+      ALAM = E * ANU / ((1.D0 + ANU) * (1.D0 - 2.D0 * ANU))
+      DO I = 1, NTENS
+        DO J = 1, NTENS
+          DDSDDE(I, J) = 0.D0
+        END DO
+      END DO
+      DO I = 1, NDI
+        DO J = 1, NDI
+          DDSDDE(I, J) = ALAM
+        END DO
+        DDSDDE(I, I) = ALAM + 2.D0 * G
+      END DO
+      DO I = NDI + 1, NTENS
+        DDSDDE(I, I) = G
+      END DO
+      RETURN
+      END
+C
+C     UMAT_CUT: the elastic UMAT above, which asks for a smaller increment
+C     (PNEWDT = 0.5) whenever a strain increment component exceeds
+C     PROPS(3) in magnitude, and then leaves the state as it came. It
+C     counts the increments it accepts in STATEV(1) (when NSTATV >= 1).
+      SUBROUTINE UMAT_CUT(STRESS,STATEV,DDSDDE,SSE,SPD,SCD,
+     1 RPL,DDSDDT,DRPLDE,DRPLDT,
+     2 STRAN,DSTRAN,TIME,DTIME,TEMP,DTEMP,PREDEF,DPRED,CMNAME,
+     3 NDI,NSHR,NTENS,NSTATV,PROPS,NPROPS,COORDS,DROT,PNEWDT,
+     4 CELENT,DFGRD0,DFGRD1,NOEL,NPT,LAYER,KSPT,JSTEP,KINC)
+      INCLUDE 'aba_param.inc'
+      CHARACTER*80 CMNAME
+      DIMENSION STRESS(NTENS),STATEV(NSTATV),
+     1 DDSDDE(NTENS,NTENS),DDSDDT(NTENS),DRPLDE(NTENS),
+     2 STRAN(NTENS),DSTRAN(NTENS),TIME(2),PREDEF(1),DPRED(1),
+     3 PROPS(NPROPS),COORDS(3),DROT(3,3),DFGRD0(3,3),DFGRD1(3,3),
+     4 JSTEP(4)
+      DO I = 1, NTENS
+        IF (ABS(DSTRAN(I)) .GT. PROPS(3)) THEN
+          CALL ELASTIC_TANGENT(PROPS(1), PROPS(2), NDI, NTENS, DDSDDE)
+          PNEWDT = 0.5D0
+          RETURN
+        END IF
+      END DO
+      CALL UMAT(STRESS,STATEV,DDSDDE,SSE,SPD,SCD,
+     1 RPL,DDSDDT,DRPLDE,DRPLDT,
+     2 STRAN,DSTRAN,TIME,DTIME,TEMP,DTEMP,PREDEF,DPRED,CMNAME,
+     3 NDI,NSHR,NTENS,NSTATV,PROPS,NPROPS,COORDS,DROT,PNEWDT,
+     4 CELENT,DFGRD0,DFGRD1,NOEL,NPT,LAYER,KSPT,JSTEP,KINC)
+      IF (NSTATV .GE. 1) STATEV(1) = STATEV(1) + 1.D0
+      RETURN
+      END
+C
+C     UMAT_NAN: the elastic UMAT above, which writes NaN into STRESS(1) at
+C     element PROPS(3) and integration point PROPS(4) (0: every element,
+C     every point), as a broken UMAT would.
+      SUBROUTINE UMAT_NAN(STRESS,STATEV,DDSDDE,SSE,SPD,SCD,
+     1 RPL,DDSDDT,DRPLDE,DRPLDT,
+     2 STRAN,DSTRAN,TIME,DTIME,TEMP,DTEMP,PREDEF,DPRED,CMNAME,
+     3 NDI,NSHR,NTENS,NSTATV,PROPS,NPROPS,COORDS,DROT,PNEWDT,
+     4 CELENT,DFGRD0,DFGRD1,NOEL,NPT,LAYER,KSPT,JSTEP,KINC)
+      INCLUDE 'aba_param.inc'
+      CHARACTER*80 CMNAME
+      DIMENSION STRESS(NTENS),STATEV(NSTATV),
+     1 DDSDDE(NTENS,NTENS),DDSDDT(NTENS),DRPLDE(NTENS),
+     2 STRAN(NTENS),DSTRAN(NTENS),TIME(2),PREDEF(1),DPRED(1),
+     3 PROPS(NPROPS),COORDS(3),DROT(3,3),DFGRD0(3,3),DFGRD1(3,3),
+     4 JSTEP(4)
+      CALL UMAT(STRESS,STATEV,DDSDDE,SSE,SPD,SCD,
+     1 RPL,DDSDDT,DRPLDE,DRPLDT,
+     2 STRAN,DSTRAN,TIME,DTIME,TEMP,DTEMP,PREDEF,DPRED,CMNAME,
+     3 NDI,NSHR,NTENS,NSTATV,PROPS,NPROPS,COORDS,DROT,PNEWDT,
+     4 CELENT,DFGRD0,DFGRD1,NOEL,NPT,LAYER,KSPT,JSTEP,KINC)
+      IF ((NINT(PROPS(3)) .EQ. 0 .OR. NINT(PROPS(3)) .EQ. NOEL) .AND.
+     1    (NINT(PROPS(4)) .EQ. 0 .OR. NINT(PROPS(4)) .EQ. NPT)) THEN
+        ZERO = 0.D0
+        STRESS(1) = ZERO / ZERO
+      END IF
+      RETURN
+      END
