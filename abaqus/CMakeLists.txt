@@ -17,7 +17,10 @@ target_include_directories(cosserat_abaqus PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(cosserat_abaqus PRIVATE cosserat_material_core)
 set_target_properties(cosserat_abaqus PROPERTIES CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON)
-target_link_options(cosserat_abaqus PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
+target_link_options(cosserat_abaqus PRIVATE -Wl,--no-undefined
+  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/export/exports.map)
+set_target_properties(cosserat_abaqus PROPERTIES LINK_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/export/exports.map)
 cosserat_setup_plain_target(cosserat_abaqus)
 
 # the registration, with the exported library as the default UMAT

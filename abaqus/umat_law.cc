@@ -279,6 +279,7 @@ IntegrationResult UmatLaw::integrate_at(const material::PointContext& where,
   }
   for (double& x : c.stress)
     x *= scale;
+  const std::array<double, 6> in_stress = c.stress;
   for (int k = 0; k < 4; ++k)
     c.stran[k] = in[i_strain + k];
   c.dstran = {increment.strain[c11],
@@ -330,14 +331,15 @@ IntegrationResult UmatLaw::integrate_at(const material::PointContext& where,
   const double mu_c = s.cosserat_ratio * G;
   const double l2 = s.internal_length * s.internal_length;
 
-  end.stress[c11] = c.stress[0] * inv_scale;
-  end.stress[c22] = c.stress[1] * inv_scale;
-  end.stress[c33] = c.stress[2] * inv_scale;
-  const double sym = c.stress[3] * inv_scale;
-  const double skew = 0.5 * (start.stress[c12] - start.stress[c21]) +
-                      mu_c * (increment.strain[c12] - increment.strain[c21]);
-  end.stress[c12] = sym + skew;
-  end.stress[c21] = sym - skew;
+  // increments added to the start values, so that a zero increment leaves
+  // the state unchanged to the last bit
+  end.stress[c11] = start.stress[c11] + (c.stress[0] - in_stress[0]) * inv_scale;
+  end.stress[c22] = start.stress[c22] + (c.stress[1] - in_stress[1]) * inv_scale;
+  end.stress[c33] = start.stress[c33] + (c.stress[2] - in_stress[2]) * inv_scale;
+  const double d_sym = (c.stress[3] - in_stress[3]) * inv_scale;
+  const double d_skew = mu_c * (increment.strain[c12] - increment.strain[c21]);
+  end.stress[c12] = start.stress[c12] + d_sym + d_skew;
+  end.stress[c21] = start.stress[c21] + d_sym - d_skew;
   for (unsigned int i = 0; i < material::n_couple; ++i)
     end.couple_stress[i] =
         start.couple_stress[i] + l2 * (G + mu_c) * increment.curvature[i];

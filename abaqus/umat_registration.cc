@@ -2,6 +2,7 @@
 // subsection "Abaqus umat" of a material section. The default library is
 // the project's own libcosserat_abaqus.so, whose umat_ is the hypoplastic
 // law without couple stresses (docs/abaqus.md).
+#include "abaqus/entry_lists.h"
 #include "abaqus/umat_law.h"
 #include "common/input_error.h"
 #include "material/law_registry.h"
@@ -10,7 +11,6 @@
 #include <deal.II/base/utilities.h>
 
 #include <cmath>
-#include <filesystem>
 #include <set>
 #include <stdexcept>
 
@@ -79,31 +79,14 @@ void declare_umat(ParameterHandler& prm)
                     "the couple stresses m = l^2 (G + mu_c) k [-], >= 0.");
 }
 
-std::vector<double> doubles(ParameterHandler& prm, const std::string& entry,
-                            const std::string& where)
-{
-  std::vector<double> v;
-  for (const auto& w : dealii::Utilities::split_string_list(prm.get(entry)))
-  {
-    const double x = dealii::Utilities::string_to_double(w);
-    require_finite(where + "/" + entry, x);
-    v.push_back(x);
-  }
-  return v;
-}
-
 std::unique_ptr<material::MaterialLaw>
 create_umat(ParameterHandler& prm, const material::CommonLawParameters& common)
 {
   const std::string where = common.section + "/Abaqus umat";
   UmatSettings s;
   s.internal_length = common.internal_length;
-  s.library = prm.get("Library");
-  if (s.library.empty())
-    s.library = COSSERAT_ABAQUS_LIBRARY;
-  else if (std::filesystem::path(s.library).is_relative() &&
-           !common.input_directory.empty())
-    s.library = (std::filesystem::path(common.input_directory) / s.library).string();
+  s.library =
+      library_path(prm.get("Library"), COSSERAT_ABAQUS_LIBRARY, common.input_directory);
   s.symbol = prm.get("Symbol");
   if (s.symbol.empty())
     throw_bad_entry(where + "/Symbol", "''", "a symbol name, e.g. umat_");
@@ -111,9 +94,10 @@ create_umat(ParameterHandler& prm, const material::CommonLawParameters& common)
   if (s.material_name.size() > cmname_length)
     throw_bad_entry(where + "/Material name", s.material_name, "at most 80 characters");
   s.ntens = prm.get_integer("Components");
-  s.props = doubles(prm, "Properties", where);
+  s.props = number_list(prm.get("Properties"), where + "/Properties");
   const auto n = static_cast<std::size_t>(prm.get_integer("Number of state variables"));
-  s.initial_statev = doubles(prm, "Initial state variables", where);
+  s.initial_statev =
+      number_list(prm.get("Initial state variables"), where + "/Initial state variables");
   if (s.initial_statev.empty())
     s.initial_statev.assign(n, 0.0);
   if (s.initial_statev.size() != n)

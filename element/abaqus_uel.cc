@@ -1,6 +1,7 @@
 // The Abaqus UEL host (abaqus_uel.h).
 #include "element/abaqus_uel.h"
 
+#include "abaqus/entry_lists.h"
 #include "abaqus/umat_law.h"
 #include "common/input_error.h"
 
@@ -10,7 +11,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <filesystem>
 #include <limits>
 #include <set>
 
@@ -66,18 +66,6 @@ double& field(material::State& st, unsigned int i)
   if (i < n_generalized)
     return st.couple_stress[i - material::n_stress];
   return i == n_generalized ? st.void_ratio : st.accumulated_deviatoric_strain;
-}
-
-std::vector<double> doubles(const std::string& text, const std::string& entry)
-{
-  std::vector<double> v;
-  for (const auto& w : Utilities::split_string_list(text))
-  {
-    const double x = Utilities::string_to_double(w);
-    require_finite(entry, x);
-    v.push_back(x);
-  }
-  return v;
 }
 
 constexpr unsigned int n_nodes = 4, n_dofs = 12;
@@ -137,15 +125,12 @@ std::shared_ptr<const UelSettings> UelSettings::parse(ParameterHandler& prm,
   const std::string where = "Element/Abaqus uel/";
   try
   {
-    s->library = prm.get("Library");
-    if (s->library.empty())
-      s->library = COSSERAT_ABAQUS_LIBRARY;
-    else if (std::filesystem::path(s->library).is_relative() && !input_directory.empty())
-      s->library = (std::filesystem::path(input_directory) / s->library).string();
+    s->library = abaqus::library_path(prm.get("Library"), COSSERAT_ABAQUS_LIBRARY,
+                                      input_directory);
     s->symbol = prm.get("Symbol");
     s->jtype = prm.get_integer("Element type");
     for (const auto& list : Utilities::split_string_list(prm.get("Properties"), ';'))
-      s->props.push_back(doubles(list, where + "Properties"));
+      s->props.push_back(abaqus::number_list(list, where + "Properties"));
     for (const auto& w : Utilities::split_string_list(prm.get("Integer properties")))
       s->jprops.push_back(Utilities::string_to_int(w));
     s->layout = Utilities::split_string_list(prm.get("State variable layout"));

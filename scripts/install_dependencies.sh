@@ -10,6 +10,7 @@ packages=(
   libcgal-dev             # Delaunay tessellation of the DEM averaging
   gnuplot-nox             # PNG plots
   numdiff ccache
+  gfortran                # the Fortran test UMATs of tests/abaqus
   clang-format            # scripts/check_format.sh
   python3-matplotlib      # scripts/plot_field.py
 )

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Address and undefined-behaviour sanitizers (Debug, -fsanitize=address,undefined)
-# over the material, material-point and DEM tests and the randomized material
+# over the material, material-point, UMAT host and DEM tests and the randomized material
 # stress test with 100,000 samples; with --fe also a small run of the FE
 # biaxial and periodic-shear problems (the FE library in Debug takes about
 # ten more minutes to build on two cores, so CI runs without it).
@@ -18,7 +18,7 @@ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Debug -DCOSSERAT_BUILD_BENCHMARK
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" > "$build.configure.log" 2>&1 \
   || { cat "$build.configure.log"; exit 1; }
-targets=(material_tests law_tests point_tests dem_tests)
+targets=(material_tests law_tests point_tests dem_tests umat_host_tests)
 [ $with_fe = 1 ] && targets+=(cosserat)
 cmake --build "$build" -j "$jobs" --target "${targets[@]}"
 # Leaks of MPI and Trilinos at exit are not ours; every other finding fails.
@@ -28,7 +28,7 @@ export COSSERAT_STRESS_SAMPLES=100000 OMP_WAIT_POLICY=passive
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 # the DEM studies and the longest DEM runs stay in the normal suite
 ctest --test-dir "$build" --output-on-failure -j "$jobs" \
-  -R '^(EveryLaw|RegisteredLaws|Wu|Calibration|BiaxialCalibration|Admissibility|MaterialStress|Micropolar|Tangent|StrainPathDriver|MaterialSection|MixedStages|Overrides|Registry|dem\.)' \
+  -R '^(EveryLaw|RegisteredLaws|Wu|Calibration|BiaxialCalibration|Admissibility|MaterialStress|Micropolar|Tangent|StrainPathDriver|MaterialSection|MixedStages|Overrides|Registry|UmatHost|ExportedUmat|dem\.)' \
   -E 'Study' --timeout 600
 if [ $with_fe = 0 ]; then
   echo "sanitizer_tests: no finding"

@@ -120,5 +120,7 @@ umat_(double* stress, double* statev, double* ddsdde, double* /*sse*/, double* /
                             end.accumulated_deviatoric_strain, r.error_estimate};
   for (int i = 0; i < std::min(*nstatv, 5); ++i)
     statev[i] = report[i];
-  *pnewdt = std::min(*pnewdt, r.step_factor);
+  // an accepted increment never asks for a cutback (PNEWDT < 1 would make
+  // Abaqus abandon it); a factor above 1 suggests a larger next increment
+  *pnewdt = std::min(*pnewdt, std::max(r.step_factor, 1.0));
 }

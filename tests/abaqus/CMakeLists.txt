@@ -27,3 +27,24 @@ target_compile_definitions(umat_host_tests PRIVATE ${_abaqus_definitions})
 add_dependencies(umat_host_tests cosserat_test_umats cosserat_abaqus)
 cosserat_setup_target(umat_host_tests)
 gtest_discover_tests(umat_host_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+
+# The exported uel_ and the UEL host against the native cell kernel.
+add_executable(uel_tests test_uel.cc)
+target_link_libraries(uel_tests cosserat_element cosserat_testing GTest::gtest_main
+  ${CMAKE_DL_LIBS})
+target_compile_definitions(uel_tests PRIVATE ${_abaqus_definitions})
+add_dependencies(uel_tests cosserat_abaqus)
+cosserat_setup_target(uel_tests)
+gtest_discover_tests(uel_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fe)
+
+# Both programs through the host (regression; the FE test uses 2 ranks).
+add_test(NAME abaqus_point_cli
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/abaqus_point_cli.sh
+          $<TARGET_FILE:cosserat-point> ${PROJECT_SOURCE_DIR}
+          $<TARGET_FILE:cosserat_test_umats>)
+add_test(NAME abaqus_fe
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/abaqus_fe.sh
+          $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR}
+          $<TARGET_FILE:cosserat_test_umats>)
+set_tests_properties(abaqus_point_cli PROPERTIES LABELS regression)
+set_tests_properties(abaqus_fe PROPERTIES LABELS "regression;mpi" PROCESSORS 2 TIMEOUT 600)

@@ -43,6 +43,7 @@ TEST(Registry, HoldsTheShippedLawsInNameOrder)
   EXPECT_NE(material::find_law("micropolar hypoplastic"), nullptr);
   EXPECT_NE(material::find_law("micropolar hypoplastic void ratio"), nullptr);
   EXPECT_NE(material::find_law("micropolar elastic"), nullptr);
+  EXPECT_NE(material::find_law("abaqus umat"), nullptr);
   EXPECT_EQ(material::find_law("hypoplastic"), nullptr);
   // the Selection lists every registered law, sorted, whatever the link
   // order of the files that register them
@@ -55,9 +56,9 @@ TEST(Registry, HoldsTheShippedLawsInNameOrder)
     expected += (expected.empty() ? "" : "|") + e.name;
   }
   EXPECT_EQ(material::law_selection(), expected);
-  EXPECT_EQ(
-      material::law_selection().rfind("micropolar elastic|micropolar hypoplastic|", 0),
-      0u);
+  EXPECT_EQ(material::law_selection().rfind(
+                "abaqus umat|micropolar elastic|micropolar hypoplastic|", 0),
+            0u);
 }
 
 TEST(MaterialSection, CalibratesFromTriaxialQuantitiesOrTakesConstants)
