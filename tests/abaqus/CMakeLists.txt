@@ -13,8 +13,10 @@ endif()
 enable_language(Fortran)
 
 # compiled as a user would compile a UMAT for the host (docs/abaqus.md)
-add_library(cosserat_test_umats SHARED umat_elastic.f umat_von_mises.f umat_abi.f)
+add_library(cosserat_test_umats SHARED umat_tests.f)
 target_include_directories(cosserat_test_umats PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# fixed form: code past column 72 is cut silently otherwise
+target_compile_options(cosserat_test_umats PRIVATE -Werror=line-truncation)
 
 set(_abaqus_definitions
   COSSERAT_TEST_UMATS="$<TARGET_FILE:cosserat_test_umats>"

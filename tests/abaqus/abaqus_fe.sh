@@ -45,7 +45,8 @@ layer="$source_dir/tests/abaqus/periodic_shear_elastic.prm"
 umat=(--set "Material/Law=abaqus umat" --set "Material/Abaqus umat/Library=$umats")
 
 # 1. elastic UMAT = law (c)
-elastic=("${umat[@]}" --set "Material/Abaqus umat/Properties=23333.333333333332, 0.16666666666666666"
+elastic=("${umat[@]}" --set "Material/Abaqus umat/Material name=ELASTIC"
+         --set "Material/Abaqus umat/Properties=23333.333333333332, 0.16666666666666666"
          --set "Material/Abaqus umat/Number of state variables=0"
          --set "Material/Abaqus umat/Void ratio state variable=0"
          --set "Material/Abaqus umat/Micropolar shear modulus from=given"
@@ -64,7 +65,7 @@ awk -F, 'NR > 1 && ($1 > 0.9 && $1 < 1.1) { w = $4 } END { exit !(w < -1e-3) }' 
 echo "1. elastic UMAT through the host = law (c) to 1e-10 (response and profile, 1 and 2 ranks)"
 
 # 2. von Mises in homogeneous simple shear against the closed form
-vm=("${umat[@]}" --set "Material/Abaqus umat/Symbol=umat_vm_"
+vm=("${umat[@]}" --set "Material/Abaqus umat/Material name=VONMISES"
     --set "Material/Abaqus umat/Properties=20000, 0.3, 60, 2000"
     --set "Material/Abaqus umat/Number of state variables=13"
     --set "Material/Abaqus umat/Void ratio state variable=0"
@@ -150,7 +151,7 @@ same "$work/uel_native/response.csv" "$work/uel2/response.csv" "exported uel_ (2
 echo "4. the seed's element through the exported uel_ and the UEL host = the native element to 1e-10 (1 and 2 ranks)"
 
 # 5. PNEWDT = 0.5 on increments of the shear strain above 1.5e-3
-cut=("${umat[@]}" --set "Material/Abaqus umat/Symbol=umat_cut_"
+cut=("${umat[@]}" --set "Material/Abaqus umat/Material name=CUT"
      --set "Material/Abaqus umat/Properties=23333.333333333332, 0.16666666666666666, 1.5e-3"
      --set "Material/Abaqus umat/Number of state variables=1"
      --set "Material/Abaqus umat/Void ratio state variable=0"
@@ -164,7 +165,7 @@ awk -F, 'NR > 1 { d = $3 - 10000 * $2; if (d < 0) d = -d; if (d > 1e-8) bad++; l
 echo "5. PNEWDT = 0.5: $cutbacks cutbacks, and the run ends on tau = G gamma"
 
 # 6. NaN at element 3, point 2: exit 3 naming them
-nan=("${umat[@]}" --set "Material/Abaqus umat/Symbol=umat_nan_"
+nan=("${umat[@]}" --set "Material/Abaqus umat/Material name=NAN"
      --set "Material/Abaqus umat/Properties=23333.333333333332, 0.16666666666666666, 3, 2"
      --set "Material/Abaqus umat/Number of state variables=0"
      --set "Material/Abaqus umat/Void ratio state variable=0")

@@ -31,12 +31,12 @@ echo "von Mises UMAT: closed form at eps11 = -1 %, STATEV columns named"
 # relative to the parameter file's folder
 mkdir -p "$work/here"
 cp "$umats" "$work/here/libmine.so"
-sed 's/set Symbol /set Library = libmine.so\n    set Symbol /' "$prm" > "$work/here/input.prm"
+sed 's/set Material name /set Library = libmine.so\n    set Material name /' "$prm" > "$work/here/input.prm"
 (cd / && "$exe" run "$work/here/input.prm" --set "Output/Directory=$work/rel" --quiet > "$work/rel.log" 2>&1) \
   || fail "library relative to the parameter file: $(cat "$work/rel.log")"
 echo "a library named relative to the parameter file is found there"
 
-"$exe" run "$prm" --set "Material/Abaqus umat/Library=$umats" --set "Material/Abaqus umat/Symbol=umat_nan_" \
+"$exe" run "$prm" --set "Material/Abaqus umat/Library=$umats" --set "Material/Abaqus umat/Material name=NAN" \
   --set "Material/Abaqus umat/Properties=20000, 0.3, 0, 0" --set "Material/Abaqus umat/Number of state variables=0" \
   --set "Material/Abaqus umat/State variable names=" \
   --set "Output/Directory=$work/nan" --quiet > "$work/nan.log" 2>&1

@@ -54,9 +54,12 @@ MaterialSection section(const std::string& law, const std::vector<std::string>& 
   return parse_material_section(prm, "Material");
 }
 
+/// The host with the test UMATs of umat_tests.f (ELASTIC unless the lines
+/// name another material).
 std::shared_ptr<const MaterialLaw> umat(const std::vector<std::string>& lines)
 {
-  std::vector<std::string> all = {"Abaqus umat/Library = " + test_umats};
+  std::vector<std::string> all = {"Abaqus umat/Library = " + test_umats,
+                                  "Abaqus umat/Material name = ELASTIC"};
   all.insert(all.end(), lines.begin(), lines.end());
   return section("abaqus umat", all).law;
 }
@@ -72,6 +75,15 @@ std::string section_error(const std::string& law, const std::vector<std::string>
     return e.what();
   }
   return "";
+}
+
+/// An isotropic state of -100 kPa, initialised by @p law.
+State isotropic_state(const MaterialLaw& law)
+{
+  State s;
+  s.stress = {-100, -100, -100, 0, 0};
+  law.initialize_state(s);
+  return s;
 }
 
 /// Index of an internal variable by name.
@@ -114,17 +126,14 @@ TEST(UmatHost, PassesEveryArgumentAsAbaqusDefinesIt)
 {
   for (const int ntens : {4, 6})
   {
-    const auto law = umat({"Abaqus umat/Symbol = umat_abi_",
-                           "Abaqus umat/Components = " + std::to_string(ntens),
+    const auto law = umat({"Abaqus umat/Components = " + std::to_string(ntens),
                            "Abaqus umat/Number of state variables = 18",
                            "Abaqus umat/Void ratio state variable = 0",
                            "Abaqus umat/Material name = ABI PROBE",
                            "Abaqus umat/Properties = 0.5, 7, 8",
                            "Abaqus umat/Micropolar shear modulus from = given",
                            "Abaqus umat/Micropolar shear modulus = 100"});
-    State s;
-    s.stress = {-100, -100, -100, 0, 0};
-    law->initialize_state(s);
+    State s = isotropic_state(*law);
     s.internal[slot(*law, "umat_strain_11")] = 1e-3;
     s.internal[slot(*law, "umat_strain_12")] = 2e-4;
     PointContext where;
@@ -195,9 +204,7 @@ TEST(UmatHost, RunsAUmatWithoutStateVariables)
 {
   const auto law = umat({elastic_props(), "Abaqus umat/Number of state variables = 0",
                          "Abaqus umat/Void ratio state variable = 0"});
-  State s;
-  s.stress = {-100, -100, -100, 0, 0};
-  law->initialize_state(s);
+  const State s = isotropic_state(*law);
   EXPECT_EQ(s.internal.size(), law->internal_variables().size());
   StrainIncrement d;
   d.strain[c11] = -1e-4;
@@ -254,42 +261,41 @@ TEST(UmatHost, ElasticUmatWithTheMicropolarTermsIsLawC)
   }
 }
 
-TEST(UmatHost, PnewdtBelowOneIsAFailureWithThatStepFactor)
+// PNEWDT < 1 is a failure with that step factor; a NaN from the UMAT is a
+// failure with 0.25; either way the state comes back as it was, with a
+// finite tangent.
+TEST(UmatHost, PnewdtBelowOneAndNonFiniteOutputAreRefusals)
 {
-  const auto law = umat({"Abaqus umat/Symbol = umat_cut_", elastic_props() + ", 5e-4"});
-  State s;
-  s.stress = {-100, -100, -100, 0, 0};
-  law->initialize_state(s);
+  struct Refusal
+  {
+    std::string name, props, message;
+    double factor;
+  };
+  for (const Refusal& c : {Refusal{"CUT", ", 5e-4", "PNEWDT", 0.5},
+                           Refusal{"NAN", ", 0, 0", "non-finite", 0.25}})
+  {
+    const auto law =
+        umat({"Abaqus umat/Material name = " + c.name, elastic_props() + c.props});
+    const State s = isotropic_state(*law);
+    StrainIncrement d;
+    d.strain[c11] = -1e-3;
+    State end;
+    Tangent K;
+    const auto r = law->integrate(s, d, end, &K);
+    EXPECT_EQ(r.status, Status::failure) << c.name;
+    EXPECT_DOUBLE_EQ(r.step_factor, c.factor) << c.name;
+    EXPECT_NE(std::string(r.message).find(c.message), std::string::npos) << r.message;
+    EXPECT_EQ(end.stress, s.stress);
+    EXPECT_EQ(end.internal, s.internal);
+    EXPECT_TRUE(is_finite(end));
+    EXPECT_TRUE(is_finite(K));
+  }
+  // below its threshold the cutting UMAT accepts
+  const auto law = umat({"Abaqus umat/Material name = CUT", elastic_props() + ", 5e-4"});
   StrainIncrement d;
-  d.strain[c11] = -1e-3;
-  State end;
-  Tangent K;
-  const auto r = law->integrate(s, d, end, &K);
-  EXPECT_EQ(r.status, Status::failure);
-  EXPECT_DOUBLE_EQ(r.step_factor, 0.5);
-  EXPECT_NE(std::string(r.message).find("PNEWDT"), std::string::npos);
-  EXPECT_EQ(end.stress, s.stress);
-  EXPECT_TRUE(is_finite(K));
   d.strain[c11] = -4e-4;
-  EXPECT_TRUE(law->integrate(s, d, end, nullptr).ok());
-}
-
-TEST(UmatHost, NonFiniteOutputIsRefusedAndNeverLeavesTheHost)
-{
-  const auto law = umat({"Abaqus umat/Symbol = umat_nan_", elastic_props() + ", 0, 0"});
-  State s;
-  s.stress = {-100, -100, -100, 0, 0};
-  law->initialize_state(s);
-  StrainIncrement d;
-  d.strain[c11] = -1e-4;
   State end;
-  Tangent K;
-  const auto r = law->integrate(s, d, end, &K);
-  EXPECT_EQ(r.status, Status::failure);
-  EXPECT_NE(std::string(r.message).find("non-finite"), std::string::npos) << r.message;
-  EXPECT_LT(r.step_factor, 1.0);
-  EXPECT_TRUE(is_finite(end));
-  EXPECT_TRUE(is_finite(K));
+  EXPECT_TRUE(law->integrate(isotropic_state(*law), d, end, nullptr).ok());
 }
 
 // Radial return is exact for J2 with linear hardening on a radial path, so
@@ -304,7 +310,7 @@ TEST(UmatHost, VonMisesUmatFollowsTheClosedFormInTheDriver)
   std::vector<std::string> extra;
   for (int i = 6; i <= 13; ++i)
     extra.push_back(std::to_string(i));
-  const auto law = umat({"Abaqus umat/Symbol = umat_vm_",
+  const auto law = umat({"Abaqus umat/Material name = VONMISES",
                          "Abaqus umat/Properties = 20000, 0.3, 60, 2000",
                          "Abaqus umat/Number of state variables = 13",
                          "Abaqus umat/Void ratio state variable = 0",
@@ -351,7 +357,7 @@ TEST(UmatHost, PnewdtMakesTheDriverCutTheIncrement)
 {
   // increments of 1e-3, a UMAT that accepts at most 6e-4: each one is done
   // in two halves, which the UMAT counts in STATEV(1)
-  const auto law = umat({"Abaqus umat/Symbol = umat_cut_", elastic_props() + ", 6e-4",
+  const auto law = umat({"Abaqus umat/Material name = CUT", elastic_props() + ", 6e-4",
                          "Abaqus umat/Void ratio state variable = 0"});
   const auto p = point::standard_programme(point::TestType::triaxial_compression, -100,
                                            0.6, {-0.01}, 1e-3);
@@ -363,7 +369,7 @@ TEST(UmatHost, PnewdtMakesTheDriverCutTheIncrement)
 
 TEST(UmatHost, NonFiniteOutputStopsTheDriverNamingElementAndPoint)
 {
-  const auto law = umat({"Abaqus umat/Symbol = umat_nan_", elastic_props() + ", 1, 1"});
+  const auto law = umat({"Abaqus umat/Material name = NAN", elastic_props() + ", 1, 1"});
   const auto p = point::standard_programme(point::TestType::triaxial_compression, -100,
                                            0.6, {-0.01}, 1e-3);
   try
