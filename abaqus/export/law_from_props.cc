@@ -7,6 +7,7 @@
 #include "material/wu_calibration.h"
 #include "material/wu_law.h"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <map>
@@ -154,11 +155,19 @@ PropsLaw build(const std::vector<double>& p, bool polar)
 
 const PropsLaw& law_from_props(const double* props, int nprops, bool polar)
 {
-  thread_local std::map<std::pair<bool, std::vector<double>>, PropsLaw> cache;
-  std::vector<double> key(props, props + std::max(nprops, 0));
-  auto it = cache.find({polar, key});
+  using Key = std::pair<bool, std::vector<double>>;
+  thread_local std::map<Key, PropsLaw> cache;
+  thread_local const std::pair<const Key, PropsLaw>* last = nullptr;
+  const std::size_t n = std::max(nprops, 0);
+  // most calls repeat the PROPS of the call before: compare without copying
+  if (last && last->first.first == polar && last->first.second.size() == n &&
+      std::equal(props, props + n, last->first.second.begin()))
+    return last->second;
+  Key key(polar, std::vector<double>(props, props + n));
+  auto it = cache.find(key);
   if (it == cache.end())
-    it = cache.emplace(std::make_pair(polar, key), build(key, polar)).first;
+    it = cache.emplace(key, build(key.second, polar)).first;
+  last = &*it;
   return it->second;
 }
 
