@@ -35,6 +35,10 @@ void read_header(std::istream& in, CheckpointInfo& info)
 {
   std::string m;
   binary::get(in, m);
+  if (m.rfind("cosserat checkpoint ", 0) == 0 && m != magic)
+    throw std::runtime_error("it was written in format " + m.substr(20) +
+                             ", this version reads format " + std::string(magic + 20) +
+                             ": start the run again");
   if (m != magic)
     throw std::runtime_error("it is not a cosserat checkpoint");
   binary::get(in, info.parameters);

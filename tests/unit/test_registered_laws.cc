@@ -181,6 +181,42 @@ TEST(RegisteredLaws, ALawWithItsOwnStateIsRegisteredFromItsOwnFile)
   EXPECT_NE(law_selection().find("test curvature counting"), std::string::npos);
 }
 
+// Checkpoints store each state with the count of its internal values, so
+// laws with none and with many (a UMAT's NSTATV) share one stream.
+TEST(RegisteredLaws, StatesWithAnyNumberOfInternalValuesSerializeAndComeBack)
+{
+  State a, b;
+  a.stress = {-1, -2, -3, 4, 5};
+  a.couple_stress = {6, 7};
+  a.void_ratio = 0.61;
+  a.accumulated_deviatoric_strain = 0.02;
+  for (int i = 0; i < 13; ++i)
+    a.internal.push_back(0.5 * i);
+  b.stress = {-8, -9, -10, 0, 0};
+  std::vector<double> v;
+  serialize(a, v);
+  serialize(b, v);
+  EXPECT_EQ(v.size(), 2 * (n_generalized + 3) + 13u);
+  std::size_t k = 0;
+  State x, y;
+  ASSERT_TRUE(deserialize(v, k, x));
+  ASSERT_TRUE(deserialize(v, k, y));
+  EXPECT_EQ(k, v.size());
+  EXPECT_EQ(x.generalized(), a.generalized());
+  EXPECT_EQ(x.void_ratio, a.void_ratio);
+  EXPECT_EQ(x.accumulated_deviatoric_strain, a.accumulated_deviatoric_strain);
+  EXPECT_EQ(x.internal, a.internal);
+  EXPECT_EQ(y.generalized(), b.generalized());
+  EXPECT_TRUE(y.internal.empty());
+  // a stream that ends early, or a count that is not a whole number, is refused
+  std::vector<double> cut(v.begin(), v.begin() + 15);
+  k = 0;
+  EXPECT_FALSE(deserialize(cut, k, x));
+  EXPECT_EQ(k, 0u);
+  v[n_generalized + 2] = 2.5;
+  EXPECT_FALSE(deserialize(v, k, x));
+}
+
 class RegisteredLaw : public ::testing::TestWithParam<std::string>
 {
 protected:
