@@ -33,12 +33,11 @@ namespace fs = std::filesystem;
 
 namespace
 {
-// 2: the states carry the laws' internal variables; 3: a manifest of the
-// files with their sizes and checksums
-const char* magic = "cosserat checkpoint 3";
-const char* manifest_format = "cosserat checkpoint format 3";
-/// Doubles per quadrature point in the attached history data.
-constexpr unsigned int state_size = material::State::n_values;
+// 2: the states carry the laws' internal variables; 3: as many as each
+// law declares (material::serialize); 4: a manifest of the files with their
+// sizes and checksums
+const char* magic = "cosserat checkpoint 4";
+const char* manifest_format = "cosserat checkpoint format 4";
 
 using CellStates = std::vector<std::vector<double>>;
 
@@ -46,6 +45,10 @@ void read_header(std::istream& in, CheckpointInfo& info)
 {
   std::string m;
   binary::get(in, m);
+  if (m.rfind("cosserat checkpoint ", 0) == 0 && m != magic)
+    throw std::runtime_error("it was written in format " + m.substr(20) +
+                             ", this version reads format " + std::string(magic + 20) +
+                             ": start the run again");
   if (m != magic)
     throw std::runtime_error("it is not a cosserat checkpoint");
   binary::get(in, info.parameters);
@@ -237,14 +240,7 @@ void CosseratSolver::write_checkpoint()
     {
       auto& v = states[cell->active_cell_index()];
       for (const auto& p : history.get_data(cell))
-      {
-        const material::State& s = p->committed;
-        v.insert(v.end(), s.stress.begin(), s.stress.end());
-        v.insert(v.end(), s.couple_stress.begin(), s.couple_stress.end());
-        v.push_back(s.void_ratio);
-        v.push_back(s.accumulated_deviatoric_strain);
-        v.insert(v.end(), s.internal.begin(), s.internal.end());
-      }
+        material::serialize(p->committed, v);
     }
   parallel::distributed::CellDataTransfer<2, 2, CellStates> cell_data(triangulation,
                                                                       true);
@@ -313,26 +309,22 @@ void CosseratSolver::deserialize_checkpoint()
     {
       const auto& v = states[cell->active_cell_index()];
       auto data = history.get_data(cell);
-      AssertThrow(v.size() == data.size() * state_size,
-                  ExcMessage("the checkpoint's history does not fit the mesh: " +
-                             std::to_string(v.size()) + " values for " +
-                             std::to_string(data.size()) + " quadrature points"));
       std::size_t k = 0;
       for (auto& p : data)
       {
         material::State s;
-        for (auto& x : s.stress)
-          x = v[k++];
-        for (auto& x : s.couple_stress)
-          x = v[k++];
-        s.void_ratio = v[k++];
-        s.accumulated_deviatoric_strain = v[k++];
-        for (auto& x : s.internal)
-          x = v[k++];
+        AssertThrow(material::deserialize(v, k, s) &&
+                        s.internal.size() == p->committed.internal.size(),
+                    ExcMessage("the checkpoint's history does not fit the mesh and the "
+                               "laws: " +
+                               std::to_string(v.size()) + " values for " +
+                               std::to_string(data.size()) + " quadrature points"));
         p->committed = s;
         p->trial = s;
         p->substeps = 0;
       }
+      AssertThrow(k == v.size(), ExcMessage("the checkpoint's history does not fit the "
+                                            "mesh: values left over"));
     }
 }
 } // namespace cosserat::solver

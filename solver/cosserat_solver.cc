@@ -188,8 +188,9 @@ void CosseratSolver::setup(const std::string& checkpoint)
       fe_values.reinit(cell);
       for (unsigned int q = 0; q < quadrature.size(); ++q)
       {
-        const material::State s = settings.initial_state.at(
+        material::State s = settings.initial_state.at(
             problem, fe_values.quadrature_point(q), cell->material_id());
+        settings.laws[cell->material_id()]->initialize_state(s);
         data[q]->committed = s;
         data[q]->trial = s;
       }
