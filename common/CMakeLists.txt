@@ -7,7 +7,7 @@ add_library(cosserat_common STATIC
   interrupt.cc
   memory.cc
   plot.cc)
-target_include_directories(cosserat_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(cosserat_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(cosserat_common cosserat_version)
 set_target_properties(cosserat_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
 cosserat_setup_target(cosserat_common)

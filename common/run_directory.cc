@@ -1,5 +1,6 @@
 #include "common/run_directory.h"
 
+#include "common/atomic_file.h"
 #include "common/input_error.h"
 #include "common/version.h"
 
@@ -103,19 +104,9 @@ void prepare_output_directory(const std::string& dir, const std::string& entry,
 
 void write_file_atomically(const std::string& path, const std::string& text)
 {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out)
-      throw std::runtime_error("cannot write '" + tmp + "'");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec)
-    throw std::runtime_error("cannot rename '" + tmp + "' to '" + path +
-                             "': " + ec.message());
+  AtomicFile out(path);
+  out << text;
+  out.commit();
 }
 
 std::string placeholder_safe(const std::string& value)

@@ -39,8 +39,9 @@ void prepare_output_directory(const std::string& dir, const std::string& entry,
                               const std::vector<std::string>& command_line);
 
 /// Write @p text to @p path through "<path>.tmp" and a rename, so that @p path
-/// is always either the old or the new complete file. Throws std::runtime_error
-/// on failure.
+/// is always either the old or the new complete file (common/atomic_file.h).
+/// Throws std::runtime_error naming the file and the reason on failure; the
+/// temporary is removed.
 void write_file_atomically(const std::string& path, const std::string& text);
 
 /// The text of run_info.txt for @p program and @p command_line (also put into

@@ -53,21 +53,18 @@ endif()
 # Parameter files (deal.II ParameterHandler) and the programme's run logic.
 add_library(cosserat_dem_app STATIC app/dem_parameters.cc app/run.cc app/calibration_link.cc)
 target_link_libraries(cosserat_dem_app cosserat_dem_engine)
-if(TARGET cosserat_material AND TARGET cosserat_point)
-  target_link_libraries(cosserat_dem_app cosserat_material cosserat_point)
-  target_compile_definitions(cosserat_dem_app PUBLIC COSSERAT_DEM_WITH_MATERIAL=1)
-else()
-  # Stand-alone: the shared input layer (common/) and --version are compiled here.
+if(NOT TARGET cosserat_common)
+  # Stand-alone: the shared input and output layer (common/) and --version.
+  include(${COSSERAT_ROOT}/cmake/cosserat_target.cmake)
   if(NOT TARGET cosserat_version)
     include(${COSSERAT_ROOT}/cmake/version.cmake)
   endif()
-  target_sources(cosserat_dem_app PRIVATE ${COSSERAT_ROOT}/common/input_error.cc
-                                          ${COSSERAT_ROOT}/common/parameter_file.cc
-                                          ${COSSERAT_ROOT}/common/run_directory.cc
-                                          ${COSSERAT_ROOT}/common/interrupt.cc
-                                          ${COSSERAT_ROOT}/common/memory.cc
-                                          ${COSSERAT_ROOT}/common/plot.cc)
-  target_link_libraries(cosserat_dem_app cosserat_version)
+  add_subdirectory(${COSSERAT_ROOT}/common ${CMAKE_CURRENT_BINARY_DIR}/common)
+endif()
+target_link_libraries(cosserat_dem_app cosserat_common)
+if(TARGET cosserat_material AND TARGET cosserat_point)
+  target_link_libraries(cosserat_dem_app cosserat_material cosserat_point)
+  target_compile_definitions(cosserat_dem_app PUBLIC COSSERAT_DEM_WITH_MATERIAL=1)
 endif()
 deal_ii_setup_target(cosserat_dem_app)
 # Vec<dim>{{x, y}} initialises std::array members with single braces.

@@ -1,7 +1,7 @@
 #include "dem/app/calibration_link.h"
 
+#include "common/atomic_file.h"
 #include "common/plot.h"
-#include "dem/engine/atomic_file.h"
 #include "dem/engine/particle_io.h"
 
 #ifdef COSSERAT_DEM_WITH_MATERIAL

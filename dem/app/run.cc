@@ -6,11 +6,11 @@
 #include "common/run_directory.h"
 #include "common/version.h"
 
+#include "common/atomic_file.h"
+#include "common/binary_io.h"
 #include "dem/app/calibration_link.h"
 #include "dem/app/dem_parameters.h"
-#include "dem/engine/atomic_file.h"
 #include "dem/engine/averaging.h"
-#include "dem/engine/binary_io.h"
 #include "dem/engine/experiments.h"
 #include "dem/engine/field_maps.h"
 #include "dem/engine/particle_io.h"

@@ -15,8 +15,9 @@ for side in A B; do
   mkdir -p "$work/$side"
   if [ "$rev" = worktree ]; then
     mkdir -p "$work/$side/dem" && cp -r "$root/dem/engine" "$work/$side/dem/"
+    cp -r "$root/common" "$work/$side/"
   else
-    git -C "$root" archive "$rev" dem/engine | tar -x -C "$work/$side"
+    git -C "$root" archive "$rev" dem/engine common | tar -x -C "$work/$side"
   fi
   for f in simulation generation contact_batch_lanes2 contact_batch_lanes4 kick_drift_lanes4; do
     src="$work/$side/dem/engine/$f.cc"

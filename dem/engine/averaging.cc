@@ -1,6 +1,6 @@
 #include "dem/engine/averaging.h"
 
-#include "dem/engine/atomic_file.h"
+#include "common/atomic_file.h"
 
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Delaunay_triangulation_3.h>

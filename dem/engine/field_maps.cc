@@ -1,6 +1,6 @@
 #include "dem/engine/field_maps.h"
 
-#include "dem/engine/atomic_file.h"
+#include "common/atomic_file.h"
 
 #include <algorithm>
 #include <cmath>

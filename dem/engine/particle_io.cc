@@ -1,6 +1,6 @@
 #include "dem/engine/particle_io.h"
 
-#include "dem/engine/atomic_file.h"
+#include "common/atomic_file.h"
 
 #include "common/input_error.h"
 

@@ -1,6 +1,6 @@
 #include "dem/engine/simulation.h"
 
-#include "dem/engine/binary_io.h"
+#include "common/binary_io.h"
 #include "dem/engine/kick_drift.h"
 
 #include <algorithm>
@@ -278,12 +278,6 @@ contact_kernel(const ContactParameters& p, const NormalCoefficients& nc,
     }
   }
   return out;
-}
-
-template <int dim>
-inline void add_scaled(Spin<dim>& a, double s, const Spin<dim>& b)
-{
-  a += s * b;
 }
 
 /**

@@ -276,9 +276,6 @@ public:
   void set_gravity(const V& g) { gravity = g; }
   const V& gravity_vector() const { return gravity; }
 
-  /// Extra distance of the neighbour list [m] (default: 0.5 of the smallest radius).
-  void set_skin(double s) { skin = s; }
-
   /// Advance @p n steps. Velocities are synchronised with positions on return.
   void step(unsigned int n = 1);
 
@@ -355,9 +352,6 @@ public:
   /// a particle moves more than half the smallest radius per step or leaves
   /// the domain limits. step() checks every 64 steps; call it before output.
   void check_state() const;
-
-  /// Force a rebuild of the neighbour list at the next step.
-  void invalidate_neighbours() { neighbours_valid = false; }
 
   /// Number of neighbour-list builds so far.
   std::uint64_t n_neighbour_builds() const { return builds; }

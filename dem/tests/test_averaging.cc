@@ -69,11 +69,11 @@ void check_five_particle_example()
   EXPECT_NEAR(z_of(average_rotation<dim>(sim, o, 2.5 * r)), -f * w / 5, 1e-12);
 }
 
-TEST(DemAveraging, FiveParticleRotationExampleInTwoDimensions)
+TEST(DemAveraging, FiveParticleRotationExampleIsReproducedInTwoDimensions)
 {
   check_five_particle_example<2>();
 }
-TEST(DemAveraging, FiveParticleRotationExampleInThreeDimensions)
+TEST(DemAveraging, FiveParticleRotationExampleIsReproducedInThreeDimensions)
 {
   check_five_particle_example<3>();
 }
@@ -164,7 +164,7 @@ TEST(DemAveraging, InteriorParticleChangesTheBestFitNotTheDelaunayAverage)
   EXPECT_GT(std::abs(Lb[0][1] - 0.1) + std::abs(Lb[0][0]), 0.01);
 }
 
-TEST(DemAveraging, BallIntersectionVolumes)
+TEST(DemAveraging, BallIntersectionVolumesMatchClosedForms)
 {
   EXPECT_NEAR(ball_intersection_volume<2>(1, 1, 1), 2 * M_PI / 3 - std::sqrt(3.0) / 2,
               1e-12);
@@ -209,7 +209,7 @@ TEST(DemAveraging, StressOfAPairFollowsEq216)
   EXPECT_GT(a.skew, 0.01 * std::abs(a.sigma[0][0]));
 }
 
-TEST(DemAveraging, SymmetricEigenvalues)
+TEST(DemAveraging, SymmetricEigenvaluesAreTheRootsOfTheCharacteristicPolynomial)
 {
   const Tensor<3> t{{{2, 1, 0}, {1, 2, 0}, {0, 0, 5}}};
   const auto e = symmetric_eigenvalues<3>(t);
@@ -224,7 +224,7 @@ TEST(DemAveraging, SymmetricEigenvalues)
 // The pore-ratio map for the FE model: a square lattice of disks has
 // e = 4/pi - 1 everywhere (cells clipped at the sides included); a lattice
 // twice as sparse on the right half has e = 8/pi - 1 there.
-TEST(DemFieldMaps, PoreRatioAndRotationMapsOfLattices)
+TEST(DemFieldMaps, PoreRatioAndRotationMapsOfLatticesAreExact)
 {
   Simulation<2> sim;
   const double r = 0.5e-3;

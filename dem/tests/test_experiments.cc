@@ -59,7 +59,7 @@ ContactParameters stiff_contacts()
 } // namespace
 
 // Study of the servo's integral gain (docs/dem.md): DEM_SERVO_STUDY=1.
-TEST(DemExperiments, ServoStudy)
+TEST(DemExperiments, ServoGainStudyIsRunOnRequest)
 {
   const char* on = std::getenv("DEM_SERVO_STUDY");
   if (!on)
@@ -129,7 +129,7 @@ TEST(DemExperiments, ServoWallsSettleAtTheDefaultTimeStep)
   }
 }
 
-TEST(DemExperiments, BiaxialTestWithServoWallsIn2D)
+TEST(DemExperiments, BiaxialTestIn2DKeepsTheLateralStressWithServoWalls)
 {
   Simulation<2> sim(stiff_contacts());
   sim.set_threads(1);
@@ -372,7 +372,7 @@ TEST(DemExperiments, StressBoundaryIsotropicCompressionMatchesWalls)
   EXPECT_LT(b.eps_vol / w.eps_vol, 1.0);
 }
 
-TEST(DemExperiments, SimpleShearWithRotatingWalls)
+TEST(DemExperiments, SimpleShearWithRotatingWallsMobilisesFriction)
 {
   auto c = stiff_contacts();
   c.wall_friction = 0.5;
@@ -395,7 +395,7 @@ TEST(DemExperiments, SimpleShearWithRotatingWalls)
   EXPECT_GT(rows.back().tau / 1e6, 0.1);
 }
 
-TEST(DemExperiments, BiaxialTestIn3DWithPlaneStrainWalls)
+TEST(DemExperiments, BiaxialTestIn3DRunsBetweenPlaneStrainWalls)
 {
   auto c = stiff_contacts();
   c.normal_stiffness = 5e5; // 3D contacts in N/m
@@ -436,7 +436,7 @@ TEST(DemExperiments, BiaxialTestIn3DWithPlaneStrainWalls)
   EXPECT_LT(rows.back().sigma_axial, rows.back().sigma_lateral);
 }
 
-TEST(DemExperiments, SimpleShearIn3D)
+TEST(DemExperiments, SimpleShearIn3DReachesAPeakShearResistance)
 {
   auto c = stiff_contacts();
   c.normal_stiffness = 5e5;

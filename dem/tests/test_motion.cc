@@ -305,7 +305,7 @@ TEST(DemTimeStep, DefaultSafetyFactorConservesEnergyInADensePacking)
   EXPECT_GT(dense_packing_drift(1000, 0.2, 10000, 0.01), 0.1);
 }
 
-TEST(DemTimeStep, DenseFrictionlessPackingDriftStudy)
+TEST(DemTimeStep, DriftOfADenseFrictionlessPackingIsMeasuredOnRequest)
 {
   const char* n = std::getenv("DEM_DRIFT_N");
   if (!n)

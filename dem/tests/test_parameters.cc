@@ -211,7 +211,7 @@ TEST(DemCommandLine, AutomaticHertzStepIsSetByTheContactDuration)
   EXPECT_NEAR(std::stod(cell), -10.0, 0.02) << line; // vx of the left sphere, reversed
 }
 
-TEST(DemCommandLine, FreeMotionWithPlanarWalls)
+TEST(DemCommandLine, FreeMotionRunsBetweenPlanarWalls)
 {
   // A sphere at rest and a rigid wall coming at 1 m/s: after the elastic
   // impact the sphere leaves at 2 m/s (the wall's mass is infinite), and
@@ -357,7 +357,7 @@ TEST(DemCommandLine, InternalLengthZeroIsRefused)
   EXPECT_FALSE(fs::exists(d / "out"));
 }
 
-TEST(DemCommandLine, VersionParametersAndSetOverrides)
+TEST(DemCommandLine, VersionParametersAndSetOverridesWork)
 {
   const auto d = scratch("version");
   EXPECT_EQ(run("--version", d / "log1"), 0);

@@ -208,7 +208,7 @@ TEST(DemReliability, MemoryEstimateGrowsWithParticlesAndThreads)
   EXPECT_GT(Simulation<3>::estimate_memory_bytes(1e6, 6, 8), one);
 }
 
-TEST(DemReliability, OutputDirectoryPolicy)
+TEST(DemReliability, OutputDirectoryPolicyIsEnforced)
 {
   const auto d = scratch("policy");
   write(d / "p.csv", "x,y,r,vx,vy,w\n0,0,0.001,0.1,0,0\n0.0025,0,0.001,-0.1,0,0\n");

@@ -1,10 +1,12 @@
 #pragma once
 /**
  * @file
- * Raw binary reading and writing of trivially copyable values and vectors,
- * for checkpoints: the bytes are restored exactly, so a resumed run computes
- * with the same numbers. Checkpoints are read by the build that wrote them
- * (same layout and byte order); read errors throw std::runtime_error.
+ * Raw binary writing and reading of trivially copyable values, strings and
+ * vectors, for checkpoints: the bytes are restored exactly, so a resumed run
+ * computes with the same numbers. A vector or a string is its element count
+ * (std::uint64_t) followed by its elements. Checkpoints are read by the build
+ * that wrote them (same layout and byte order); read errors throw
+ * std::runtime_error.
  */
 
 #include <cstdint>
@@ -15,7 +17,7 @@
 #include <type_traits>
 #include <vector>
 
-namespace cosserat::dem
+namespace cosserat
 {
 template <typename T>
 void write_raw(std::ostream& out, const T& value)
@@ -71,4 +73,26 @@ inline void read_raw(std::istream& in, std::string& s)
   read_raw(in, v);
   s.assign(v.begin(), v.end());
 }
-} // namespace cosserat::dem
+
+/**
+ * 64-bit FNV-1a hash of @p size bytes: the checksum of checkpoint files. A
+ * change of any one byte always changes it (each step is a bijection of the
+ * state); two different files collide with probability about 2^-64.
+ */
+inline std::uint64_t checksum64(const void* data, std::size_t size,
+                                std::uint64_t h = 1469598103934665603ULL)
+{
+  const auto* c = static_cast<const unsigned char*>(data);
+  for (std::size_t k = 0; k < size; ++k)
+  {
+    h ^= c[k];
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+inline std::uint64_t checksum64(const std::string& s)
+{
+  return checksum64(s.data(), s.size());
+}
+} // namespace cosserat
