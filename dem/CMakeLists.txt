@@ -20,6 +20,7 @@ find_package(CGAL REQUIRED)
 
 add_library(cosserat_dem_engine STATIC
   engine/simulation.cc
+  engine/contact_model.cc
   engine/generation.cc
   engine/particle_io.cc
   engine/averaging.cc

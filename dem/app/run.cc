@@ -248,10 +248,10 @@ void post_process(const RunParameters& rp, Simulation<dim>& sim, const std::stri
   {
     for (int d = 0; d < dim; ++d)
     {
-      lo[d] = std::min(lo[d], sim.x[i][d] - sim.r[i]);
-      hi[d] = std::max(hi[d], sim.x[i][d] + sim.r[i]);
+      lo[d] = std::min(lo[d], sim.positions()[i][d] - sim.radii()[i]);
+      hi[d] = std::max(hi[d], sim.positions()[i][d] + sim.radii()[i]);
     }
-    d50 += 2 * sim.r[i];
+    d50 += 2 * sim.radii()[i];
   }
   d50 /= sim.n_particles();
   if (rp.output.averaging_study && rp.test != TestKind::simple_shear)
@@ -366,18 +366,18 @@ template <int dim>
 double expected_impact_velocity(const Simulation<dim>& sim, double end_time)
 {
   double v_max = 0, g = norm(sim.gravity_vector());
-  Vec<dim> lo = sim.x[0], hi = sim.x[0];
+  Vec<dim> lo = sim.positions()[0], hi = sim.positions()[0];
   for (std::size_t i = 0; i < sim.n_particles(); ++i)
   {
-    v_max = std::max(v_max, norm(sim.v[i]));
+    v_max = std::max(v_max, norm(sim.velocities()[i]));
     for (int d = 0; d < dim; ++d)
     {
-      lo[d] = std::min(lo[d], sim.x[i][d] - sim.r[i]);
-      hi[d] = std::max(hi[d], sim.x[i][d] + sim.r[i]);
+      lo[d] = std::min(lo[d], sim.positions()[i][d] - sim.radii()[i]);
+      hi[d] = std::max(hi[d], sim.positions()[i][d] + sim.radii()[i]);
     }
   }
   double wall = 0;
-  for (const auto& wl : sim.walls)
+  for (const auto& wl : sim.walls())
   {
     wall = std::max(wall, norm(wl.velocity));
     for (int d = 0; d < dim; ++d)
@@ -686,7 +686,7 @@ void run_free_motion(const RunParameters& rp, const std::string& dir)
     {
       sim.step();
       // Work of the walls on the particles: -F_wall . v_wall dt (walls translate).
-      for (const auto& wl : sim.walls)
+      for (const auto& wl : sim.walls())
         wall_work -= dot(wl.force, wl.velocity) * dt;
     }
   }
@@ -806,7 +806,7 @@ void run_test(const RunParameters& rp, const std::string& dir, const RunContext&
       // particle rotations measured from here on.
       write_plane_grid_csv(dir + "/pore_ratio_map.csv",
                            pore_ratio_map<dim>(s, spacing, cell), "e");
-      for (auto& th : sim.rotation)
+      for (auto& th : sim.rotations())
         th = {};
       log.info("pore-ratio map of the prepared sample written to pore_ratio_map.csv");
     }

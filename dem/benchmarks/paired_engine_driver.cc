@@ -33,10 +33,32 @@ void fnv(std::uint64_t& h, const void* data, std::size_t bytes)
 }
 
 template <class T>
-void fnv(std::uint64_t& h, const std::vector<T>& v)
+void fnv(std::uint64_t& h, const T& v)
 {
-  fnv(h, v.data(), v.size() * sizeof(T));
+  fnv(h, v.data(), v.size() * sizeof(v[0]));
 }
+
+// The particle arrays of either engine revision: views (positions(), ...)
+// where the engine has them, the public arrays of older engines otherwise.
+#define PAIRED_ARRAY(getter, member)                                                     \
+  template <class S>                                                                     \
+  auto getter##_of(S& s, int)->decltype(s.getter())                                      \
+  {                                                                                      \
+    return s.getter();                                                                   \
+  }                                                                                      \
+  template <class S>                                                                     \
+  auto getter##_of(S& s, long)->decltype((s.member))                                     \
+  {                                                                                      \
+    return s.member;                                                                     \
+  }
+PAIRED_ARRAY(positions, x)
+PAIRED_ARRAY(velocities, v)
+PAIRED_ARRAY(spins, w)
+PAIRED_ARRAY(forces, f)
+PAIRED_ARRAY(torques, torque)
+PAIRED_ARRAY(rotations, rotation)
+PAIRED_ARRAY(walls, walls)
+#undef PAIRED_ARRAY
 
 /// The packing of benchmarks/dem_benchmark.cc, 200 steps after generation.
 template <int dim>
@@ -76,14 +98,14 @@ double run(const std::string& state, unsigned int steps, unsigned int threads,
   sim.load_state(in);
   sim.set_threads(threads);
   sim.set_parallel_threshold(threads > 1 ? 100 : 512);
-  sim.walls[0].velocity[0] = 0.01; // a moving wall: wall contacts open and close
+  walls_of(sim, 0)[0].velocity[0] = 0.01; // a moving wall: wall contacts open and close
   const double c0 = thread_cpu_seconds();
   sim.step(steps);
   const double c = thread_cpu_seconds() - c0;
   std::uint64_t h = 1469598103934665603ULL;
-  fnv(h, sim.x), fnv(h, sim.v), fnv(h, sim.w), fnv(h, sim.f), fnv(h, sim.torque);
-  fnv(h, sim.rotation);
-  for (const auto& wl : sim.walls)
+  fnv(h, positions_of(sim, 0)), fnv(h, velocities_of(sim, 0)), fnv(h, spins_of(sim, 0));
+  fnv(h, forces_of(sim, 0)), fnv(h, torques_of(sim, 0)), fnv(h, rotations_of(sim, 0));
+  for (const auto& wl : walls_of(sim, 0))
   {
     fnv(h, &wl.force, sizeof(wl.force));
     fnv(h, &wl.stiffness, sizeof(wl.stiffness));

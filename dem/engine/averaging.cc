@@ -86,13 +86,15 @@ StressAverage<dim> average_stress(const Simulation<dim>& sim, const Vec<dim>& ce
   StressAverage<dim> a;
   const double R = 0.5 * diameter;
   for (std::size_t i = 0; i < sim.n_particles(); ++i)
-    a.volume += ball_intersection_volume<dim>(R, sim.r[i], norm(sim.x[i] - centre));
+    a.volume += ball_intersection_volume<dim>(R, sim.radii()[i],
+                                              norm(sim.positions()[i] - centre));
   for (const auto& c : sim.contacts())
   {
     if (norm_squared(c.point - centre) > R * R)
       continue;
     // Sum over both particles of (x_c - x_p) (x) f_p: -(x_i - x_j) (x) f_i for a pair.
-    const Vec<dim> l = c.j >= 0 ? sim.x[c.j] - sim.x[c.i] : c.point - sim.x[c.i];
+    const Vec<dim> l = c.j >= 0 ? sim.positions()[c.j] - sim.positions()[c.i]
+                                : c.point - sim.positions()[c.i];
     for (int i = 0; i < dim; ++i)
       for (int j = 0; j < dim; ++j)
         a.sigma[i][j] += l[i] * c.force[j];
@@ -153,10 +155,10 @@ void select(const Simulation<dim>& sim, const Vec<dim>& centre, double diameter,
 {
   const double R2 = 0.25 * diameter * diameter;
   for (std::size_t i = 0; i < sim.n_particles(); ++i)
-    if (norm_squared(sim.x[i] - centre) <= R2)
+    if (norm_squared(sim.positions()[i] - centre) <= R2)
     {
-      x.push_back(sim.x[i]);
-      v.push_back(sim.v[i]);
+      x.push_back(sim.positions()[i]);
+      v.push_back(sim.velocities()[i]);
     }
 }
 } // namespace
@@ -302,12 +304,12 @@ Spin<dim> average_rotation(const Simulation<dim>& sim, const Vec<dim>& centre, d
   double weights = 0;
   for (std::size_t p = 0; p < sim.n_particles(); ++p)
   {
-    const double r = sim.r[p];
-    const Vec<dim> dvec = sim.x[p] - centre;
+    const double r = sim.radii()[p];
+    const Vec<dim> dvec = sim.positions()[p] - centre;
     const double d = norm(dvec);
     if (d + R <= r)
     {
-      w += sim.w[p]; // the whole circle lies in the particle
+      w += sim.spins()[p]; // the whole circle lies in the particle
       weights += 1.0;
       continue;
     }
@@ -319,9 +321,9 @@ Spin<dim> average_rotation(const Simulation<dim>& sim, const Vec<dim>& centre, d
     const Vec<dim> rpi = ra - dvec;     // particle centre -> that point
     Vec<dim> vi;
     if constexpr (dim == 2)
-      vi = sim.v[p] + cross(sim.w[p], rpi); // eq. 2.21
+      vi = sim.velocities()[p] + cross(sim.spins()[p], rpi); // eq. 2.21
     else
-      vi = sim.v[p] + cross(sim.w[p], rpi);
+      vi = sim.velocities()[p] + cross(sim.spins()[p], rpi);
     const auto wi = (1.0 / (R * R)) * cross(ra, vi);       // eq. 2.22
     const double weight = dim == 2 ? 2 * beta / (2 * M_PI) // eq. 2.23
                                    : 0.5 * (1 - cb); // cap area fraction, see the header
@@ -480,7 +482,7 @@ std::vector<AsymmetryRow> stress_asymmetry_study(const Simulation<dim>& sim,
 {
   double d50 = 0;
   {
-    std::vector<double> d(sim.r.begin(), sim.r.end());
+    std::vector<double> d(sim.radii().begin(), sim.radii().end());
     std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
     d50 = 2 * d[d.size() / 2];
   }
@@ -502,9 +504,9 @@ std::vector<AsymmetryRow> stress_asymmetry_study(const Simulation<dim>& sim,
         double s = 0;
         int cnt = 0;
         for (std::size_t p = 0; p < sim.n_particles(); ++p)
-          if (norm_squared(sim.x[p] - c) < 4 * d50 * d50)
+          if (norm_squared(sim.positions()[p] - c) < 4 * d50 * d50)
           {
-            s += spin_norm(sim.w[p]);
+            s += spin_norm(sim.spins()[p]);
             ++cnt;
           }
         if (cnt == 0)

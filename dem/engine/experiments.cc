@@ -19,8 +19,8 @@ struct Box
 {
   Simulation<dim>& s;
   static constexpr int axial = dim - 1;
-  double lo(int d) const { return s.walls[2 * d].point[d]; }
-  double hi(int d) const { return s.walls[2 * d + 1].point[d]; }
+  double lo(int d) const { return s.walls()[2 * d].point[d]; }
+  double hi(int d) const { return s.walls()[2 * d + 1].point[d]; }
   double extent(int d) const { return hi(d) - lo(d); }
   /// Area of the walls normal to axis d (2D: per unit thickness).
   double area(int d) const
@@ -34,7 +34,7 @@ struct Box
   /// Compressive stress on wall k [Pa], positive in compression.
   double wall_stress(int k, double a) const
   {
-    const auto& wl = s.walls[k];
+    const auto& wl = s.walls()[k];
     return -dot(wl.force, wl.normal) / a;
   }
   double wall_stress(int k) const { return wall_stress(k, area(k / 2)); }
@@ -46,7 +46,7 @@ template <int dim>
 void servo(Simulation<dim>& s, int k, double target, double area,
            const ExperimentParameters& p)
 {
-  auto& wl = s.walls[k];
+  auto& wl = s.walls()[k];
   const double sigma = -dot(wl.force, wl.normal) / area;
   double v = p.max_wall_velocity;
   if (wl.stiffness > 0)
@@ -78,7 +78,7 @@ double boundary_volume_impl(const Simulation<dim>& sim, double lo, double hi)
   if (n == 0 || !(hi > lo))
     return 0.0;
   double d_mean = 0;
-  for (double r : sim.r)
+  for (double r : sim.radii())
     d_mean += 2 * r;
   d_mean /= n;
   const std::size_t slabs = std::max<std::size_t>(1, std::lround((hi - lo) / d_mean));
@@ -87,16 +87,16 @@ double boundary_volume_impl(const Simulation<dim>& sim, double lo, double hi)
   for (std::size_t i = 0; i < n; ++i)
   {
     // Every slab the ball reaches into.
-    const double t0 = (sim.x[i][a] - sim.r[i] - lo) / h,
-                 t1 = (sim.x[i][a] + sim.r[i] - lo) / h;
+    const double t0 = (sim.positions()[i][a] - sim.radii()[i] - lo) / h,
+                 t1 = (sim.positions()[i][a] + sim.radii()[i] - lo) / h;
     const std::size_t k0 =
         std::min(slabs - 1, static_cast<std::size_t>(std::max(0.0, t0)));
     const std::size_t k1 =
         std::min(slabs - 1, static_cast<std::size_t>(std::max(0.0, t1)));
     for (std::size_t k = k0; k <= k1; ++k)
     {
-      left[k] = std::min(left[k], sim.x[i][0] - sim.r[i]);
-      right[k] = std::max(right[k], sim.x[i][0] + sim.r[i]);
+      left[k] = std::min(left[k], sim.positions()[i][0] - sim.radii()[i]);
+      right[k] = std::max(right[k], sim.positions()[i][0] + sim.radii()[i]);
     }
   }
   double area = 0;
@@ -104,7 +104,7 @@ double boundary_volume_impl(const Simulation<dim>& sim, double lo, double hi)
     if (right[k] > left[k])
       area += (right[k] - left[k]) * h;
   if constexpr (dim == 3)
-    area *= sim.walls[3].point[1] - sim.walls[2].point[1];
+    area *= sim.walls()[3].point[1] - sim.walls()[2].point[1];
   return area;
 }
 } // namespace
@@ -121,7 +121,7 @@ template <int dim>
 double solid_volume(const Simulation<dim>& s)
 {
   double v = 0;
-  for (double r : s.r)
+  for (double r : s.radii())
     v += ball_volume<dim>(r);
   return v;
 }
@@ -279,7 +279,7 @@ void isotropic_stage(Simulation<dim>& sim, const ExperimentParameters& p,
       obs.safe_point(sim, st);
   }
   summary.isotropic_steps = sim.step_count - start;
-  for (auto& wl : sim.walls)
+  for (auto& wl : sim.walls())
     wl.velocity = Vec<dim>{};
   sim.contact.friction = st.friction;
   if (obs.snapshot)
@@ -307,39 +307,39 @@ std::vector<int> find_boundary_balls(const Simulation<dim>& sim)
   std::vector<double> lo(n, 1e300), hi(n, -1e300);
   for (const auto& c : sim.contacts())
   {
-    const double off = c.point[0] - sim.x[c.i][0];
+    const double off = c.point[0] - sim.positions()[c.i][0];
     lo[c.i] = std::min(lo[c.i], off);
     hi[c.i] = std::max(hi[c.i], off);
     if (c.j >= 0)
     {
-      const double offj = c.point[0] - sim.x[c.j][0];
+      const double offj = c.point[0] - sim.positions()[c.j][0];
       lo[c.j] = std::min(lo[c.j], offj);
       hi[c.j] = std::max(hi[c.j], offj);
     }
   }
   double centre = 0;
-  for (const auto& x : sim.x)
+  for (const auto& x : sim.positions())
     centre += x[0];
   centre /= std::max<std::size_t>(n, 1);
   std::vector<int> side(n, 0);
   for (std::size_t i = 0; i < n; ++i)
   {
-    const double tol = 1e-3 * sim.r[i];
-    if (sim.x[i][0] > centre && hi[i] <= tol)
+    const double tol = 1e-3 * sim.radii()[i];
+    if (sim.positions()[i][0] > centre && hi[i] <= tol)
       side[i] = 1; // nothing touches its outer half
-    else if (sim.x[i][0] < centre && lo[i] >= -tol)
+    else if (sim.positions()[i][0] < centre && lo[i] >= -tol)
       side[i] = -1;
   }
   // Rattlers inside the sample also have all their contacts on one side;
   // keep only balls that no other ball shadows on the way out along x.
   double r_max = 0;
-  for (double r : sim.r)
+  for (double r : sim.radii())
     r_max = std::max(r_max, r);
   const double bin = 2 * r_max;
   Vec<dim> tlo;
   for (int d = 1; d < dim; ++d)
     tlo[d] = 1e300;
-  for (const auto& x : sim.x)
+  for (const auto& x : sim.positions())
     for (int d = 1; d < dim; ++d)
       tlo[d] = std::min(tlo[d], x[d]);
   auto key = [&](long a, long b) { return a * 1000003L + b; };
@@ -347,13 +347,14 @@ std::vector<int> find_boundary_balls(const Simulation<dim>& sim)
   { return static_cast<long>(std::floor((x[d] - tlo[d]) / bin)); };
   std::unordered_map<long, std::vector<std::uint32_t>> bins;
   for (std::size_t i = 0; i < n; ++i)
-    bins[key(bin_of(sim.x[i], 1), dim == 3 ? bin_of(sim.x[i], 2) : 0)].push_back(
-        static_cast<std::uint32_t>(i));
+    bins[key(bin_of(sim.positions()[i], 1), dim == 3 ? bin_of(sim.positions()[i], 2) : 0)]
+        .push_back(static_cast<std::uint32_t>(i));
   for (std::size_t i = 0; i < n; ++i)
   {
     if (side[i] == 0)
       continue;
-    const long b1 = bin_of(sim.x[i], 1), b2 = dim == 3 ? bin_of(sim.x[i], 2) : 0;
+    const long b1 = bin_of(sim.positions()[i], 1),
+               b2 = dim == 3 ? bin_of(sim.positions()[i], 2) : 0;
     bool shadowed = false;
     for (long d1 = -1; d1 <= 1 && !shadowed; ++d1)
       for (long d2 = (dim == 3 ? -1 : 0); d2 <= (dim == 3 ? 1 : 0) && !shadowed; ++d2)
@@ -363,12 +364,13 @@ std::vector<int> find_boundary_balls(const Simulation<dim>& sim)
           continue;
         for (std::uint32_t j : it->second)
         {
-          if (j == i || side[i] * (sim.x[j][0] - sim.x[i][0]) <= 0)
+          if (j == i || side[i] * (sim.positions()[j][0] - sim.positions()[i][0]) <= 0)
             continue;
           double t2 = 0;
           for (int d = 1; d < dim; ++d)
-            t2 += (sim.x[j][d] - sim.x[i][d]) * (sim.x[j][d] - sim.x[i][d]);
-          const double reach = 0.5 * (sim.r[i] + sim.r[j]);
+            t2 += (sim.positions()[j][d] - sim.positions()[i][d]) *
+                  (sim.positions()[j][d] - sim.positions()[i][d]);
+          const double reach = 0.5 * (sim.radii()[i] + sim.radii()[j]);
           if (t2 < reach * reach)
           {
             shadowed = true;
@@ -393,8 +395,8 @@ std::vector<double> tributary_boundary_forces(const Simulation<dim>& sim, double
   double d_mean = 0, centre = 0;
   for (std::size_t i = 0; i < n; ++i)
   {
-    d_mean += 2 * sim.r[i];
-    centre += sim.x[i][0];
+    d_mean += 2 * sim.radii()[i];
+    centre += sim.positions()[i][0];
   }
   d_mean /= n;
   centre /= n;
@@ -410,7 +412,7 @@ std::vector<double> tributary_boundary_forces(const Simulation<dim>& sim, double
   {
     ylo = 1e300;
     yhi = -1e300;
-    for (const auto& x : sim.x)
+    for (const auto& x : sim.positions())
     {
       ylo = std::min(ylo, x[1]);
       yhi = std::max(yhi, x[1]);
@@ -425,33 +427,35 @@ std::vector<double> tributary_boundary_forces(const Simulation<dim>& sim, double
     std::vector<double> reach(na * ny, -1e300);
     for (std::size_t i = 0; i < n; ++i)
     {
-      if (s * (sim.x[i][0] - centre) <= 0)
+      if (s * (sim.positions()[i][0] - centre) <= 0)
         continue;
-      const double out = s * sim.x[i][0] + sim.r[i];
-      const long a0 = std::max(
-          0L, static_cast<long>(std::floor((sim.x[i][a] - sim.r[i] - axial_lo) / ha)));
-      const long a1 = std::min(na - 1, static_cast<long>(std::floor(
-                                           (sim.x[i][a] + sim.r[i] - axial_lo) / ha)));
+      const double out = s * sim.positions()[i][0] + sim.radii()[i];
+      const long a0 =
+          std::max(0L, static_cast<long>(std::floor(
+                           (sim.positions()[i][a] - sim.radii()[i] - axial_lo) / ha)));
+      const long a1 = std::min(
+          na - 1, static_cast<long>(std::floor(
+                      (sim.positions()[i][a] + sim.radii()[i] - axial_lo) / ha)));
       long y0 = 0, y1 = 0;
       if constexpr (dim == 3)
       {
-        y0 = std::max(0L,
-                      static_cast<long>(std::floor((sim.x[i][1] - sim.r[i] - ylo) / hy)));
-        y1 = std::min(ny - 1,
-                      static_cast<long>(std::floor((sim.x[i][1] + sim.r[i] - ylo) / hy)));
+        y0 = std::max(0L, static_cast<long>(std::floor(
+                              (sim.positions()[i][1] - sim.radii()[i] - ylo) / hy)));
+        y1 = std::min(ny - 1, static_cast<long>(std::floor(
+                                  (sim.positions()[i][1] + sim.radii()[i] - ylo) / hy)));
       }
       for (long ia = a0; ia <= a1; ++ia)
         for (long iy = y0; iy <= y1; ++iy)
         {
           // Only tiles whose centre the ball covers across the side.
           const double ca = axial_lo + (ia + 0.5) * ha;
-          double t2 = (ca - sim.x[i][a]) * (ca - sim.x[i][a]);
+          double t2 = (ca - sim.positions()[i][a]) * (ca - sim.positions()[i][a]);
           if constexpr (dim == 3)
           {
             const double cy = ylo + (iy + 0.5) * hy;
-            t2 += (cy - sim.x[i][1]) * (cy - sim.x[i][1]);
+            t2 += (cy - sim.positions()[i][1]) * (cy - sim.positions()[i][1]);
           }
-          if (t2 > sim.r[i] * sim.r[i])
+          if (t2 > sim.radii()[i] * sim.radii()[i])
             continue;
           const long k = ia * ny + iy;
           if (out > reach[k])
@@ -481,18 +485,18 @@ void apply_stress_boundary(Simulation<dim>& sim, const ExperimentParameters& p,
     const auto f = tributary_boundary_forces(sim, pressure, lo, hi);
     for (std::size_t i = 0; i < sim.n_particles(); ++i)
     {
-      sim.external_force[i] = Vec<dim>{};
-      sim.external_force[i][0] = f[i];
+      sim.external_forces()[i] = Vec<dim>{};
+      sim.external_forces()[i][0] = f[i];
     }
     return;
   }
   const auto side = find_boundary_balls(sim);
   for (std::size_t i = 0; i < sim.n_particles(); ++i)
   {
-    const double load = dim == 3 ? pressure * M_PI * sim.r[i] * sim.r[i]
-                                 : pressure * 2 * sim.r[i]; // eq. 2.15
-    sim.external_force[i] = Vec<dim>{};
-    sim.external_force[i][0] = -side[i] * load;
+    const double load = dim == 3 ? pressure * M_PI * sim.radii()[i] * sim.radii()[i]
+                                 : pressure * 2 * sim.radii()[i]; // eq. 2.15
+    sim.external_forces()[i] = Vec<dim>{};
+    sim.external_forces()[i][0] = -side[i] * load;
   }
 }
 } // namespace
@@ -520,7 +524,7 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
   const double h0 = st.h0;
   const bool balls = p.lateral_boundary == LateralBoundary::boundary_balls;
   if (balls)
-    sim.walls[0].active = sim.walls[1].active = false;
+    sim.walls()[0].active = sim.walls()[1].active = false;
   // Sample width from the outermost particles (stress boundary) or the walls.
   auto width = [&]()
   {
@@ -529,8 +533,8 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
     double l = 1e300, h = -1e300;
     for (std::size_t i = 0; i < sim.n_particles(); ++i)
     {
-      l = std::min(l, sim.x[i][0] - sim.r[i]);
-      h = std::max(h, sim.x[i][0] + sim.r[i]);
+      l = std::min(l, sim.positions()[i][0] - sim.radii()[i]);
+      h = std::max(h, sim.positions()[i][0] + sim.radii()[i]);
     }
     return h - l;
   };
@@ -576,7 +580,7 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
       // The load the boundary balls actually carry, over the side area: less
       // than P where the boundary balls leave gaps along the side.
       double push = 0;
-      for (const auto& fe : sim.external_force)
+      for (const auto& fe : sim.external_forces())
         push += std::abs(fe[0]);
       row.sigma_lateral = -0.5 * push / area_lateral;
     }
@@ -602,8 +606,8 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
   {
     // Axial loading: the lower wall is fixed, the upper one moves at constant
     // speed after its start (below).
-    sim.walls[2 * a].velocity = Vec<dim>{};
-    sim.walls[2 * a + 1].velocity = Vec<dim>{};
+    sim.walls()[2 * a].velocity = Vec<dim>{};
+    sim.walls()[2 * a + 1].velocity = Vec<dim>{};
     if (balls)
       apply_boundary_forces();
     record("axial");
@@ -626,8 +630,8 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
             ? 1.0
             : std::min(1.0, static_cast<double>(sim.step_count - start + 1) /
                                 p.axial_start_steps);
-    sim.walls[2 * a + 1].velocity =
-        (ramp * p.strain_rate * h0) * sim.walls[2 * a + 1].normal;
+    sim.walls()[2 * a + 1].velocity =
+        (ramp * p.strain_rate * h0) * sim.walls()[2 * a + 1].normal;
     if (balls)
       apply_boundary_forces();
     else
@@ -681,7 +685,7 @@ IsotropicCompression isotropic_compression(Simulation<dim>& sim,
     if (!(dim == 3 && d == 1) && !(balls && d == 0))
       servo_walls.insert(servo_walls.end(), {2 * d, 2 * d + 1});
   if (balls)
-    sim.walls[0].active = sim.walls[1].active = false;
+    sim.walls()[0].active = sim.walls()[1].active = false;
   // The volume as the biaxial test measures it with this boundary.
   auto volume = [&]()
   {
@@ -715,7 +719,7 @@ IsotropicCompression isotropic_compression(Simulation<dim>& sim,
                     last_unbalanced < p.generation.unbalanced_force_threshold;
       }
     }
-    for (auto& wl : sim.walls)
+    for (auto& wl : sim.walls())
       wl.velocity = Vec<dim>{};
     return std::make_pair(converged, sim.step_count - start);
   };
@@ -760,16 +764,16 @@ run_simple_shear_test(Simulation<dim>& sim, const ExperimentParameters& p,
     // Side walls pivot about their lower ends.
     for (int k : {0, 1})
     {
-      sim.walls[k].pivot = sim.walls[k].point;
-      sim.walls[k].pivot[a] = st.bottom;
-      sim.walls[k].velocity = Vec<dim>{};
+      sim.walls()[k].pivot = sim.walls()[k].point;
+      sim.walls()[k].pivot[a] = st.bottom;
+      sim.walls()[k].velocity = Vec<dim>{};
     }
     st.solid = solid_volume(sim);
     st.gamma = 0;
   }
   const double h0 = st.h0, width = st.width, bottom = st.bottom, area_top = st.area_top;
   const double solid = st.solid;
-  auto top_height = [&]() { return sim.walls[2 * a + 1].point[a] - bottom; };
+  auto top_height = [&]() { return sim.walls()[2 * a + 1].point[a] - bottom; };
   double& gamma = st.gamma;
   auto record = [&]()
   {
@@ -778,7 +782,7 @@ run_simple_shear_test(Simulation<dim>& sim, const ExperimentParameters& p,
     row.gamma = gamma;
     row.eps_axial = (hh - h0) / h0;
     row.eps_vol = row.eps_axial; // the parallelogram keeps its width
-    const auto& top = sim.walls[2 * a + 1];
+    const auto& top = sim.walls()[2 * a + 1];
     row.sigma_axial = dot(top.force, top.normal) / area_top;
     row.tau = -top.force[0] / area_top;
     row.servo_error = -row.sigma_axial / p.confining_stress - 1.0;
@@ -810,11 +814,11 @@ run_simple_shear_test(Simulation<dim>& sim, const ExperimentParameters& p,
     for (int k : {0, 1})
     {
       if constexpr (dim == 2)
-        sim.walls[k].angular_velocity = -om; // tops tilt towards +x
+        sim.walls()[k].angular_velocity = -om; // tops tilt towards +x
       else
-        sim.walls[k].angular_velocity = Vec<3>{{0, om, 0}};
+        sim.walls()[k].angular_velocity = Vec<3>{{0, om, 0}};
     }
-    auto& top = sim.walls[2 * a + 1];
+    auto& top = sim.walls()[2 * a + 1];
     top.velocity = (p.strain_rate * top_height()) * unit<dim>(0) +
                    dot(top.velocity, top.normal) * top.normal;
     servo(sim, 2 * a + 1, p.confining_stress, area_top, p);

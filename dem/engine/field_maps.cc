@@ -19,10 +19,10 @@ void sample_rectangle(const Simulation<dim>& sim, double& x_lo, double& x_hi,
   x_hi = y_hi = -1e300;
   for (std::size_t i = 0; i < sim.n_particles(); ++i)
   {
-    x_lo = std::min(x_lo, sim.x[i][0] - sim.r[i]);
-    x_hi = std::max(x_hi, sim.x[i][0] + sim.r[i]);
-    y_lo = std::min(y_lo, sim.x[i][a] - sim.r[i]);
-    y_hi = std::max(y_hi, sim.x[i][a] + sim.r[i]);
+    x_lo = std::min(x_lo, sim.positions()[i][0] - sim.radii()[i]);
+    x_hi = std::max(x_hi, sim.positions()[i][0] + sim.radii()[i]);
+    y_lo = std::min(y_lo, sim.positions()[i][a] - sim.radii()[i]);
+    y_hi = std::max(y_hi, sim.positions()[i][a] + sim.radii()[i]);
   }
 }
 
@@ -75,11 +75,11 @@ PlaneGrid pore_ratio_map(const Simulation<dim>& sim, double spacing, double cell
     z_hi = -1e300;
     for (std::size_t i = 0; i < sim.n_particles(); ++i)
     {
-      z_lo = std::min(z_lo, sim.x[i][1] - sim.r[i]);
-      z_hi = std::max(z_hi, sim.x[i][1] + sim.r[i]);
+      z_lo = std::min(z_lo, sim.positions()[i][1] - sim.radii()[i]);
+      z_hi = std::max(z_hi, sim.positions()[i][1] + sim.radii()[i]);
     }
   }
-  const double r_min = *std::min_element(sim.r.begin(), sim.r.end());
+  const double r_min = *std::min_element(sim.radii().begin(), sim.radii().end());
   const double s = std::min(r_min / (dim == 2 ? 20 : 10), cell_size / 20);
   const std::size_t mx = static_cast<std::size_t>(std::ceil((x_hi - g.x0) / s));
   const std::size_t my = static_cast<std::size_t>(std::ceil((y_hi - g.y0) / s));
@@ -90,7 +90,8 @@ PlaneGrid pore_ratio_map(const Simulation<dim>& sim, double spacing, double cell
   std::vector<unsigned int> solid(mx * my, 0);
   for (std::size_t i = 0; i < sim.n_particles(); ++i)
   {
-    const double r = sim.r[i], cx = sim.x[i][0], cy = sim.x[i][a];
+    const double r = sim.radii()[i], cx = sim.positions()[i][0],
+                 cy = sim.positions()[i][a];
     std::size_t ib, ie, jb, je;
     raster_range(g.x0, s, mx, cx - r, cx + r, ib, ie);
     raster_range(g.y0, s, my, cy - r, cy + r, jb, je);
@@ -106,7 +107,7 @@ PlaneGrid pore_ratio_map(const Simulation<dim>& sim, double spacing, double cell
         else
         {
           // Raster points along the depth inside the sphere's chord.
-          const double half = std::sqrt(r * r - d2), cz = sim.x[i][1];
+          const double half = std::sqrt(r * r - d2), cz = sim.positions()[i][1];
           std::size_t zb, ze;
           raster_range(z_lo, s, mz, cz - half, cz + half, zb, ze);
           solid[j * mx + k] += static_cast<unsigned int>(ze - zb);
@@ -148,11 +149,11 @@ PlaneGrid rotation_map(const Simulation<dim>& sim, double spacing, double cell_s
   {
     double theta;
     if constexpr (dim == 2)
-      theta = sim.rotation[i];
+      theta = sim.rotations()[i];
     else
-      theta = -sim.rotation[i][1]; // about e_x x e_z = -e_y
-    const double vol = ball_volume<dim>(sim.r[i]);
-    const double cx = sim.x[i][0], cy = sim.x[i][a];
+      theta = -sim.rotations()[i][1]; // about e_x x e_z = -e_y
+    const double vol = ball_volume<dim>(sim.radii()[i]);
+    const double cx = sim.positions()[i][0], cy = sim.positions()[i][a];
     // Grid points whose cell contains the centre.
     const double half = 0.5 * cell_size;
     const long ib = static_cast<long>(std::ceil((cx - half - g.x0) / g.hx));

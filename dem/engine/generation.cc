@@ -160,7 +160,7 @@ generate_by_radius_expansion(Simulation<dim>& sim, const Vec<dim>& lo, const Vec
   {
     sim.scale_radii(growth);
     // Damp the energy released by the new overlaps.
-    for (auto& vv : sim.v)
+    for (auto& vv : sim.velocities())
       vv = Vec<dim>{};
     for (unsigned int done = 0; done < g.steps_per_stage; done += 100)
     {
@@ -182,7 +182,7 @@ generate_by_radius_expansion(Simulation<dim>& sim, const Vec<dim>& lo, const Vec
             g.max_relaxation_steps, &ok, poll);
   res.relaxed = ok;
   double solid_now = 0;
-  for (auto rr : sim.r)
+  for (auto rr : sim.radii())
     solid_now += ball_volume<dim>(rr);
   res.pore_ratio = box_volume / solid_now - 1.0;
   res.unbalanced_ratio = sim.unbalanced_force_ratio();

@@ -126,7 +126,7 @@ std::vector<ParticleRecord<dim>> read_particle_records(const std::string& path)
 template <int dim>
 void check_particle_records(const std::string& path,
                             const std::vector<ParticleRecord<dim>>& ps,
-                            const std::vector<Wall<dim>>& walls)
+                            Span<const Wall<dim>> walls)
 {
   const std::size_t n = ps.size();
   double rmax = 0;
@@ -192,7 +192,7 @@ template <int dim>
 std::size_t read_particles_csv(const std::string& path, Simulation<dim>& sim)
 {
   const auto ps = read_particle_records<dim>(path);
-  check_particle_records<dim>(path, ps, sim.walls);
+  check_particle_records<dim>(path, ps, sim.walls());
   for (const auto& p : ps)
     sim.add_particle(p.x, p.r, p.v, p.w);
   return ps.size();
@@ -207,14 +207,15 @@ void write_particles_csv(const std::string& path, const Simulation<dim>& sim)
   for (std::size_t i = 0; i < sim.n_particles(); ++i)
   {
     for (int d = 0; d < dim; ++d)
-      out << sim.x[i][d] << ',';
-    out << sim.r[i];
+      out << sim.positions()[i][d] << ',';
+    out << sim.radii()[i];
     for (int d = 0; d < dim; ++d)
-      out << ',' << sim.v[i][d];
+      out << ',' << sim.velocities()[i][d];
     if constexpr (dim == 2)
-      out << ',' << sim.w[i];
+      out << ',' << sim.spins()[i];
     else
-      out << ',' << sim.w[i][0] << ',' << sim.w[i][1] << ',' << sim.w[i][2];
+      out << ',' << sim.spins()[i][0] << ',' << sim.spins()[i][1] << ','
+          << sim.spins()[i][2];
     out << '\n';
   }
 }
@@ -253,7 +254,7 @@ void write_particles_vtu(const std::string& path, const Simulation<dim>& sim)
       << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" "
          "format=\"ascii\">\n";
   for (std::size_t i = 0; i < n; ++i)
-    write_point3<dim>(out, sim.x[i]);
+    write_point3<dim>(out, sim.positions()[i]);
   out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" "
          "Name=\"connectivity\" format=\"ascii\">\n";
   for (std::size_t i = 0; i < n; ++i)
@@ -267,16 +268,16 @@ void write_particles_vtu(const std::string& path, const Simulation<dim>& sim)
   out << "</DataArray>\n</Cells>\n<PointData Scalars=\"radius\">\n"
       << "<DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
   for (std::size_t i = 0; i < n; ++i)
-    out << sim.r[i] << '\n';
+    out << sim.radii()[i] << '\n';
   out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity\" "
          "NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (std::size_t i = 0; i < n; ++i)
-    write_point3<dim>(out, sim.v[i]);
+    write_point3<dim>(out, sim.velocities()[i]);
   out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"spin\" "
          "NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (std::size_t i = 0; i < n; ++i)
-    out << spin_component(sim.w[i], 0) << ' ' << spin_component(sim.w[i], 1) << ' '
-        << spin_component(sim.w[i], 2) << '\n';
+    out << spin_component(sim.spins()[i], 0) << ' ' << spin_component(sim.spins()[i], 1)
+        << ' ' << spin_component(sim.spins()[i], 2) << '\n';
   out << "</DataArray>\n<DataArray type=\"Int32\" Name=\"coordination\" "
          "format=\"ascii\">\n";
   for (std::size_t i = 0; i < n; ++i)
@@ -299,8 +300,8 @@ void write_contacts_vtu(const std::string& path, const Simulation<dim>& sim)
          "format=\"ascii\">\n";
   for (const auto& c : cs)
   {
-    write_point3<dim>(out, sim.x[c.i]);
-    write_point3<dim>(out, c.j >= 0 ? sim.x[c.j] : c.point);
+    write_point3<dim>(out, sim.positions()[c.i]);
+    write_point3<dim>(out, c.j >= 0 ? sim.positions()[c.j] : c.point);
   }
   out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" "
          "Name=\"connectivity\" format=\"ascii\">\n";
@@ -358,10 +359,10 @@ template std::vector<ParticleRecord<2>> read_particle_records(const std::string&
 template std::vector<ParticleRecord<3>> read_particle_records(const std::string&);
 template void check_particle_records(const std::string&,
                                      const std::vector<ParticleRecord<2>>&,
-                                     const std::vector<Wall<2>>&);
+                                     Span<const Wall<2>>);
 template void check_particle_records(const std::string&,
                                      const std::vector<ParticleRecord<3>>&,
-                                     const std::vector<Wall<3>>&);
+                                     Span<const Wall<3>>);
 template std::size_t read_particles_csv(const std::string&, Simulation<2>&);
 template std::size_t read_particles_csv(const std::string&, Simulation<3>&);
 template void write_particles_csv(const std::string&, const Simulation<2>&);

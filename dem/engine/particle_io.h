@@ -51,7 +51,7 @@ std::vector<ParticleRecord<dim>> read_particle_records(const std::string& path);
 template <int dim>
 void check_particle_records(const std::string& path,
                             const std::vector<ParticleRecord<dim>>& particles,
-                            const std::vector<Wall<dim>>& walls);
+                            Span<const Wall<dim>> walls);
 
 /**
  * Read, check against the walls already in @p sim, and add the particles of

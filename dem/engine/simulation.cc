@@ -1,6 +1,7 @@
 #include "dem/engine/simulation.h"
 
 #include "common/binary_io.h"
+#include "dem/engine/contact_kernel.h"
 #include "dem/engine/kick_drift.h"
 
 #include <algorithm>
@@ -15,271 +16,8 @@
 
 namespace cosserat::dem
 {
-double damping_ratio(double e)
-{
-  if (e >= 1.0)
-    return 0.0;
-  if (e <= 0.0)
-    return 1.0;
-  const double l = std::log(e);
-  return -l / std::sqrt(M_PI * M_PI + l * l);
-}
-
-double hertz_restitution(double alpha)
-{
-  // x'' = -x^{3/2} - alpha x^{1/4} x', x(0) = 0, x'(0) = 1 (overlap in units of
-  // the impact's scale, time in the matching unit), RK4 until x returns to 0.
-  auto acc = [alpha](double x, double v)
-  {
-    const double xp = x > 0 ? x : 0.0;
-    return -xp * std::sqrt(xp) - alpha * std::sqrt(std::sqrt(xp)) * v;
-  };
-  const double h = 2e-4;
-  double x = 0, v = 1;
-  for (int k = 0; k < 10000000; ++k)
-  {
-    const double k1x = v, k1v = acc(x, v);
-    const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
-    const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
-    const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
-    const double xn = x + h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
-    const double vn = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
-    if (k > 0 && xn <= 0)
-    {
-      // Separation between the two states: interpolate the speed in x.
-      const double s = x / (x - xn);
-      return -(v + s * (vn - v));
-    }
-    x = xn;
-    v = vn;
-  }
-  return 0.0;
-}
-
-double hertz_damping_ratio(double e)
-{
-  if (e >= 1.0)
-    return 0.0;
-  // Cache: the same few restitutions (particles, walls) are asked for at
-  // every force evaluation.
-  struct Entry
-  {
-    double e = -1, zeta = 0;
-  };
-  static thread_local std::array<Entry, 4> cache;
-  static thread_local unsigned int next = 0;
-  for (const auto& c : cache)
-    if (c.e == e)
-      return c.zeta;
-  // alpha of the Tsuji form b = alpha sqrt(m k_hz) delta^{1/4}; e(alpha) falls
-  // monotonically from 1: bracket, then bisect.
-  double lo = 0, hi = 1;
-  while (hertz_restitution(hi) > e && hi < 1e6)
-    hi *= 2;
-  for (int it = 0; it < 60 && hi - lo > 1e-12 * hi; ++it)
-  {
-    const double mid = 0.5 * (lo + hi);
-    (hertz_restitution(mid) > e ? lo : hi) = mid;
-  }
-  const double alpha = 0.5 * (lo + hi);
-  // The kernel's dashpot is 2 zeta sqrt(m k) with the tangent stiffness
-  // k = 3/2 k_hz delta^{1/2}: alpha = 2 zeta sqrt(3/2).
-  const double zeta = alpha / (2 * std::sqrt(1.5));
-  cache[next] = {e, zeta};
-  next = (next + 1) % cache.size();
-  return zeta;
-}
-
-double contact_damping_ratio(NormalLaw law, double e)
-{
-  return law == NormalLaw::hertz ? hertz_damping_ratio(e) : damping_ratio(e);
-}
-
-NormalCoefficients particle_contact_coefficients(const ContactParameters& p)
-{
-  NormalCoefficients c;
-  c.law = p.normal_law;
-  c.k_lin = p.normal_stiffness;
-  c.e_star = p.youngs_modulus / (2.0 * (1.0 - p.poisson_ratio * p.poisson_ratio));
-  c.zeta = contact_damping_ratio(p.normal_law, p.restitution);
-  return c;
-}
-
-NormalCoefficients wall_contact_coefficients(const ContactParameters& p)
-{
-  NormalCoefficients c = particle_contact_coefficients(p);
-  const double particle_compliance =
-      (1.0 - p.poisson_ratio * p.poisson_ratio) / p.youngs_modulus;
-  switch (p.wall_material)
-  {
-  case WallMaterial::particle:
-    break;
-  case WallMaterial::rigid:
-    c.k_lin = 2.0 * p.normal_stiffness;
-    c.e_star = 1.0 / particle_compliance;
-    break;
-  case WallMaterial::own:
-    c.k_lin = 1.0 / (1.0 / (2.0 * p.normal_stiffness) + 1.0 / p.wall_normal_stiffness);
-    c.e_star =
-        1.0 / (particle_compliance + (1.0 - p.wall_poisson_ratio * p.wall_poisson_ratio) /
-                                         p.wall_youngs_modulus);
-    break;
-  }
-  if (p.wall_restitution >= 0)
-    c.zeta = contact_damping_ratio(p.normal_law, p.wall_restitution);
-  return c;
-}
-
 namespace
 {
-/// Remove the normal part of a spring and keep its length: the spring
-/// follows the rotation of the contact frame (objectivity).
-template <int dim>
-inline void rotate_into_plane(Vec<dim>& s, const Vec<dim>& n)
-{
-  const double l2 = norm_squared(s);
-  if (l2 == 0.0)
-    return;
-  s -= dot(s, n) * n;
-  const double l2n = norm_squared(s);
-  if (l2n > 0.0)
-    s *= std::sqrt(l2 / l2n);
-}
-
-template <int dim>
-struct KernelResult
-{
-  Vec<dim> force; // on i
-  Spin<dim> torque_i{};
-  Spin<dim> torque_j{};
-  double normal_force; // signed magnitude along n
-  double stiffness;    // normal tangent stiffness
-  double damping;      // normal dashpot coefficient
-};
-
-/// Normal tangent stiffness and elastic normal force at overlap delta.
-inline void normal_spring(const NormalCoefficients& c, double r_eff, double delta,
-                          double& k, double& f_el)
-{
-  if (c.law == NormalLaw::linear)
-  {
-    k = c.k_lin;
-    f_el = k * delta;
-  }
-  else
-  {
-    const double k_hz = 4.0 / 3.0 * c.e_star * std::sqrt(r_eff);
-    const double sd = std::sqrt(delta);
-    f_el = k_hz * delta * sd;
-    k = 1.5 * k_hz * sd;
-  }
-}
-
-/**
- * One contact: n from j to i, overlap delta, relative surface velocity
- * v_ij (eq. 2.8), spins, corrected radii a_i, a_j (a_j = 0 and a_red = a_i
- * for a wall), m_eff the reduced mass (used only with damping) and r_eff
- * the reduced radius (used only by Hertz). Inlined into the force loop: it
- * runs once per contact and step.
- */
-template <int dim>
-[[gnu::always_inline]] inline KernelResult<dim>
-contact_kernel(const ContactParameters& p, const NormalCoefficients& nc,
-               const Vec<dim>& n, double delta, const Vec<dim>& vij, const Spin<dim>& wi,
-               const Spin<dim>& wj, double a_i, double a_j, double a_red, double m_eff,
-               double r_eff, double mu, ContactHistory<dim>& h, double dt)
-{
-  KernelResult<dim> out;
-  const double zeta = nc.zeta;
-  const double vn = dot(n, vij);
-  double k, f_el;
-  normal_spring(nc, r_eff, delta, k, f_el);
-  const double b = zeta > 0 ? 2.0 * zeta * std::sqrt(m_eff * k) : 0.0;
-  const double fn = f_el - b * vn; // delta_dot = -vn
-  const double fn_cap = fn > 0 ? fn : 0.0;
-  out.normal_force = fn;
-  out.stiffness = k;
-  out.damping = b;
-  out.force = fn * n;
-
-  const double kt = p.tangential_stiffness_ratio * k;
-  if (kt > 0.0)
-  {
-    const Vec<dim> vt = vij - vn * n;
-    rotate_into_plane(h.tangential, n);
-    if constexpr (dim == 3)
-    {
-      // Spin the spring with the pair about the normal (the mean spin's
-      // normal component): with the projection above the history follows a
-      // rigid rotation of the contact exactly (objectivity in 3D).
-      const double angle = 0.5 * dt * (dot(n, wi) + dot(n, wj));
-      if (angle != 0.0)
-      {
-        // Angles per step are tiny (|angle| < 1e-2 at any stable step):
-        // cos, sin to second order, error below 1e-8 per step.
-        const double c = 1.0 - 0.5 * angle * angle;
-        h.tangential = c * h.tangential + angle * cross(n, h.tangential);
-      }
-    }
-    h.tangential += dt * vt;
-    const double bt =
-        (p.tangential_damping && zeta > 0) ? 2.0 * zeta * std::sqrt(m_eff * kt) : 0.0;
-    Vec<dim> ft = -kt * h.tangential - bt * vt;
-    const double ft2 = norm_squared(ft);
-    const double cap = mu * fn_cap;
-    if (ft2 > cap * cap)
-    {
-      ft *= cap / std::sqrt(ft2);
-      h.tangential = (-1.0 / kt) * (ft + bt * vt);
-    }
-    out.force += ft;
-    const auto nxf = cross(n, ft);
-    out.torque_i = -a_i * nxf;
-    out.torque_j = -a_j * nxf;
-  }
-
-  if (p.rolling_friction > 0.0 && p.rolling_stiffness_ratio > 0.0)
-  {
-    const double kr = p.rolling_stiffness_ratio * kt;
-    const Vec<dim> vr = -a_red * (cross(n, wi) - cross(n, wj)); // eq. 2.10
-    rotate_into_plane(h.rolling, n);
-    h.rolling += dt * vr;
-    const double br = zeta > 0 ? 2.0 * zeta * std::sqrt(m_eff * kr) : 0.0;
-    Vec<dim> fr = -kr * h.rolling - br * vr;
-    const double fr2 = norm_squared(fr);
-    const double cap = p.rolling_friction * fn_cap;
-    if (fr2 > cap * cap)
-    {
-      fr *= cap / std::sqrt(fr2);
-      h.rolling = (-1.0 / kr) * (fr + br * vr);
-    }
-    const auto q = a_red * cross(n, fr);
-    out.torque_i += q;
-    out.torque_j -= q;
-  }
-
-  if constexpr (dim == 3)
-  {
-    if (p.torsion_friction > 0.0 && p.torsion_stiffness_ratio > 0.0)
-    {
-      const double ko = p.torsion_stiffness_ratio * kt;
-      const double s = a_red * (dot(n, wi) - dot(n, wj)); // eq. 2.11
-      h.torsion += dt * s;
-      const double bo = zeta > 0 ? 2.0 * zeta * std::sqrt(m_eff * ko) : 0.0;
-      double fo = -ko * h.torsion - bo * s;
-      const double cap = p.torsion_friction * fn_cap;
-      if (std::abs(fo) > cap)
-      {
-        fo = std::copysign(cap, fo);
-        h.torsion = -(fo + bo * s) / ko;
-      }
-      out.torque_i += (a_red * fo) * n;
-      out.torque_j -= (a_red * fo) * n;
-    }
-  }
-  return out;
-}
-
 /**
  * Velocity and spin update over h of one particle, with Cundall's local
  * damping: each force and torque component is reduced by alpha times its
@@ -342,10 +80,10 @@ unsigned int Simulation<dim>::add_wall(const Wall<dim>& wall)
   if (!(l > 0))
     throw std::invalid_argument("wall normal must be non-zero");
   wl.normal *= 1.0 / l;
-  walls.push_back(wl);
+  walls_.push_back(wl);
   neighbours_valid = false;
   forces_valid = false;
-  return static_cast<unsigned int>(walls.size() - 1);
+  return static_cast<unsigned int>(walls_.size() - 1);
 }
 
 template <int dim>
@@ -398,16 +136,16 @@ double Simulation<dim>::critical_time_step(double reference_overlap) const
     return t;
   const double m_min = *std::min_element(m.begin(), m.end());
   const double r_min = *std::min_element(r.begin(), r.end());
-  const bool with_walls = !walls.empty();
+  const bool with_walls = !walls_.empty();
   const double delta_ref = std::max(reference_overlap, 1e-12);
   double k, fe;
   // The lightest pair, and the lightest particle on a wall; for the linear
   // law (constant stiffness) these bound every contact.
-  normal_spring(pc, 0.5 * r_min, delta_ref, k, fe);
+  contact_kernels::normal_spring(pc, 0.5 * r_min, delta_ref, k, fe);
   t = t_of(k, 0.5 * m_min, pc.zeta);
   if (with_walls)
   {
-    normal_spring(wc, r_min, delta_ref, k, fe);
+    contact_kernels::normal_spring(wc, r_min, delta_ref, k, fe);
     t = std::min(t, t_of(k, m_min, wc.zeta));
   }
   if (contact.normal_law == NormalLaw::hertz)
@@ -424,14 +162,14 @@ double Simulation<dim>::critical_time_step(double reference_overlap) const
       }
       else
       {
-        const auto& wl = walls[-c.j - 1];
+        const auto& wl = walls_[-c.j - 1];
         delta = ri - dot(x[c.i] - wl.point, wl.normal);
         r_eff = ri;
         mass = m[c.i];
       }
       if (delta <= 0)
         continue;
-      normal_spring(wall ? wc : pc, r_eff, delta, k, fe);
+      contact_kernels::normal_spring(wall ? wc : pc, r_eff, delta, k, fe);
       t = std::min(t, t_of(k, mass, (wall ? wc : pc).zeta));
     }
   return t;
@@ -488,7 +226,7 @@ TimeStepEstimate Simulation<dim>::automatic_time_step(double safety,
     const NormalCoefficients pc = particle_contact_coefficients(contact);
     impacts.push_back({"the lightest pair",
                        4.0 / 3.0 * pc.e_star * std::sqrt(0.5 * r_min), 0.5 * m_min});
-    if (!walls.empty())
+    if (!walls_.empty())
     {
       const NormalCoefficients wc = wall_contact_coefficients(contact);
       impacts.push_back({"the lightest particle on a wall",
@@ -546,7 +284,7 @@ template <int dim>
 typename Simulation<dim>::V Simulation<dim>::wall_velocity(unsigned int k,
                                                            const V& p) const
 {
-  const auto& wl = walls[k];
+  const auto& wl = walls_[k];
   V u = wl.velocity;
   if constexpr (dim == 2)
     u += cross(wl.angular_velocity, p - wl.pivot);
@@ -558,7 +296,7 @@ typename Simulation<dim>::V Simulation<dim>::wall_velocity(unsigned int k,
 template <int dim>
 void Simulation<dim>::move_walls(double h)
 {
-  for (auto& wl : walls)
+  for (auto& wl : walls_)
   {
     wl.point += h * wl.velocity;
     wl.pivot += h * wl.velocity;
@@ -637,9 +375,9 @@ bool Simulation<dim>::needs_rebuild() const
   const double lim = 0.25 * skin * skin;
   // A particle and a wall each move up to half the skin before a rebuild, so
   // a particle out of a wall's reach at the build cannot touch it before.
-  if (walls.size() != wall_point_at_build.size())
+  if (walls_.size() != wall_point_at_build.size())
     return true;
-  for (std::size_t k = 0; k < walls.size(); ++k)
+  for (std::size_t k = 0; k < walls_.size(); ++k)
     if (!(wall_shift(k) <= 0.5 * skin))
       return true;
   // step() measures the displacements in its drift loop.
@@ -819,14 +557,14 @@ void Simulation<dim>::build_neighbour_list()
 template <int dim>
 void Simulation<dim>::build_wall_list(const V& lo, const V& hi)
 {
-  const std::size_t n = x.size(), nw = walls.size();
+  const std::size_t n = x.size(), nw = walls_.size();
   wall_near.clear();
   wall_point_at_build.resize(nw);
   wall_normal_at_build.resize(nw);
   for (std::size_t k = 0; k < nw; ++k)
   {
-    wall_point_at_build[k] = walls[k].point;
-    wall_normal_at_build[k] = walls[k].normal;
+    wall_point_at_build[k] = walls_[k].point;
+    wall_normal_at_build[k] = walls_[k].normal;
   }
   // The particles stay within half a skin of the box of their positions at
   // the build: wall_shift() bounds a wall's motion over that region.
@@ -836,7 +574,7 @@ void Simulation<dim>::build_wall_list(const V& lo, const V& hi)
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t k = 0; k < nw; ++k)
     {
-      const double dist = dot(x[i] - walls[k].point, walls[k].normal);
+      const double dist = dot(x[i] - walls_[k].point, walls_[k].normal);
       if (dist < r[i] + skin)
         wall_near.push_back(
             {static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(k)});
@@ -855,7 +593,7 @@ double Simulation<dim>::wall_shift(std::size_t k) const
   // Largest change of the signed distance to wall k of a point within
   // box_radius_at_build of box_centre_at_build since the build: the offset
   // at the centre plus the tilt of the normal over that radius.
-  const Wall<dim>& wl = walls[k];
+  const Wall<dim>& wl = walls_[k];
   const V& c = box_centre_at_build;
   const double offset = dot(c - wl.point, wl.normal) -
                         dot(c - wall_point_at_build[k], wall_normal_at_build[k]);
@@ -897,7 +635,7 @@ void Simulation<dim>::flush_batch(const ContactBatchConstants& c, ContactBatch& 
       for (int e = 0; e < b.n; ++e)
       {
         const std::uint32_t i = b.i[e], k = b.j[e];
-        const std::size_t hk = std::size_t{i} * walls.size() + k;
+        const std::size_t hk = std::size_t{i} * walls_.size() + k;
         const V force{{{b.fx[e], b.fy[e], b.fz[e]}}};
         wall_history[hk].tangential = V{{{b.hx[e], b.hy[e], b.hz[e]}}};
         wall_contact_force[hk] = force;
@@ -932,8 +670,21 @@ void Simulation<dim>::flush_batch(const ContactBatchConstants& c, ContactBatch& 
 template <int dim>
 void Simulation<dim>::evaluate_forces(const double h)
 {
+  // One force loop per normal model: the composition is fixed over an
+  // evaluation, so the kernel is resolved at compile time.
+  const ContactModel model = ContactModel::compose(contact, dim);
+  if (model.normal == NormalLaw::hertz)
+    force_loop<contact_kernels::HertzNormal>(h, model);
+  else
+    force_loop<contact_kernels::LinearNormal>(h, model);
+}
+
+template <int dim>
+template <class Normal>
+void Simulation<dim>::force_loop(const double h, const ContactModel& model)
+{
   const std::size_t n = x.size();
-  const std::size_t nw = walls.size();
+  const std::size_t nw = walls_.size();
   if (!neighbours_valid || needs_rebuild())
     build_neighbour_list();
   displacement_checked = false;
@@ -943,8 +694,8 @@ void Simulation<dim>::evaluate_forces(const double h)
     wall_contact_force.assign(n * nw, V{});
     wall_normal_force.assign(n * nw, 0.0);
   }
-  const NormalCoefficients pc = particle_contact_coefficients(contact),
-                           wc = wall_contact_coefficients(contact);
+  const NormalCoefficients& pc = model.particle_pair;
+  const NormalCoefficients& wc = model.particle_wall;
   const unsigned int nt = n >= parallel_threshold ? threads() : 1;
   // One thread sums straight into f and torque (the same order of additions
   // as one per-thread buffer, without its copy).
@@ -960,10 +711,9 @@ void Simulation<dim>::evaluate_forces(const double h)
   const ContactParameters& p = contact;
   const bool hertz = pc.law == NormalLaw::hertz;
   const bool damped = pc.zeta > 0;
-  bool rotational = p.rolling_friction > 0.0 && p.rolling_stiffness_ratio > 0.0;
-  if constexpr (dim == 3)
-    rotational =
-        rotational || (p.torsion_friction > 0.0 && p.torsion_stiffness_ratio > 0.0);
+  const bool rolling = model.rolling != ResistanceModel::none;
+  const bool torsion = model.torsion != ResistanceModel::none;
+  const bool rotational = rolling || torsion;
   // 3D particle-particle and particle-wall contacts without rolling or
   // torsion resistance go through the SIMD batches of contact_batch.h (the
   // same results, bit for bit).
@@ -1071,9 +821,9 @@ void Simulation<dim>::evaluate_forces(const double h)
           const double a_red = rotational ? ai * aj / (ai + aj) : 0.0;
           const double m_eff = damped ? mi * m[j] / (mi + m[j]) : 0.0;
           const double r_eff = hertz ? ri * r[j] / rs : 0.0;
-          const auto res =
-              contact_kernel<dim>(p, pc, nrm, delta, vij, wi, w[j], ai, aj, a_red, m_eff,
-                                  r_eff, p.friction, pair_history[k], h);
+          const auto res = contact_kernels::contact_kernel<dim, Normal>(
+              p, pc, rolling, torsion, nrm, delta, vij, wi, w[j], ai, aj, a_red, m_eff,
+              r_eff, p.friction, pair_history[k], h);
           pair_force[k] = res.force;
           pair_normal[k] = res.normal_force == 0.0 ? 1e-300 : res.normal_force;
           // Summed into the buffers pair by pair, in the order of the list:
@@ -1100,7 +850,7 @@ void Simulation<dim>::evaluate_forces(const double h)
       for (std::size_t e = 0; e < n_near; ++e)
       {
         const std::uint32_t i = wall_near[e].i, k = wall_near[e].k;
-        const Wall<dim>& wl = walls[k];
+        const Wall<dim>& wl = walls_[k];
         const std::size_t hk = i * nw + k;
         const double dist = wl.active ? dot(x[i] - wl.point, wl.normal) : 1e300;
         const double delta = r[i] - dist;
@@ -1136,9 +886,9 @@ void Simulation<dim>::evaluate_forces(const double h)
               flush_batch(wbc, b, tf, tt, acc.data());
             continue;
           }
-        const auto res = contact_kernel<dim>(p, wc, nrm, delta, vij, w[i],
-                                             wl.angular_velocity, ai, 0.0, ai, m[i], r[i],
-                                             p.wall_friction, wall_history[hk], h);
+        const auto res = contact_kernels::contact_kernel<dim, Normal>(
+            p, wc, rolling, torsion, nrm, delta, vij, w[i], wl.angular_velocity, ai, 0.0,
+            ai, m[i], r[i], p.wall_friction, wall_history[hk], h);
         wall_contact_force[hk] = res.force;
         wall_normal_force[hk] = res.normal_force == 0.0 ? 1e-300 : res.normal_force;
         tf[i] += res.force;
@@ -1183,7 +933,7 @@ void Simulation<dim>::evaluate_forces(const double h)
   }
   for (std::size_t k = 0; k < nw; ++k)
   {
-    Wall<dim>& wl = walls[k];
+    Wall<dim>& wl = walls_[k];
     wl.force = V{};
     wl.stiffness = 0;
     wl.damping = 0;
@@ -1242,13 +992,23 @@ void Simulation<dim>::check_state() const
 template <int dim>
 void Simulation<dim>::step(unsigned int n_steps)
 {
-  const std::size_t n = x.size();
-  if (!forces_valid || f.size() != n)
-    evaluate_forces(0.0);
-  forces_valid = true;
-  const unsigned int nt = n >= parallel_threshold ? threads() : 1;
+  bool end_hooks = false;
+  for (const auto& fx : fix_list)
+    end_hooks = end_hooks || fx->wants_end_of_step();
   for (unsigned int s = 0; s < n_steps; ++s)
   {
+    for (const auto& fx : fix_list)
+      fx->initial_integrate(*this);
+    const std::size_t n = x.size();
+    if (!forces_valid || f.size() != n)
+    {
+      // A fix changed what the forces depend on: close the last step with
+      // its own forces first.
+      finish_step();
+      evaluate_forces(0.0);
+    }
+    forces_valid = true;
+    const unsigned int nt = n >= parallel_threshold ? threads() : 1;
     // Velocity Verlet: half kick, drift, forces, half kick. The closing half
     // kick of a step is done at the start of the next one (one pass).
     const bool close_previous = half_kick_pending;
@@ -1328,10 +1088,36 @@ void Simulation<dim>::step(unsigned int n_steps)
     evaluate_forces(dt);
     time += dt;
     ++step_count;
+    for (const auto& fx : fix_list)
+      fx->post_force(*this);
     if ((step_count & 63) == 0)
       check_state();
+    if (end_hooks)
+    {
+      finish_step();
+      for (const auto& fx : fix_list)
+        fx->end_of_step(*this);
+    }
   }
   finish_step();
+}
+
+template <int dim>
+void Simulation<dim>::add_fix(std::shared_ptr<Fix<dim>> fx)
+{
+  if (!fx)
+    throw std::invalid_argument("add_fix: no fix");
+  fix_list.push_back(std::move(fx));
+}
+
+template <int dim>
+std::size_t Simulation<dim>::remove_fix(const std::string& name)
+{
+  const std::size_t before = fix_list.size();
+  fix_list.erase(std::remove_if(fix_list.begin(), fix_list.end(),
+                                [&](const auto& fx) { return fx->name() == name; }),
+                 fix_list.end());
+  return before - fix_list.size();
 }
 
 template <int dim>
@@ -1374,7 +1160,7 @@ double Simulation<dim>::elastic_energy() const
                  const ContactHistory<dim>& h)
   {
     double k, fe;
-    normal_spring(nc, r_eff, delta, k, fe);
+    contact_kernels::normal_spring(nc, r_eff, delta, k, fe);
     e += contact.normal_law == NormalLaw::linear ? 0.5 * k * delta * delta
                                                  : 0.4 * fe * delta;
     const double kt = contact.tangential_stiffness_ratio * k;
@@ -1396,13 +1182,13 @@ double Simulation<dim>::elastic_energy() const
       if (delta > 0)
         add(pc, delta, r[i] * r[j] / rs, pairs.history[k]);
     }
-  const std::size_t nw = walls.size();
+  const std::size_t nw = walls_.size();
   for (std::size_t i = 0; i < x.size() && wall_history.size() == x.size() * nw; ++i)
     for (std::size_t k = 0; k < nw; ++k)
     {
-      if (!walls[k].active)
+      if (!walls_[k].active)
         continue;
-      const double delta = r[i] - dot(x[i] - walls[k].point, walls[k].normal);
+      const double delta = r[i] - dot(x[i] - walls_[k].point, walls_[k].normal);
       if (delta > 0)
         add(wc, delta, r[i], wall_history[i * nw + k]);
     }
@@ -1434,19 +1220,19 @@ std::vector<ContactInfo<dim>> Simulation<dim>::contacts() const
                          pairs.normal_force[k]};
       out.push_back(c);
     }
-  const std::size_t nw = walls.size();
+  const std::size_t nw = walls_.size();
   if (wall_normal_force.size() == x.size() * nw)
     for (std::size_t i = 0; i < x.size(); ++i)
       for (std::size_t k = 0; k < nw; ++k)
       {
         const std::size_t hk = i * nw + k;
-        if (wall_normal_force[hk] == 0.0 || !walls[k].active)
+        if (wall_normal_force[hk] == 0.0 || !walls_[k].active)
           continue;
-        const double delta = r[i] - dot(x[i] - walls[k].point, walls[k].normal);
+        const double delta = r[i] - dot(x[i] - walls_[k].point, walls_[k].normal);
         if (delta <= 0)
           continue;
         out.push_back({static_cast<std::uint32_t>(i), -static_cast<int>(k) - 1,
-                       x[i] - (r[i] - delta) * walls[k].normal, walls[k].normal,
+                       x[i] - (r[i] - delta) * walls_[k].normal, walls_[k].normal,
                        wall_contact_force[hk], wall_normal_force[hk]});
       }
   return out;
@@ -1509,7 +1295,7 @@ void Simulation<dim>::save_state(std::ostream& out) const
   write_raw(out, x), write_raw(out, v), write_raw(out, f);
   write_raw(out, w), write_raw(out, torque), write_raw(out, rotation);
   write_raw(out, r), write_raw(out, m), write_raw(out, inertia);
-  write_raw(out, external_force), write_raw(out, fixed), write_raw(out, walls);
+  write_raw(out, external_force), write_raw(out, fixed), write_raw(out, walls_);
   write_raw(out, contact);
   write_raw(out, time), write_raw(out, step_count);
   write_raw(out, forces_valid), write_raw(out, half_kick_pending);
@@ -1541,7 +1327,7 @@ void Simulation<dim>::load_state(std::istream& in)
   read_raw(in, x), read_raw(in, v), read_raw(in, f);
   read_raw(in, w), read_raw(in, torque), read_raw(in, rotation);
   read_raw(in, r), read_raw(in, m), read_raw(in, inertia);
-  read_raw(in, external_force), read_raw(in, fixed), read_raw(in, walls);
+  read_raw(in, external_force), read_raw(in, fixed), read_raw(in, walls_);
   read_raw(in, contact);
   read_raw(in, time), read_raw(in, step_count);
   read_raw(in, forces_valid), read_raw(in, half_kick_pending);
@@ -1575,7 +1361,7 @@ void Simulation<dim>::load_state(std::istream& in)
   for (std::size_t i = 0; list_ok && i + 1 < pairs.row_start.size(); ++i)
     list_ok = pairs.row_start[i] <= pairs.row_start[i + 1];
   for (std::size_t e = 0; list_ok && e < wall_near.size(); ++e)
-    list_ok = wall_near[e].i < n && wall_near[e].k < walls.size();
+    list_ok = wall_near[e].i < n && wall_near[e].k < walls_.size();
   list_ok = list_ok && wall_point_at_build.size() == wall_normal_at_build.size();
   if (!list_ok)
     throw std::runtime_error("the simulation state is damaged (neighbour list)");

@@ -10,96 +10,21 @@
  */
 
 #include "dem/engine/contact_batch.h"
+#include "dem/engine/contact_model.h"
+#include "dem/engine/fix.h"
 #include "dem/engine/vec.h"
 
 #include <array>
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace cosserat::dem
 {
-/// Normal contact law.
-enum class NormalLaw
-{
-  linear, ///< F_n = k_n delta + b_n delta_dot (eq. 2.5)
-  hertz   ///< F_n = k_hz delta^{3/2} + damping (eq. 2.6)
-};
-
-/// What the walls are made of.
-enum class WallMaterial
-{
-  particle, ///< the particles' material: a wall acts as a flat particle (E* =
-            ///< E/(2(1-nu^2)), k = k_n)
-  rigid,    ///< rigid: the particle alone is compliant (E* = E/(1-nu^2), k = 2 k_n)
-  own ///< own E and nu (Hertz) or own normal stiffness in series with the particle's
-      ///< (linear)
-};
-
-/// Contact parameters shared by all contacts of a run.
-struct ContactParameters
-{
-  NormalLaw normal_law = NormalLaw::linear;
-  /// Linear normal stiffness k_n [N/m].
-  double normal_stiffness = 1e8;
-  /// Young's modulus for Hertz [Pa]: k_hz = 4/3 E* sqrt(R*), E* = E/(2(1-nu^2)).
-  double youngs_modulus = 70e9;
-  /// Poisson's ratio for Hertz [-].
-  double poisson_ratio = 0.25;
-  /// Normal coefficient of restitution (sets the dashpot) [-]; 1 = no damping.
-  double restitution = 0.5;
-  /// Tangential stiffness over the normal (tangent) stiffness [-].
-  double tangential_stiffness_ratio = 0.5;
-  /// Whether the tangential spring is also damped with the normal damping ratio.
-  bool tangential_damping = true;
-  /// Coulomb friction coefficient between particles [-].
-  double friction = 0.577;
-  /// Coulomb friction coefficient between particles and walls [-].
-  double wall_friction = 0.0;
-  /// Material of the walls.
-  WallMaterial wall_material = WallMaterial::particle;
-  /// Own walls, Hertz: Young's modulus [Pa] and Poisson's ratio [-] of the walls.
-  double wall_youngs_modulus = 200e9;
-  double wall_poisson_ratio = 0.3;
-  /// Own walls, linear: the wall's normal stiffness [N/m], in series with the
-  /// particle's own stiffness 2 k_n (a particle-particle contact is two
-  /// particle springs 2 k_n in series).
-  double wall_normal_stiffness = 1e9;
-  /// Restitution of particle-wall contacts [-]; < 0: the particles' restitution.
-  double wall_restitution = -1.0;
-  /// Rolling stiffness over the tangential stiffness [-].
-  double rolling_stiffness_ratio = 0.0;
-  /// Rolling friction coefficient mu_r (cap of the rolling quasi-force mu_r F_n) [-].
-  double rolling_friction = 0.0;
-  /// Torsion stiffness over the tangential stiffness [-] (3D only).
-  double torsion_stiffness_ratio = 0.0;
-  /// Torsion friction coefficient [-] (3D only).
-  double torsion_friction = 0.0;
-  /// Particle density [kg/m^3].
-  double density = 2650.0;
-  /// Cundall's local (non-viscous) damping coefficient [-], 0 = off.
-  double local_damping = 0.0;
-};
-
-/// Effective normal law of one kind of contact (particle-particle or
-/// particle-wall): F = k_lin delta (linear) or 4/3 e_star sqrt(R*) delta^{3/2}
-/// (Hertz), dashpot ratio zeta.
-struct NormalCoefficients
-{
-  NormalLaw law = NormalLaw::linear;
-  double k_lin = 0;  ///< linear contact stiffness [N/m]
-  double e_star = 0; ///< Hertz effective modulus [Pa]
-  double zeta = 0;   ///< damping ratio from the restitution [-]
-};
-
-/// Particle-particle contacts: k_n, E* = E/(2(1-nu^2)), the particles' e.
-NormalCoefficients particle_contact_coefficients(const ContactParameters& p);
-/// Particle-wall contacts from the wall material (see WallMaterial).
-NormalCoefficients wall_contact_coefficients(const ContactParameters& p);
-
 /// A planar wall: the points x with (x - point).normal = 0; particles live
 /// on the side the normal points to.
 template <int dim>
@@ -125,15 +50,6 @@ struct Wall
   /// a wall moving at v feels b v at once, which the servo must count.
   double damping = 0.0;
   unsigned int n_contacts = 0;
-};
-
-/// History of one contact: tangential, rolling and torsion springs.
-template <int dim>
-struct ContactHistory
-{
-  Vec<dim> tangential{};
-  Vec<dim> rolling{};
-  double torsion = 0.0;
 };
 
 /**
@@ -276,8 +192,17 @@ public:
   void set_gravity(const V& g) { gravity = g; }
   const V& gravity_vector() const { return gravity; }
 
-  /// Advance @p n steps. Velocities are synchronised with positions on return.
+  /// Advance @p n steps, with the hooks of the fixes (see fix.h). Velocities
+  /// are synchronised with positions on return.
   void step(unsigned int n = 1);
+
+  /// Add a fix; its hooks run in every step from now on, after those of the
+  /// fixes added before.
+  void add_fix(std::shared_ptr<Fix<dim>> fix);
+  /// Remove the fixes named @p name; returns how many there were.
+  std::size_t remove_fix(const std::string& name);
+  /// The fixes, in the order of their hooks.
+  const std::vector<std::shared_ptr<Fix<dim>>>& fixes() const { return fix_list; }
 
   /**
    * Use the SIMD kernels (default): 3D particle-particle contacts without
@@ -300,20 +225,46 @@ public:
   /// advancing the contact springs (e.g. after setup or for output).
   void compute_forces();
 
-  // State, public for drivers, tests and output (structure of arrays).
-  std::vector<V> x, v, f;
-  std::vector<S> w, torque;
+  /**
+   * Views of the particle arrays (structure of arrays, indexed by particle):
+   * drivers, tests and output read and change the state through them, but
+   * only add_particle() adds particles and set_radius() changes radii
+   * (with the masses). Positions and velocities may be changed between
+   * steps; the neighbour lists follow (they are rebuilt when a particle has
+   * moved more than half the skin).
+   */
+  Span<V> positions() { return {x.data(), x.size()}; }
+  Span<const V> positions() const { return {x.data(), x.size()}; }
+  Span<V> velocities() { return {v.data(), v.size()}; }
+  Span<const V> velocities() const { return {v.data(), v.size()}; }
+  Span<S> spins() { return {w.data(), w.size()}; }
+  Span<const S> spins() const { return {w.data(), w.size()}; }
+  /// Forces and torques of the last evaluation, body and external forces
+  /// included [N, N m].
+  Span<const V> forces() const { return {f.data(), f.size()}; }
+  Span<const S> torques() const { return {torque.data(), torque.size()}; }
   /// Rotation of each particle accumulated from its spin, sum of w dt [rad]
   /// (2D: about z; 3D: the rotation vector, small-rotation sum). Set to zero
   /// to measure from a given state.
-  std::vector<S> rotation;
-  std::vector<double> r, m, inertia;
+  Span<S> rotations() { return {rotation.data(), rotation.size()}; }
+  Span<const S> rotations() const { return {rotation.data(), rotation.size()}; }
+  Span<const double> radii() const { return {r.data(), r.size()}; }
+  Span<const double> masses() const { return {m.data(), m.size()}; }
+  Span<const double> inertias() const { return {inertia.data(), inertia.size()}; }
   /// External force per particle, added each step [N] (stress boundaries).
-  std::vector<V> external_force;
-  /// Particles with fixed[i] set are not integrated: they keep the velocity
-  /// and spin the caller gives them (prescribed motion).
-  std::vector<char> fixed;
-  std::vector<Wall<dim>> walls;
+  Span<V> external_forces() { return {external_force.data(), external_force.size()}; }
+  Span<const V> external_forces() const
+  {
+    return {external_force.data(), external_force.size()};
+  }
+  /// Particles with a non-zero flag are not integrated: they keep the
+  /// velocity and spin the caller gives them (prescribed motion).
+  Span<char> fixed_particles() { return {fixed.data(), fixed.size()}; }
+  Span<const char> fixed_particles() const { return {fixed.data(), fixed.size()}; }
+  /// The walls (add_wall() adds them); their position, velocity and
+  /// activity may be changed between steps.
+  Span<Wall<dim>> walls() { return {walls_.data(), walls_.size()}; }
+  Span<const Wall<dim>> walls() const { return {walls_.data(), walls_.size()}; }
 
   ContactParameters contact;
   double time = 0.0;
@@ -395,6 +346,9 @@ private:
   void finish_step();
   /// Forces at the current state; the springs advance by their rates times h.
   void evaluate_forces(double h);
+  /// The force loop with the normal model @p Normal of @p model.
+  template <class Normal>
+  void force_loop(double h, const ContactModel& model);
   bool forces_valid = false;
   bool half_kick_pending = false;
   std::size_t parallel_threshold = 512;
@@ -444,27 +398,17 @@ private:
   std::vector<std::vector<S>> thread_t;
   V limit_lo{}, limit_hi{};
   bool has_limits = false;
+
+  std::vector<std::shared_ptr<Fix<dim>>> fix_list;
+
+  // The particle arrays behind the views.
+  std::vector<V> x, v, f;
+  std::vector<S> w, torque;
+  std::vector<S> rotation;
+  std::vector<double> r, m, inertia;
+  std::vector<V> external_force;
+  std::vector<char> fixed;
+  std::vector<Wall<dim>> walls_;
 };
-
-/// Damping ratio zeta of a linear spring-dashpot with restitution e.
-double damping_ratio(double restitution);
-
-/**
- * Restitution of a Hertz contact with the dashpot b = alpha sqrt(m k_hz)
- * delta^{1/4} (Tsuji et al. 1992): e depends on alpha only (not on speed,
- * mass or stiffness); computed by integrating the dimensionless impact.
- */
-double hertz_restitution(double alpha);
-
-/**
- * Damping ratio zeta of the Hertz dashpot 2 zeta sqrt(m k) (k the tangent
- * stiffness 3/2 k_hz delta^{1/2}, the Tsuji form with alpha = 2 zeta
- * sqrt(3/2)) whose restitution is exactly @p restitution (inverse of
- * hertz_restitution by bisection, cached).
- */
-double hertz_damping_ratio(double restitution);
-
-/// The damping ratio of the contact law @p law for restitution @p e.
-double contact_damping_ratio(NormalLaw law, double e);
 
 } // namespace cosserat::dem

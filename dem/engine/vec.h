@@ -8,10 +8,38 @@
 
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <type_traits>
 
 namespace cosserat::dem
 {
+/// A view of a contiguous array: elements can be read (and, for a non-const
+/// T, changed) but not added or removed.
+template <typename T>
+class Span
+{
+public:
+  Span() = default;
+  Span(T* data, std::size_t size) : p(data), n(size) {}
+  /// A view of non-const elements is also a view of const ones.
+  template <typename U, typename = std::enable_if_t<std::is_same_v<const U, T>>>
+  Span(const Span<U>& o) : p(o.data()), n(o.size())
+  {
+  }
+  T& operator[](std::size_t i) const { return p[i]; }
+  std::size_t size() const { return n; }
+  bool empty() const { return n == 0; }
+  T* data() const { return p; }
+  T* begin() const { return p; }
+  T* end() const { return p + n; }
+  T& front() const { return p[0]; }
+  T& back() const { return p[n - 1]; }
+
+private:
+  T* p = nullptr;
+  std::size_t n = 0;
+};
+
 /// A vector of dim components.
 template <int dim>
 struct Vec

@@ -187,19 +187,19 @@ TEST(DemAveraging, StressOfAPairFollowsEq216)
   const double r = 1e-3, delta = 2e-5;
   sim.add_particle({{0, 0}}, r);
   sim.add_particle({{2 * r - delta, 0}}, r);
-  sim.fixed[0] = sim.fixed[1] = 1;
+  sim.fixed_particles()[0] = sim.fixed_particles()[1] = 1;
   sim.set_time_step(1e-7);
-  sim.v[1] = {{0, 1e-6 / (100 * 1e-7)}};
+  sim.velocities()[1] = {{0, 1e-6 / (100 * 1e-7)}};
   sim.step(100);
-  sim.v[1] = {{0, 0}};
+  sim.velocities()[1] = {{0, 0}};
   sim.step();
   const auto a = average_stress<2>(sim, {{r, 0}}, 10 * r);
   const double V = M_PI * 25 * r * r;                 // the averaging circle
   EXPECT_NEAR(a.volume, 2 * M_PI * r * r, 1e-12 * V); // solid volume inside
   EXPECT_NEAR(a.region_volume, V, 1e-12 * V);
   ASSERT_EQ(a.n_contacts, 1u);
-  const Vec<2> l = sim.x[0] - sim.x[1]; // from 1 to 0
-  const Vec<2> f0 = sim.f[0];
+  const Vec<2> l = sim.positions()[0] - sim.positions()[1]; // from 1 to 0
+  const Vec<2> f0 = sim.forces()[0];
   EXPECT_NEAR(a.sigma[0][0], -l[0] * f0[0] / V, 1e-9 * std::abs(l[0] * f0[0] / V));
   EXPECT_NEAR(a.sigma[0][1], -l[0] * f0[1] / V, 1e-9 * std::abs(l[0] * f0[1] / V));
   EXPECT_NEAR(a.sigma[1][0], -l[1] * f0[0] / V, 1e-6 * std::abs(l[0] * f0[0] / V));
@@ -250,7 +250,7 @@ TEST(DemFieldMaps, PoreRatioAndRotationMapsOfLatticesAreExact)
   }
   // Rotation: particles turned by 0.01 rad on the left, -0.02 on the right.
   for (std::size_t i = 0; i < sim.n_particles(); ++i)
-    sim.rotation[i] = sim.x[i][0] < 20 * r ? 0.01 : -0.02;
+    sim.rotations()[i] = sim.positions()[i][0] < 20 * r ? 0.01 : -0.02;
   const auto rot = rotation_map<2>(sim, 2 * r, 4 * r);
   EXPECT_NEAR(rot.values[5 * rot.nx + 2], 0.01, 1e-12);
   EXPECT_NEAR(rot.values[5 * rot.nx + 17], -0.02, 1e-12);
@@ -258,7 +258,7 @@ TEST(DemFieldMaps, PoreRatioAndRotationMapsOfLatticesAreExact)
   Simulation<3> s3;
   s3.add_particle({{r, r, r}}, r);
   s3.add_particle({{3 * r, r, r}}, r);
-  s3.rotation[0] = s3.rotation[1] = Vec<3>{{0.5, 0.03, 0.7}};
+  s3.rotations()[0] = s3.rotations()[1] = Vec<3>{{0.5, 0.03, 0.7}};
   const auto r3 = rotation_map<3>(s3, 2 * r, 4 * r);
   for (double v : r3.values)
     EXPECT_NEAR(v, -0.03, 1e-12);

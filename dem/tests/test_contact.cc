@@ -39,7 +39,7 @@ ImpactRecord head_on(const ContactParameters& p, double radius, double v0, doubl
   for (int k = 0; k < 10000000; ++k)
   {
     sim.step();
-    const double delta = 2 * radius - norm(sim.x[1] - sim.x[0]);
+    const double delta = 2 * radius - norm(sim.positions()[1] - sim.positions()[0]);
     if (delta > 0 && t_start < 0)
     {
       // Linear interpolation of the instant the overlap became zero.
@@ -48,13 +48,13 @@ ImpactRecord head_on(const ContactParameters& p, double radius, double v0, doubl
     if (delta > 0)
     {
       rec.max_overlap = std::max(rec.max_overlap, delta);
-      rec.max_force = std::max(rec.max_force, std::abs(sim.f[0][0]));
+      rec.max_force = std::max(rec.max_force, std::abs(sim.forces()[0][0]));
     }
     if (t_start >= 0 && delta <= 0)
     {
       const double t_end = sim.time - dt * (-delta) / (prev_delta - delta);
       rec.duration = t_end - t_start;
-      rec.v_after = sim.v[1][0] - sim.v[0][0];
+      rec.v_after = sim.velocities()[1][0] - sim.velocities()[0][0];
       break;
     }
     prev_delta = delta;
@@ -195,10 +195,12 @@ TEST(DemContact, HertzDashpotGivesItsRestitutionCoefficient)
       sim.add_wall(wall);
       sim.add_particle({{R + 1e-9, 0, 0}}, R, {{-v0, 0, 0}});
       sim.set_time_step(sim.automatic_time_step(default_time_step_safety, v0).dt);
-      for (int k = 0; k < 100000 && !(sim.v[0][0] > 0 && sim.x[0][0] > R); ++k)
+      for (int k = 0;
+           k < 100000 && !(sim.velocities()[0][0] > 0 && sim.positions()[0][0] > R); ++k)
         sim.step();
-      EXPECT_NEAR(sim.v[0][0] / v0, e, 0.01 * e) << "wall, e = " << e << ", R = " << R;
-      std::cout << ", sphere on a wall at " << sim.v[0][0] / v0 << std::endl;
+      EXPECT_NEAR(sim.velocities()[0][0] / v0, e, 0.01 * e)
+          << "wall, e = " << e << ", R = " << R;
+      std::cout << ", sphere on a wall at " << sim.velocities()[0][0] / v0 << std::endl;
     }
   // The dimensionless relation itself: no damping, e = 1; e falls with alpha.
   EXPECT_NEAR(hertz_restitution(0.0), 1.0, 1e-6);
@@ -222,10 +224,11 @@ ImpactRecord on_wall(const ContactParameters& p, double R, double v0)
   sim.set_time_step(dt);
   ImpactRecord rec;
   double steps = 0;
-  for (int k = 0; k < 1000000 && !(sim.v[0][0] > 0 && sim.x[0][0] > R); ++k)
+  for (int k = 0;
+       k < 1000000 && !(sim.velocities()[0][0] > 0 && sim.positions()[0][0] > R); ++k)
   {
     sim.step();
-    const double delta = R - sim.x[0][0];
+    const double delta = R - sim.positions()[0][0];
     if (delta > 0)
     {
       ++steps;
@@ -233,7 +236,7 @@ ImpactRecord on_wall(const ContactParameters& p, double R, double v0)
     }
   }
   rec.duration = steps * dt;
-  rec.v_after = sim.v[0][0];
+  rec.v_after = sim.velocities()[0][0];
   return rec;
 }
 } // namespace
@@ -324,40 +327,40 @@ TEST(DemContact, TangentialSpringRotatesWithTheContactFrame)
   const double R = 1e-3, delta = 1e-5;
   sim.add_particle({{0, 0}}, R);
   sim.add_particle({{2 * R - delta, 0}}, R);
-  sim.fixed[0] = sim.fixed[1] = 1;
+  sim.fixed_particles()[0] = sim.fixed_particles()[1] = 1;
   const double dt = 1e-7;
   sim.set_time_step(dt);
   // Load the spring by a relative tangential displacement of 1e-6 m.
-  sim.v[1] = {{0, 1e-6 / (100 * dt)}};
+  sim.velocities()[1] = {{0, 1e-6 / (100 * dt)}};
   sim.step(100);
-  sim.v[1] = {{0, 0}};
+  sim.velocities()[1] = {{0, 0}};
   sim.step(1);
-  Vec<2> n0 = sim.x[1] - sim.x[0];
+  Vec<2> n0 = sim.positions()[1] - sim.positions()[0];
   n0 *= 1.0 / norm(n0);
-  const Vec<2> ft0 = sim.f[1] - dot(sim.f[1], n0) * n0;
+  const Vec<2> ft0 = sim.forces()[1] - dot(sim.forces()[1], n0) * n0;
   const double t0 = norm(ft0);
   ASSERT_NEAR(t0, 0.5, 0.01); // k_t * 1e-6 m
   // Rigid rotation about the pair's centre at Omega, velocities set each step.
   const double omega = 1000.0;
   const int n = static_cast<int>(std::round(0.5 * M_PI / omega / dt));
-  const Vec<2> c = 0.5 * (sim.x[0] + sim.x[1]);
+  const Vec<2> c = 0.5 * (sim.positions()[0] + sim.positions()[1]);
   const double ca = std::cos(omega * dt), sa = std::sin(omega * dt);
   for (int k = 0; k < n; ++k)
   {
     // Velocities along the chord, so the positions stay on the circle.
     for (int i = 0; i < 2; ++i)
     {
-      const Vec<2> d = sim.x[i] - c;
+      const Vec<2> d = sim.positions()[i] - c;
       const Vec<2> target = c + Vec<2>{{ca * d[0] - sa * d[1], sa * d[0] + ca * d[1]}};
-      sim.v[i] = (1.0 / dt) * (target - sim.x[i]);
-      sim.w[i] = omega;
+      sim.velocities()[i] = (1.0 / dt) * (target - sim.positions()[i]);
+      sim.spins()[i] = omega;
     }
     sim.step();
   }
-  Vec<2> nrm = sim.x[1] - sim.x[0];
+  Vec<2> nrm = sim.positions()[1] - sim.positions()[0];
   nrm *= 1.0 / norm(nrm);
   ASSERT_NEAR(dot(nrm, Vec<2>{{-n0[1], n0[0]}}), 1.0, 1e-6); // turned by 90 degrees
-  const Vec<2> ft = sim.f[1] - dot(sim.f[1], nrm) * nrm;
+  const Vec<2> ft = sim.forces()[1] - dot(sim.forces()[1], nrm) * nrm;
   EXPECT_NEAR(norm(ft) / t0, 1.0, 1e-4);
   // The tangential force turned with the pair: rotate ft0 by +90 degrees.
   const Vec<2> expected{{-ft0[1], ft0[0]}};
@@ -380,25 +383,25 @@ TEST(DemContact, TangentialSpringSpinsWithARigidRotationAboutTheNormal)
   const double R = 1e-3, delta = 1e-5;
   sim.add_particle({{0, 0, 0}}, R);
   sim.add_particle({{2 * R - delta, 0, 0}}, R);
-  sim.fixed[0] = sim.fixed[1] = 1;
+  sim.fixed_particles()[0] = sim.fixed_particles()[1] = 1;
   const double dt = 1e-7;
   sim.set_time_step(dt);
-  sim.v[1] = {{0, 1e-6 / (100 * dt), 0}};
+  sim.velocities()[1] = {{0, 1e-6 / (100 * dt), 0}};
   sim.step(100);
-  sim.v[1] = {{0, 0, 0}};
+  sim.velocities()[1] = {{0, 0, 0}};
   sim.step(1);
   // The line of centres (the spring's loading moved sphere 1 by 1e-6 m in y).
-  Vec<3> n = sim.x[1] - sim.x[0];
+  Vec<3> n = sim.positions()[1] - sim.positions()[0];
   n *= 1.0 / norm(n);
-  const Vec<3> ft0 = sim.f[1] - dot(sim.f[1], n) * n;
+  const Vec<3> ft0 = sim.forces()[1] - dot(sim.forces()[1], n) * n;
   const double t0 = norm(ft0);
   ASSERT_NEAR(t0, 0.5, 0.01);
   const double omega = 1000.0;
   const int steps = static_cast<int>(std::round(0.5 * M_PI / omega / dt));
   for (int i = 0; i < 2; ++i)
-    sim.w[i] = omega * n;
+    sim.spins()[i] = omega * n;
   sim.step(steps);
-  const Vec<3> ft = sim.f[1] - dot(sim.f[1], n) * n;
+  const Vec<3> ft = sim.forces()[1] - dot(sim.forces()[1], n) * n;
   const double turned = steps * dt * omega; // pi/2 up to one step
   const Vec<3> expected = std::cos(turned) * ft0 + std::sin(turned) * cross(n, ft0);
   EXPECT_NEAR(norm(ft) / t0, 1.0, 1e-6);
@@ -431,8 +434,8 @@ void radius_change_rebuilds_the_lists()
     sim.set_radius(1, 2.2e-3); // overlap 0.2 mm
     sim.compute_forces();
     EXPECT_EQ(sim.n_contacts(), 1u);
-    EXPECT_NEAR(sim.f[0][0], -1e6 * 0.2e-3, 1e-9);
-    EXPECT_NEAR(sim.f[1][0], 1e6 * 0.2e-3, 1e-9);
+    EXPECT_NEAR(sim.forces()[0][0], -1e6 * 0.2e-3, 1e-9);
+    EXPECT_NEAR(sim.forces()[1][0], 1e6 * 0.2e-3, 1e-9);
   }
   {
     Simulation<dim> sim(p);
@@ -443,12 +446,12 @@ void radius_change_rebuilds_the_lists()
     sim.add_wall(wall);
     sim.add_particle(Vec<dim>{}, R);
     sim.compute_forces();
-    EXPECT_EQ(sim.walls[0].n_contacts, 0u);
+    EXPECT_EQ(sim.walls()[0].n_contacts, 0u);
     sim.set_radius(0, 3.3e-3); // overlap 0.3 mm, wall stiffness k_n
     sim.compute_forces();
-    EXPECT_EQ(sim.walls[0].n_contacts, 1u);
-    EXPECT_NEAR(sim.f[0][0], 1e6 * 0.3e-3, 1e-9);
-    EXPECT_NEAR(sim.walls[0].force[0], -1e6 * 0.3e-3, 1e-9);
+    EXPECT_EQ(sim.walls()[0].n_contacts, 1u);
+    EXPECT_NEAR(sim.forces()[0][0], 1e6 * 0.3e-3, 1e-9);
+    EXPECT_NEAR(sim.walls()[0].force[0], -1e6 * 0.3e-3, 1e-9);
   }
 }
 } // namespace

@@ -148,19 +148,19 @@ Simulation<3> continue_run(const std::string& state, bool batching, unsigned int
   sim.set_threads(threads);
   sim.set_parallel_threshold(threads > 1 ? 0 : 512);
   // Shear: the top wall slides, so contacts open, close and slide.
-  sim.walls.back().velocity[0] = 0.05;
+  sim.walls().back().velocity[0] = 0.05;
   // Some particles with a prescribed motion: the AVX2 kicks skip their blocks.
   for (std::uint32_t i : {0u, 1u, 2u, 37u, 401u})
   {
-    sim.fixed[i] = 1;
-    sim.v[i] = Vec<3>{{0.01, 0.0, 0.0}};
+    sim.fixed_particles()[i] = 1;
+    sim.velocities()[i] = Vec<3>{{0.01, 0.0, 0.0}};
   }
   sim.step(400);
   return sim;
 }
 
 template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b)
+bool same_bits(Span<const T> a, Span<const T> b)
 {
   return a.size() == b.size() &&
          std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
@@ -178,11 +178,11 @@ TEST(DemContactBatch, BatchedAndScalarRunsAreBitForBitEqual)
     {
       const Simulation<3> a = continue_run(state, false, threads),
                           b = continue_run(state, true, threads);
-      EXPECT_TRUE(same_bits(a.x, b.x));
-      EXPECT_TRUE(same_bits(a.v, b.v));
-      EXPECT_TRUE(same_bits(a.w, b.w));
-      EXPECT_TRUE(same_bits(a.f, b.f));
-      EXPECT_TRUE(same_bits(a.torque, b.torque));
+      EXPECT_TRUE(same_bits(a.positions(), b.positions()));
+      EXPECT_TRUE(same_bits(a.velocities(), b.velocities()));
+      EXPECT_TRUE(same_bits(a.spins(), b.spins()));
+      EXPECT_TRUE(same_bits(a.forces(), b.forces()));
+      EXPECT_TRUE(same_bits(a.torques(), b.torques()));
       const auto ca = a.contacts(), cb = b.contacts();
       ASSERT_EQ(ca.size(), cb.size());
       bool forces_equal = true;
@@ -192,12 +192,13 @@ TEST(DemContactBatch, BatchedAndScalarRunsAreBitForBitEqual)
       EXPECT_TRUE(forces_equal);
       EXPECT_EQ(a.elastic_energy(), b.elastic_energy());
       unsigned int wall_contacts = 0;
-      for (std::size_t k = 0; k < a.walls.size(); ++k)
+      for (std::size_t k = 0; k < a.walls().size(); ++k)
       {
-        EXPECT_EQ(std::memcmp(&a.walls[k].force, &b.walls[k].force, sizeof(Vec<3>)), 0);
-        EXPECT_EQ(a.walls[k].stiffness, b.walls[k].stiffness);
-        EXPECT_EQ(a.walls[k].n_contacts, b.walls[k].n_contacts);
-        wall_contacts += a.walls[k].n_contacts;
+        EXPECT_EQ(std::memcmp(&a.walls()[k].force, &b.walls()[k].force, sizeof(Vec<3>)),
+                  0);
+        EXPECT_EQ(a.walls()[k].stiffness, b.walls()[k].stiffness);
+        EXPECT_EQ(a.walls()[k].n_contacts, b.walls()[k].n_contacts);
+        wall_contacts += a.walls()[k].n_contacts;
       }
       EXPECT_GT(wall_contacts, 200u);
       EXPECT_GT(a.n_contacts(), 1500u);
@@ -231,17 +232,17 @@ TEST(DemContactBatch, SimdKicksIn2DGiveTheScalarBits)
     std::istringstream in(out.str());
     s.load_state(in);
     s.set_simd(simd);
-    s.walls.back().velocity[0] = 0.05;
-    s.fixed[5] = 1;
-    s.v[5] = Vec<2>{{0.0, 0.01}};
+    s.walls().back().velocity[0] = 0.05;
+    s.fixed_particles()[5] = 1;
+    s.velocities()[5] = Vec<2>{{0.0, 0.01}};
     s.step(400);
     return s;
   };
   const Simulation<2> a = run(false), b = run(true);
-  EXPECT_TRUE(same_bits(a.x, b.x));
-  EXPECT_TRUE(same_bits(a.v, b.v));
-  EXPECT_TRUE(same_bits(a.w, b.w));
-  EXPECT_TRUE(same_bits(a.rotation, b.rotation));
+  EXPECT_TRUE(same_bits(a.positions(), b.positions()));
+  EXPECT_TRUE(same_bits(a.velocities(), b.velocities()));
+  EXPECT_TRUE(same_bits(a.spins(), b.spins()));
+  EXPECT_TRUE(same_bits(a.rotations(), b.rotations()));
   EXPECT_GT(a.kinetic_energy(), 0.0);
   EXPECT_GT(a.n_contacts(), 1000u);
 }

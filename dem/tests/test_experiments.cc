@@ -180,8 +180,8 @@ TEST(DemExperiments, BiaxialTestIn2DKeepsTheLateralStressWithServoWalls)
   for (std::size_t i = 0; i < sim.n_particles(); ++i)
     for (int d = 0; d < 2; ++d)
     {
-      lo[d] = std::min(lo[d], sim.x[i][d]);
-      hi[d] = std::max(hi[d], sim.x[i][d]);
+      lo[d] = std::min(lo[d], sim.positions()[i][d]);
+      hi[d] = std::max(hi[d], sim.positions()[i][d]);
     }
   const Vec<2> c = 0.5 * (lo + hi);
   const double width = hi[0] - lo[0];
@@ -211,7 +211,7 @@ TEST(DemExperiments, StressBoundaryBallsCarryTheLateralLoad)
   p.final_strain = 0.02;
   run_biaxial_test<2>(sim, p, obs);
   ASSERT_GE(rows.size(), 15u);
-  EXPECT_FALSE(sim.walls[0].active);
+  EXPECT_FALSE(sim.walls()[0].active);
   // Equilibrium of the sample: the boundary forces sum to P times the height.
   const auto side = find_boundary_balls<2>(sim);
   double right = 0, left = 0;
@@ -220,16 +220,16 @@ TEST(DemExperiments, StressBoundaryBallsCarryTheLateralLoad)
   {
     if (side[i] > 0)
     {
-      right += 2 * sim.r[i] * p.confining_stress;
+      right += 2 * sim.radii()[i] * p.confining_stress;
       ++n_right;
     }
     if (side[i] < 0)
     {
-      left += 2 * sim.r[i] * p.confining_stress;
+      left += 2 * sim.radii()[i] * p.confining_stress;
       ++n_left;
     }
   }
-  const double height = sim.walls[3].point[1] - sim.walls[2].point[1];
+  const double height = sim.walls()[3].point[1] - sim.walls()[2].point[1];
   EXPECT_GT(n_right, 5);
   EXPECT_GT(n_left, 5);
   // Eq. 2.15 loads only the exposed balls, which leave gaps along a side:
@@ -260,9 +260,9 @@ TEST(DemExperiments, TributaryStressBoundaryCarriesThePressure)
   for (const auto& r : rows)
     EXPECT_NEAR(r.sigma_lateral / -1e6, 1.0, 1e-3);
   // Each side's forces sum to P times the height, pointing inwards.
-  const double height = sim.walls[3].point[1] - sim.walls[2].point[1];
+  const double height = sim.walls()[3].point[1] - sim.walls()[2].point[1];
   const auto f = tributary_boundary_forces<2>(
-      sim, p.confining_stress, sim.walls[2].point[1], sim.walls[3].point[1]);
+      sim, p.confining_stress, sim.walls()[2].point[1], sim.walls()[3].point[1]);
   double in_from_left = 0, in_from_right = 0;
   for (double fi : f)
     (fi > 0 ? in_from_left : in_from_right) += fi;
@@ -284,8 +284,8 @@ TEST(DemExperiments, BoundaryBallVolumeIgnoresASlidingBlock)
   const double W = 20 * r, H = 40 * r;
   EXPECT_NEAR(boundary_ball_volume<2>(lattice, 0, H) / (W * H), 1.0, 1e-12);
   for (std::size_t i = 0; i < lattice.n_particles(); ++i)
-    if (lattice.x[i][1] > 0.5 * H)
-      lattice.x[i][0] += 0.3 * W;
+    if (lattice.positions()[i][1] > 0.5 * H)
+      lattice.positions()[i][0] += 0.3 * W;
   // Only the slab at the slip plane sees both blocks: 1.5 % of the volume
   // (the outer extent: 30 %).
   EXPECT_NEAR(boundary_ball_volume<2>(lattice, 0, H) / (W * H), 1.0, 0.02);
@@ -298,7 +298,7 @@ TEST(DemExperiments, BoundaryBallVolumeIgnoresASlidingBlock)
   obs.row = [&](const TestRow& row)
   {
     const double v =
-        boundary_ball_volume<2>(sim, sim.walls[2].point[1], sim.walls[3].point[1]);
+        boundary_ball_volume<2>(sim, sim.walls()[2].point[1], sim.walls()[3].point[1]);
     if (v0 == 0)
       v0 = v;
     eps_walls.push_back(row.eps_vol);
@@ -348,7 +348,7 @@ TEST(DemExperiments, StressBoundaryIsotropicCompressionMatchesWalls)
   // The walls' sample measured by its boundary balls: separates the volume
   // measure from the mechanics of the boundary.
   auto ball_volume = [](const Simulation<2>& s)
-  { return boundary_ball_volume<2>(s, s.walls[2].point[1], s.walls[3].point[1]); };
+  { return boundary_ball_volume<2>(s, s.walls()[2].point[1], s.walls()[3].point[1]); };
   const double eps_walls_by_balls = ball_volume(walls) / ball_volume(*at_start) - 1;
   std::cout << "walls' sample, boundary-ball volume: eps_v " << eps_walls_by_balls
             << std::endl;
@@ -388,7 +388,7 @@ TEST(DemExperiments, SimpleShearWithRotatingWallsMobilisesFriction)
   ASSERT_GE(rows.size(), 40u);
   EXPECT_NEAR(rows.back().gamma, 0.05, 0.002);
   // The side walls turned by atan(gamma).
-  EXPECT_NEAR(std::atan2(sim.walls[0].normal[1], sim.walls[0].normal[0]),
+  EXPECT_NEAR(std::atan2(sim.walls()[0].normal[1], sim.walls()[0].normal[0]),
               -std::atan(0.05), 1e-3);
   // The vertical stress is kept; the shear stress builds up.
   EXPECT_NEAR(rows.back().sigma_axial / -1e6, 1.0, 0.15);
@@ -456,8 +456,8 @@ TEST(DemExperiments, SimpleShearIn3DReachesAPeakShearResistance)
   run_simple_shear_test<3>(sim, p, obs);
   ASSERT_GE(rows.size(), 15u);
   // Side walls turned about the y axis by atan(gamma): normal (cos, 0, -sin).
-  EXPECT_NEAR(sim.walls[0].normal[2], -std::sin(std::atan(0.02)), 1e-4);
-  EXPECT_NEAR(sim.walls[0].normal[1], 0.0, 1e-12);
+  EXPECT_NEAR(sim.walls()[0].normal[2], -std::sin(std::atan(0.02)), 1e-4);
+  EXPECT_NEAR(sim.walls()[0].normal[1], 0.0, 1e-12);
   EXPECT_NEAR(rows.back().sigma_axial / -1e5, 1.0, 0.3);
   // The shear resistance is mobilised in the direction of shearing: a peak
   // tau/sigma_n of a granular friction, and a positive mean. (The last row's

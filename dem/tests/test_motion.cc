@@ -41,24 +41,24 @@ void check_slide_then_roll(double inertia_factor_expected)
   p.wall_friction = 0.3;
   const double R = 5e-3, g = 9.81, v0 = 1.0;
   auto sim = ball_on_wall<dim>(p, R, g);
-  sim.v[0][0] = v0;
+  sim.velocities()[0][0] = v0;
   // Sliding phase: v = v0 - mu g t until v = v0/(1 + f), f = I/(m R^2).
   const double f = inertia_factor_expected;
   const double t_roll = v0 * f / ((1 + f) * p.wall_friction * g);
   const double t_half = 0.5 * t_roll;
   while (sim.time < t_half)
     sim.step();
-  EXPECT_NEAR(sim.v[0][0], v0 - p.wall_friction * g * sim.time, 0.005 * v0);
+  EXPECT_NEAR(sim.velocities()[0][0], v0 - p.wall_friction * g * sim.time, 0.005 * v0);
   while (sim.time < 2.0 * t_roll)
     sim.step();
   const double v_roll = v0 / (1 + f);
-  EXPECT_NEAR(sim.v[0][0] / v_roll, 1.0, 0.01);
+  EXPECT_NEAR(sim.velocities()[0][0] / v_roll, 1.0, 0.01);
   // Rolling without sliding: v = -omega x R along the contact (omega about the third axis
   // / y).
   if constexpr (dim == 2)
-    EXPECT_NEAR(-sim.w[0] * R / sim.v[0][0], 1.0, 0.01);
+    EXPECT_NEAR(-sim.spins()[0] * R / sim.velocities()[0][0], 1.0, 0.01);
   else
-    EXPECT_NEAR(sim.w[0][1] * R / sim.v[0][0], 1.0, 0.01);
+    EXPECT_NEAR(sim.spins()[0][1] * R / sim.velocities()[0][0], 1.0, 0.01);
 }
 } // namespace
 
@@ -83,30 +83,31 @@ TEST(DemMotion, RollingResistanceBringsARollingBallToRest)
   p.rolling_stiffness_ratio = 1.0;
   const double R = 5e-3, g = 9.81, v0 = 0.2;
   auto sim = ball_on_wall<3>(p, R, g);
-  sim.v[0][0] = v0;
-  sim.w[0][1] = v0 / (R - 9.81 * p.density * ball_volume<3>(R) / p.normal_stiffness);
+  sim.velocities()[0][0] = v0;
+  sim.spins()[0][1] =
+      v0 / (R - 9.81 * p.density * ball_volume<3>(R) / p.normal_stiffness);
   // Rolling torque mu_r F_n a: (m + I/a^2) dv/dt = -mu_r m g, v stops at 7 v0/(5 mu_r g).
   const double t_stop = 7.0 * v0 / (5.0 * p.rolling_friction * g);
   while (sim.time < 0.5 * t_stop)
     sim.step();
-  EXPECT_NEAR(sim.v[0][0], 0.5 * v0, 0.03 * v0);
+  EXPECT_NEAR(sim.velocities()[0][0], 0.5 * v0, 0.03 * v0);
   while (sim.time < 1.5 * t_stop)
     sim.step();
-  EXPECT_LT(std::abs(sim.v[0][0]), 1e-3 * v0);
-  EXPECT_LT(std::abs(sim.w[0][1]) * R, 1e-3 * v0);
-  const double x_stop = sim.x[0][0];
+  EXPECT_LT(std::abs(sim.velocities()[0][0]), 1e-3 * v0);
+  EXPECT_LT(std::abs(sim.spins()[0][1]) * R, 1e-3 * v0);
+  const double x_stop = sim.positions()[0][0];
   while (sim.time < 2.0 * t_stop)
     sim.step();
-  EXPECT_NEAR(sim.x[0][0], x_stop, 1e-3 * R); // stays at rest
+  EXPECT_NEAR(sim.positions()[0][0], x_stop, 1e-3 * R); // stays at rest
 
   // Without rolling resistance it keeps rolling.
   p.rolling_friction = 0;
   auto free = ball_on_wall<3>(p, R, g);
-  free.v[0][0] = v0;
-  free.w[0][1] = v0 / R;
+  free.velocities()[0][0] = v0;
+  free.spins()[0][1] = v0 / R;
   while (free.time < t_stop)
     free.step();
-  EXPECT_NEAR(free.v[0][0], v0, 0.01 * v0);
+  EXPECT_NEAR(free.velocities()[0][0], v0, 0.01 * v0);
 }
 
 TEST(DemMotion, TorsionResistanceStopsASpinAboutTheNormal)
@@ -119,16 +120,16 @@ TEST(DemMotion, TorsionResistanceStopsASpinAboutTheNormal)
   p.torsion_stiffness_ratio = 1.0;
   const double R = 5e-3, g = 9.81;
   auto sim = ball_on_wall<3>(p, R, g);
-  sim.w[0][2] = 20.0;
+  sim.spins()[0][2] = 20.0;
   // Torque mu_o F_n a: I dw/dt = -mu_o m g a, so the spin stops at w0 I / (mu_o m g a).
   const double a = R;
   const double t_stop = 20.0 * 0.4 * R * R / (p.torsion_friction * g * a);
   while (sim.time < 0.5 * t_stop)
     sim.step();
-  EXPECT_NEAR(sim.w[0][2], 10.0, 0.5);
+  EXPECT_NEAR(sim.spins()[0][2], 10.0, 0.5);
   while (sim.time < 1.5 * t_stop)
     sim.step();
-  EXPECT_LT(std::abs(sim.w[0][2]), 0.02);
+  EXPECT_LT(std::abs(sim.spins()[0][2]), 0.02);
 }
 
 // Frictionless elastic balls in a box: kinetic plus elastic energy is conserved.
@@ -151,7 +152,7 @@ TEST(DemMotion, EnergyIsConservedWithoutDamping)
       const Vec<3> x{{rng.uniform(0.002, 0.018), rng.uniform(0.002, 0.018),
                       rng.uniform(0.002, 0.018)}};
       bool ok = true;
-      for (const auto& y : sim.x)
+      for (const auto& y : sim.positions())
         ok = ok && norm(x - y) > 2.2e-3;
       if (!ok)
         continue;
@@ -166,7 +167,7 @@ TEST(DemMotion, EnergyIsConservedWithoutDamping)
     {
       sim.step(10);
       std::size_t c = sim.n_contacts();
-      for (const auto& wl : sim.walls)
+      for (const auto& wl : sim.walls())
         c += wl.n_contacts;
       touched += c > 0;
     }
@@ -208,8 +209,9 @@ TEST(DemReproducibility, SameSeedGivesIdenticalSamples)
   for (std::size_t i = 0; i < a.n_particles(); ++i)
     for (int d = 0; d < 2; ++d)
     {
-      same = same && a.x[i][d] == b.x[i][d] && a.v[i][d] == b.v[i][d];
-      differs = differs || a.x[i][d] != c.x[i][d];
+      same = same && a.positions()[i][d] == b.positions()[i][d] &&
+             a.velocities()[i][d] == b.velocities()[i][d];
+      differs = differs || a.positions()[i][d] != c.positions()[i][d];
     }
   EXPECT_TRUE(same);
   EXPECT_TRUE(differs);
@@ -241,9 +243,9 @@ TEST(DemReproducibility, OneAndTwoThreadsAgreeWithinRoundOff)
   double dmax = 0, vmax = 0, vref = 0;
   for (std::size_t i = 0; i < a.n_particles(); ++i)
   {
-    vref = std::max(vref, norm(a.v[i]));
-    dmax = std::max(dmax, norm(a.x[i] - b.x[i]));
-    vmax = std::max(vmax, norm(a.v[i] - b.v[i]));
+    vref = std::max(vref, norm(a.velocities()[i]));
+    dmax = std::max(dmax, norm(a.positions()[i] - b.positions()[i]));
+    vmax = std::max(vmax, norm(a.velocities()[i] - b.velocities()[i]));
   }
   EXPECT_LT(dmax, 1e-9 * 0.5e-3);
   EXPECT_LT(vmax, 1e-9 * vref);
@@ -283,10 +285,10 @@ double dense_packing_drift(unsigned int n, double safety, unsigned int steps,
   double ke = 0;
   for (std::size_t i = 0; i < sim.n_particles(); ++i)
   {
-    sim.v[i] = Vec<2>{{rng.uniform(-1, 1), rng.uniform(-1, 1)}};
-    ke += 0.5 * sim.m[i] * norm_squared(sim.v[i]);
+    sim.velocities()[i] = Vec<2>{{rng.uniform(-1, 1), rng.uniform(-1, 1)}};
+    ke += 0.5 * sim.masses()[i] * norm_squared(sim.velocities()[i]);
   }
-  for (auto& v : sim.v)
+  for (auto& v : sim.velocities())
     v *= std::sqrt(kinetic * ee / ke);
   sim.set_time_step(safety * sim.critical_time_step());
   const double e0 = sim.kinetic_energy() + sim.elastic_energy();

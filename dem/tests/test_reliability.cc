@@ -176,7 +176,7 @@ TEST(DemReliability, SaveAndLoadStateContinuesBitwise)
           Vec<2>{{0.0007 + 0.00115 * i + rng.uniform(0, 5e-5), 0.0007 + 0.00115 * j}},
           rng.uniform(0.00055, 0.0006), Vec<2>{{rng.uniform(-0.1, 0.1), 0}});
   a.set_time_step(0.2 * a.critical_time_step());
-  a.walls[3].velocity = Vec<2>{{0, -0.01}};
+  a.walls()[3].velocity = Vec<2>{{0, -0.01}};
   a.step(400);
   std::stringstream state;
   a.save_state(state);
@@ -188,10 +188,16 @@ TEST(DemReliability, SaveAndLoadStateContinuesBitwise)
   ASSERT_GT(a.n_contacts(), 20u); // contacts with tangential and rolling history
   EXPECT_EQ(a.step_count, b.step_count);
   EXPECT_EQ(std::memcmp(&a.time, &b.time, sizeof(double)), 0);
-  EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(a.x[0])), 0);
-  EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(a.v[0])), 0);
-  EXPECT_EQ(std::memcmp(a.w.data(), b.w.data(), a.w.size() * sizeof(a.w[0])), 0);
-  EXPECT_EQ(std::memcmp(&a.walls[3].force, &b.walls[3].force, sizeof(Vec<2>)), 0);
+  EXPECT_EQ(std::memcmp(a.positions().data(), b.positions().data(),
+                        a.positions().size() * sizeof(a.positions()[0])),
+            0);
+  EXPECT_EQ(std::memcmp(a.velocities().data(), b.velocities().data(),
+                        a.velocities().size() * sizeof(a.velocities()[0])),
+            0);
+  EXPECT_EQ(std::memcmp(a.spins().data(), b.spins().data(),
+                        a.spins().size() * sizeof(a.spins()[0])),
+            0);
+  EXPECT_EQ(std::memcmp(&a.walls()[3].force, &b.walls()[3].force, sizeof(Vec<2>)), 0);
   EXPECT_EQ(a.n_neighbour_builds(), b.n_neighbour_builds());
   // A damaged stream is refused.
   std::stringstream junk("not a state");
