@@ -25,6 +25,7 @@ add_library(cosserat_dem_engine STATIC
   engine/particle_io.cc
   engine/averaging.cc
   engine/experiments.cc
+  engine/fixes.cc
   engine/field_maps.cc
   engine/contact_batch_lanes2.cc)
 # The contact batches on 4 lanes (AVX2) are compiled for AVX2 and chosen at

@@ -19,7 +19,7 @@ for side in A B; do
   else
     git -C "$root" archive "$rev" dem/engine common | tar -x -C "$work/$side"
   fi
-  for f in simulation contact_model generation contact_batch_lanes2 contact_batch_lanes4 kick_drift_lanes4; do
+  for f in simulation contact_model fixes generation contact_batch_lanes2 contact_batch_lanes4 kick_drift_lanes4; do
     src="$work/$side/dem/engine/$f.cc"
     [ -f "$src" ] || continue # revisions before the SIMD kernels
     extra="-DCOSSERAT_DEM_HAVE_LANES4=1"

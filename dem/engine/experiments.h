@@ -11,12 +11,16 @@
  * as fractions.
  */
 
+#include "dem/engine/fixes.h"
 #include "dem/engine/generation.h"
 #include "dem/engine/simulation.h"
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
+#include <vector>
 
 namespace cosserat::dem
 {
@@ -25,14 +29,6 @@ enum class LateralBoundary
 {
   servo_walls,   ///< two walls driven by the servo of eq. 2.14
   boundary_balls ///< forces F = P pi r^2 (3D) or P 2r (2D) on boundary balls (eq. 2.15)
-};
-
-/// Forces on the boundary balls of the stress boundary.
-enum class BoundaryForce
-{
-  seed, ///< F = P pi r^2 (3D), P 2r (2D) on the balls of find_boundary_balls (eq. 2.15)
-  tributary_area ///< the outermost ball over each tile of the side carries P times the
-                 ///< tile area
 };
 
 /// Controls of the tests.
@@ -121,11 +117,12 @@ struct ExperimentSummary
   std::size_t n_particles = 0;
 };
 
-/// Stage of a biaxial or simple shear test after the sample generation.
+/// Stage of a biaxial or simple shear test.
 enum class ExperimentPhase : std::int32_t
 {
-  isotropic = 1, ///< isotropic servo loading to the confining stress
-  loading = 2    ///< axial (biaxial) or shear loading
+  generation = 0, ///< the sample generation by radius expansion (not resumable)
+  isotropic = 1,  ///< isotropic servo loading to the confining stress
+  loading = 2     ///< axial (biaxial) or shear loading
 };
 
 /**
@@ -136,7 +133,7 @@ enum class ExperimentPhase : std::int32_t
  */
 struct ExperimentState
 {
-  ExperimentPhase phase = ExperimentPhase::isotropic;
+  ExperimentPhase phase = ExperimentPhase::generation;
   ExperimentSummary summary;
   /// The particles' friction, restored after the isotropic stage [-].
   double friction = 0;
@@ -171,10 +168,92 @@ struct ExperimentObserver
   std::function<void()> poll;
 };
 
+/// Progress lines of a stage: strain, steps per second and remaining time,
+/// at most one per interval.
+class ProgressLine
+{
+public:
+  using Clock = std::chrono::steady_clock;
+  ProgressLine(const std::function<void(const std::string&)>& out, double interval)
+      : out(out), interval(interval), start(Clock::now()), last(start)
+  {
+  }
+  /// A line for @p stage at step @p steps and @p strain of @p target (0: no
+  /// strain target), unless the last one is younger than the interval (or
+  /// @p force).
+  void report(const std::string& stage, unsigned long long steps, double strain,
+              double target, const std::string& extra = "", bool force = false);
+  /// A new stage starts at step @p steps.
+  void new_stage(unsigned long long steps);
+  /// Wall time since the start [s].
+  double seconds() const;
+
+private:
+  std::function<void(const std::string&)> out;
+  double interval;
+  Clock::time_point start, last, stage_start = Clock::now();
+  unsigned long long last_steps = 0;
+};
+
+/// What a stage works on.
+template <int dim>
+struct StageContext
+{
+  Simulation<dim>& sim;
+  const ExperimentParameters& p;
+  const ExperimentObserver<dim>& obs;
+  /// The driver's state: reference sizes, output points, the phase.
+  ExperimentState& st;
+  ProgressLine& progress;
+};
+
 /**
- * Biaxial test: radius expansion, isotropic servo loading to the confining
- * stress, then axial loading at constant rate with the lateral stress kept
- * by the chosen boundary. With @p resume (a state passed to the observer's
+ * One stage of an experiment: the sample generation, the isotropic stage,
+ * the axial or shear loading. A stage adds the fixes it needs (servo,
+ * stress boundary, radius expansion), steps the simulation until its end
+ * criterion holds, removes its fixes and leaves its results in the
+ * context's state; a stage whose phase is the phase of a resumed state
+ * continues from that state.
+ */
+template <int dim>
+class Stage
+{
+public:
+  virtual ~Stage() = default;
+  virtual std::string name() const = 0;
+  virtual ExperimentPhase phase() const = 0;
+  virtual void run(StageContext<dim>& c) = 0;
+};
+
+/// The stages of the element tests.
+template <int dim>
+std::unique_ptr<Stage<dim>> generation_stage();
+template <int dim>
+std::unique_ptr<Stage<dim>> isotropic_stage();
+/// Axial loading of the biaxial test, lateral stress by servo walls or by
+/// the stress boundary (@p lateral).
+template <int dim>
+std::unique_ptr<Stage<dim>> axial_loading_stage(LateralBoundary lateral);
+/// Shear loading of the simple shear test.
+template <int dim>
+std::unique_ptr<Stage<dim>> simple_shear_stage();
+
+/**
+ * Run @p stages in order. With @p resume (a state passed to the observer's
+ * safe_point, and @p sim restored to the Simulation state of that moment)
+ * the stages before the resumed phase are skipped.
+ */
+template <int dim>
+ExperimentSummary run_stages(const std::vector<std::unique_ptr<Stage<dim>>>& stages,
+                             Simulation<dim>& sim, const ExperimentParameters& p,
+                             const ExperimentObserver<dim>& observer,
+                             const ExperimentState* resume = nullptr);
+
+/**
+ * Biaxial test: the stages generation, isotropic and axial loading (radius
+ * expansion, isotropic servo loading to the confining stress, then axial
+ * loading at constant rate with the lateral stress kept by the chosen
+ * boundary). With @p resume (a state passed to the observer's
  * safe_point, and @p sim restored to the Simulation state of that moment),
  * the test continues from there without generating a sample.
  */
@@ -239,21 +318,4 @@ IsotropicCompression isotropic_compression(Simulation<dim>& sim,
 template <int dim>
 double boundary_ball_volume(const Simulation<dim>& sim, double lo, double hi);
 
-/// Stress boundary by tributary areas: each side (x above or below the
-/// centre) is cut into tiles about half a mean diameter wide between the
-/// axial walls at @p axial_lo and @p axial_hi (3D: also across the depth);
-/// the outermost ball covering a tile's centre carries @p pressure times the
-/// tile area, so the loads sum to the pressure times the side area.
-/// Returns the x force per particle [N].
-template <int dim>
-std::vector<double> tributary_boundary_forces(const Simulation<dim>& sim, double pressure,
-                                              double axial_lo, double axial_hi);
-
-/// Particles on the lateral boundaries (seed §2.2.2): all their contact
-/// points lie in the inner half towards the sample's centre line along axis
-/// 0, and (so that rattlers inside are not loaded) no other particle lies
-/// further out within half their radii sum across. Returns +1/-1 per particle
-/// for the high/low side, 0 inside.
-template <int dim>
-std::vector<int> find_boundary_balls(const Simulation<dim>& sim);
 } // namespace cosserat::dem

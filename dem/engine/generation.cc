@@ -1,9 +1,13 @@
 #include "dem/engine/generation.h"
 
+#include "dem/engine/fixes.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
 #include <sstream>
+#include <string>
 
 namespace cosserat::dem
 {
@@ -154,27 +158,28 @@ generate_by_radius_expansion(Simulation<dim>& sim, const Vec<dim>& lo, const Vec
   // overlaps of a few per cent of the radius, so take the step there.
   sim.set_time_step(g.time_step_safety * sim.critical_time_step(0.05 * r_min * s_final));
   sim.scale_radii(s0 / s_final);
-  // Expansion: the radii grow geometrically from s0 to s_final.
+  // Expansion: the radii grow geometrically from s0 to s_final, stage by
+  // stage (the fix), the particles stopped at each growth.
   const double growth = std::pow(s_final / s0, 1.0 / g.expansion_stages);
-  for (unsigned int k = 0; k < g.expansion_stages; ++k)
+  auto expansion = std::make_shared<RadiusExpansionFix<dim>>(
+      growth, g.expansion_stages, g.steps_per_stage,
+      [&](unsigned int k, unsigned int n)
+      {
+        if (progress)
+          progress("radius expansion " + std::to_string(k) + "/" + std::to_string(n));
+      });
+  expansion->start(sim);
+  sim.add_fix(expansion);
+  const unsigned long long expansion_steps =
+      static_cast<unsigned long long>(g.expansion_stages) * g.steps_per_stage;
+  for (unsigned long long done = 0; done < expansion_steps; done += 100)
   {
-    sim.scale_radii(growth);
-    // Damp the energy released by the new overlaps.
-    for (auto& vv : sim.velocities())
-      vv = Vec<dim>{};
-    for (unsigned int done = 0; done < g.steps_per_stage; done += 100)
-    {
-      sim.step(std::min(100u, g.steps_per_stage - done));
-      if (poll)
-        poll();
-    }
-    if (progress)
-    {
-      std::ostringstream s;
-      s << "radius expansion " << k + 1 << "/" << g.expansion_stages;
-      progress(s.str());
-    }
+    sim.step(static_cast<unsigned int>(
+        std::min<unsigned long long>(100, expansion_steps - done)));
+    if (poll)
+      poll();
   }
+  sim.remove_fix(expansion->name());
   GenerationResult res{};
   bool ok = false;
   res.relaxation_steps =
