@@ -26,6 +26,7 @@ add_library(cosserat_dem_engine STATIC
   engine/averaging.cc
   engine/experiments.cc
   engine/fixes.cc
+  engine/computes.cc
   engine/field_maps.cc
   engine/contact_batch_lanes2.cc)
 # The contact batches on 4 lanes (AVX2) are compiled for AVX2 and chosen at
@@ -53,7 +54,16 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release")
 endif()
 
 # Parameter files (deal.II ParameterHandler) and the programme's run logic.
-add_library(cosserat_dem_app STATIC app/dem_parameters.cc app/run.cc app/calibration_link.cc)
+add_library(cosserat_dem_app STATIC
+  app/dem_parameters.cc
+  app/run.cc
+  app/run_log.cc
+  app/test_output.cc
+  app/checkpoint.cc
+  app/free_motion.cc
+  app/element_test.cc
+  app/calibration_link.cc
+  app/calibrate_command.cc)
 target_link_libraries(cosserat_dem_app cosserat_dem_engine)
 if(NOT TARGET cosserat_common)
   # Stand-alone: the shared input and output layer (common/) and --version.
