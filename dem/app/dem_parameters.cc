@@ -38,8 +38,10 @@ void declare_run_parameters(ParameterHandler& prm)
       "Hertz free motion also resolves an impact by 50 steps");
 
   prm.enter_subsection("Contact");
-  prm.declare_entry("Normal law", "linear", Selection("linear|hertz"),
-                    "linear spring-dashpot (eq. 2.5) or Hertz (eq. 2.6) normal contact");
+  using F = ContactSubModelFamily;
+  prm.declare_entry(
+      "Normal law", "linear", Selection(contact_sub_models(F::normal).selection()),
+      "The normal contact model:" + contact_sub_models(F::normal).descriptions());
   prm.declare_entry(
       "Normal stiffness", "1e9", Double(0),
       "Linear normal stiffness k_n [N/m] (2D: per metre of disk thickness)");
@@ -52,17 +54,18 @@ void declare_run_parameters(ParameterHandler& prm)
       "Normal coefficient of restitution setting the dashpot; 1 = undamped [-]");
   prm.declare_entry("Tangential stiffness ratio", "0.5", Double(0),
                     "Tangential over normal stiffness [-]");
+  prm.declare_entry(
+      "Tangential model", "incremental",
+      Selection(contact_sub_models(F::tangential).selection()),
+      "The tangential contact model (the same results for the linear normal law):" +
+          contact_sub_models(F::tangential).descriptions());
   prm.declare_entry("Friction coefficient", "0.577", Double(0),
                     "Particle-particle Coulomb friction [-]");
   prm.declare_entry("Wall friction coefficient", "0.0", Double(0),
                     "Particle-wall Coulomb friction [-]");
   prm.declare_entry(
-      "Wall material", "particle", Selection("particle|rigid|own"),
-      "particle: a wall is a flat particle of the particles' material (Hertz "
-      "E* = E/(2(1-nu^2)), linear k = k_n); rigid: only the particle is compliant "
-      "(E* = E/(1-nu^2), k = 2 k_n, the particle's own spring); own: the wall's E, nu "
-      "(Hertz, 1/E* = (1-nu^2)/E + (1-nu_w^2)/E_w) or stiffness k_w in series with "
-      "2 k_n (linear)");
+      "Wall material", "rigid", Selection(contact_sub_models(F::wall).selection()),
+      "What the walls are made of:" + contact_sub_models(F::wall).descriptions());
   prm.declare_entry("Wall Young's modulus", "200e9", Double(0),
                     "Wall material = own, Hertz: the walls' Young's modulus [Pa]");
   prm.declare_entry("Wall Poisson's ratio", "0.3", Double(-0.99, 0.5),
@@ -376,7 +379,12 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
 
   prm.enter_subsection("Contact");
   auto& c = r.contact;
-  c.normal_law = prm.get("Normal law") == "hertz" ? NormalLaw::hertz : NormalLaw::linear;
+  auto sub_model = [&](ContactSubModelFamily family, const std::string& entry)
+  { return contact_sub_models(family).find(prm.get(entry))->id; };
+  c.normal_law =
+      static_cast<NormalLaw>(sub_model(ContactSubModelFamily::normal, "Normal law"));
+  c.tangential_model = static_cast<TangentialModel>(
+      sub_model(ContactSubModelFamily::tangential, "Tangential model"));
   c.normal_stiffness = prm.get_double("Normal stiffness");
   c.youngs_modulus = prm.get_double("Young's modulus");
   c.poisson_ratio = prm.get_double("Poisson's ratio");
@@ -384,12 +392,8 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   c.tangential_stiffness_ratio = prm.get_double("Tangential stiffness ratio");
   c.friction = prm.get_double("Friction coefficient");
   c.wall_friction = prm.get_double("Wall friction coefficient");
-  {
-    const std::string wm = prm.get("Wall material");
-    c.wall_material = wm == "rigid" ? WallMaterial::rigid
-                      : wm == "own" ? WallMaterial::own
-                                    : WallMaterial::particle;
-  }
+  c.wall_material =
+      static_cast<WallMaterial>(sub_model(ContactSubModelFamily::wall, "Wall material"));
   c.wall_youngs_modulus = prm.get_double("Wall Young's modulus");
   c.wall_poisson_ratio = prm.get_double("Wall Poisson's ratio");
   c.wall_normal_stiffness = prm.get_double("Wall normal stiffness");

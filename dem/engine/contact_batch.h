@@ -10,8 +10,8 @@
  * loop then adds the forces to the particles in the order of the list.
  *
  * Covered: linear and Hertz normal laws, with or without dashpots, the
- * tangential spring with friction. Rolling and torsion resistance take the
- * scalar kernel.
+ * tangential spring (incremental or linear history) with friction. Rolling and torsion
+ * resistance take the scalar kernel.
  *
  * The lanes are AVX2 (4 doubles) where the processor has it and SSE2 (2
  * doubles, every x86-64) otherwise, chosen at run time; neither uses fused
@@ -30,6 +30,7 @@ struct ContactBatchConstants
   bool damped = false;             ///< normal dashpot (zeta > 0)
   bool tangential = false;         ///< tangential spring (k_t/k_n > 0)
   bool tangential_damping = false; ///< tangential dashpot
+  bool incremental = false;        ///< the incremental tangential model
   double k_lin = 0;                ///< linear normal stiffness [N/m]
   double hertz_prefactor = 0;      ///< 4/3 E* [Pa]
   double two_zeta = 0;             ///< 2 zeta [-]
@@ -68,6 +69,9 @@ struct ContactBatch
   alignas(64) double delta[capacity], ai[capacity]; ///< walls only
   alignas(64) double k[capacity];  ///< output: the normal tangent stiffness [N/m]
   alignas(64) double bn[capacity]; ///< output: the normal dashpot coefficient [N s/m]
+  /// The tangential stiffness of the last update (in), and of this one (out)
+  /// [N/m].
+  alignas(64) double kto[capacity];
 };
 
 /// SIMD lanes used by evaluate_contact_batch() on this processor (4 or 2).

@@ -67,7 +67,7 @@ void evaluate(const cosserat::dem::ContactBatchConstants& c,
     b.vx[e] = b.vy[e] = b.vz[e] = 0;
     b.wix[e] = b.wiy[e] = b.wiz[e] = b.wjx[e] = b.wjy[e] = b.wjz[e] = 0;
     b.hx[e] = b.hy[e] = b.hz[e] = 0;
-    b.delta[e] = 1e-3, b.ai[e] = 1;
+    b.delta[e] = 1e-3, b.ai[e] = 1, b.kto[e] = 0;
   }
   const vd zero = splat(0.0), one = splat(1.0), half = splat(0.5);
   for (int s = 0; s < n; s += lanes)
@@ -156,6 +156,13 @@ void evaluate(const cosserat::dem::ContactBatchConstants& c,
         const vd rz = hz * cs + (nx * hy - ny * hx) * angle;
         hx = pick(turn, rx, hx), hy = pick(turn, ry, hy), hz = pick(turn, rz, hz);
       }
+      const vd kt0 = load(b.kto + s);
+      if (c.incremental)
+      {
+        // The stored force kept where k_t grows, scaled where it falls.
+        const vd f = pick(kt0 < kt, kt0 / kt, one);
+        hx = hx * f, hy = hy * f, hz = hz * f;
+      }
       const vd dt = splat(c.dt);
       hx = hx + vtx * dt, hy = hy + vty * dt, hz = hz + vtz * dt;
       const vd bt = (c.tangential_damping && c.damped)
@@ -176,6 +183,8 @@ void evaluate(const cosserat::dem::ContactBatchConstants& c,
       store(b.hx + s, pick(active, hx, h0x));
       store(b.hy + s, pick(active, hy, h0y));
       store(b.hz + s, pick(active, hz, h0z));
+      if (c.incremental)
+        store(b.kto + s, pick(active, kt, kt0));
       fx = pick(active, fx + ftx, fx);
       fy = pick(active, fy + fty, fy);
       fz = pick(active, fz + ftz, fz);

@@ -87,18 +87,22 @@ inline double dashpot(double zeta, double m_eff, double k)
 }
 
 /**
- * Tangential model "linear history": the spring @p s (the accumulated
- * tangential displacement) is turned into the tangent plane and, in 3D,
- * spun with the pair about the normal, advanced by v_t dt, and its force
- * -k_t s - b_t v_t capped by mu F_n (the spring shrunk to the cap). Adds the
- * force and the torques of the lever arms a_i, a_j to @p out.
+ * Tangential models "incremental" and "linear history": the spring @p s (a
+ * displacement, the elastic force being -k_t s) is turned into the tangent
+ * plane and, in 3D, spun with the pair about the normal; the incremental
+ * model then scales it by k_t(old)/k_t where the stiffness @p kt_old of the
+ * last update is lower (a growing overlap leaves the stored force as it
+ * was; a shrinking one scales the force by k_t/k_t(old)), which is exact x 1
+ * for a constant k_t. The spring advances by v_t dt, its force
+ * -k_t s - b_t v_t is capped by mu F_n (the spring shrunk to the cap), and
+ * the force and the torques of the lever arms a_i, a_j are added to @p out.
  */
 template <int dim>
-inline void linear_history_tangential(const ContactParameters& p, double zeta, double kt,
-                                      const Vec<dim>& n, const Vec<dim>& vij, double vn,
-                                      const Spin<dim>& wi, const Spin<dim>& wj,
-                                      double a_i, double a_j, double m_eff, double cap,
-                                      Vec<dim>& s, double dt, KernelResult<dim>& out)
+inline void
+tangential_spring(const ContactParameters& p, bool incremental, double zeta, double kt,
+                  const Vec<dim>& n, const Vec<dim>& vij, double vn, const Spin<dim>& wi,
+                  const Spin<dim>& wj, double a_i, double a_j, double m_eff, double cap,
+                  Vec<dim>& s, double& kt_old, double dt, KernelResult<dim>& out)
 {
   const Vec<dim> vt = vij - vn * n;
   rotate_into_plane(s, n);
@@ -115,6 +119,11 @@ inline void linear_history_tangential(const ContactParameters& p, double zeta, d
       const double c = 1.0 - 0.5 * angle * angle;
       s = c * s + angle * cross(n, s);
     }
+  }
+  if (incremental)
+  {
+    s *= kt_old < kt ? kt_old / kt : 1.0;
+    kt_old = kt;
   }
   s += dt * vt;
   const double bt = p.tangential_damping ? dashpot(zeta, m_eff, kt) : 0.0;
@@ -178,17 +187,18 @@ inline void sds_torsion(const ContactParameters& p, double zeta, double kt,
 }
 
 /**
- * One contact, composed of the sub-models: n from j to i, overlap delta,
+ * One contact, composed of the sub-models (@p incremental: the tangential
+ * model): n from j to i, overlap delta,
  * relative surface velocity v_ij (eq. 2.8), spins, corrected radii a_i, a_j
  * (a_j = 0 and a_red = a_i for a wall), m_eff the reduced mass (used only
  * with damping) and r_eff the reduced radius (used only by Hertz).
  */
 template <int dim, class Normal>
 [[gnu::always_inline]] inline KernelResult<dim>
-contact_kernel(const ContactParameters& p, const NormalCoefficients& nc, bool rolling,
-               bool torsion, const Vec<dim>& n, double delta, const Vec<dim>& vij,
-               const Spin<dim>& wi, const Spin<dim>& wj, double a_i, double a_j,
-               double a_red, double m_eff, double r_eff, double mu,
+contact_kernel(const ContactParameters& p, const NormalCoefficients& nc, bool incremental,
+               bool rolling, bool torsion, const Vec<dim>& n, double delta,
+               const Vec<dim>& vij, const Spin<dim>& wi, const Spin<dim>& wj, double a_i,
+               double a_j, double a_red, double m_eff, double r_eff, double mu,
                ContactHistory<dim>& h, double dt)
 {
   KernelResult<dim> out;
@@ -206,8 +216,8 @@ contact_kernel(const ContactParameters& p, const NormalCoefficients& nc, bool ro
 
   const double kt = p.tangential_stiffness_ratio * k;
   if (kt > 0.0)
-    linear_history_tangential<dim>(p, zeta, kt, n, vij, vn, wi, wj, a_i, a_j, m_eff,
-                                   mu * fn_cap, h.tangential, dt, out);
+    tangential_spring<dim>(p, incremental, zeta, kt, n, vij, vn, wi, wj, a_i, a_j, m_eff,
+                           mu * fn_cap, h.tangential, h.tangential_stiffness, dt, out);
   if (rolling)
     sds_rolling<dim>(p, zeta, kt, n, wi, wj, a_red, m_eff, fn_cap, h.rolling, dt, out);
   if constexpr (dim == 3)

@@ -141,11 +141,17 @@ Registry<ContactSubModelEntry> make_family(ContactSubModelFamily family)
            0});
     break;
   case ContactSubModelFamily::tangential:
+    r.add({"incremental",
+           "incremental tangential force dF_t = -k_t dxi with k_t = ratio times the "
+           "normal tangent stiffness, the stored force rotated with the contact frame "
+           "and scaled by k_t(new)/k_t(old) where k_t falls, capped by Coulomb's mu F_n "
+           "(eqs. 2.7-2.8; Mindlin-type, as Thornton's and Di Renzo & Di Maio's schemes)",
+           int(TangentialModel::incremental)});
     r.add({"linear history",
-           "tangential spring k_t = ratio k_n on the accumulated tangential "
-           "displacement, rotated with the contact frame, capped by Coulomb's mu F_n "
-           "(eqs. 2.7-2.8)",
-           0});
+           "total spring F_t = -k_t xi on the accumulated tangential displacement, "
+           "rotated with the contact frame, capped by Coulomb's mu F_n; with a Hertz "
+           "law k_t grows with the overlap and small-angle impacts can gain energy",
+           int(TangentialModel::linear_history)});
     break;
   case ContactSubModelFamily::rolling:
   case ContactSubModelFamily::torsion:
@@ -201,6 +207,7 @@ ContactModel ContactModel::compose(const ContactParameters& p, int dim)
 {
   ContactModel m;
   m.normal = p.normal_law;
+  m.tangential = p.tangential_model;
   m.wall = p.wall_material;
   if (p.rolling_friction > 0.0 && p.rolling_stiffness_ratio > 0.0)
     m.rolling = ResistanceModel::spring_dashpot_slider;
@@ -215,8 +222,9 @@ std::string ContactModel::description() const
 {
   using F = ContactSubModelFamily;
   return "normal " + entry_name(F::normal, int(normal)) + ", damping restitution, " +
-         "tangential linear history, rolling " + entry_name(F::rolling, int(rolling)) +
-         ", torsion " + entry_name(F::torsion, int(torsion)) + ", walls " +
+         "tangential " + entry_name(F::tangential, int(tangential)) + ", rolling " +
+         entry_name(F::rolling, int(rolling)) + ", torsion " +
+         entry_name(F::torsion, int(torsion)) + ", walls " +
          entry_name(F::wall, int(wall));
 }
 } // namespace cosserat::dem

@@ -27,6 +27,19 @@ enum class NormalLaw
   hertz   ///< F_n = k_hz delta^{3/2} + damping (eq. 2.6)
 };
 
+/// Tangential sub-model.
+enum class TangentialModel
+{
+  /// Incremental (Mindlin-type): dF_t = -k_t(delta) dxi, the stored force
+  /// scaled by k_t(new)/k_t(old) when the stiffness falls (the overlap
+  /// shrinks), so no loading and unloading cycle creates energy.
+  incremental,
+  /// The total spring F_t = -k_t(delta) xi on the accumulated displacement:
+  /// with a Hertz law k_t grows with the overlap and oblique impacts can
+  /// return more energy than they came with (kept for older results).
+  linear_history
+};
+
 /// Wall sub-model: what the walls are made of.
 enum class WallMaterial
 {
@@ -51,14 +64,17 @@ struct ContactParameters
   double restitution = 0.5;
   /// Tangential stiffness over the normal (tangent) stiffness [-].
   double tangential_stiffness_ratio = 0.5;
+  /// The tangential sub-model (identical results for the linear normal law,
+  /// whose k_t is constant).
+  TangentialModel tangential_model = TangentialModel::incremental;
   /// Whether the tangential spring is also damped with the normal damping ratio.
   bool tangential_damping = true;
   /// Coulomb friction coefficient between particles [-].
   double friction = 0.577;
   /// Coulomb friction coefficient between particles and walls [-].
   double wall_friction = 0.0;
-  /// Material of the walls.
-  WallMaterial wall_material = WallMaterial::particle;
+  /// Material of the walls (rigid, as PFC's and LIGGGHTS's walls are).
+  WallMaterial wall_material = WallMaterial::rigid;
   /// Own walls, Hertz: Young's modulus [Pa] and Poisson's ratio [-] of the walls.
   double wall_youngs_modulus = 200e9;
   double wall_poisson_ratio = 0.3;
@@ -102,9 +118,13 @@ NormalCoefficients wall_contact_coefficients(const ContactParameters& p);
 template <int dim>
 struct ContactHistory
 {
+  /// The tangential spring as a displacement: the elastic tangential force
+  /// is -k_t times it, k_t the stiffness of the last update.
   Vec<dim> tangential{};
   Vec<dim> rolling{};
   double torsion = 0.0;
+  /// k_t at the last update of the tangential spring [N/m] (0: new contact).
+  double tangential_stiffness = 0.0;
 };
 
 /// One member of a sub-model family: its name in parameter files, a
@@ -147,6 +167,7 @@ enum class ResistanceModel
 struct ContactModel
 {
   NormalLaw normal = NormalLaw::linear;
+  TangentialModel tangential = TangentialModel::incremental;
   ResistanceModel rolling = ResistanceModel::none;
   ResistanceModel torsion = ResistanceModel::none;
   WallMaterial wall = WallMaterial::particle;

@@ -638,6 +638,7 @@ void Simulation<dim>::flush_batch(const ContactBatchConstants& c, ContactBatch& 
         const std::size_t hk = std::size_t{i} * walls_.size() + k;
         const V force{{{b.fx[e], b.fy[e], b.fz[e]}}};
         wall_history[hk].tangential = V{{{b.hx[e], b.hy[e], b.hz[e]}}};
+        wall_history[hk].tangential_stiffness = b.kto[e];
         wall_contact_force[hk] = force;
         wall_normal_force[hk] = b.fn[e] == 0.0 ? 1e-300 : b.fn[e];
         tf[i] += force;
@@ -655,6 +656,7 @@ void Simulation<dim>::flush_batch(const ContactBatchConstants& c, ContactBatch& 
         const std::uint32_t k = b.pair[e], i = b.i[e], j = b.j[e];
         const V force{{{b.fx[e], b.fy[e], b.fz[e]}}};
         pairs.history[k].tangential = V{{{b.hx[e], b.hy[e], b.hz[e]}}};
+        pairs.history[k].tangential_stiffness = b.kto[e];
         pairs.force[k] = force;
         pairs.normal_force[k] = b.fn[e] == 0.0 ? 1e-300 : b.fn[e];
         tf[i] += force;
@@ -711,6 +713,7 @@ void Simulation<dim>::force_loop(const double h, const ContactModel& model)
   const ContactParameters& p = contact;
   const bool hertz = pc.law == NormalLaw::hertz;
   const bool damped = pc.zeta > 0;
+  const bool incremental = model.tangential == TangentialModel::incremental;
   const bool rolling = model.rolling != ResistanceModel::none;
   const bool torsion = model.torsion != ResistanceModel::none;
   const bool rotational = rolling || torsion;
@@ -726,6 +729,7 @@ void Simulation<dim>::force_loop(const double h, const ContactModel& model)
     bc.damped = damped;
     bc.tangential = p.tangential_stiffness_ratio > 0.0;
     bc.tangential_damping = p.tangential_damping;
+    bc.incremental = incremental;
     bc.k_lin = pc.k_lin;
     bc.hertz_prefactor = 4.0 / 3.0 * pc.e_star;
     bc.two_zeta = 2.0 * pc.zeta;
@@ -808,6 +812,7 @@ void Simulation<dim>::force_loop(const double h, const ContactModel& model)
               b.wjx[e] = wj[0], b.wjy[e] = wj[1], b.wjz[e] = wj[2];
               const V& ht = pair_history[k].tangential;
               b.hx[e] = ht[0], b.hy[e] = ht[1], b.hz[e] = ht[2];
+              b.kto[e] = pair_history[k].tangential_stiffness;
               if (b.n == ContactBatch::capacity)
                 flush_batch(bc, b, tf, tt, nullptr);
               continue;
@@ -822,8 +827,8 @@ void Simulation<dim>::force_loop(const double h, const ContactModel& model)
           const double m_eff = damped ? mi * m[j] / (mi + m[j]) : 0.0;
           const double r_eff = hertz ? ri * r[j] / rs : 0.0;
           const auto res = contact_kernels::contact_kernel<dim, Normal>(
-              p, pc, rolling, torsion, nrm, delta, vij, wi, w[j], ai, aj, a_red, m_eff,
-              r_eff, p.friction, pair_history[k], h);
+              p, pc, incremental, rolling, torsion, nrm, delta, vij, wi, w[j], ai, aj,
+              a_red, m_eff, r_eff, p.friction, pair_history[k], h);
           pair_force[k] = res.force;
           pair_normal[k] = res.normal_force == 0.0 ? 1e-300 : res.normal_force;
           // Summed into the buffers pair by pair, in the order of the list:
@@ -882,13 +887,15 @@ void Simulation<dim>::force_loop(const double h, const ContactModel& model)
             b.wjx[e] = ww[0], b.wjy[e] = ww[1], b.wjz[e] = ww[2];
             const V& ht = wall_history[hk].tangential;
             b.hx[e] = ht[0], b.hy[e] = ht[1], b.hz[e] = ht[2];
+            b.kto[e] = wall_history[hk].tangential_stiffness;
             if (b.n == ContactBatch::capacity)
               flush_batch(wbc, b, tf, tt, acc.data());
             continue;
           }
         const auto res = contact_kernels::contact_kernel<dim, Normal>(
-            p, wc, rolling, torsion, nrm, delta, vij, w[i], wl.angular_velocity, ai, 0.0,
-            ai, m[i], r[i], p.wall_friction, wall_history[hk], h);
+            p, wc, incremental, rolling, torsion, nrm, delta, vij, w[i],
+            wl.angular_velocity, ai, 0.0, ai, m[i], r[i], p.wall_friction,
+            wall_history[hk], h);
         wall_contact_force[hk] = res.force;
         wall_normal_force[hk] = res.normal_force == 0.0 ? 1e-300 : res.normal_force;
         tf[i] += res.force;
@@ -1283,8 +1290,9 @@ double Simulation<dim>::unbalanced_force_ratio() const
 namespace
 {
 /// Marks a Simulation state and its layout version.
-/// Layout 2: the neighbour list in compressed rows (issue 10, §7).
-constexpr std::uint64_t state_magic = 0x434f5353444d5333ULL; // "COSSDMS3"
+/// Layout 2: the neighbour list in compressed rows (issue 10, §7); layout 4:
+/// the tangential stiffness of the last update in each contact history.
+constexpr std::uint64_t state_magic = 0x434f5353444d5334ULL; // "COSSDMS4"
 } // namespace
 
 template <int dim>

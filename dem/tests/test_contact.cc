@@ -447,11 +447,11 @@ void radius_change_rebuilds_the_lists()
     sim.add_particle(Vec<dim>{}, R);
     sim.compute_forces();
     EXPECT_EQ(sim.walls()[0].n_contacts, 0u);
-    sim.set_radius(0, 3.3e-3); // overlap 0.3 mm, wall stiffness k_n
+    sim.set_radius(0, 3.3e-3); // overlap 0.3 mm, rigid wall: stiffness 2 k_n
     sim.compute_forces();
     EXPECT_EQ(sim.walls()[0].n_contacts, 1u);
-    EXPECT_NEAR(sim.forces()[0][0], 1e6 * 0.3e-3, 1e-9);
-    EXPECT_NEAR(sim.walls()[0].force[0], -1e6 * 0.3e-3, 1e-9);
+    EXPECT_NEAR(sim.forces()[0][0], 2e6 * 0.3e-3, 1e-9);
+    EXPECT_NEAR(sim.walls()[0].force[0], -2e6 * 0.3e-3, 1e-9);
   }
 }
 } // namespace

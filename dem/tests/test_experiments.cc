@@ -240,8 +240,9 @@ TEST(DemExperiments, StressBoundaryBallsCarryTheLateralLoad)
     EXPECT_LT(load / (p.confining_stress * height), 1.0);
   }
   EXPECT_NEAR(rows.back().sigma_lateral / (-0.5 * (left + right) / height), 1.0, 0.1);
-  // The axial stress rises above the confining pressure.
-  EXPECT_LT(rows.back().sigma_axial, -1.2e6);
+  // A deviator develops: the axial stress exceeds the lateral stress the
+  // boundary balls carry (this 300-disk sample: 1.5 times at 2 % strain).
+  EXPECT_GT(rows.back().sigma_axial / rows.back().sigma_lateral, 1.3);
 }
 
 TEST(DemExperiments, TributaryStressBoundaryCarriesThePressure)
