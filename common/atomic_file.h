@@ -5,7 +5,7 @@
  * when it is committed, so that @p path is always either absent, the old file
  * or the complete new one (a run killed while writing leaves no half file).
  * A write that fails (a full disk, a file-size limit, a missing directory)
- * throws std::runtime_error naming the file and the reason (strerror) and
+ * throws WriteError naming the file and the reason (strerror) and
  * removes the temporary. Header-only, so that the DEM engine needs no library
  * for it.
  */
@@ -22,43 +22,87 @@
 
 namespace cosserat
 {
-class AtomicFile : public std::ofstream
+/// A file that could not be written: the message names it and the reason.
+struct WriteError : std::runtime_error
+{
+  using std::runtime_error::runtime_error;
+};
+
+/// A file buffer that keeps the errno of its first failed write.
+class ErrnoFileBuf : public std::filebuf
+{
+public:
+  int error = 0;
+
+protected:
+  int_type overflow(int_type c) override
+  {
+    errno = 0;
+    const int_type r = std::filebuf::overflow(c);
+    if (traits_type::eq_int_type(r, traits_type::eof()) && !error)
+      error = errno ? errno : EIO;
+    return r;
+  }
+  std::streamsize xsputn(const char* s, std::streamsize n) override
+  {
+    errno = 0;
+    const std::streamsize r = std::filebuf::xsputn(s, n);
+    if (r < n && !error)
+      error = errno ? errno : EIO;
+    return r;
+  }
+  int sync() override
+  {
+    errno = 0;
+    const int r = std::filebuf::sync();
+    if (r != 0 && !error)
+      error = errno ? errno : EIO;
+    return r;
+  }
+};
+
+class AtomicFile : public std::ostream
 {
 public:
   /// Open "<path>.tmp". With @p durable the file and its directory are
   /// flushed to the disk (fsync) at the commit, so that the rename survives
   /// a power loss (checkpoints); otherwise the kernel writes them back later.
   explicit AtomicFile(const std::string& path, bool durable = false)
-      : std::ofstream(path + ".tmp", std::ios::binary | std::ios::trunc), path(path),
-        durable(durable), exceptions_at_start(std::uncaught_exceptions())
+      : std::ostream(nullptr), path(path), durable(durable),
+        exceptions_at_start(std::uncaught_exceptions())
   {
-    if (!is_open())
-      open_errno = errno;
+    rdbuf(&buf);
+    errno = 0;
+    if (!buf.open(path + ".tmp", std::ios::out | std::ios::binary | std::ios::trunc))
+    {
+      open_errno = errno ? errno : EIO;
+      setstate(std::ios::badbit);
+    }
   }
   AtomicFile(AtomicFile&& o) noexcept
-      : std::ofstream(std::move(o)), path(std::move(o.path)), durable(o.durable),
-        done(o.done), open_errno(o.open_errno), exceptions_at_start(o.exceptions_at_start)
+      : std::ostream(std::move(o)), buf(std::move(o.buf)), path(std::move(o.path)),
+        durable(o.durable), done(o.done), open_errno(o.open_errno),
+        exceptions_at_start(o.exceptions_at_start)
   {
+    rdbuf(&buf);
     o.done = true;
   }
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
 
-  /// Close and rename into place; throws std::runtime_error naming the file
-  /// and the reason if it could not be written (the temporary is removed).
+  /// Close and rename into place; throws WriteError naming the file and the
+  /// reason if it could not be written (the temporary is removed).
   void commit()
   {
     if (done)
       return;
     done = true;
     const std::string tmp = path + ".tmp";
-    errno = 0;
     flush();
-    bool ok = is_open() && good();
-    int error = ok ? 0 : (open_errno ? open_errno : errno);
-    std::ofstream::close();
-    if (ok && fail())
-      ok = false, error = errno;
+    bool ok = buf.is_open() && good() && !buf.error;
+    int error = open_errno ? open_errno : buf.error;
+    if (buf.is_open() && !buf.close() && ok)
+      ok = false, error = buf.error ? buf.error : (errno ? errno : EIO);
     if (ok && durable && !sync_file(tmp))
       ok = false, error = errno;
     if (ok && std::rename(tmp.c_str(), path.c_str()) != 0)
@@ -66,7 +110,7 @@ public:
     if (!ok)
     {
       std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write " + path + ": " + reason(error));
+      throw WriteError("cannot write " + path + ": " + reason(error));
     }
     if (durable)
       sync_file(directory_of(path));
@@ -83,7 +127,7 @@ public:
     if (std::uncaught_exceptions() > exceptions_at_start)
     {
       done = true;
-      std::ofstream::close();
+      buf.close();
       std::remove((path + ".tmp").c_str());
       return;
     }
@@ -119,11 +163,11 @@ private:
     return r == 0;
   }
 
+  ErrnoFileBuf buf;
   std::string path;
   bool durable = false;
   bool done = false;
   int open_errno = 0;
   int exceptions_at_start = 0;
 };
-
 } // namespace cosserat

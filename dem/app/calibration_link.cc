@@ -313,8 +313,6 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve,
          << "\n";
   {
     AtomicFile m(dir + "/calibrated_material.prm");
-    if (!m)
-      throw std::runtime_error("cannot write " + dir + "/calibrated_material.prm");
     m << "# Material section calibrated from a DEM biaxial test by cosserat-dem ("
       << (biaxial ? "plane-strain" : "triaxial") << " calibration).\n"
       << "# Admissibility: " << summary << "\n"
@@ -324,6 +322,7 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve,
                                                     ? material::CalibrationTest::biaxial
                                                     : material::CalibrationTest::triaxial,
                                                 tq, o.internal_length);
+    m.commit();
   }
   // Material-point predictions (Fig. 3.2): the plane-strain biaxial test of
   // the DEM at the same lateral stress (the same test and stress path), and
@@ -375,6 +374,7 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve,
              << ", largest sigma_axial/sigma_lateral " << peak
              << " (DEM: " << q.peak_stress_ratio << "), initial void ratio " << e0
              << "\n";
+    out.commit();
   }
   report << "wrote calibrated_material.prm, material_point_biaxial.csv and "
             "material_point_triaxial.csv\n";
@@ -385,6 +385,7 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve,
   {
     AtomicFile out(dir + "/calibration.txt");
     out << report.str();
+    out.commit();
   }
   if (o.plots)
   {

@@ -1,14 +1,24 @@
 #pragma once
 /**
  * @file
- * Checkpoints of the element tests: <Output/Directory>/checkpoint/checkpoint.bin,
- * written through a temporary file and a rename, so a kill while it is
- * written leaves the previous one.
+ * Checkpoints of cosserat-dem runs: <Output/Directory>/checkpoint/checkpoint.bin.
+ *
+ * File layout: the magic "COSSDMCK", the format version, the size of the
+ * body and its 64-bit FNV-1a checksum, then the body (the header below and
+ * what the run saves). A checkpoint is verified whole (magic, version, size,
+ * checksum) before anything of it is used, so a truncated or corrupted file
+ * is refused before the run writes anything.
+ *
+ * Writing: the new file goes to a temporary name, is flushed to the disk
+ * and renamed into place; the checkpoint it replaces is kept as
+ * checkpoint_previous.bin. A kill, a full disk or a file-size limit during
+ * the write leaves both the last and the earlier checkpoint as they were.
  */
 
 #include <cstdint>
 #include <istream>
 #include <ostream>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,12 +26,46 @@
 namespace cosserat::dem
 {
 inline constexpr std::uint64_t checkpoint_magic = 0x434f5353444d434bULL; // "COSSDMCK"
-inline constexpr std::uint32_t checkpoint_version = 1;
+/// Version 2: size and checksum; the state format of the engine in the header.
+inline constexpr std::uint32_t checkpoint_version = 2;
 
-/// <dir>/checkpoint/checkpoint.bin
+/// <dir>/checkpoint/checkpoint.bin and the one it replaced.
 std::string checkpoint_path(const std::string& dir);
+std::string previous_checkpoint_path(const std::string& dir);
 
-/// The output state of a biaxial or simple shear run that a restart needs.
+/// What identifies the run a checkpoint belongs to.
+struct CheckpointHeader
+{
+  std::string build;              ///< version_text of the writer
+  std::string parameters;         ///< run_defining_parameters of the run
+  std::int32_t dim = 0, test = 0; ///< Dimension and TestKind
+  std::uint64_t state_format = 0; ///< the engine's state format (Simulation)
+};
+
+/// A checkpoint that cannot be used: what is wrong with the file.
+struct CheckpointError : std::runtime_error
+{
+  using std::runtime_error::runtime_error;
+};
+
+/// A verified checkpoint: its header and the rest of its body.
+struct Checkpoint
+{
+  CheckpointHeader header;
+  std::string body;
+};
+
+/// Write a checkpoint of @p header and @p body into @p dir (see the file
+/// comment); throws std::runtime_error (from common/atomic_file.h) naming
+/// the file and the reason when it cannot be written.
+void write_checkpoint(const std::string& dir, const CheckpointHeader& header,
+                      const std::string& body);
+
+/// Read and verify the checkpoint @p path; throws CheckpointError saying
+/// what is wrong (missing, truncated, corrupted, another format).
+Checkpoint read_checkpoint(const std::string& path);
+
+/// The output state of a run that a restart needs.
 struct OutputState
 {
   std::string csv;            ///< the main CSV so far
@@ -30,21 +74,6 @@ struct OutputState
   std::string rotation_maps; ///< the rotation-map compute's restart data
   double wall_seconds = 0;   ///< wall time of the earlier processes [s]
 };
-
-/// The file names and times of a PVD series.
-void write_pvd_entries(std::ostream& out,
-                       const std::vector<std::pair<double, std::string>>& e);
-void read_pvd_entries(std::istream& in, std::vector<std::pair<double, std::string>>& e);
-
-/// The parts of a checkpoint before the simulation state.
-struct CheckpointHeader
-{
-  std::string build;      ///< version_text of the writer
-  std::string parameters; ///< run_defining_parameters of the run
-  std::int32_t dim = 0, test = 0;
-};
-
-void write_checkpoint_header(std::ostream& out, const CheckpointHeader& h);
-/// Throws std::runtime_error for a file of another format.
-CheckpointHeader read_checkpoint_header(std::istream& in);
+void write_output_state(std::ostream& out, const OutputState& s);
+void read_output_state(std::istream& in, OutputState& s);
 } // namespace cosserat::dem

@@ -121,6 +121,16 @@ void declare_run_parameters(ParameterHandler& prm)
                     "dense samples [-]");
   prm.declare_entry("Random seed", "12345", Integer(0),
                     "Seed of the random generator [-]");
+  {
+    std::ostringstream d;
+    d << default_max_file_overlap;
+    prm.declare_entry(
+        "Maximum overlap", d.str(), Double(0, 0.99),
+        "Free motion: largest overlap the particle file may hold, as a fraction of "
+        "the smaller radius (particle-particle) or of the radius (particle-wall) "
+        "[-]; the final state of a test at a high confining stress is a "
+        "prestressed packing (3D biaxial at 6000 kPa: up to 17 %)");
+  }
   prm.declare_entry(
       "Particle file", "", Anything(),
       "Free motion: CSV with x,y[,z],r,vx,vy[,vz],w (wx,wy,wz) in m, m/s, rad/s; "
@@ -166,7 +176,7 @@ void declare_run_parameters(ParameterHandler& prm)
   prm.leave_subsection();
 
   prm.enter_subsection("Free motion");
-  prm.declare_entry("End time", "1e-3", Double(0), "Simulated time [s]");
+  prm.declare_entry("End time", "1e-3", Double(0), "Simulated time, > 0 [s]");
   prm.declare_entry("Gravity", "0, 0, 0", List(Double(), 2, 3), "Gravity vector [m/s^2]");
   prm.declare_entry("Box", "false", Bool(),
                     "Put walls on the faces of [Lower corner, Upper corner]");
@@ -189,7 +199,7 @@ void declare_run_parameters(ParameterHandler& prm)
 
   prm.enter_subsection("Output");
   prm.declare_entry(
-      "Directory", "output/dem", Anything(),
+      "Directory", "results/dem_{Test}", Anything(),
       "Output directory, created; it must be absent or empty unless Overwrite is set. "
       "{Subsection/Entry} is replaced by that entry's value, e.g. "
       "results/dem_{Sample/Number of particles} (characters unsafe in file names become "
@@ -450,6 +460,7 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   r.experiment.depth_in_diameters = prm.get_double("Depth in diameters");
   r.experiment.generation_friction = prm.get_double("Generation friction");
   r.particle_file = prm.get("Particle file");
+  r.max_file_overlap = prm.get_double("Maximum overlap");
   if (!(g.mean_radius > 0))
     throw bad("Sample/Mean radius", "must be positive");
   if (!(g.pore_ratio > 0))
@@ -494,6 +505,10 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   prm.enter_subsection("Free motion");
   auto& fm = r.free_motion;
   fm.end_time = prm.get_double("End time");
+  if (r.test == TestKind::free_motion && !(fm.end_time > 0))
+    throw InputError(file + ": entry 'Free motion/End time' = " + prm.get("End time") +
+                     " is not allowed: it must be > 0 [s] (a free-motion run of no time "
+                     "does nothing)");
   fm.gravity = vec3(prm.get("Gravity"));
   fm.box = prm.get_bool("Box");
   fm.lower = vec3(prm.get("Lower corner"));

@@ -17,6 +17,7 @@
 
 #include "common/input_error.h"
 #include "dem/engine/experiments.h"
+#include "dem/engine/particle_io.h"
 
 #include <deal.II/base/parameter_handler.h>
 
@@ -62,7 +63,7 @@ struct FreeMotionParameters
 /// Output controls.
 struct OutputParameters
 {
-  std::string directory = "output/dem";
+  std::string directory = "results/dem_{Test}";
   /// Replace an earlier run in the directory (see common/run_directory.h).
   bool overwrite = false;
   /// Checkpoint at step counts that are multiples of this (0 = off) [-].
@@ -109,6 +110,9 @@ struct RunParameters
   ContactParameters contact;
   ExperimentParameters experiment;
   std::string particle_file; ///< free motion: particles from CSV
+  /// Free motion: largest overlap in the particle file, fraction of the
+  /// smaller radius [-].
+  double max_file_overlap = default_max_file_overlap;
   double time_step_safety = default_time_step_safety;
   FreeMotionParameters free_motion;
   OutputParameters output;

@@ -45,16 +45,10 @@ void run_element_test(const RunParameters& rp, const std::string& dir,
   ExperimentState resume_state;
   if (ctx.checkpoint)
   {
-    std::istringstream in(*ctx.checkpoint);
-    read_checkpoint_header(in);
+    std::istringstream in(ctx.checkpoint->body);
     read_raw(in, resume_state);
     sim.load_state(in);
-    read_raw(in, out.csv);
-    read_raw(in, out.snapshots);
-    read_pvd_entries(in, out.particles_pvd);
-    read_pvd_entries(in, out.contacts_pvd);
-    read_raw(in, out.rotation_maps);
-    read_raw(in, out.wall_seconds);
+    read_output_state(in, out);
     std::uint64_t magic = 0;
     read_raw(in, magic);
     if (magic != checkpoint_magic)
@@ -164,25 +158,28 @@ void run_element_test(const RunParameters& rp, const std::string& dir,
       return;
     // Everything a restart needs; writing it does not touch the simulation.
     std::ostringstream c(std::ios::binary);
-    write_checkpoint_header(c, {version_text("cosserat-dem"), ctx.parameters, dim,
-                                static_cast<std::int32_t>(rp.test)});
     write_raw(c, st);
     s.save_state(c);
-    write_raw(c, out.csv);
-    write_raw(c, snaps.count);
-    write_pvd_entries(c, snaps.particles.files());
-    write_pvd_entries(c, snaps.contacts.files());
+    OutputState o;
+    o.csv = out.csv;
+    o.snapshots = snaps.count;
+    o.particles_pvd = snaps.particles.files();
+    o.contacts_pvd = snaps.contacts.files();
     {
       std::ostringstream maps(std::ios::binary);
       if (rotation_maps)
         rotation_maps->write_restart(maps);
-      write_raw(c, maps.str());
+      o.rotation_maps = maps.str();
     }
-    write_raw(c,
-              out.wall_seconds + std::chrono::duration<double>(now - wall_start).count());
+    o.wall_seconds =
+        out.wall_seconds + std::chrono::duration<double>(now - wall_start).count();
+    write_output_state(c, o);
     write_raw(c, checkpoint_magic);
-    std::filesystem::create_directories(dir + "/checkpoint");
-    write_file_atomically(checkpoint_path(dir), c.str());
+    write_checkpoint(dir,
+                     {version_text("cosserat-dem"), ctx.parameters, dim,
+                      static_cast<std::int32_t>(rp.test),
+                      Simulation<dim>::state_format()},
+                     c.str());
     last_checkpoint = now;
     if (sig)
       throw Interrupted(sig,

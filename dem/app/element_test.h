@@ -7,20 +7,12 @@
  */
 
 #include "dem/app/dem_parameters.h"
-#include "dem/app/run.h"
+#include "dem/app/run_context.h"
 
 #include <string>
 
 namespace cosserat::dem
 {
-/// What an element test needs besides the parameters.
-struct RunContext
-{
-  const RunOptions* options = nullptr;
-  std::string parameters; ///< run_defining_parameters, stored in checkpoints
-  /// A restart: the whole checkpoint file.
-  const std::string* checkpoint = nullptr;
-};
 
 /// Run the element test of @p rp into @p dir (prepared, or restarted with
 /// ctx.checkpoint).

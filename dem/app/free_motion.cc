@@ -1,7 +1,9 @@
 #include "dem/app/free_motion.h"
 
+#include "common/binary_io.h"
 #include "common/interrupt.h"
 #include "common/run_directory.h"
+#include "common/version.h"
 #include "dem/app/run_log.h"
 #include "dem/app/test_output.h"
 #include "dem/engine/generation.h"
@@ -51,6 +53,17 @@ public:
     scale = std::max(scale, mechanical);
   }
   static constexpr double max_gain = 0.1;
+  /// The watch's state, for checkpoints.
+  void save(std::ostream& out) const
+  {
+    write_raw(out, e0);
+    write_raw(out, scale);
+  }
+  void load(std::istream& in)
+  {
+    read_raw(in, e0);
+    read_raw(in, scale);
+  }
 
 private:
   double e0, scale;
@@ -164,13 +177,15 @@ std::size_t validate_free_motion(const RunParameters& rp)
 {
   Simulation<dim> sim(rp.contact);
   add_free_motion_walls<dim>(rp, sim);
-  const std::size_t n = read_particles_csv<dim>(rp.particle_file, sim);
+  const std::size_t n =
+      read_particles_csv<dim>(rp.particle_file, sim, rp.max_file_overlap);
   choose_free_motion_step<dim>(rp, sim);
   return n;
 }
 
 template <int dim>
-void run_free_motion(const RunParameters& rp, const std::string& dir)
+void run_free_motion(const RunParameters& rp, const std::string& dir,
+                     const RunContext& ctx)
 {
   Log& log = run_log();
   const auto wall_start = Clock::now();
@@ -178,7 +193,8 @@ void run_free_motion(const RunParameters& rp, const std::string& dir)
   sim.set_threads(rp.threads);
   Snapshots<dim> snaps{dir, rp.output.vtu};
   add_free_motion_walls<dim>(rp, sim);
-  const std::size_t n = read_particles_csv<dim>(rp.particle_file, sim);
+  const std::size_t n =
+      read_particles_csv<dim>(rp.particle_file, sim, rp.max_file_overlap);
   Vec<dim> g;
   for (int d = 0; d < dim; ++d)
     g[d] = rp.free_motion.gravity[d];
@@ -186,19 +202,6 @@ void run_free_motion(const RunParameters& rp, const std::string& dir)
   const TimeStepChoice ts = choose_free_motion_step<dim>(rp, sim);
   sim.set_time_step(ts.dt);
   const double dt = ts.dt;
-  log.info(to_string_stream([&](std::ostream& o)
-                            { o << "time step " << dt << " s: " << ts.reason; }));
-  // The CSV is kept in memory and rewritten whole at each row: the file on
-  // disk is always complete.
-  std::ostringstream csv;
-  csv << std::setprecision(12);
-  csv << "# " << csv_origin() << ": free motion of " << n
-      << " particles; energies in J; wall_work_J = work done "
-      << "by the moving walls on the particles\n"
-      << "step,time_s,kinetic_J,elastic_J,gravitational_J,total_J,wall_work_J,n_"
-         "contacts\n";
-  const std::string csv_path = dir + "/energy.csv";
-  write_file_atomically(csv_path, csv.str());
   const auto steps =
       static_cast<unsigned long long>(std::ceil(rp.free_motion.end_time / dt));
   const unsigned long long every = std::max<unsigned long long>(1, steps / 200);
@@ -206,13 +209,106 @@ void run_free_motion(const RunParameters& rp, const std::string& dir)
       rp.free_motion.snapshots
           ? std::max<unsigned long long>(1, steps / rp.free_motion.snapshots)
           : 0;
-  sim.compute_forces();
-  EnergyWatch watch(sim.kinetic_energy() + sim.elastic_energy(),
-                    sim.gravitational_energy());
-  snaps.write(sim);
-  double wall_work = 0, first_total = 0, last_total = 0;
+  // The loop's state: the CSV (kept in memory and rewritten whole at each
+  // row, so the file on disk is always complete), the wall work, the energy
+  // watch and the step of the loop; all of it is in a checkpoint.
+  std::string csv;
+  double wall_work = 0, first_total = 0, last_total = 0, earlier_seconds = 0;
   bool first_row = true;
-  for (unsigned long long s = 0; s <= steps; ++s)
+  unsigned long long s0 = 0;
+  EnergyWatch watch(0, 0);
+  if (ctx.checkpoint)
+  {
+    std::istringstream in(ctx.checkpoint->body);
+    sim.load_state(in);
+    read_raw(in, s0);
+    read_raw(in, csv);
+    read_raw(in, wall_work);
+    read_raw(in, first_total);
+    read_raw(in, last_total);
+    read_raw(in, first_row);
+    watch.load(in);
+    OutputState o;
+    read_output_state(in, o);
+    earlier_seconds = o.wall_seconds;
+    snaps.count = o.snapshots;
+    if (rp.output.vtu)
+    {
+      snaps.particles.restore(o.particles_pvd);
+      snaps.contacts.restore(o.contacts_pvd);
+    }
+    std::uint64_t magic = 0;
+    read_raw(in, magic);
+    if (magic != checkpoint_magic)
+      throw std::runtime_error("the checkpoint is damaged");
+    log.info(to_string_stream(
+        [&](std::ostream& o)
+        {
+          o << "restarted from the checkpoint at step " << sim.step_count
+            << " (t = " << sim.time << " s)";
+        }));
+  }
+  else
+  {
+    log.info(to_string_stream([&](std::ostream& o)
+                              { o << "time step " << dt << " s: " << ts.reason; }));
+    std::ostringstream h;
+    h << "# " << csv_origin() << ": free motion of " << n
+      << " particles; energies in J; wall_work_J = work done "
+      << "by the moving walls on the particles\n"
+      << "step,time_s,kinetic_J,elastic_J,gravitational_J,total_J,wall_work_J,n_"
+         "contacts\n";
+    csv = h.str();
+    sim.compute_forces();
+    watch = EnergyWatch(sim.kinetic_energy() + sim.elastic_energy(),
+                        sim.gravitational_energy());
+    snaps.write(sim);
+  }
+  const std::string csv_path = dir + "/energy.csv";
+  // The rows of a killed run after its checkpoint are dropped here.
+  write_file_atomically(csv_path, csv);
+  auto add_row = [&](double ke, double ee, double ge)
+  {
+    std::ostringstream row;
+    row << std::setprecision(12) << sim.step_count << ',' << sim.time << ',' << ke << ','
+        << ee << ',' << ge << ',' << ke + ee + ge << ',' << wall_work << ','
+        << sim.n_contacts() << '\n';
+    return row.str();
+  };
+  auto last_checkpoint = Clock::now();
+  const double checkpoint_seconds = 60 * rp.output.checkpoint_minutes;
+  // Everything a restart at loop step @p s needs; the simulation is as it
+  // is before that step's row.
+  auto write_checkpoint_at = [&](unsigned long long s)
+  {
+    std::ostringstream c(std::ios::binary);
+    sim.save_state(c);
+    write_raw(c, s);
+    write_raw(c, csv);
+    write_raw(c, wall_work);
+    write_raw(c, first_total);
+    write_raw(c, last_total);
+    write_raw(c, first_row);
+    watch.save(c);
+    OutputState o;
+    o.snapshots = snaps.count;
+    o.particles_pvd = snaps.particles.files();
+    o.contacts_pvd = snaps.contacts.files();
+    o.wall_seconds = earlier_seconds +
+                     std::chrono::duration<double>(Clock::now() - wall_start).count();
+    write_output_state(c, o);
+    write_raw(c, checkpoint_magic);
+    write_checkpoint(dir,
+                     {version_text("cosserat-dem"), ctx.parameters, dim,
+                      static_cast<std::int32_t>(rp.test),
+                      Simulation<dim>::state_format()},
+                     c.str());
+    last_checkpoint = Clock::now();
+  };
+  ProgressLine progress([&](const std::string& line) { log.progress(line); },
+                        rp.experiment.progress_interval, "t", " s");
+  progress.new_stage(sim.step_count, sim.time);
+  for (unsigned long long s = s0; s <= steps; ++s)
   {
     const bool row = s % every == 0 || s == steps;
     const bool snap = snap_every && s > 0 && s % snap_every == 0;
@@ -223,24 +319,31 @@ void run_free_motion(const RunParameters& rp, const std::string& dir)
       const double ke = sim.kinetic_energy(), ee = sim.elastic_energy(),
                    ge = sim.gravitational_energy();
       watch.check(ke + ee, ge, wall_work, sim.step_count, sim.time);
-      // A signal is answered within 32 steps, with a last row of that state.
-      const int sig = interrupt_signal();
-      if (row || sig)
+      // A signal is answered within 32 steps: a checkpoint of this state,
+      // and the CSV with this step's row.
+      if (const int sig = interrupt_signal())
       {
-        csv << sim.step_count << ',' << sim.time << ',' << ke << ',' << ee << ',' << ge
-            << ',' << ke + ee + ge << ',' << wall_work << ',' << sim.n_contacts() << '\n';
-        write_file_atomically(csv_path, csv.str());
-        (first_row ? first_total : last_total) = ke + ee + ge;
+        write_checkpoint_at(s);
+        write_file_atomically(csv_path, csv + add_row(ke, ee, ge));
+        throw Interrupted(
+            sig, interrupted_message(
+                     sig, sim.step_count,
+                     to_string_stream([&](std::ostream& o)
+                                      { o << "t = " << sim.time << " s"; }),
+                     "; energy.csv holds the rows so far and this step's; continue with: "
+                     "cosserat-dem " +
+                         ctx.options->file + " --restart " + dir +
+                         " (and the same --set options)"));
+      }
+      if (row)
+      {
+        csv += add_row(ke, ee, ge);
+        write_file_atomically(csv_path, csv);
+        if (first_row)
+          first_total = ke + ee + ge;
+        last_total = ke + ee + ge;
         first_row = false;
       }
-      if (sig)
-        throw Interrupted(
-            sig,
-            interrupted_message(sig, sim.step_count,
-                                to_string_stream([&](std::ostream& o)
-                                                 { o << "t = " << sim.time << " s"; }),
-                                "; energy.csv holds the rows so far and this step's (a "
-                                "free-motion run has no checkpoint: run it again)"));
     }
     if (snap)
       snaps.write(sim);
@@ -250,10 +353,22 @@ void run_free_motion(const RunParameters& rp, const std::string& dir)
       // Work of the walls on the particles: -F_wall . v_wall dt (walls translate).
       for (const auto& wl : sim.walls())
         wall_work -= dot(wl.force, wl.velocity) * dt;
+      progress.report("free motion", sim.step_count, sim.time, rp.free_motion.end_time);
+      // A checkpoint of the state at the start of loop step s + 1.
+      const bool due =
+          (rp.output.checkpoint_steps > 0 && (s + 1) % rp.output.checkpoint_steps == 0) ||
+          (checkpoint_seconds > 0 &&
+           std::chrono::duration<double>(Clock::now() - last_checkpoint).count() >=
+               checkpoint_seconds);
+      if (due)
+        write_checkpoint_at(s + 1);
     }
   }
+  progress.report("free motion", sim.step_count, sim.time, rp.free_motion.end_time,
+                  "done", true);
   write_particles_csv<dim>(dir + "/particles_final.csv", sim);
-  const double wall = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  const double wall =
+      earlier_seconds + std::chrono::duration<double>(Clock::now() - wall_start).count();
   const std::string summary = to_string_stream(
       [&](std::ostream& o)
       {
@@ -265,7 +380,8 @@ void run_free_motion(const RunParameters& rp, const std::string& dir)
           << " J at the end, wall work " << wall_work << " J\n"
           << "threads: " << sim.threads() << "\n"
           << "SIMD: " << sim.simd_description() << "\n"
-          << "wall time: " << wall << " s\n"
+          << "wall time: " << wall << " s"
+          << (ctx.checkpoint ? " (over the restarts)" : "") << "\n"
           << "files: " << dir << "/energy.csv, particles_final.csv"
           << (rp.output.vtu ? ", particles.pvd, contacts.pvd" : "") << ", log.txt\n";
       });
@@ -275,6 +391,8 @@ void run_free_motion(const RunParameters& rp, const std::string& dir)
 
 template std::size_t validate_free_motion<2>(const RunParameters&);
 template std::size_t validate_free_motion<3>(const RunParameters&);
-template void run_free_motion<2>(const RunParameters&, const std::string&);
-template void run_free_motion<3>(const RunParameters&, const std::string&);
+template void run_free_motion<2>(const RunParameters&, const std::string&,
+                                 const RunContext&);
+template void run_free_motion<3>(const RunParameters&, const std::string&,
+                                 const RunContext&);
 } // namespace cosserat::dem

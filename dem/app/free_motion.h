@@ -6,6 +6,7 @@
  */
 
 #include "dem/app/dem_parameters.h"
+#include "dem/app/run_context.h"
 
 #include <cstddef>
 #include <string>
@@ -17,7 +18,10 @@ namespace cosserat::dem
 template <int dim>
 std::size_t validate_free_motion(const RunParameters& rp);
 
-/// Run it into @p dir (prepared).
+/// Run it into @p dir (prepared), or continue it from ctx.checkpoint.
+/// Checkpoints as 'Output/Checkpoint every steps' and '... every minutes'
+/// say, and at SIGINT or SIGTERM.
 template <int dim>
-void run_free_motion(const RunParameters& rp, const std::string& dir);
+void run_free_motion(const RunParameters& rp, const std::string& dir,
+                     const RunContext& ctx);
 } // namespace cosserat::dem

@@ -1,5 +1,6 @@
 #include "dem/app/run.h"
 
+#include "common/atomic_file.h"
 #include "common/interrupt.h"
 #include "common/memory.h"
 #include "common/parameter_file.h"
@@ -15,6 +16,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -90,6 +92,10 @@ void run_parameter_file(const RunOptions& options)
   if (rp.test == TestKind::free_motion && !fs::exists(rp.particle_file))
     throw InputError(file + ": entry 'Sample/Particle file': cannot find '" +
                      rp.particle_file + "'");
+  if (rp.test == TestKind::free_motion && fs::is_directory(rp.particle_file))
+    throw InputError(file + ": entry 'Sample/Particle file' = " + rp.particle_file +
+                     " is a directory; it must be a CSV file of particles (the "
+                     "particles_final.csv of a run, for example)");
   std::size_t n_particles = rp.experiment.generation.n_particles;
   if (rp.test == TestKind::free_motion)
   {
@@ -135,34 +141,54 @@ void run_parameter_file(const RunOptions& options)
   RunContext ctx;
   ctx.options = &options;
   ctx.parameters = parameters_outside_output(prm);
-  std::string checkpoint;
+  Checkpoint checkpoint;
   const std::string& dir = rp.output.directory;
   if (restart)
   {
     const std::string path = checkpoint_path(dir);
-    if (!fs::is_regular_file(path))
+    if (!fs::exists(path) && !fs::exists(previous_checkpoint_path(dir)))
       throw InputError(
           "--restart " + dir + ": no checkpoint (" + path +
-          "); a biaxial or simple shear run writes one as 'Output/Checkpoint every "
-          "steps' "
-          "and 'Output/Checkpoint every minutes' say, and when it is interrupted by "
-          "SIGINT or SIGTERM after the sample generation");
-    {
-      std::ifstream in(path, std::ios::binary);
-      std::ostringstream s;
-      s << in.rdbuf();
-      checkpoint = s.str();
-    }
-    CheckpointHeader h;
+          "); a run writes one as 'Output/Checkpoint every steps' and 'Output/Checkpoint "
+          "every minutes' say, and when it is interrupted by SIGINT or SIGTERM (a "
+          "biaxial or simple shear test after its sample generation)");
+    // The whole file is verified (size, checksum, format) before anything is
+    // written; a bad one is refused and both checkpoints are left as they are.
     try
     {
-      std::istringstream in(checkpoint);
-      h = read_checkpoint_header(in);
+      checkpoint = read_checkpoint(path);
     }
-    catch (const std::exception& e)
+    catch (const CheckpointError& e)
     {
-      throw InputError("--restart " + dir + ": " + path + ": " + e.what());
+      std::string earlier;
+      const std::string previous = previous_checkpoint_path(dir);
+      if (fs::exists(previous))
+      {
+        try
+        {
+          read_checkpoint(previous);
+          earlier = "; the earlier checkpoint " + previous +
+                    " is intact: to continue from it, move it to " + path +
+                    " and restart";
+        }
+        catch (const CheckpointError& e2)
+        {
+          earlier = "; the earlier checkpoint is not usable either (" +
+                    std::string(e2.what()) + ")";
+        }
+      }
+      throw InputError("--restart " + dir +
+                       ": the checkpoint cannot be used: " + e.what() + earlier);
     }
+    const CheckpointHeader& h = checkpoint.header;
+    const std::uint64_t format =
+        rp.dimension == 2 ? Simulation<2>::state_format() : Simulation<3>::state_format();
+    if (h.dim != rp.dimension || h.test != static_cast<std::int32_t>(rp.test) ||
+        h.state_format != format)
+      throw InputError("--restart " + dir + ": " + path +
+                       " was written by another kind of run or engine (" + h.build +
+                       "); a restart continues the same run with a build of the same "
+                       "checkpoint format");
     if (h.build != version_text("cosserat-dem"))
       log.warning("the checkpoint was written by " + h.build + ", this is " +
                   version_text("cosserat-dem") +
@@ -192,7 +218,8 @@ void run_parameter_file(const RunOptions& options)
   log.info("cosserat-dem: " + rp.test_name + " in " + std::to_string(rp.dimension) +
            "D, output in " + dir);
   if (rp.test == TestKind::free_motion)
-    rp.dimension == 2 ? run_free_motion<2>(rp, dir) : run_free_motion<3>(rp, dir);
+    rp.dimension == 2 ? run_free_motion<2>(rp, dir, ctx)
+                      : run_free_motion<3>(rp, dir, ctx);
   else if (rp.dimension == 2)
     run_element_test<2>(rp, dir, ctx);
   else
@@ -280,6 +307,9 @@ int cosserat_dem_main(int argc, char** argv)
       throw InputError("--restart continues a run and --overwrite replaces it: give one");
     // SIGINT/SIGTERM stop the run at the next safe point (see Interrupted).
     install_interrupt_handlers();
+    // Beyond a file-size limit a write fails (and is reported) instead of
+    // the process being killed.
+    std::signal(SIGXFSZ, SIG_IGN);
     run_parameter_file(options);
     return 0;
   }
@@ -292,6 +322,13 @@ int cosserat_dem_main(int argc, char** argv)
   {
     run_log().error(std::string("cosserat-dem: bad input: ") + e.what());
     return 2;
+  }
+  catch (const WriteError& e)
+  {
+    // A full disk or a file-size limit: the files written so far stay as
+    // they were (each is replaced whole), the run stops.
+    run_log().error(std::string("cosserat-dem: run stopped: ") + e.what());
+    return 3;
   }
   catch (const InstabilityError& e)
   {

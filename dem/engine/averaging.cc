@@ -377,8 +377,6 @@ template <int dim>
 void write_grid_csv(const std::string& path, const std::vector<GridAverage<dim>>& g)
 {
   AtomicFile out(path);
-  if (!out)
-    throw std::runtime_error("cannot write " + path);
   out << "# averages at grid points; stress in kPa, compression negative; velocity "
          "gradient "
          "L_ij = dv_i/dx_j [1/s]; rotation = averaged angular velocity [rad/s]\n";
@@ -412,14 +410,13 @@ void write_grid_csv(const std::string& path, const std::vector<GridAverage<dim>>
         << 1e-3 * p.stress.sigma_3 << ',' << p.solid_fraction << ','
         << p.stress.n_contacts << '\n';
   }
+  out.commit();
 }
 
 template <int dim>
 void write_grid_vtu(const std::string& path, const std::vector<GridAverage<dim>>& g)
 {
   AtomicFile out(path);
-  if (!out)
-    throw std::runtime_error("cannot write " + path);
   const std::size_t n = g.size();
   out << std::setprecision(8);
   out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n"
@@ -473,6 +470,7 @@ void write_grid_vtu(const std::string& path, const std::vector<GridAverage<dim>>
   for (const auto& p : g)
     out << p.solid_fraction << '\n';
   out << "</DataArray>\n</PointData>\n</Piece></UnstructuredGrid>\n</VTKFile>\n";
+  out.commit();
 }
 
 template <int dim>

@@ -8,7 +8,7 @@
 namespace cosserat::dem
 {
 void ProgressLine::report(const std::string& stage, unsigned long long steps,
-                          double strain, double target, const std::string& extra,
+                          double value, double target, const std::string& extra,
                           bool force)
 {
   if (!out)
@@ -17,17 +17,24 @@ void ProgressLine::report(const std::string& stage, unsigned long long steps,
   if (!force && std::chrono::duration<double>(now - last).count() < interval)
     return;
   const double dt_wall = std::chrono::duration<double>(now - last).count();
-  const double rate = (steps - last_steps) / std::max(dt_wall, 1e-9);
   std::ostringstream s;
-  s << stage << ": strain " << std::fixed << std::setprecision(4) << strain;
+  s << stage << ": " << quantity << ' ';
+  if (unit.empty())
+    s << std::fixed << std::setprecision(4);
+  else
+    s << std::setprecision(4);
+  s << value;
   if (target > 0)
     s << " / " << target;
-  s << ", step " << steps << ", " << std::setprecision(0) << rate << " steps/s";
-  if (target > 0 && strain > 0)
+  s << unit << ", step " << steps;
+  if (steps > last_steps && dt_wall > 0)
+    s << ", " << std::fixed << std::setprecision(0) << (steps - last_steps) / dt_wall
+      << " steps/s";
+  if (target > 0 && value < target && value > stage_value)
   {
     const double elapsed = std::chrono::duration<double>(now - stage_start).count();
-    const double eta = elapsed * (target - strain) / strain;
-    s << ", ETA " << std::setprecision(0) << eta << " s";
+    const double eta = elapsed * (target - value) / (value - stage_value);
+    s << ", ETA " << std::fixed << std::setprecision(0) << eta << " s";
   }
   if (!extra.empty())
     s << ", " << extra;
@@ -36,10 +43,11 @@ void ProgressLine::report(const std::string& stage, unsigned long long steps,
   last_steps = steps;
 }
 
-void ProgressLine::new_stage(unsigned long long steps)
+void ProgressLine::new_stage(unsigned long long steps, double value)
 {
-  stage_start = Clock::now();
+  stage_start = last = Clock::now();
   last_steps = steps;
+  stage_value = value;
 }
 
 double ProgressLine::seconds() const
@@ -411,7 +419,7 @@ public:
           std::vector<typename ServoFix<dim>::Target>{
               {0, [](const Simulation<dim>& s) { return BoxWalls<dim>{s}.area(0); }},
               {1, [](const Simulation<dim>& s) { return BoxWalls<dim>{s}.area(0); }}}));
-    c.progress.new_stage(sim.step_count);
+    c.progress.new_stage(sim.step_count, fresh ? 0.0 : st.strain);
     const unsigned long long start = st.stage_start;
     double &next_row = st.next_row, &next_snap = st.next_snap;
     unsigned int& snap = st.snap;
@@ -533,7 +541,7 @@ public:
         servo_gains<dim>(p), p.confining_stress,
         std::vector<typename ServoFix<dim>::Target>{
             {2 * a + 1, [area_top](const Simulation<dim>&) { return area_top; }}}));
-    c.progress.new_stage(sim.step_count);
+    c.progress.new_stage(sim.step_count, gamma);
     const unsigned long long start = st.stage_start;
     double &next_row = st.next_row, &next_snap = st.next_snap;
     unsigned int& snap = st.snap;

@@ -168,31 +168,39 @@ struct ExperimentObserver
   std::function<void()> poll;
 };
 
-/// Progress lines of a stage: strain, steps per second and remaining time,
-/// at most one per interval.
+/// Progress lines of a stage: strain (or another measure of progress),
+/// steps per second and remaining time, at most one per interval.
 class ProgressLine
 {
 public:
   using Clock = std::chrono::steady_clock;
-  ProgressLine(const std::function<void(const std::string&)>& out, double interval)
-      : out(out), interval(interval), start(Clock::now()), last(start)
+  /// @p quantity names the measure of progress ("strain", or "t" with @p
+  /// unit " s" for a simulated time, printed in general format).
+  ProgressLine(const std::function<void(const std::string&)>& out, double interval,
+               std::string quantity = "strain", std::string unit = "")
+      : out(out), interval(interval), quantity(std::move(quantity)),
+        unit(std::move(unit)), start(Clock::now()), last(start)
   {
   }
-  /// A line for @p stage at step @p steps and @p strain of @p target (0: no
-  /// strain target), unless the last one is younger than the interval (or
-  /// @p force).
-  void report(const std::string& stage, unsigned long long steps, double strain,
+  /// A line for @p stage at step @p steps and progress @p value of @p target
+  /// (0: no target), unless the last one is younger than the interval (or
+  /// @p force). The rate is over the steps since the last line of the stage
+  /// (none before the stage has taken a step), the remaining time is
+  /// extrapolated from the stage's progress while it is below the target.
+  void report(const std::string& stage, unsigned long long steps, double value,
               double target, const std::string& extra = "", bool force = false);
-  /// A new stage starts at step @p steps.
-  void new_stage(unsigned long long steps);
+  /// A new stage starts at step @p steps and progress @p value.
+  void new_stage(unsigned long long steps, double value = 0);
   /// Wall time since the start [s].
   double seconds() const;
 
 private:
   std::function<void(const std::string&)> out;
   double interval;
+  std::string quantity, unit;
   Clock::time_point start, last, stage_start = Clock::now();
   unsigned long long last_steps = 0;
+  double stage_value = 0; ///< the progress at the start of the stage
 };
 
 /// What a stage works on.

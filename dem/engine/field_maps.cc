@@ -176,15 +176,12 @@ void write_plane_grid_csv(const std::string& path, const PlaneGrid& g,
                           const std::string& name)
 {
   AtomicFile out(path);
-  if (!out)
-    throw std::runtime_error("cannot write " + path);
   out << "x,y," << name << '\n' << std::setprecision(9);
   for (std::size_t j = 0; j < g.ny; ++j)
     for (std::size_t i = 0; i < g.nx; ++i)
       out << 1e3 * i * g.hx << ',' << 1e3 * j * g.hy << ',' << g.values[j * g.nx + i]
           << '\n';
-  if (!out)
-    throw std::runtime_error("failed writing " + path);
+  out.commit();
 }
 
 template void sample_rectangle(const Simulation<2>&, double&, double&, double&, double&);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -51,8 +52,6 @@ bool parse_double(const std::string& s, double& v)
 AtomicFile open_output(const std::string& path)
 {
   AtomicFile out(path);
-  if (!out)
-    throw std::runtime_error("cannot write " + path);
   out << std::setprecision(9);
   return out;
 }
@@ -61,6 +60,12 @@ AtomicFile open_output(const std::string& path)
 template <int dim>
 std::vector<ParticleRecord<dim>> read_particle_records(const std::string& path)
 {
+  if (std::filesystem::is_directory(path))
+    throw InputError("particle file '" + path +
+                     "' is a directory; give a CSV file of particles (columns " +
+                     std::string(dim == 2 ? "x, y, r, vx, vy, w"
+                                          : "x, y, z, r, vx, vy, vz, wx, wy, wz") +
+                     ")");
   std::ifstream in(path);
   if (!in)
     throw InputError("cannot open particle file '" + path + "'");
@@ -126,7 +131,7 @@ std::vector<ParticleRecord<dim>> read_particle_records(const std::string& path)
 template <int dim>
 void check_particle_records(const std::string& path,
                             const std::vector<ParticleRecord<dim>>& ps,
-                            Span<const Wall<dim>> walls)
+                            Span<const Wall<dim>> walls, double max_overlap)
 {
   const std::size_t n = ps.size();
   double rmax = 0;
@@ -148,7 +153,7 @@ void check_particle_records(const std::string& path,
         break;
       const double dist = norm(p.x - q.x);
       const double overlap = p.r + q.r - dist;
-      if (overlap > max_file_overlap * std::min(p.r, q.r))
+      if (overlap > max_overlap * std::min(p.r, q.r))
       {
         const auto& first = p.line < q.line ? p : q;
         const auto& second = p.line < q.line ? q : p;
@@ -156,8 +161,9 @@ void check_particle_records(const std::string& path,
         s << "particle file '" << path << "', line " << second.line << ": the particle "
           << (dist == 0 ? "coincides with" : "overlaps") << " the particle of line "
           << first.line << " (centre distance " << dist << " m, overlap " << overlap
-          << " m); allowed: an overlap up to " << 100 * max_file_overlap
-          << " % of the smaller radius";
+          << " m, " << 100 * overlap / std::min(p.r, q.r)
+          << " % of the smaller radius); allowed: an overlap up to " << 100 * max_overlap
+          << " % of the smaller radius ('Sample/Maximum overlap')";
         throw InputError(s.str());
       }
     }
@@ -169,7 +175,7 @@ void check_particle_records(const std::string& path,
       if (!wl.active)
         continue;
       const double d = dot(p.x - wl.point, wl.normal);
-      if (d <= (1 - max_file_overlap) * p.r)
+      if (d <= (1 - max_overlap) * p.r)
       {
         std::ostringstream s;
         s << "particle file '" << path << "', line " << p.line
@@ -182,17 +188,18 @@ void check_particle_records(const std::string& path,
           s << (e ? ", " : "") << wl.normal[e];
         s << "); the centre is " << d << " m from the wall on the inner side); "
           << "allowed: centres inside the walls, overlapping a wall by at most "
-          << 100 * max_file_overlap << " % of the radius";
+          << 100 * max_overlap << " % of the radius ('Sample/Maximum overlap')";
         throw InputError(s.str());
       }
     }
 }
 
 template <int dim>
-std::size_t read_particles_csv(const std::string& path, Simulation<dim>& sim)
+std::size_t read_particles_csv(const std::string& path, Simulation<dim>& sim,
+                               double max_overlap)
 {
   const auto ps = read_particle_records<dim>(path);
-  check_particle_records<dim>(path, ps, sim.walls());
+  check_particle_records<dim>(path, ps, sim.walls(), max_overlap);
   for (const auto& p : ps)
     sim.add_particle(p.x, p.r, p.v, p.w);
   return ps.size();
@@ -218,6 +225,7 @@ void write_particles_csv(const std::string& path, const Simulation<dim>& sim)
           << sim.spins()[i][2];
     out << '\n';
   }
+  out.commit();
 }
 
 template <int dim>
@@ -283,8 +291,7 @@ void write_particles_vtu(const std::string& path, const Simulation<dim>& sim)
   for (std::size_t i = 0; i < n; ++i)
     out << coord[i] << '\n';
   out << "</DataArray>\n</PointData>\n</Piece></UnstructuredGrid>\n</VTKFile>\n";
-  if (!out)
-    throw std::runtime_error("failed writing " + path);
+  out.commit();
 }
 
 template <int dim>
@@ -330,8 +337,7 @@ void write_contacts_vtu(const std::string& path, const Simulation<dim>& sim)
   for (const auto& c : cs)
     out << (c.j < 0 ? 1 : 0) << '\n';
   out << "</DataArray>\n</CellData>\n</Piece></UnstructuredGrid>\n</VTKFile>\n";
-  if (!out)
-    throw std::runtime_error("failed writing " + path);
+  out.commit();
 }
 
 void PvdSeries::restore(const std::vector<std::pair<double, std::string>>& files)
@@ -353,18 +359,19 @@ void PvdSeries::add(double time, const std::string& file)
     out << "<DataSet timestep=\"" << t << "\" group=\"\" part=\"0\" file=\"" << f
         << "\"/>\n";
   out << "</Collection>\n</VTKFile>\n";
+  out.commit();
 }
 
 template std::vector<ParticleRecord<2>> read_particle_records(const std::string&);
 template std::vector<ParticleRecord<3>> read_particle_records(const std::string&);
 template void check_particle_records(const std::string&,
                                      const std::vector<ParticleRecord<2>>&,
-                                     Span<const Wall<2>>);
+                                     Span<const Wall<2>>, double);
 template void check_particle_records(const std::string&,
                                      const std::vector<ParticleRecord<3>>&,
-                                     Span<const Wall<3>>);
-template std::size_t read_particles_csv(const std::string&, Simulation<2>&);
-template std::size_t read_particles_csv(const std::string&, Simulation<3>&);
+                                     Span<const Wall<3>>, double);
+template std::size_t read_particles_csv(const std::string&, Simulation<2>&, double);
+template std::size_t read_particles_csv(const std::string&, Simulation<3>&, double);
 template void write_particles_csv(const std::string&, const Simulation<2>&);
 template void write_particles_csv(const std::string&, const Simulation<3>&);
 template std::vector<unsigned int> coordination_numbers(const Simulation<2>&);

@@ -26,16 +26,18 @@ struct ParticleRecord
   std::size_t line = 0;
 };
 
-/// Largest overlap a particle file may hold, as a fraction of the smaller
-/// radius (particle-particle) or of the radius (particle-wall) [-].
-inline constexpr double max_file_overlap = 0.1;
+/// Default largest overlap a particle file may hold, as a fraction of the
+/// smaller radius (particle-particle) or of the radius (particle-wall) [-]:
+/// the final state of a test at a high confining stress is read back (3D
+/// biaxial at 6000 kPa: up to 17 %), two particles put on one spot are not.
+inline constexpr double default_max_file_overlap = 0.5;
 
 /**
  * Read the particles of a CSV file. Columns (comma separated, one particle
  * per line, an optional header line, '#' comments):
  *   2D: x, y, r, vx, vy, w
  *   3D: x, y, z, r, vx, vy, vz, wx, wy, wz
- * in m, m/s and rad/s. A missing file, a value that is not a finite number,
+ * in m, m/s and rad/s. A missing file, a directory, a value that is not a finite number,
  * a wrong number of columns or a radius <= 0 raise an InputError naming the
  * file and the line.
  */
@@ -44,14 +46,15 @@ std::vector<ParticleRecord<dim>> read_particle_records(const std::string& path);
 
 /**
  * Refuse (InputError naming the file and the lines) two particles that
- * coincide or overlap by more than max_file_overlap of the smaller radius,
+ * coincide or overlap by more than @p max_overlap of the smaller radius,
  * and a particle whose centre lies behind one of @p walls or which overlaps
- * a wall by more than max_file_overlap of its radius.
+ * a wall by more than @p max_overlap of its radius.
  */
 template <int dim>
 void check_particle_records(const std::string& path,
                             const std::vector<ParticleRecord<dim>>& particles,
-                            Span<const Wall<dim>> walls);
+                            Span<const Wall<dim>> walls,
+                            double max_overlap = default_max_file_overlap);
 
 /**
  * Read, check against the walls already in @p sim, and add the particles of
@@ -59,7 +62,8 @@ void check_particle_records(const std::string& path,
  * @return number of particles read
  */
 template <int dim>
-std::size_t read_particles_csv(const std::string& path, Simulation<dim>& sim);
+std::size_t read_particles_csv(const std::string& path, Simulation<dim>& sim,
+                               double max_overlap = default_max_file_overlap);
 
 /// Write the particles as a CSV file in the format read_particles_csv reads.
 template <int dim>

@@ -1296,6 +1296,12 @@ constexpr std::uint64_t state_magic = 0x434f5353444d5334ULL; // "COSSDMS4"
 } // namespace
 
 template <int dim>
+std::uint64_t Simulation<dim>::state_format()
+{
+  return state_magic + (static_cast<std::uint64_t>(dim) << 56);
+}
+
+template <int dim>
 void Simulation<dim>::save_state(std::ostream& out) const
 {
   write_raw(out, state_magic);

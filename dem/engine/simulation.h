@@ -323,6 +323,8 @@ public:
   /// Restore a state written by save_state(); throws std::runtime_error on a
   /// truncated or foreign stream.
   void load_state(std::istream& in);
+  /// The format of save_state() (changes when its layout does).
+  static std::uint64_t state_format();
 
   /**
    * Estimated peak memory of a run of @p n particles with @p n_walls walls on

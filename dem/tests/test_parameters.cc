@@ -296,7 +296,7 @@ TEST(DemCommandLine, EmptyFileAndDirectoryAreRefused)
   write(d / "empty.prm", "");
   write(d / "comments.prm", "# only a comment\n\n");
   fs::create_directories(d / "dir.prm");
-  // Run in d: the default output directory would be d/output/dem.
+  // Run in d: the default output directory would be d/results/dem_biaxial.
   EXPECT_EQ(run_in(d, "empty.prm", d / "log1"), 2);
   EXPECT_NE(slurp(d / "log1").find("'empty.prm' is empty"), std::string::npos)
       << slurp(d / "log1");
@@ -305,7 +305,7 @@ TEST(DemCommandLine, EmptyFileAndDirectoryAreRefused)
   EXPECT_EQ(run_in(d, "dir.prm", d / "log3"), 2);
   EXPECT_NE(slurp(d / "log3").find("'dir.prm' is a directory"), std::string::npos)
       << slurp(d / "log3");
-  EXPECT_FALSE(fs::exists(d / "output"));
+  EXPECT_FALSE(fs::exists(d / "results"));
 }
 
 TEST(DemCommandLine, ParticleFileErrorsNameTheLineAndCreateNothing)
@@ -320,9 +320,13 @@ TEST(DemCommandLine, ParticleFileErrorsNameTheLineAndCreateNothing)
       {"inf", "0,0,0.001,0,0,0\n0.003,inf,0.001,0,0,0\n", "", "line 2"},
       {"coincident", "0,0,0.001,0,0,0\n0.01,0,0.001,0,0,0\n0,0,0.001,0,0,0\n", "",
        "line 3: the particle coincides with the particle of line 1"},
-      // 30 % overlap: refused; 5 % is a normal packing overlap (below).
-      {"overlap", "0,0,0.001,0,0,0\n0.0017,0,0.001,0,0,0\n", "",
+      // 60 % overlap: refused by default; 30 % where the limit is 20 %; 5 %
+      // is a normal packing overlap (below).
+      {"overlap", "0,0,0.001,0,0,0\n0.0014,0,0.001,0,0,0\n", "",
        "line 2: the particle overlaps"},
+      {"overlap_limit", "0,0,0.001,0,0,0\n0.0017,0,0.001,0,0,0\n",
+       "subsection Sample\n set Maximum overlap = 0.2\nend\n",
+       "30 % of the smaller radius); allowed: an overlap up to 20 %"},
       {"outside", "0,0,0.001,0,0,0\n0.0025,0,0.001,-1,0,0\n",
        "subsection Free motion\n set Box = true\n set Lower corner = -0.01, -0.01, 0\n"
        " set Upper corner = 0.002, 0.01, 0\nend\n",
