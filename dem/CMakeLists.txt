@@ -97,7 +97,8 @@ if(COSSERAT_BUILD_TESTS)
     tests/test_experiments.cc
     tests/test_parameters.cc
     tests/test_reliability.cc
-    tests/test_fidelity.cc)
+    tests/test_fidelity.cc
+    tests/test_runs.cc)
   target_link_libraries(dem_tests cosserat_dem_app GTest::gtest_main)
   deal_ii_setup_target(dem_tests)
   target_compile_options(dem_tests PRIVATE -Wno-missing-braces)

@@ -96,9 +96,16 @@ int run_calibrate_command(int argc, char** argv, const std::string& usage)
     std::cerr << "cosserat-dem calibrate: " << e.what() << "\n";
     return 2;
   }
+  std::vector<std::string> warnings;
+  auto print_warnings = [&]()
+  {
+    for (const auto& w : warnings)
+      std::cerr << "cosserat-dem calibrate: warning: " << w << "\n";
+  };
   // A refused calibration leaves nothing behind, not even the directory.
   auto refuse = [&](const std::exception& e)
   {
+    print_warnings();
     std::cerr << "cosserat-dem calibrate: " << csv << ": " << e.what() << "\n";
     std::error_code ec;
     if (!existed)
@@ -109,7 +116,8 @@ int run_calibrate_command(int argc, char** argv, const std::string& usage)
   };
   try
   {
-    std::cout << run_calibration_link(curve, options, target.string());
+    std::cout << run_calibration_link(curve, options, target.string(), &warnings);
+    print_warnings();
   }
   catch (const std::invalid_argument& e)
   {

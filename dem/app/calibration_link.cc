@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <map>
@@ -77,6 +78,20 @@ bool run_gnuplot(const std::string& directory, const std::string& script)
 
 std::vector<CurvePoint> read_biaxial_curve(const std::string& path)
 {
+  if (std::filesystem::is_directory(path))
+  {
+    std::string hint;
+    for (const char* name : {"dem_biaxial.csv", "curve_for_calibration.csv"})
+      if (std::filesystem::is_regular_file(std::filesystem::path(path) / name))
+      {
+        hint = "; did you mean " + (std::filesystem::path(path) / name).string() + "?";
+        break;
+      }
+    throw std::runtime_error(path +
+                             " is a directory; give the dem_biaxial.csv of a "
+                             "biaxial run (or a CSV with its columns)" +
+                             hint);
+  }
   std::ifstream in(path);
   if (!in)
     throw std::runtime_error("cannot open " + path);
@@ -236,11 +251,41 @@ ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& c,
   return q;
 }
 
+std::vector<std::string> quantity_warnings(const ExtractedQuantities& q,
+                                           bool plane_strain)
+{
+  std::vector<std::string> w;
+  std::ostringstream s;
+  s << std::setprecision(4);
+  const double psi = plane_strain ? q.plane_strain_dilatancy_angle : q.dilatancy_angle;
+  if (std::abs(psi) > 45.0)
+  {
+    s << "the dilatancy angle psi = " << psi
+      << " deg is outside the range of granular materials (-45 to 45 deg): a curve from "
+         "too few particles (the walls carry the sample) or from a test that did not "
+         "reach its peak; constants calibrated from it describe no soil";
+    w.push_back(s.str());
+    s.str("");
+  }
+  if (q.friction_angle < 10.0 || q.friction_angle > 65.0)
+  {
+    s << "the friction angle phi = " << q.friction_angle
+      << " deg is outside the range of granular materials (10 to 65 deg)";
+    w.push_back(s.str());
+  }
+  return w;
+}
+
 std::string run_calibration_link(const std::vector<CurvePoint>& curve,
-                                 const LinkOptions& o, const std::string& dir)
+                                 const LinkOptions& o, const std::string& dir,
+                                 std::vector<std::string>* warnings_out)
 {
   const auto q =
       extract_quantities(curve, o.initial_fraction, o.window, o.initial_strain_range);
+  std::vector<std::string> warnings = quantity_warnings(q, o.test != LinkTest::triaxial);
+  // Known before the calibration, which may refuse the curve.
+  if (warnings_out)
+    warnings_out->insert(warnings_out->end(), warnings.begin(), warnings.end());
   std::ostringstream report;
   report << std::setprecision(5);
   report
@@ -311,12 +356,25 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve,
       tq.friction_angle);
   report << material::format_admissibility_report(admissibility) << "Summary: " << summary
          << "\n";
+  if (warning)
+  {
+    std::ostringstream w;
+    w << "the calibrated constants C1..C4 = " << C.C1 << ", " << C.C2 << ", " << C.C3
+      << ", " << C.C4 << " fail the admissibility report: " << summary;
+    warnings.push_back(w.str());
+    if (warnings_out)
+      warnings_out->push_back(w.str());
+  }
+  for (const auto& w : warnings)
+    report << "WARNING: " << w << "\n";
   {
     AtomicFile m(dir + "/calibrated_material.prm");
     m << "# Material section calibrated from a DEM biaxial test by cosserat-dem ("
       << (biaxial ? "plane-strain" : "triaxial") << " calibration).\n"
-      << "# Admissibility: " << summary << "\n"
-      << "# Include it in an FE parameter file or copy it there.\n"
+      << "# Admissibility: " << summary << "\n";
+    for (const auto& w : warnings)
+      m << "# WARNING: " << w << "\n";
+    m << "# Include it in an FE parameter file or copy it there.\n"
       << material::hypoplastic_material_section("Material", C,
                                                 biaxial
                                                     ? material::CalibrationTest::biaxial
@@ -381,6 +439,8 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve,
 #else
   report << "the calibration of C1..C4 needs the material library (cosserat_material); "
             "this build has the extraction only\n";
+  for (const auto& w : warnings)
+    report << "WARNING: " << w << "\n";
 #endif
   {
     AtomicFile out(dir + "/calibration.txt");

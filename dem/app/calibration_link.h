@@ -106,12 +106,23 @@ struct LinkOptions
  * material_point_triaxial.csv (triaxial compression from the same
  * constants) and dem_vs_hypoplastic.png (Fig. 3.2, with gnuplot). Returns a
  * short report. Without the material library only the extraction is done.
+ * Warnings (quantity_warnings(), and the admissibility report's warning:
+ * the plane-strain path of the constants has no stationary state, or
+ * mobilises another friction angle) are added to @p warnings, to
+ * calibration.txt and to the head of calibrated_material.prm.
  * Throws std::invalid_argument when the calibration has no admissible
  * solution (the message lists the candidates).
  */
 std::string run_calibration_link(const std::vector<CurvePoint>& curve,
-                                 const LinkOptions& options,
-                                 const std::string& directory);
+                                 const LinkOptions& options, const std::string& directory,
+                                 std::vector<std::string>* warnings = nullptr);
+
+/// Warnings about the Table 3.1 quantities of @p q: a dilatancy angle or a
+/// friction angle outside the range of granular materials (|psi| > 45 deg,
+/// phi outside 10-65 deg), the signature of a curve from too few particles
+/// or of a test that did not reach its peak.
+std::vector<std::string> quantity_warnings(const ExtractedQuantities& q,
+                                           bool plane_strain);
 
 /// Whether the material library (calibration, material point) is linked in.
 bool calibration_available();

@@ -98,6 +98,7 @@ void run_element_test(const RunParameters& rp, const std::string& dir,
     write_file_atomically(csv_path, out.csv);
   };
   obs.progress = [&](const std::string& s) { log.progress(s); };
+  obs.warning = [&](const std::string& s) { log.warning(s); };
   // The computes: maps for the FE model at the snapshots, the averages on a
   // grid and the stress asymmetry at the end.
   std::vector<std::shared_ptr<Compute<dim>>> computes;
@@ -218,7 +219,8 @@ void run_element_test(const RunParameters& rp, const std::string& dir,
           << "\n"
           << "loading stage: " << summary.loading_steps << " steps\n"
           << "steps: " << sim.step_count << " in all\n"
-          << curve_summary(out.csv, shear) << "threads: " << sim.threads() << "\n"
+          << curve_summary(out.csv, shear, summary) << "threads: " << sim.threads()
+          << "\n"
           << "SIMD: " << sim.simd_description() << "\n"
           << "wall time: " << wall << " s"
           << (ctx.checkpoint ? " (over the restarts)" : "") << "\n"
@@ -258,7 +260,10 @@ void run_element_test(const RunParameters& rp, const std::string& dir,
     lo.plots = rp.output.plots;
     try
     {
-      log.info(run_calibration_link(read_biaxial_curve(csv_path), lo, dir));
+      std::vector<std::string> warnings;
+      log.info(run_calibration_link(read_biaxial_curve(csv_path), lo, dir, &warnings));
+      for (const auto& w : warnings)
+        log.warning("calibration: " + w);
     }
     catch (const std::exception& e)
     {

@@ -89,7 +89,8 @@ void plot_biaxial(const std::string& dir, const std::string& csv, bool shear)
     run_log().info("gnuplot not available: stress_strain.gp written, no PNG");
 }
 
-std::string curve_summary(const std::string& csv, bool shear)
+std::string curve_summary(const std::string& csv, bool shear,
+                          const ExperimentSummary& summary)
 {
   std::istringstream in(csv);
   std::string line;
@@ -129,8 +130,12 @@ std::string curve_summary(const std::string& csv, bool shear)
     for (std::size_t k = 0; k < rows.size(); ++k)
       if (q(rows[k]) > q(rows[peak]))
         peak = k;
-    s << "peak deviatoric stress |sigma_1 - sigma_3|: " << q(rows[peak])
-      << " kPa at eps_axial " << at(rows[peak], "eps_axial") << " (stress ratio "
+    // The peak over every step of the loading, and the largest of the rows.
+    s << "peak deviatoric stress |sigma_1 - sigma_3|: " << 1e-3 * summary.peak_stress
+      << " kPa at eps_axial " << -summary.peak_strain << " (stress ratio "
+      << summary.peak_ratio << "; over every step of the loading)\n"
+      << "largest in the rows: " << q(rows[peak]) << " kPa at eps_axial "
+      << at(rows[peak], "eps_axial") << " (stress ratio "
       << at(rows[peak], "stress_ratio") << ", eps_vol " << at(rows[peak], "eps_vol")
       << ")\n"
       << "at the end: eps_axial " << at(last, "eps_axial") << ", |sigma_1 - sigma_3| "
@@ -143,7 +148,10 @@ std::string curve_summary(const std::string& csv, bool shear)
     for (std::size_t k = 0; k < rows.size(); ++k)
       if (std::abs(at(rows[k], "tau_kPa")) > std::abs(at(rows[peak], "tau_kPa")))
         peak = k;
-    s << "peak shear stress tau: " << at(rows[peak], "tau_kPa") << " kPa at gamma "
+    s << "peak shear stress |tau|: " << 1e-3 * summary.peak_stress << " kPa at gamma "
+      << summary.peak_strain << " (|tau/sigma_v| " << summary.peak_ratio
+      << "; over every step of the loading)\n"
+      << "largest in the rows: tau " << at(rows[peak], "tau_kPa") << " kPa at gamma "
       << at(rows[peak], "gamma") << " (tau/sigma_v " << at(rows[peak], "stress_ratio")
       << ")\n"
       << "at the end: gamma " << at(last, "gamma") << ", tau " << at(last, "tau_kPa")

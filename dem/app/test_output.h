@@ -47,6 +47,8 @@ void write_shear_header(std::ostream& out, int dim);
 void write_shear_row(std::ostream& out, const TestRow& r);
 /// stress_strain.gp and, with gnuplot, stress_strain.png of @p csv in @p dir.
 void plot_biaxial(const std::string& dir, const std::string& csv, bool shear);
-/// Peak and residual values of the main CSV, for the summary.
-std::string curve_summary(const std::string& csv, bool shear);
+/// Peak and residual values for the summary: the peak over every step of
+/// the loading from @p summary, the largest row and the last row of @p csv.
+std::string curve_summary(const std::string& csv, bool shear,
+                          const ExperimentSummary& summary);
 } // namespace cosserat::dem

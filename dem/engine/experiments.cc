@@ -215,6 +215,17 @@ public:
     summary.time_step = sim.time_step();
     if (obs.snapshot)
       obs.snapshot(sim, "generated", 0);
+    if (!summary.generation.relaxed && obs.warning)
+    {
+      std::ostringstream s;
+      s << "the sample generation stopped at its relaxation limit ('Sample/Maximum "
+           "relaxation steps' = "
+        << g.max_relaxation_steps << ") before the packing was static: unbalanced force "
+        << "ratio " << summary.generation.unbalanced_ratio << " (threshold "
+        << g.unbalanced_force_threshold << "); the isotropic stage starts from a moving "
+        << "packing";
+      obs.warning(s.str());
+    }
     if (obs.progress)
     {
       std::ostringstream s;
@@ -437,6 +448,34 @@ public:
           (ramp * p.strain_rate * h0) * sim.walls()[2 * a + 1].normal;
       sim.step();
       const double strain = (h0 - box.extent(a)) / h0;
+      {
+        // The peak over every step: the wall stresses of the row (record).
+        const double hh = box.extent(a), ww = width();
+        double area_axial = ww, area_lateral = hh;
+        if constexpr (dim == 3)
+        {
+          area_axial *= box.extent(1);
+          area_lateral *= box.extent(1);
+        }
+        const double sa = -0.5 * (box.wall_stress(2 * a, area_axial) +
+                                  box.wall_stress(2 * a + 1, area_axial));
+        double sl = 0;
+        if (balls)
+        {
+          for (const auto& fe : sim.external_forces())
+            sl += std::abs(fe[0]);
+          sl *= -0.5 / area_lateral;
+        }
+        else
+          sl = -0.5 *
+               (box.wall_stress(0, area_lateral) + box.wall_stress(1, area_lateral));
+        if (std::abs(sa - sl) > summary.peak_stress)
+        {
+          summary.peak_stress = std::abs(sa - sl);
+          summary.peak_strain = strain;
+          summary.peak_ratio = sl != 0 ? sa / sl : 0.0;
+        }
+      }
       c.progress.report(label, sim.step_count, strain, p.final_strain);
       if (strain >= next_row - 1e-12)
       {
@@ -562,6 +601,17 @@ public:
                      dot(top.velocity, top.normal) * top.normal;
       sim.step();
       gamma += p.strain_rate * dt;
+      {
+        // The peak over every step: the top wall's stresses of the row.
+        const double sv = dot(top.force, top.normal) / area_top;
+        const double tau = -top.force[0] / area_top;
+        if (std::abs(tau) > summary.peak_stress)
+        {
+          summary.peak_stress = std::abs(tau);
+          summary.peak_strain = gamma;
+          summary.peak_ratio = sv != 0 ? std::abs(tau / sv) : 0.0;
+        }
+      }
       c.progress.report("simple shear", sim.step_count, gamma, p.final_strain);
       if (gamma >= next_row - 1e-12)
       {

@@ -115,6 +115,11 @@ struct ExperimentSummary
   double wall_seconds = 0;
   double time_step = 0;
   std::size_t n_particles = 0;
+  /// The peak of the loading stage over every step (not only the recorded
+  /// rows): the largest |sigma_axial - sigma_lateral| (biaxial) or |tau|
+  /// (simple shear) [Pa], the loading strain magnitude there [-] and the
+  /// stress ratio sigma_axial/sigma_lateral or |tau/sigma_vertical| there [-].
+  double peak_stress = 0, peak_strain = 0, peak_ratio = 0;
 };
 
 /// Stage of a biaxial or simple shear test.
@@ -166,6 +171,9 @@ struct ExperimentObserver
   /// Called every 100 steps or so of the sample generation, which cannot be
   /// resumed; it may throw to stop.
   std::function<void()> poll;
+  /// Called with what the user should know about the test (e.g. a sample
+  /// generation that stopped at its relaxation limit).
+  std::function<void(const std::string&)> warning;
 };
 
 /// Progress lines of a stage: strain (or another measure of progress),

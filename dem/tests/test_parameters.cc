@@ -1,6 +1,7 @@
 // The cosserat-dem command line: bad input, an unstable run, a small
 // biaxial run with its outputs and the calibrate command.
 #include "dem/app/calibration_link.h"
+#include "dem/tests/command_line.h"
 
 #include <gtest/gtest.h>
 
@@ -14,47 +15,7 @@
 
 namespace fs = std::filesystem;
 
-namespace
-{
-fs::path scratch(const std::string& name)
-{
-  const fs::path p = fs::temp_directory_path() / ("cosserat_dem_test_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
-std::string slurp(const fs::path& p)
-{
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-/// Run cosserat-dem with @p args, returning the exit code; output in @p log.
-int run(const std::string& args, const fs::path& log)
-{
-  const std::string cmd = std::string("'") + COSSERAT_DEM_EXECUTABLE + "' " + args +
-                          " > '" + log.string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-/// As run(), in the working directory @p dir.
-int run_in(const fs::path& dir, const std::string& args, const fs::path& log)
-{
-  const std::string cmd = "cd '" + dir.string() + "' && '" + COSSERAT_DEM_EXECUTABLE +
-                          "' " + args + " > '" + log.string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-void write(const fs::path& p, const std::string& text)
-{
-  std::ofstream(p) << text;
-}
-} // namespace
+using namespace dem_test;
 
 TEST(DemCommandLine, UnknownSelectionNamesEntryAndFile)
 {
@@ -108,7 +69,7 @@ TEST(DemCommandLine, BadParticleCsvNamesTheLine)
 }
 
 /// A free-motion parameter file for the particles in p.csv, output in d/out.
-std::string free_motion_prm(const fs::path& d, const std::string& extra = "")
+std::string free_motion_prm_in(const fs::path& d, const std::string& extra = "")
 {
   return "set Test = free motion\nsubsection Sample\n set Particle file = p.csv\nend\n" +
          extra + "subsection Output\n set Directory = " + (d / "out").string() +
@@ -124,13 +85,13 @@ TEST(DemCommandLine, UnstableRunStopsWithExitThreeBeforeWritingNonFiniteValues)
   write(d / "p.csv",
         "0,0,0.001,0,0,0\n0.00199,0,0.001,0.01,0,0\n0.00398,0,0.001,0,0,0\n");
   write(d / "run.prm",
-        free_motion_prm(d,
-                        "subsection Contact\n set Restitution coefficient = 1\n"
-                        " set Local damping = 0\n set Friction coefficient = 0\nend\n"
-                        "subsection Free motion\n set End time = 1e-3\n"
-                        " set Time step = 5.6e-6\n set Snapshots = 0\n set Box = true\n"
-                        " set Lower corner = -0.00099, -0.01, 0\n"
-                        " set Upper corner = 0.00497, 0.01, 0\nend\n"));
+        free_motion_prm_in(
+            d, "subsection Contact\n set Restitution coefficient = 1\n"
+               " set Local damping = 0\n set Friction coefficient = 0\nend\n"
+               "subsection Free motion\n set End time = 1e-3\n"
+               " set Time step = 5.6e-6\n set Snapshots = 0\n set Box = true\n"
+               " set Lower corner = -0.00099, -0.01, 0\n"
+               " set Upper corner = 0.00497, 0.01, 0\nend\n"));
   const int rc = run((d / "run.prm").string(), d / "log");
   const auto log = slurp(d / "log");
   EXPECT_EQ(rc, 3) << log;
@@ -167,7 +128,7 @@ TEST(DemCommandLine, ExplicitTimeStepAboveTheCriticalOneIsRefused)
   const auto d = scratch("step_too_large");
   write(d / "p.csv", "0,0,0.001,1,0,0\n0.0025,0,0.001,-1,0,0\n");
   write(d / "run.prm",
-        free_motion_prm(d, "subsection Free motion\n set Time step = 1e-4\nend\n"));
+        free_motion_prm_in(d, "subsection Free motion\n set Time step = 1e-4\nend\n"));
   const int rc = run((d / "run.prm").string(), d / "log");
   const auto log = slurp(d / "log");
   EXPECT_EQ(rc, 2) << log;
@@ -223,10 +184,10 @@ TEST(DemCommandLine, FreeMotionRunsBetweenPlanarWalls)
                               " set Wall material = rigid\nend\n";
   write(d / "run.prm",
         "set Dimension = 3\n" +
-            free_motion_prm(d, contact +
-                                   "subsection Free motion\n set End time = 2e-4\n"
-                                   " set Snapshots = 0\n"
-                                   " set Walls = 0, 0, 0 : 0, 1, 0 : 0, 1, 0\nend\n"));
+            free_motion_prm_in(d, contact +
+                                      "subsection Free motion\n set End time = 2e-4\n"
+                                      " set Snapshots = 0\n"
+                                      " set Walls = 0, 0, 0 : 0, 1, 0 : 0, 1, 0\nend\n"));
   ASSERT_EQ(run((d / "run.prm").string(), d / "log"), 0) << slurp(d / "log");
   const auto fin = slurp(d / "out" / "particles_final.csv");
   std::istringstream rows(fin);
@@ -256,9 +217,9 @@ TEST(DemCommandLine, FreeMotionRunsBetweenPlanarWalls)
   {
     write(d / "bad.prm",
           "set Dimension = 3\n" +
-              free_motion_prm(d, "subsection Free motion\n set Walls = 1, 1, 1 : "
-                                 "1, 0, 0; " +
-                                     walls + "\nend\n"));
+              free_motion_prm_in(d, "subsection Free motion\n set Walls = 1, 1, 1 : "
+                                    "1, 0, 0; " +
+                                        walls + "\nend\n"));
     fs::remove_all(d / "out");
     EXPECT_EQ(run((d / "bad.prm").string(), d / "log2"), 2) << walls;
     EXPECT_NE(slurp(d / "log2").find("'Free motion/Walls', wall 2"), std::string::npos)
@@ -335,7 +296,7 @@ TEST(DemCommandLine, ParticleFileErrorsNameTheLineAndCreateNothing)
   {
     const auto d = scratch(std::string("particles_") + c.name);
     write(d / "p.csv", c.csv);
-    write(d / "run.prm", free_motion_prm(d, c.extra));
+    write(d / "run.prm", free_motion_prm_in(d, c.extra));
     EXPECT_EQ(run((d / "run.prm").string(), d / "log"), 2) << c.name << slurp(d / "log");
     EXPECT_NE(slurp(d / "log").find(c.expected), std::string::npos)
         << c.name << slurp(d / "log");
@@ -344,7 +305,7 @@ TEST(DemCommandLine, ParticleFileErrorsNameTheLineAndCreateNothing)
   const auto d = scratch("particles_ok");
   write(d / "p.csv", "0,0,0.001,0,0,0\n0.00195,0,0.001,0,0,0\n");
   write(d / "run.prm",
-        free_motion_prm(d, "subsection Free motion\n set End time = 1e-5\nend\n"));
+        free_motion_prm_in(d, "subsection Free motion\n set End time = 1e-5\nend\n"));
   EXPECT_EQ(run((d / "run.prm").string(), d / "log"), 0) << slurp(d / "log");
 }
 
@@ -373,7 +334,7 @@ TEST(DemCommandLine, VersionParametersAndSetOverridesWork)
   // --set replaces the file's value: the output goes to the overridden directory.
   write(d / "p.csv", "0,0,0.001,0.1,0,0\n0.0025,0,0.001,-0.1,0,0\n");
   write(d / "run.prm",
-        free_motion_prm(d, "subsection Free motion\n set End time = 1e-5\nend\n"));
+        free_motion_prm_in(d, "subsection Free motion\n set End time = 1e-5\nend\n"));
   EXPECT_EQ(run((d / "run.prm").string() + " --set 'Output/Directory=" +
                     (d / "other").string() + "' --set 'Free motion/Snapshots=0'",
                 d / "log3"),

@@ -4,6 +4,7 @@
 #include "dem/engine/experiments.h"
 #include "dem/engine/generation.h"
 #include "dem/engine/simulation.h"
+#include "dem/tests/command_line.h"
 
 #include <gtest/gtest.h>
 
@@ -26,133 +27,7 @@
 namespace fs = std::filesystem;
 using namespace cosserat::dem;
 
-namespace
-{
-fs::path scratch(const std::string& name)
-{
-  const fs::path p = fs::temp_directory_path() / ("cosserat_dem_reliability_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
-std::string slurp(const fs::path& p)
-{
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write(const fs::path& p, const std::string& text)
-{
-  std::ofstream(p) << text;
-}
-
-/// Run cosserat-dem with @p args (shell words), returning the exit code.
-int run(const std::string& args, const fs::path& log)
-{
-  const std::string cmd = std::string("'") + COSSERAT_DEM_EXECUTABLE + "' " + args +
-                          " > '" + log.string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-/// Start cosserat-dem with @p args in the background, stdout and stderr in
-/// @p log; returns the pid.
-pid_t spawn(const std::vector<std::string>& args, const fs::path& log)
-{
-  const pid_t pid = fork();
-  if (pid == 0)
-  {
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(COSSERAT_DEM_EXECUTABLE));
-    for (const auto& a : args)
-      argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(COSSERAT_DEM_EXECUTABLE, argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-/// Wait until @p ready() or the process ends; true if ready() while it runs.
-template <typename F>
-bool wait_until(pid_t pid, F ready, double seconds = 120)
-{
-  const auto end =
-      std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < end)
-  {
-    if (ready())
-      return true;
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid)
-      return false; // ended before
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  return false;
-}
-
-/// A free-motion run of two disks, a fraction of a second.
-std::string free_motion_prm(const std::string& dir, const std::string& extra = "")
-{
-  return "set Test = free motion\nsubsection Sample\n set Particle file = p.csv\nend\n"
-         "subsection Free motion\n set End time = 1e-4\n set Snapshots = 1\nend\n" +
-         extra + "subsection Output\n set Directory = " + dir + "\nend\n";
-}
-
-/// A short 2D biaxial run of 300 disks (about 7000 steps, a second).
-std::string biaxial_prm(const std::string& dir, const std::string& extra = "")
-{
-  return "set Threads = 1\nset Time step safety factor = 0.2\n"
-         "subsection Contact\n set Normal stiffness = 2e8\nend\n"
-         "subsection Sample\n set Number of particles = 300\n set Expansion stages = 10\n"
-         " set Steps per stage = 100\nend\n"
-         "subsection Loading\n set Confining stress = 1000\n set Strain rate = 10\n"
-         " set Final strain = 0.04\nend\n"
-         "subsection Calibration\n set Enabled = false\nend\n"
-         "subsection Output\n set Directory = " +
-         dir +
-         "\n set Snapshot strain interval = 0.01\n set Plots = false\n"
-         " set Averaging study = false\n set Grid spacing = 0\n" +
-         extra + "end\n";
-}
-
-/// Data lines of a CSV (not '#' comments, not the header).
-std::vector<std::string> data_lines(const std::string& csv)
-{
-  std::vector<std::string> out;
-  std::istringstream in(csv);
-  std::string line;
-  bool header = false;
-  while (std::getline(in, line))
-  {
-    if (line.empty() || line[0] == '#')
-      continue;
-    if (!header)
-    {
-      header = true;
-      continue;
-    }
-    out.push_back(line);
-  }
-  return out;
-}
-
-std::vector<std::string> cells(const std::string& line)
-{
-  std::vector<std::string> out;
-  std::stringstream s(line);
-  std::string c;
-  while (std::getline(s, c, ','))
-    out.push_back(c);
-  return out;
-}
-} // namespace
+using namespace dem_test;
 
 TEST(DemReliability, SaveAndLoadStateContinuesBitwise)
 {
@@ -405,7 +280,8 @@ TEST(DemReliability, KillNineAfterACheckpointAndRestartGiveTheSameResults)
     // The log file has everything.
     EXPECT_NE(slurp(d / "full" / "log.txt").find("pore-ratio map"), std::string::npos);
   }
-  // The summary's peak is the CSV's largest |sigma_1 - sigma_3|.
+  // The summary's peak is taken over every step: at least the CSV's largest
+  // |sigma_1 - sigma_3|, and close to it (rows every 1e-4 to 1e-3 of strain).
   {
     double peak = 0;
     for (const auto& r : data_lines(slurp(d / "full" / "dem_biaxial.csv")))
@@ -414,7 +290,9 @@ TEST(DemReliability, KillNineAfterACheckpointAndRestartGiveTheSameResults)
     const std::string key = "peak deviatoric stress |sigma_1 - sigma_3|: ";
     const auto at = summary.find(key);
     ASSERT_NE(at, std::string::npos) << summary;
-    EXPECT_NEAR(std::stod(summary.substr(at + key.size())), peak, 1e-5 * peak) << summary;
+    const double every_step = std::stod(summary.substr(at + key.size()));
+    EXPECT_GE(every_step, peak * (1 - 1e-6)) << summary;
+    EXPECT_LT(every_step, 1.1 * peak) << summary;
     EXPECT_GT(peak, 100);
     EXPECT_NE(summary.find("wall time: "), std::string::npos);
   }
