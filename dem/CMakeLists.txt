@@ -42,7 +42,8 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
 endif()
 target_compile_options(cosserat_dem_engine PRIVATE -ffp-contract=off)
 target_include_directories(cosserat_dem_engine PUBLIC ${COSSERAT_ROOT})
-target_link_libraries(cosserat_dem_engine PUBLIC OpenMP::OpenMP_CXX PRIVATE CGAL::CGAL)
+find_package(ZLIB REQUIRED)
+target_link_libraries(cosserat_dem_engine PUBLIC OpenMP::OpenMP_CXX ZLIB::ZLIB PRIVATE CGAL::CGAL)
 # The engine is not a deal.II target (no deal_ii_setup_target), and deal.II
 # empties CMAKE_CXX_FLAGS_RELEASE, so without flags of its own it would be
 # compiled without optimisation (-O0: 16 times slower in dem_benchmark).

@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev
   googletest libgtest-dev libbenchmark-dev
   libcgal-dev             # Delaunay tessellation of the DEM averaging
+  zlib1g-dev              # compressed VTU files of the DEM
   gnuplot-nox             # PNG plots
   numdiff ccache
   clang-format            # scripts/check_format.sh

@@ -1,6 +1,7 @@
 #include "dem/engine/particle_io.h"
 
 #include "common/atomic_file.h"
+#include "common/vtu_writer.h"
 
 #include "common/input_error.h"
 
@@ -243,100 +244,120 @@ std::vector<unsigned int> coordination_numbers(const Simulation<dim>& sim)
 
 namespace
 {
+/// x, y, z of a position (z = 0 in 2D).
 template <int dim>
-void write_point3(std::ostream& out, const Vec<dim>& p)
+void push_point3(std::vector<double>& out, const Vec<dim>& p)
 {
-  out << p[0] << ' ' << p[1] << ' ' << (dim == 3 ? p[dim - 1] : 0.0) << '\n';
+  out.push_back(p[0]);
+  out.push_back(p[1]);
+  out.push_back(dim == 3 ? p[dim - 1] : 0.0);
+}
+
+template <int dim>
+void push_spin3(std::vector<double>& out, const Spin<dim>& w)
+{
+  for (int d = 0; d < 3; ++d)
+    out.push_back(spin_component(w, d));
 }
 } // namespace
 
 template <int dim>
+std::vector<std::array<double, 9>> particle_stresses(const Simulation<dim>& sim)
+{
+  std::vector<std::array<double, 9>> s(sim.n_particles(), std::array<double, 9>{});
+  const auto x = sim.positions();
+  auto add = [&](std::size_t p, const Vec<dim>& point, const Vec<dim>& f)
+  {
+    const Vec<dim> l = point - x[p];
+    for (int a = 0; a < dim; ++a)
+      for (int b = 0; b < dim; ++b)
+        s[p][3 * a + b] += l[a] * f[b];
+  };
+  for (const auto& c : sim.contacts())
+  {
+    add(c.i, c.point, c.force);
+    if (c.j >= 0)
+      add(static_cast<std::size_t>(c.j), c.point, -1.0 * c.force);
+  }
+  const auto r = sim.radii();
+  for (std::size_t p = 0; p < s.size(); ++p)
+  {
+    const double v = ball_volume<dim>(r[p]);
+    for (double& e : s[p])
+      e /= v;
+  }
+  return s;
+}
+
+template <int dim>
 void write_particles_vtu(const std::string& path, const Simulation<dim>& sim)
 {
-  auto out = open_output(path);
   const std::size_t n = sim.n_particles();
   const auto coord = coordination_numbers(sim);
-  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n"
-      << "<UnstructuredGrid><Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n
-      << "\">\n"
-      << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" "
-         "format=\"ascii\">\n";
+  const auto stress = particle_stresses(sim);
+  VtuWriter vtu;
+  std::vector<double> xyz, vel, spin, force, torque, st;
+  std::vector<std::int64_t> conn(n), offsets(n), id(n);
   for (std::size_t i = 0; i < n; ++i)
-    write_point3<dim>(out, sim.positions()[i]);
-  out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" "
-         "Name=\"connectivity\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i)
-    out << i << '\n';
-  out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i)
-    out << i + 1 << '\n';
-  out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i)
-    out << "1\n";
-  out << "</DataArray>\n</Cells>\n<PointData Scalars=\"radius\">\n"
-      << "<DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i)
-    out << sim.radii()[i] << '\n';
-  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity\" "
-         "NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i)
-    write_point3<dim>(out, sim.velocities()[i]);
-  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"spin\" "
-         "NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i)
-    out << spin_component(sim.spins()[i], 0) << ' ' << spin_component(sim.spins()[i], 1)
-        << ' ' << spin_component(sim.spins()[i], 2) << '\n';
-  out << "</DataArray>\n<DataArray type=\"Int32\" Name=\"coordination\" "
-         "format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i)
-    out << coord[i] << '\n';
-  out << "</DataArray>\n</PointData>\n</Piece></UnstructuredGrid>\n</VTKFile>\n";
+  {
+    push_point3<dim>(xyz, sim.positions()[i]);
+    push_point3<dim>(vel, sim.velocities()[i]);
+    push_spin3<dim>(spin, sim.spins()[i]);
+    push_point3<dim>(force, sim.forces()[i]);
+    push_spin3<dim>(torque, sim.torques()[i]);
+    st.insert(st.end(), stress[i].begin(), stress[i].end());
+    conn[i] = id[i] = static_cast<std::int64_t>(i);
+    offsets[i] = static_cast<std::int64_t>(i + 1);
+  }
+  vtu.points(std::move(xyz));
+  vtu.cells(conn, offsets, std::vector<std::uint8_t>(n, 1));
+  vtu.point_data("id", id);
+  vtu.point_data("radius", std::vector<double>(sim.radii().begin(), sim.radii().end()));
+  vtu.point_data("velocity", vel, 3);
+  vtu.point_data("spin", spin, 3);
+  vtu.point_data("force", force, 3);
+  vtu.point_data("torque", torque, 3);
+  vtu.point_data("stress", st, 9);
+  vtu.point_data("coordination", std::vector<std::int32_t>(coord.begin(), coord.end()));
+  auto out = open_output(path);
+  vtu.write(out);
   out.commit();
 }
 
 template <int dim>
 void write_contacts_vtu(const std::string& path, const Simulation<dim>& sim)
 {
-  auto out = open_output(path);
   const auto cs = sim.contacts();
   const std::size_t n = cs.size();
-  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n"
-      << "<UnstructuredGrid><Piece NumberOfPoints=\"" << 2 * n << "\" NumberOfCells=\""
-      << n << "\">\n"
-      << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" "
-         "format=\"ascii\">\n";
-  for (const auto& c : cs)
+  VtuWriter vtu;
+  std::vector<double> xyz, fn, ft, force;
+  std::vector<std::int64_t> conn(2 * n), offsets(n), first(n), second(n);
+  std::vector<std::int32_t> wall(n);
+  for (std::size_t k = 0; k < n; ++k)
   {
-    write_point3<dim>(out, sim.positions()[c.i]);
-    write_point3<dim>(out, c.j >= 0 ? sim.positions()[c.j] : c.point);
+    const auto& c = cs[k];
+    push_point3<dim>(xyz, sim.positions()[c.i]);
+    push_point3<dim>(xyz, c.j >= 0 ? sim.positions()[c.j] : c.point);
+    conn[2 * k] = static_cast<std::int64_t>(2 * k);
+    conn[2 * k + 1] = static_cast<std::int64_t>(2 * k + 1);
+    offsets[k] = static_cast<std::int64_t>(2 * k + 2);
+    fn.push_back(c.normal_force);
+    ft.push_back(norm(c.force - dot(c.force, c.normal) * c.normal));
+    push_point3<dim>(force, c.force);
+    first[k] = c.i;
+    second[k] = c.j; // -(wall index + 1) for a wall
+    wall[k] = c.j < 0 ? 1 : 0;
   }
-  out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" "
-         "Name=\"connectivity\" format=\"ascii\">\n";
-  for (std::size_t k = 0; k < n; ++k)
-    out << 2 * k << ' ' << 2 * k + 1 << '\n';
-  out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t k = 0; k < n; ++k)
-    out << 2 * k + 2 << '\n';
-  out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-  for (std::size_t k = 0; k < n; ++k)
-    out << "3\n";
-  out << "</DataArray>\n</Cells>\n<CellData Scalars=\"normal_force\">\n"
-      << "<DataArray type=\"Float64\" Name=\"normal_force\" format=\"ascii\">\n";
-  for (const auto& c : cs)
-    out << c.normal_force << '\n';
-  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"tangential_force\" "
-         "format=\"ascii\">\n";
-  for (const auto& c : cs)
-    out << norm(c.force - dot(c.force, c.normal) * c.normal) << '\n';
-  out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"force\" "
-         "NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (const auto& c : cs)
-    write_point3<dim>(out, c.force);
-  out << "</DataArray>\n<DataArray type=\"Int32\" Name=\"wall_contact\" "
-         "format=\"ascii\">\n";
-  for (const auto& c : cs)
-    out << (c.j < 0 ? 1 : 0) << '\n';
-  out << "</DataArray>\n</CellData>\n</Piece></UnstructuredGrid>\n</VTKFile>\n";
+  vtu.points(std::move(xyz));
+  vtu.cells(conn, offsets, std::vector<std::uint8_t>(n, 3));
+  vtu.cell_data("normal_force", fn);
+  vtu.cell_data("tangential_force", ft);
+  vtu.cell_data("force", force, 3);
+  vtu.cell_data("particle", first);
+  vtu.cell_data("other", second);
+  vtu.cell_data("wall_contact", wall);
+  auto out = open_output(path);
+  vtu.write(out);
   out.commit();
 }
 
@@ -376,6 +397,8 @@ template void write_particles_csv(const std::string&, const Simulation<2>&);
 template void write_particles_csv(const std::string&, const Simulation<3>&);
 template std::vector<unsigned int> coordination_numbers(const Simulation<2>&);
 template std::vector<unsigned int> coordination_numbers(const Simulation<3>&);
+template std::vector<std::array<double, 9>> particle_stresses(const Simulation<2>&);
+template std::vector<std::array<double, 9>> particle_stresses(const Simulation<3>&);
 template void write_particles_vtu(const std::string&, const Simulation<2>&);
 template void write_particles_vtu(const std::string&, const Simulation<3>&);
 template void write_contacts_vtu(const std::string&, const Simulation<2>&);

@@ -7,6 +7,7 @@
 
 #include "dem/engine/simulation.h"
 
+#include <array>
 #include <string>
 #include <utility>
 #include <vector>

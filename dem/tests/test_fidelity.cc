@@ -1,11 +1,17 @@
 // Fidelity of the contact laws: rigid walls by default, and oblique impacts
 // that never create energy (the incremental tangential force).
 #include "dem/app/dem_parameters.h"
+#include "dem/engine/particle_io.h"
 #include "dem/engine/simulation.h"
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 using namespace cosserat::dem;
@@ -168,4 +174,126 @@ TEST(DemFidelity, IncrementalAndTotalTangentialSpringsAgreeForTheLinearLaw)
   EXPECT_EQ(a.energy_ratio, b.energy_ratio);
   EXPECT_EQ(a.tangential_restitution, b.tangential_restitution);
   EXPECT_LT(a.energy_ratio, 1.0);
+}
+
+namespace
+{
+std::vector<unsigned char> from_base64(const std::string& s)
+{
+  std::vector<unsigned char> out;
+  unsigned v = 0;
+  int bits = 0;
+  for (char c : s)
+  {
+    int d = -1;
+    if (c >= 'A' && c <= 'Z')
+      d = c - 'A';
+    else if (c >= 'a' && c <= 'z')
+      d = c - 'a' + 26;
+    else if (c >= '0' && c <= '9')
+      d = c - '0' + 52;
+    else if (c == '+')
+      d = 62;
+    else if (c == '/')
+      d = 63;
+    if (d < 0)
+      continue;
+    v = (v << 6) | d;
+    bits += 6;
+    if (bits >= 8)
+    {
+      bits -= 8;
+      out.push_back(static_cast<unsigned char>((v >> bits) & 0xff));
+    }
+  }
+  return out;
+}
+
+/// The doubles of the DataArray @p name of a compressed binary VTU file.
+std::vector<double> vtu_doubles(const std::string& vtu, const std::string& name)
+{
+  const auto at = vtu.find("Name=\"" + name + "\"");
+  EXPECT_NE(at, std::string::npos) << name;
+  if (at == std::string::npos)
+    return {};
+  const auto begin = vtu.find('>', at) + 2, end = vtu.find("\n</DataArray>", at);
+  const std::string body = vtu.substr(begin, end - begin);
+  // The header: 4 UInt64 (32 bytes), 44 base64 characters.
+  const auto header = from_base64(body.substr(0, 44));
+  std::uint64_t h[4];
+  std::memcpy(h, header.data(), sizeof h);
+  const auto z = from_base64(body.substr(44));
+  EXPECT_EQ(z.size(), h[3]);
+  std::vector<double> v(h[1] / sizeof(double));
+  uLongf size = h[1];
+  EXPECT_EQ(uncompress(reinterpret_cast<Bytef*>(v.data()), &size, z.data(), z.size()),
+            Z_OK);
+  return v;
+}
+} // namespace
+
+TEST(DemFidelity, ParticleVtuIsCompressedBinaryWithForcesTorquesAndStresses)
+{
+  // Two spheres pressed together and spinning, one touching a wall.
+  ContactParameters p;
+  p.normal_stiffness = 1e6;
+  p.friction = 0.5;
+  Simulation<3> sim(p);
+  sim.set_threads(1);
+  Wall<3> wall;
+  wall.point[0] = -1.0e-3;
+  wall.normal[0] = 1.0;
+  sim.add_wall(wall);
+  const double r = 1e-3;
+  sim.add_particle({{0, 0, 0}}, r, {{0, 0, 0.01}}, {{0, 0, 3}});
+  sim.add_particle({{1.9e-3, 0, 0}}, r, {{0, 0.01, 0}}, {{1, 0, 0}});
+  sim.step(3);
+  const auto d = std::filesystem::temp_directory_path() / "cosserat_dem_test_vtu";
+  std::filesystem::create_directories(d);
+  const std::string path = (d / "particles.vtu").string();
+  write_particles_vtu<3>(path, sim);
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  const std::string vtu = s.str();
+  EXPECT_NE(vtu.find("compressor=\"vtkZLibDataCompressor\""), std::string::npos);
+  EXPECT_EQ(vtu.find("format=\"ascii\""), std::string::npos);
+  const auto force = vtu_doubles(vtu, "force"), torque = vtu_doubles(vtu, "torque"),
+             velocity = vtu_doubles(vtu, "velocity"), spin = vtu_doubles(vtu, "spin"),
+             stress = vtu_doubles(vtu, "stress");
+  ASSERT_EQ(force.size(), 6u);
+  ASSERT_EQ(stress.size(), 18u);
+  for (int i = 0; i < 2; ++i)
+    for (int k = 0; k < 3; ++k)
+    {
+      EXPECT_EQ(force[3 * i + k], sim.forces()[i][k]);
+      EXPECT_EQ(torque[3 * i + k], sim.torques()[i][k]);
+      EXPECT_EQ(velocity[3 * i + k], sim.velocities()[i][k]);
+      EXPECT_EQ(spin[3 * i + k], sim.spins()[i][k]);
+    }
+  EXPECT_NE(torque[0], 0.0);
+  // The stress of particle 1 (one contact, with 0): -a F_n / V n (x) n in
+  // the normal part, a the lever r - delta/2.
+  const auto c = sim.contacts();
+  const double delta = 2 * r - norm(sim.positions()[1] - sim.positions()[0]);
+  const double v = 4.0 / 3.0 * M_PI * r * r * r;
+  double fn1 = 0;
+  for (const auto& ct : c)
+    if (ct.j == 1 || ct.i == 1)
+      fn1 = ct.normal_force;
+  // (to 1e-6: after three steps the normal is 1e-5 rad off the x axis)
+  EXPECT_NEAR(stress[9 + 0], -(r - 0.5 * delta) * fn1 / v, 1e-6 * std::abs(fn1 / v * r));
+  // Both particles' stresses times their volumes sum to the sum of eq. 2.16
+  // over the contacts (branch vectors from the centres, the wall included).
+  double total = 0, expected = 0;
+  for (int i = 0; i < 2; ++i)
+    total += stress[9 * i] * v;
+  for (const auto& ct : c)
+  {
+    expected += (ct.point[0] - sim.positions()[ct.i][0]) * ct.force[0];
+    if (ct.j >= 0)
+      expected -= (ct.point[0] - sim.positions()[ct.j][0]) * ct.force[0];
+  }
+  EXPECT_NEAR(total, expected, 1e-12 * std::abs(expected));
+  EXPECT_LT(total, 0.0); // compression negative
 }

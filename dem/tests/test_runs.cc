@@ -118,18 +118,16 @@ TEST(DemRuns, CorruptedOrTruncatedCheckpointsAreRefusedAndTheEarlierOneIsKept)
 
 TEST(DemRuns, AFailedWriteNamesTheReasonStopsTheRunAndLeavesNoTemporary)
 {
-  // A file-size limit of 50 kB: the first contact VTU of 900 disks is larger.
+  // A file-size limit of 50 kB: the first VTU files of 900 disks are larger.
   const auto d = scratch("runs_fsize");
   write(d / "run.prm", shaken_lattice(d));
   const int rc =
       run("'" + (d / "run.prm").string() + "'", d / "log", "prlimit --fsize=50000");
   const std::string log = slurp(d / "log");
   EXPECT_EQ(rc, 3) << log;
-  // The particle file fits, the contact network (more lines) does not.
-  EXPECT_NE(log.find("cannot write " + (d / "out" / "contacts_0000.vtu").string() +
-                     ": File too large"),
-            std::string::npos)
-      << log;
+  const auto at = log.find("cannot write " + (d / "out").string() + "/");
+  ASSERT_NE(at, std::string::npos) << log;
+  EXPECT_NE(log.find(".vtu: File too large", at), std::string::npos) << log;
   for (const auto& e : fs::directory_iterator(d / "out"))
     EXPECT_NE(e.path().extension(), ".tmp") << e.path();
 }
