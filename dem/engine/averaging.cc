@@ -80,8 +80,8 @@ std::array<double, dim> symmetric_eigenvalues(const Tensor<dim>& t)
 }
 
 template <int dim>
-StressAverage<dim> average_stress(const Simulation<dim>& sim, const Vec<dim>& centre,
-                                  double diameter)
+StressAverage<dim> average_stress(const ParticleSnapshot<dim>& sim,
+                                  const Vec<dim>& centre, double diameter)
 {
   StressAverage<dim> a;
   const double R = 0.5 * diameter;
@@ -150,7 +150,7 @@ bool invert(const Tensor<dim>& a, Tensor<dim>& inv)
 }
 
 template <int dim>
-void select(const Simulation<dim>& sim, const Vec<dim>& centre, double diameter,
+void select(const ParticleSnapshot<dim>& sim, const Vec<dim>& centre, double diameter,
             std::vector<Vec<dim>>& x, std::vector<Vec<dim>>& v)
 {
   const double R2 = 0.25 * diameter * diameter;
@@ -200,8 +200,9 @@ Tensor<dim> best_fit_velocity_gradient(const std::vector<Vec<dim>>& x,
 }
 
 template <int dim>
-Tensor<dim> best_fit_velocity_gradient(const Simulation<dim>& sim, const Vec<dim>& centre,
-                                       double diameter, std::size_t* n_used)
+Tensor<dim> best_fit_velocity_gradient(const ParticleSnapshot<dim>& sim,
+                                       const Vec<dim>& centre, double diameter,
+                                       std::size_t* n_used)
 {
   std::vector<Vec<dim>> x, v;
   select(sim, centre, diameter, x, v);
@@ -289,8 +290,9 @@ Tensor<dim> delaunay_velocity_gradient(const std::vector<Vec<dim>>& x,
 }
 
 template <int dim>
-Tensor<dim> delaunay_velocity_gradient(const Simulation<dim>& sim, const Vec<dim>& centre,
-                                       double diameter, std::size_t* n_simplices)
+Tensor<dim> delaunay_velocity_gradient(const ParticleSnapshot<dim>& sim,
+                                       const Vec<dim>& centre, double diameter,
+                                       std::size_t* n_simplices)
 {
   std::vector<Vec<dim>> x, v;
   select(sim, centre, diameter, x, v);
@@ -298,7 +300,8 @@ Tensor<dim> delaunay_velocity_gradient(const Simulation<dim>& sim, const Vec<dim
 }
 
 template <int dim>
-Spin<dim> average_rotation(const Simulation<dim>& sim, const Vec<dim>& centre, double R)
+Spin<dim> average_rotation(const ParticleSnapshot<dim>& sim, const Vec<dim>& centre,
+                           double R)
 {
   Spin<dim> w{};
   double weights = 0;
@@ -338,9 +341,9 @@ Spin<dim> average_rotation(const Simulation<dim>& sim, const Vec<dim>& centre, d
 }
 
 template <int dim>
-std::vector<GridAverage<dim>> map_to_grid(const Simulation<dim>& sim, const Vec<dim>& lo,
-                                          const Vec<dim>& hi, double spacing,
-                                          double diameter)
+std::vector<GridAverage<dim>> map_to_grid(const ParticleSnapshot<dim>& sim,
+                                          const Vec<dim>& lo, const Vec<dim>& hi,
+                                          double spacing, double diameter)
 {
   std::vector<GridAverage<dim>> out;
   std::array<int, 3> n{1, 1, 1};
@@ -474,7 +477,7 @@ void write_grid_vtu(const std::string& path, const std::vector<GridAverage<dim>>
 }
 
 template <int dim>
-std::vector<AsymmetryRow> stress_asymmetry_study(const Simulation<dim>& sim,
+std::vector<AsymmetryRow> stress_asymmetry_study(const ParticleSnapshot<dim>& sim,
                                                  const Vec<dim>& lo, const Vec<dim>& hi,
                                                  const std::vector<double>& ratios)
 {
@@ -558,22 +561,24 @@ std::vector<AsymmetryRow> stress_asymmetry_study(const Simulation<dim>& sim,
 #define COSSERAT_DEM_INSTANTIATE(D)                                                      \
   template double ball_intersection_volume<D>(double, double, double);                   \
   template std::array<double, D> symmetric_eigenvalues<D>(const Tensor<D>&);             \
-  template StressAverage<D> average_stress(const Simulation<D>&, const Vec<D>&, double); \
-  template Tensor<D> best_fit_velocity_gradient<D>(const Simulation<D>&, const Vec<D>&,  \
-                                                   double, std::size_t*);                \
+  template StressAverage<D> average_stress(const ParticleSnapshot<D>&, const Vec<D>&,    \
+                                           double);                                      \
+  template Tensor<D> best_fit_velocity_gradient<D>(const ParticleSnapshot<D>&,           \
+                                                   const Vec<D>&, double, std::size_t*); \
   template Tensor<D> best_fit_velocity_gradient<D>(const std::vector<Vec<D>>&,           \
                                                    const std::vector<Vec<D>>&);          \
-  template Tensor<D> delaunay_velocity_gradient<D>(const Simulation<D>&, const Vec<D>&,  \
-                                                   double, std::size_t*);                \
+  template Tensor<D> delaunay_velocity_gradient<D>(const ParticleSnapshot<D>&,           \
+                                                   const Vec<D>&, double, std::size_t*); \
   template Tensor<D> delaunay_velocity_gradient<D>(                                      \
       const std::vector<Vec<D>>&, const std::vector<Vec<D>>&, std::size_t*);             \
-  template Spin<D> average_rotation(const Simulation<D>&, const Vec<D>&, double);        \
-  template std::vector<GridAverage<D>> map_to_grid(const Simulation<D>&, const Vec<D>&,  \
-                                                   const Vec<D>&, double, double);       \
+  template Spin<D> average_rotation(const ParticleSnapshot<D>&, const Vec<D>&, double);  \
+  template std::vector<GridAverage<D>> map_to_grid(                                      \
+      const ParticleSnapshot<D>&, const Vec<D>&, const Vec<D>&, double, double);         \
   template void write_grid_csv(const std::string&, const std::vector<GridAverage<D>>&);  \
   template void write_grid_vtu(const std::string&, const std::vector<GridAverage<D>>&);  \
   template std::vector<AsymmetryRow> stress_asymmetry_study(                             \
-      const Simulation<D>&, const Vec<D>&, const Vec<D>&, const std::vector<double>&);
+      const ParticleSnapshot<D>&, const Vec<D>&, const Vec<D>&,                          \
+      const std::vector<double>&);
 COSSERAT_DEM_INSTANTIATE(2)
 COSSERAT_DEM_INSTANTIATE(3)
 } // namespace cosserat::dem

@@ -10,7 +10,7 @@
  * Stresses are tension positive (compression negative), in Pa.
  */
 
-#include "dem/engine/simulation.h"
+#include "dem/engine/particle_snapshot.h"
 
 #include <array>
 #include <string>
@@ -44,14 +44,15 @@ struct StressAverage
 /// Stress of eq. 2.16 over the ball of diameter @p diameter at @p centre:
 /// contacts whose contact point lies inside, V the solid volume inside.
 template <int dim>
-StressAverage<dim> average_stress(const Simulation<dim>& sim, const Vec<dim>& centre,
-                                  double diameter);
+StressAverage<dim> average_stress(const ParticleSnapshot<dim>& sim,
+                                  const Vec<dim>& centre, double diameter);
 
 /// Best-fit velocity gradient L (v ~ v0 + L (x - x0)) of the particles whose
 /// centres lie in the ball (eqs. 2.18-2.20); D = sym(L). Needs dim+1 particles.
 template <int dim>
-Tensor<dim> best_fit_velocity_gradient(const Simulation<dim>& sim, const Vec<dim>& centre,
-                                       double diameter, std::size_t* n_used = nullptr);
+Tensor<dim> best_fit_velocity_gradient(const ParticleSnapshot<dim>& sim,
+                                       const Vec<dim>& centre, double diameter,
+                                       std::size_t* n_used = nullptr);
 /// The same from given positions and velocities.
 template <int dim>
 Tensor<dim> best_fit_velocity_gradient(const std::vector<Vec<dim>>& x,
@@ -60,8 +61,8 @@ Tensor<dim> best_fit_velocity_gradient(const std::vector<Vec<dim>>& x,
 /// Volume-weighted mean of the simplex velocity gradients of eq. 2.17 on the
 /// Delaunay tessellation of the particle centres inside the ball.
 template <int dim>
-Tensor<dim> delaunay_velocity_gradient(const Simulation<dim>& sim, const Vec<dim>& centre,
-                                       double diameter,
+Tensor<dim> delaunay_velocity_gradient(const ParticleSnapshot<dim>& sim,
+                                       const Vec<dim>& centre, double diameter,
                                        std::size_t* n_simplices = nullptr);
 /// The same from given positions and velocities.
 template <int dim>
@@ -84,7 +85,7 @@ Tensor<dim> delaunay_velocity_gradient(const std::vector<Vec<dim>>& x,
  * eq. 2.24, which vanishes for a particle enclosing the sphere.
  */
 template <int dim>
-Spin<dim> average_rotation(const Simulation<dim>& sim, const Vec<dim>& centre,
+Spin<dim> average_rotation(const ParticleSnapshot<dim>& sim, const Vec<dim>& centre,
                            double radius);
 
 /// Principal values (ascending) of a symmetric 2x2 or 3x3 tensor.
@@ -105,9 +106,9 @@ struct GridAverage
 /// Averages on a regular grid of spacing @p spacing over [lo, hi] with
 /// averaging diameter @p diameter.
 template <int dim>
-std::vector<GridAverage<dim>> map_to_grid(const Simulation<dim>& sim, const Vec<dim>& lo,
-                                          const Vec<dim>& hi, double spacing,
-                                          double diameter);
+std::vector<GridAverage<dim>> map_to_grid(const ParticleSnapshot<dim>& sim,
+                                          const Vec<dim>& lo, const Vec<dim>& hi,
+                                          double spacing, double diameter);
 
 /// Write grid averages as CSV (stress in kPa, compression negative) and VTU.
 template <int dim>
@@ -133,10 +134,51 @@ struct AsymmetryRow
  */
 template <int dim>
 std::vector<AsymmetryRow>
-stress_asymmetry_study(const Simulation<dim>& sim, const Vec<dim>& lo, const Vec<dim>& hi,
+stress_asymmetry_study(const ParticleSnapshot<dim>& sim, const Vec<dim>& lo,
+                       const Vec<dim>& hi,
                        const std::vector<double>& ratios = {4.0, 2.0, 1.2});
 
 /// Intersection of two balls (2D: area, as volume per unit thickness) [m^3].
 template <int dim>
 double ball_intersection_volume(double R, double r, double d);
+// The same from the engine's current state (a snapshot of it).
+template <int dim>
+StressAverage<dim> average_stress(const Simulation<dim>& sim, const Vec<dim>& centre,
+                                  double diameter)
+{
+  return average_stress<dim>(snapshot_of(sim), centre, diameter);
+}
+template <int dim>
+Tensor<dim> best_fit_velocity_gradient(const Simulation<dim>& sim, const Vec<dim>& centre,
+                                       double diameter, std::size_t* n_used = nullptr)
+{
+  return best_fit_velocity_gradient<dim>(snapshot_of(sim), centre, diameter, n_used);
+}
+template <int dim>
+Tensor<dim> delaunay_velocity_gradient(const Simulation<dim>& sim, const Vec<dim>& centre,
+                                       double diameter,
+                                       std::size_t* n_simplices = nullptr)
+{
+  return delaunay_velocity_gradient<dim>(snapshot_of(sim), centre, diameter, n_simplices);
+}
+template <int dim>
+Spin<dim> average_rotation(const Simulation<dim>& sim, const Vec<dim>& centre,
+                           double radius)
+{
+  return average_rotation<dim>(snapshot_of(sim), centre, radius);
+}
+template <int dim>
+std::vector<GridAverage<dim>> map_to_grid(const Simulation<dim>& sim, const Vec<dim>& lo,
+                                          const Vec<dim>& hi, double spacing,
+                                          double diameter)
+{
+  return map_to_grid<dim>(snapshot_of(sim), lo, hi, spacing, diameter);
+}
+template <int dim>
+std::vector<AsymmetryRow>
+stress_asymmetry_study(const Simulation<dim>& sim, const Vec<dim>& lo, const Vec<dim>& hi,
+                       const std::vector<double>& ratios = {4.0, 2.0, 1.2})
+{
+  return stress_asymmetry_study<dim>(snapshot_of(sim), lo, hi, ratios);
+}
 } // namespace cosserat::dem

@@ -11,7 +11,7 @@
 namespace cosserat::dem
 {
 template <int dim>
-void sample_rectangle(const Simulation<dim>& sim, double& x_lo, double& x_hi,
+void sample_rectangle(const ParticleSnapshot<dim>& sim, double& x_lo, double& x_hi,
                       double& y_lo, double& y_hi)
 {
   constexpr int a = dim - 1;
@@ -37,7 +37,7 @@ void grid_axis(double lo, double hi, double spacing, std::size_t& n, double& h)
 }
 
 template <int dim>
-PlaneGrid empty_grid(const Simulation<dim>& sim, double spacing)
+PlaneGrid empty_grid(const ParticleSnapshot<dim>& sim, double spacing)
 {
   if (sim.n_particles() == 0 || !(spacing > 0))
     throw std::invalid_argument("a field map needs particles and a spacing > 0");
@@ -62,7 +62,8 @@ void raster_range(double lo, double s, std::size_t n, double a, double b, std::s
 } // namespace
 
 template <int dim>
-PlaneGrid pore_ratio_map(const Simulation<dim>& sim, double spacing, double cell_size)
+PlaneGrid pore_ratio_map(const ParticleSnapshot<dim>& sim, double spacing,
+                         double cell_size)
 {
   constexpr int a = dim - 1;
   PlaneGrid g = empty_grid<dim>(sim, spacing);
@@ -140,7 +141,7 @@ PlaneGrid pore_ratio_map(const Simulation<dim>& sim, double spacing, double cell
 }
 
 template <int dim>
-PlaneGrid rotation_map(const Simulation<dim>& sim, double spacing, double cell_size)
+PlaneGrid rotation_map(const ParticleSnapshot<dim>& sim, double spacing, double cell_size)
 {
   constexpr int a = dim - 1;
   PlaneGrid g = empty_grid<dim>(sim, spacing);
@@ -184,10 +185,12 @@ void write_plane_grid_csv(const std::string& path, const PlaneGrid& g,
   out.commit();
 }
 
-template void sample_rectangle(const Simulation<2>&, double&, double&, double&, double&);
-template void sample_rectangle(const Simulation<3>&, double&, double&, double&, double&);
-template PlaneGrid pore_ratio_map(const Simulation<2>&, double, double);
-template PlaneGrid pore_ratio_map(const Simulation<3>&, double, double);
-template PlaneGrid rotation_map(const Simulation<2>&, double, double);
-template PlaneGrid rotation_map(const Simulation<3>&, double, double);
+template void sample_rectangle(const ParticleSnapshot<2>&, double&, double&, double&,
+                               double&);
+template void sample_rectangle(const ParticleSnapshot<3>&, double&, double&, double&,
+                               double&);
+template PlaneGrid pore_ratio_map(const ParticleSnapshot<2>&, double, double);
+template PlaneGrid pore_ratio_map(const ParticleSnapshot<3>&, double, double);
+template PlaneGrid rotation_map(const ParticleSnapshot<2>&, double, double);
+template PlaneGrid rotation_map(const ParticleSnapshot<3>&, double, double);
 } // namespace cosserat::dem

@@ -10,7 +10,7 @@
  * plane-strain depth (axis 1) is averaged through.
  */
 
-#include "dem/engine/simulation.h"
+#include "dem/engine/particle_snapshot.h"
 
 #include <string>
 #include <vector>
@@ -29,7 +29,7 @@ struct PlaneGrid
 /// The in-plane rectangle of a sample: the bounding box of the particles
 /// (centre +- radius) along axes 0 and dim-1 [m].
 template <int dim>
-void sample_rectangle(const Simulation<dim>& sim, double& x_lo, double& x_hi,
+void sample_rectangle(const ParticleSnapshot<dim>& sim, double& x_lo, double& x_hi,
                       double& y_lo, double& y_hi);
 
 /**
@@ -41,7 +41,8 @@ void sample_rectangle(const Simulation<dim>& sim, double& x_lo, double& x_hi,
  * is the share of raster points inside a particle and e = (1 - phi)/phi.
  */
 template <int dim>
-PlaneGrid pore_ratio_map(const Simulation<dim>& sim, double spacing, double cell_size);
+PlaneGrid pore_ratio_map(const ParticleSnapshot<dim>& sim, double spacing,
+                         double cell_size);
 
 /**
  * Mean particle rotation on the same kind of grid: the volume-weighted mean
@@ -50,10 +51,28 @@ PlaneGrid pore_ratio_map(const Simulation<dim>& sim, double spacing, double cell
  * 2D the z rotation, 3D minus the rotation about axis 1); 0 in an empty cell.
  */
 template <int dim>
-PlaneGrid rotation_map(const Simulation<dim>& sim, double spacing, double cell_size);
+PlaneGrid rotation_map(const ParticleSnapshot<dim>& sim, double spacing,
+                       double cell_size);
 
 /// Write @p g as CSV "x,y,<name>" with x, y in mm from the lower-left grid
 /// point (the sample's lower-left corner), x fastest.
 void write_plane_grid_csv(const std::string& path, const PlaneGrid& g,
                           const std::string& name);
+// The same from the engine's current state (a snapshot of it).
+template <int dim>
+void sample_rectangle(const Simulation<dim>& sim, double& x_lo, double& x_hi,
+                      double& y_lo, double& y_hi)
+{
+  sample_rectangle<dim>(snapshot_of(sim), x_lo, x_hi, y_lo, y_hi);
+}
+template <int dim>
+PlaneGrid pore_ratio_map(const Simulation<dim>& sim, double spacing, double cell_size)
+{
+  return pore_ratio_map<dim>(snapshot_of(sim), spacing, cell_size);
+}
+template <int dim>
+PlaneGrid rotation_map(const Simulation<dim>& sim, double spacing, double cell_size)
+{
+  return rotation_map<dim>(snapshot_of(sim), spacing, cell_size);
+}
 } // namespace cosserat::dem
