@@ -27,6 +27,7 @@ add_library(cosserat_dem_engine STATIC
   engine/experiments.cc
   engine/fixes.cc
   engine/computes.cc
+  engine/lammps_io.cc
   engine/field_maps.cc
   engine/contact_batch_lanes2.cc)
 # The contact batches on 4 lanes (AVX2) are compiled for AVX2 and chosen at
@@ -64,7 +65,9 @@ add_library(cosserat_dem_app STATIC
   app/free_motion.cc
   app/element_test.cc
   app/calibration_link.cc
-  app/calibrate_command.cc)
+  app/calibrate_command.cc
+  app/lammps_export.cc
+  app/lammps_command.cc)
 target_link_libraries(cosserat_dem_app cosserat_dem_engine)
 if(NOT TARGET cosserat_common)
   # Stand-alone: the shared input and output layer (common/) and --version.
@@ -99,7 +102,8 @@ if(COSSERAT_BUILD_TESTS)
     tests/test_parameters.cc
     tests/test_reliability.cc
     tests/test_fidelity.cc
-    tests/test_runs.cc)
+    tests/test_runs.cc
+    tests/test_lammps.cc)
   target_link_libraries(dem_tests cosserat_dem_app GTest::gtest_main)
   deal_ii_setup_target(dem_tests)
   target_compile_options(dem_tests PRIVATE -Wno-missing-braces)

@@ -13,6 +13,7 @@ packages=(
   numdiff ccache
   clang-format            # scripts/check_format.sh
   python3-matplotlib      # scripts/plot_field.py
+  lammps                  # the DEM link to LAMMPS and its paired benchmark (lmp)
 )
 missing=()
 for p in "${packages[@]}"; do

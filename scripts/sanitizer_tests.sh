@@ -26,10 +26,11 @@ export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export COSSERAT_STRESS_SAMPLES=100000 OMP_WAIT_POLICY=passive
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-# the DEM studies and the longest DEM runs stay in the normal suite
+# the DEM studies and the longest DEM runs (the LAMMPS calibration: a minute of
+# lmp on 2 ranks) stay in the normal suite
 ctest --test-dir "$build" --output-on-failure -j "$jobs" \
   -R '^(EveryLaw|RegisteredLaws|Wu|Calibration|BiaxialCalibration|Admissibility|MaterialStress|Micropolar|Tangent|StrainPathDriver|MaterialSection|MixedStages|Overrides|Registry|dem\.)' \
-  -E 'Study' --timeout 600
+  -E 'Study|ACalibrationFromLammps' --timeout 600
 if [ $with_fe = 0 ]; then
   echo "sanitizer_tests: no finding"
   exit 0

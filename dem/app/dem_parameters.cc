@@ -255,6 +255,13 @@ void declare_run_parameters(ParameterHandler& prm)
       "Map cell size", "4", Double(0),
       "Side of the square averaging cell centred on each map point (clipped to the "
       "sample), in mean diameters [-]");
+  prm.declare_entry(
+      "LAMMPS export", "false", Bool(),
+      "Biaxial (servo walls): write the prepared sample (the end of the isotropic "
+      "stage) into Directory/lammps as a LAMMPS data file and an input script of the "
+      "same axial loading (contact law, walls, servo), to run at scale with "
+      "'mpirun -np N lmp -in in.biaxial' there and to read back with 'cosserat-dem "
+      "lammps DIR' (docs/dem.md)");
   prm.leave_subsection();
 
   prm.enter_subsection("Calibration");
@@ -542,6 +549,12 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   o.grid_averaging_diameter = prm.get_double("Grid averaging diameter");
   o.map_spacing = prm.get_double("Map spacing");
   o.map_cell = prm.get_double("Map cell size");
+  o.lammps_export = prm.get_bool("LAMMPS export");
+  if (o.lammps_export && r.test != TestKind::biaxial)
+    throw bad(
+        "Output/LAMMPS export",
+        "= true is not allowed for Test = " + r.test_name +
+            ": the export writes the biaxial test with servo walls (Test = biaxial)");
   if (o.map_spacing > 0 && !(o.map_cell > 0))
     throw bad("Output/Map cell size", "must be > 0 when the map spacing is > 0");
   if (o.directory.empty())

@@ -81,6 +81,8 @@ struct OutputParameters
   /// side, in mean diameters (spacing 0 = off).
   double map_spacing = 2.0;
   double map_cell = 4.0;
+  /// Write the prepared sample and the axial loading as a LAMMPS run.
+  bool lammps_export = false;
 };
 
 /// The DEM -> continuum link.

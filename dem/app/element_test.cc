@@ -6,6 +6,7 @@
 #include "common/version.h"
 #include "dem/app/calibration_link.h"
 #include "dem/app/checkpoint.h"
+#include "dem/app/lammps_export.h"
 #include "dem/app/run_log.h"
 #include "dem/app/test_output.h"
 #include "dem/engine/computes.h"
@@ -128,6 +129,12 @@ void run_element_test(const RunParameters& rp, const std::string& dir,
   {
     s.check_state();
     snaps.write(s);
+    if (stage == "isotropic" && rp.output.lammps_export)
+    {
+      export_lammps_biaxial<dim>(dir + "/lammps", rp, s);
+      log.info("the prepared sample and the axial loading written as a LAMMPS run to " +
+               dir + "/lammps (run there: mpirun -np 2 lmp -in in.biaxial)");
+    }
     for (const auto& line : notify(computes, s, stage))
       log.info(line);
   };

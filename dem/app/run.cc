@@ -11,6 +11,7 @@
 #include "dem/app/dem_parameters.h"
 #include "dem/app/element_test.h"
 #include "dem/app/free_motion.h"
+#include "dem/app/lammps_command.h"
 #include "dem/app/run_log.h"
 #include "dem/engine/simulation.h"
 
@@ -238,6 +239,9 @@ int cosserat_dem_main(int argc, char** argv)
       "       cosserat-dem calibrate RESULT.csv [OUTPUT_DIR] [--test biaxial|triaxial] "
       "[--overwrite]\n"
       "           (default biaxial: the DEM biaxial tests are plane strain)\n"
+      "       cosserat-dem lammps LAMMPS_RUN_DIR [OUTPUT_DIR] [--no-calibration] "
+      "[--overwrite]\n"
+      "           (read back a LAMMPS run of an export: 'Output/LAMMPS export')\n"
       "       cosserat-dem --parameters   (every entry with its default and help)\n"
       "       cosserat-dem --version\n";
   try
@@ -267,6 +271,8 @@ int cosserat_dem_main(int argc, char** argv)
     }
     if (a1 == "calibrate")
       return run_calibrate_command(argc, argv, usage);
+    if (a1 == "lammps")
+      return run_lammps_command(argc, argv, usage);
     // FILE.prm [--set "Subsection/Entry=value"]... [--overwrite] [--restart DIR] ...
     const std::vector<std::string> args(argv + 1, argv + argc);
     RunOptions options;
