@@ -15,7 +15,7 @@ add_library(cosserat_common STATIC
   csv_table.cc
   vtu_reader.cc
   void_ratio_range.cc)
-target_include_directories(cosserat_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(cosserat_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 find_package(ZLIB REQUIRED)
 target_link_libraries(cosserat_common cosserat_version ZLIB::ZLIB)
 set_target_properties(cosserat_common PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,5 +1,6 @@
 #include "common/run_directory.h"
 
+#include "common/atomic_file.h"
 #include "common/input_error.h"
 #include "common/version.h"
 

@@ -20,10 +20,14 @@ find_package(CGAL REQUIRED)
 
 add_library(cosserat_dem_engine STATIC
   engine/simulation.cc
+  engine/contact_model.cc
   engine/generation.cc
   engine/particle_io.cc
   engine/averaging.cc
   engine/experiments.cc
+  engine/fixes.cc
+  engine/computes.cc
+  engine/lammps_io.cc
   engine/field_maps.cc
   engine/contact_batch_lanes2.cc)
 # The contact batches on 4 lanes (AVX2) are compiled for AVX2 and chosen at
@@ -39,7 +43,8 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
 endif()
 target_compile_options(cosserat_dem_engine PRIVATE -ffp-contract=off)
 target_include_directories(cosserat_dem_engine PUBLIC ${COSSERAT_ROOT})
-target_link_libraries(cosserat_dem_engine PUBLIC OpenMP::OpenMP_CXX PRIVATE CGAL::CGAL)
+find_package(ZLIB REQUIRED)
+target_link_libraries(cosserat_dem_engine PUBLIC OpenMP::OpenMP_CXX ZLIB::ZLIB PRIVATE CGAL::CGAL)
 # The engine is not a deal.II target (no deal_ii_setup_target), and deal.II
 # empties CMAKE_CXX_FLAGS_RELEASE, so without flags of its own it would be
 # compiled without optimisation (-O0: 16 times slower in dem_benchmark).
@@ -51,27 +56,31 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release")
 endif()
 
 # Parameter files (deal.II ParameterHandler) and the programme's run logic.
-add_library(cosserat_dem_app STATIC app/dem_parameters.cc app/run.cc app/calibration_link.cc)
+add_library(cosserat_dem_app STATIC
+  app/dem_parameters.cc
+  app/run.cc
+  app/run_log.cc
+  app/test_output.cc
+  app/checkpoint.cc
+  app/free_motion.cc
+  app/element_test.cc
+  app/calibration_link.cc
+  app/calibrate_command.cc
+  app/lammps_export.cc
+  app/lammps_command.cc)
 target_link_libraries(cosserat_dem_app cosserat_dem_engine)
-if(TARGET cosserat_material AND TARGET cosserat_point)
-  target_link_libraries(cosserat_dem_app cosserat_material cosserat_point)
-  target_compile_definitions(cosserat_dem_app PUBLIC COSSERAT_DEM_WITH_MATERIAL=1)
-else()
-  # Stand-alone: the shared input layer (common/) and --version are compiled here.
+if(NOT TARGET cosserat_common)
+  # Stand-alone: the shared input and output layer (common/) and --version.
+  include(${COSSERAT_ROOT}/cmake/cosserat_target.cmake)
   if(NOT TARGET cosserat_version)
     include(${COSSERAT_ROOT}/cmake/version.cmake)
   endif()
-  target_sources(cosserat_dem_app PRIVATE ${COSSERAT_ROOT}/common/input_error.cc
-                                          ${COSSERAT_ROOT}/common/parameter_file.cc
-                                          ${COSSERAT_ROOT}/common/run_directory.cc
-                                          ${COSSERAT_ROOT}/common/output_file.cc
-                                          ${COSSERAT_ROOT}/common/file_manifest.cc
-                                          ${COSSERAT_ROOT}/common/exit_status.cc
-                                          ${COSSERAT_ROOT}/common/interrupt.cc
-                                          ${COSSERAT_ROOT}/common/memory.cc
-                                          ${COSSERAT_ROOT}/common/plot.cc)
-  find_package(ZLIB REQUIRED)
-  target_link_libraries(cosserat_dem_app cosserat_version ZLIB::ZLIB)
+  add_subdirectory(${COSSERAT_ROOT}/common ${CMAKE_CURRENT_BINARY_DIR}/common)
+endif()
+target_link_libraries(cosserat_dem_app cosserat_common)
+if(TARGET cosserat_material AND TARGET cosserat_point)
+  target_link_libraries(cosserat_dem_app cosserat_material cosserat_point)
+  target_compile_definitions(cosserat_dem_app PUBLIC COSSERAT_DEM_WITH_MATERIAL=1)
 endif()
 deal_ii_setup_target(cosserat_dem_app)
 # Vec<dim>{{x, y}} initialises std::array members with single braces.
@@ -91,7 +100,10 @@ if(COSSERAT_BUILD_TESTS)
     tests/test_averaging.cc
     tests/test_experiments.cc
     tests/test_parameters.cc
-    tests/test_reliability.cc)
+    tests/test_reliability.cc
+    tests/test_fidelity.cc
+    tests/test_runs.cc
+    tests/test_lammps.cc)
   target_link_libraries(dem_tests cosserat_dem_app GTest::gtest_main)
   deal_ii_setup_target(dem_tests)
   target_compile_options(dem_tests PRIVATE -Wno-missing-braces)

@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev
   googletest libgtest-dev libbenchmark-dev
   libcgal-dev             # Delaunay tessellation of the DEM averaging
+  zlib1g-dev              # compressed VTU files of the DEM
   gnuplot-nox             # PNG plots
   numdiff ccache
   gfortran                # the Fortran test UMATs of tests/abaqus
@@ -15,6 +16,7 @@ packages=(
   python3-matplotlib      # scripts/plot_field.py
   paraview python3-paraview  # the test that opens the outputs in ParaView (pvbatch)
   xvfb xauth              # a display for pvbatch, which renders through X
+  lammps                  # the DEM link to LAMMPS and its paired benchmark (lmp)
 )
 missing=()
 for p in "${packages[@]}"; do

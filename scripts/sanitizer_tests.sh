@@ -29,9 +29,10 @@ export COSSERAT_STRESS_SAMPLES=100000 OMP_WAIT_POLICY=passive
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 # every test of the targets built, by label: a new law's tests (test_law_*.cc,
 # in material_tests) are sanitized without editing this script; the DEM
-# studies stay in the normal suite
+# studies and the longest DEM runs (the LAMMPS calibration: a minute of lmp on
+# 2 ranks) stay in the normal suite
 ctest --test-dir "$build" --output-on-failure -j "$jobs" -L '^(material|dem)$' \
-  -E 'Study' --timeout 600
+  -E 'Study|ACalibrationFromLammps' --timeout 600
 if [ $with_fe = 0 ]; then
   echo "sanitizer_tests: no finding"
   exit 0

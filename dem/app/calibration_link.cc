@@ -1,7 +1,7 @@
 #include "dem/app/calibration_link.h"
 
+#include "common/atomic_file.h"
 #include "common/plot.h"
-#include "dem/engine/atomic_file.h"
 #include "dem/engine/particle_io.h"
 
 #ifdef COSSERAT_DEM_WITH_MATERIAL
@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <map>
@@ -77,6 +78,20 @@ bool run_gnuplot(const std::string& directory, const std::string& script)
 
 std::vector<CurvePoint> read_biaxial_curve(const std::string& path)
 {
+  if (std::filesystem::is_directory(path))
+  {
+    std::string hint;
+    for (const char* name : {"dem_biaxial.csv", "curve_for_calibration.csv"})
+      if (std::filesystem::is_regular_file(std::filesystem::path(path) / name))
+      {
+        hint = "; did you mean " + (std::filesystem::path(path) / name).string() + "?";
+        break;
+      }
+    throw std::runtime_error(path +
+                             " is a directory; give the dem_biaxial.csv of a "
+                             "biaxial run (or a CSV with its columns)" +
+                             hint);
+  }
   std::ifstream in(path);
   if (!in)
     throw std::runtime_error("cannot open " + path);
@@ -236,11 +251,41 @@ ExtractedQuantities extract_quantities(const std::vector<CurvePoint>& c,
   return q;
 }
 
+std::vector<std::string> quantity_warnings(const ExtractedQuantities& q,
+                                           bool plane_strain)
+{
+  std::vector<std::string> w;
+  std::ostringstream s;
+  s << std::setprecision(4);
+  const double psi = plane_strain ? q.plane_strain_dilatancy_angle : q.dilatancy_angle;
+  if (std::abs(psi) > 45.0)
+  {
+    s << "the dilatancy angle psi = " << psi
+      << " deg is outside the range of granular materials (-45 to 45 deg): a curve from "
+         "too few particles (the walls carry the sample) or from a test that did not "
+         "reach its peak; constants calibrated from it describe no soil";
+    w.push_back(s.str());
+    s.str("");
+  }
+  if (q.friction_angle < 10.0 || q.friction_angle > 65.0)
+  {
+    s << "the friction angle phi = " << q.friction_angle
+      << " deg is outside the range of granular materials (10 to 65 deg)";
+    w.push_back(s.str());
+  }
+  return w;
+}
+
 std::string run_calibration_link(const std::vector<CurvePoint>& curve,
-                                 const LinkOptions& o, const std::string& dir)
+                                 const LinkOptions& o, const std::string& dir,
+                                 std::vector<std::string>* warnings_out)
 {
   const auto q =
       extract_quantities(curve, o.initial_fraction, o.window, o.initial_strain_range);
+  std::vector<std::string> warnings = quantity_warnings(q, o.test != LinkTest::triaxial);
+  // Known before the calibration, which may refuse the curve.
+  if (warnings_out)
+    warnings_out->insert(warnings_out->end(), warnings.begin(), warnings.end());
   std::ostringstream report;
   report << std::setprecision(5);
   report
@@ -311,19 +356,31 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve,
       tq.friction_angle);
   report << material::format_admissibility_report(admissibility) << "Summary: " << summary
          << "\n";
+  if (warning)
+  {
+    std::ostringstream w;
+    w << "the calibrated constants C1..C4 = " << C.C1 << ", " << C.C2 << ", " << C.C3
+      << ", " << C.C4 << " fail the admissibility report: " << summary;
+    warnings.push_back(w.str());
+    if (warnings_out)
+      warnings_out->push_back(w.str());
+  }
+  for (const auto& w : warnings)
+    report << "WARNING: " << w << "\n";
   {
     AtomicFile m(dir + "/calibrated_material.prm");
-    if (!m)
-      throw std::runtime_error("cannot write " + dir + "/calibrated_material.prm");
     m << "# Material section calibrated from a DEM biaxial test by cosserat-dem ("
       << (biaxial ? "plane-strain" : "triaxial") << " calibration).\n"
-      << "# Admissibility: " << summary << "\n"
-      << "# Include it in an FE parameter file or copy it there.\n"
+      << "# Admissibility: " << summary << "\n";
+    for (const auto& w : warnings)
+      m << "# WARNING: " << w << "\n";
+    m << "# Include it in an FE parameter file or copy it there.\n"
       << material::hypoplastic_material_section("Material", C,
                                                 biaxial
                                                     ? material::CalibrationTest::biaxial
                                                     : material::CalibrationTest::triaxial,
                                                 tq, o.internal_length);
+    m.commit();
   }
   // Material-point predictions (Fig. 3.2): the plane-strain biaxial test of
   // the DEM at the same lateral stress (the same test and stress path), and
@@ -375,16 +432,20 @@ std::string run_calibration_link(const std::vector<CurvePoint>& curve,
              << ", largest sigma_axial/sigma_lateral " << peak
              << " (DEM: " << q.peak_stress_ratio << "), initial void ratio " << e0
              << "\n";
+    out.commit();
   }
   report << "wrote calibrated_material.prm, material_point_biaxial.csv and "
             "material_point_triaxial.csv\n";
 #else
   report << "the calibration of C1..C4 needs the material library (cosserat_material); "
             "this build has the extraction only\n";
+  for (const auto& w : warnings)
+    report << "WARNING: " << w << "\n";
 #endif
   {
     AtomicFile out(dir + "/calibration.txt");
     out << report.str();
+    out.commit();
   }
   if (o.plots)
   {

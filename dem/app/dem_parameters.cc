@@ -38,8 +38,10 @@ void declare_run_parameters(ParameterHandler& prm)
       "Hertz free motion also resolves an impact by 50 steps");
 
   prm.enter_subsection("Contact");
-  prm.declare_entry("Normal law", "linear", Selection("linear|hertz"),
-                    "linear spring-dashpot (eq. 2.5) or Hertz (eq. 2.6) normal contact");
+  using F = ContactSubModelFamily;
+  prm.declare_entry(
+      "Normal law", "linear", Selection(contact_sub_models(F::normal).selection()),
+      "The normal contact model:" + contact_sub_models(F::normal).descriptions());
   prm.declare_entry(
       "Normal stiffness", "1e9", Double(0),
       "Linear normal stiffness k_n [N/m] (2D: per metre of disk thickness)");
@@ -52,17 +54,18 @@ void declare_run_parameters(ParameterHandler& prm)
       "Normal coefficient of restitution setting the dashpot; 1 = undamped [-]");
   prm.declare_entry("Tangential stiffness ratio", "0.5", Double(0),
                     "Tangential over normal stiffness [-]");
+  prm.declare_entry(
+      "Tangential model", "incremental",
+      Selection(contact_sub_models(F::tangential).selection()),
+      "The tangential contact model (the same results for the linear normal law):" +
+          contact_sub_models(F::tangential).descriptions());
   prm.declare_entry("Friction coefficient", "0.577", Double(0),
                     "Particle-particle Coulomb friction [-]");
   prm.declare_entry("Wall friction coefficient", "0.0", Double(0),
                     "Particle-wall Coulomb friction [-]");
   prm.declare_entry(
-      "Wall material", "particle", Selection("particle|rigid|own"),
-      "particle: a wall is a flat particle of the particles' material (Hertz "
-      "E* = E/(2(1-nu^2)), linear k = k_n); rigid: only the particle is compliant "
-      "(E* = E/(1-nu^2), k = 2 k_n, the particle's own spring); own: the wall's E, nu "
-      "(Hertz, 1/E* = (1-nu^2)/E + (1-nu_w^2)/E_w) or stiffness k_w in series with "
-      "2 k_n (linear)");
+      "Wall material", "rigid", Selection(contact_sub_models(F::wall).selection()),
+      "What the walls are made of:" + contact_sub_models(F::wall).descriptions());
   prm.declare_entry("Wall Young's modulus", "200e9", Double(0),
                     "Wall material = own, Hertz: the walls' Young's modulus [Pa]");
   prm.declare_entry("Wall Poisson's ratio", "0.3", Double(-0.99, 0.5),
@@ -118,6 +121,16 @@ void declare_run_parameters(ParameterHandler& prm)
                     "dense samples [-]");
   prm.declare_entry("Random seed", "12345", Integer(0),
                     "Seed of the random generator [-]");
+  {
+    std::ostringstream d;
+    d << default_max_file_overlap;
+    prm.declare_entry(
+        "Maximum overlap", d.str(), Double(0, 0.99),
+        "Free motion: largest overlap the particle file may hold, as a fraction of "
+        "the smaller radius (particle-particle) or of the radius (particle-wall) "
+        "[-]; the final state of a test at a high confining stress is a "
+        "prestressed packing (3D biaxial at 6000 kPa: up to 17 %)");
+  }
   prm.declare_entry(
       "Particle file", "", Anything(),
       "Free motion: CSV with x,y[,z],r,vx,vy[,vz],w (wx,wy,wz) in m, m/s, rad/s; "
@@ -163,7 +176,7 @@ void declare_run_parameters(ParameterHandler& prm)
   prm.leave_subsection();
 
   prm.enter_subsection("Free motion");
-  prm.declare_entry("End time", "1e-3", Double(0), "Simulated time [s]");
+  prm.declare_entry("End time", "1e-3", Double(0), "Simulated time, > 0 [s]");
   prm.declare_entry("Gravity", "0, 0, 0", List(Double(), 2, 3), "Gravity vector [m/s^2]");
   prm.declare_entry("Box", "false", Bool(),
                     "Put walls on the faces of [Lower corner, Upper corner]");
@@ -186,7 +199,7 @@ void declare_run_parameters(ParameterHandler& prm)
 
   prm.enter_subsection("Output");
   prm.declare_entry(
-      "Directory", "output/dem", Anything(),
+      "Directory", "results/dem_{Test}", Anything(),
       "Output directory, created; it must be absent or empty unless Overwrite is set. "
       "{Subsection/Entry} is replaced by that entry's value, e.g. "
       "results/dem_{Sample/Number of particles} (characters unsafe in file names become "
@@ -242,6 +255,13 @@ void declare_run_parameters(ParameterHandler& prm)
       "Map cell size", "4", Double(0),
       "Side of the square averaging cell centred on each map point (clipped to the "
       "sample), in mean diameters [-]");
+  prm.declare_entry(
+      "LAMMPS export", "false", Bool(),
+      "Biaxial (servo walls): write the prepared sample (the end of the isotropic "
+      "stage) into Directory/lammps as a LAMMPS data file and an input script of the "
+      "same axial loading (contact law, walls, servo), to run at scale with "
+      "'mpirun -np N lmp -in in.biaxial' there and to read back with 'cosserat-dem "
+      "lammps DIR' (docs/dem.md)");
   prm.leave_subsection();
 
   prm.enter_subsection("Calibration");
@@ -376,7 +396,12 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
 
   prm.enter_subsection("Contact");
   auto& c = r.contact;
-  c.normal_law = prm.get("Normal law") == "hertz" ? NormalLaw::hertz : NormalLaw::linear;
+  auto sub_model = [&](ContactSubModelFamily family, const std::string& entry)
+  { return contact_sub_models(family).find(prm.get(entry))->id; };
+  c.normal_law =
+      static_cast<NormalLaw>(sub_model(ContactSubModelFamily::normal, "Normal law"));
+  c.tangential_model = static_cast<TangentialModel>(
+      sub_model(ContactSubModelFamily::tangential, "Tangential model"));
   c.normal_stiffness = prm.get_double("Normal stiffness");
   c.youngs_modulus = prm.get_double("Young's modulus");
   c.poisson_ratio = prm.get_double("Poisson's ratio");
@@ -384,12 +409,8 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   c.tangential_stiffness_ratio = prm.get_double("Tangential stiffness ratio");
   c.friction = prm.get_double("Friction coefficient");
   c.wall_friction = prm.get_double("Wall friction coefficient");
-  {
-    const std::string wm = prm.get("Wall material");
-    c.wall_material = wm == "rigid" ? WallMaterial::rigid
-                      : wm == "own" ? WallMaterial::own
-                                    : WallMaterial::particle;
-  }
+  c.wall_material =
+      static_cast<WallMaterial>(sub_model(ContactSubModelFamily::wall, "Wall material"));
   c.wall_youngs_modulus = prm.get_double("Wall Young's modulus");
   c.wall_poisson_ratio = prm.get_double("Wall Poisson's ratio");
   c.wall_normal_stiffness = prm.get_double("Wall normal stiffness");
@@ -446,6 +467,7 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   r.experiment.depth_in_diameters = prm.get_double("Depth in diameters");
   r.experiment.generation_friction = prm.get_double("Generation friction");
   r.particle_file = prm.get("Particle file");
+  r.max_file_overlap = prm.get_double("Maximum overlap");
   if (!(g.mean_radius > 0))
     throw bad("Sample/Mean radius", "must be positive");
   if (!(g.pore_ratio > 0))
@@ -490,6 +512,10 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   prm.enter_subsection("Free motion");
   auto& fm = r.free_motion;
   fm.end_time = prm.get_double("End time");
+  if (r.test == TestKind::free_motion && !(fm.end_time > 0))
+    throw InputError(file + ": entry 'Free motion/End time' = " + prm.get("End time") +
+                     " is not allowed: it must be > 0 [s] (a free-motion run of no time "
+                     "does nothing)");
   fm.gravity = vec3(prm.get("Gravity"));
   fm.box = prm.get_bool("Box");
   fm.lower = vec3(prm.get("Lower corner"));
@@ -523,6 +549,12 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   o.grid_averaging_diameter = prm.get_double("Grid averaging diameter");
   o.map_spacing = prm.get_double("Map spacing");
   o.map_cell = prm.get_double("Map cell size");
+  o.lammps_export = prm.get_bool("LAMMPS export");
+  if (o.lammps_export && r.test != TestKind::biaxial)
+    throw bad(
+        "Output/LAMMPS export",
+        "= true is not allowed for Test = " + r.test_name +
+            ": the export writes the biaxial test with servo walls (Test = biaxial)");
   if (o.map_spacing > 0 && !(o.map_cell > 0))
     throw bad("Output/Map cell size", "must be > 0 when the map spacing is > 0");
   if (o.directory.empty())

@@ -1,6 +1,6 @@
 #include "dem/engine/averaging.h"
 
-#include "dem/engine/atomic_file.h"
+#include "common/atomic_file.h"
 
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Delaunay_triangulation_3.h>
@@ -80,19 +80,21 @@ std::array<double, dim> symmetric_eigenvalues(const Tensor<dim>& t)
 }
 
 template <int dim>
-StressAverage<dim> average_stress(const Simulation<dim>& sim, const Vec<dim>& centre,
-                                  double diameter)
+StressAverage<dim> average_stress(const ParticleSnapshot<dim>& sim,
+                                  const Vec<dim>& centre, double diameter)
 {
   StressAverage<dim> a;
   const double R = 0.5 * diameter;
   for (std::size_t i = 0; i < sim.n_particles(); ++i)
-    a.volume += ball_intersection_volume<dim>(R, sim.r[i], norm(sim.x[i] - centre));
+    a.volume += ball_intersection_volume<dim>(R, sim.radii()[i],
+                                              norm(sim.positions()[i] - centre));
   for (const auto& c : sim.contacts())
   {
     if (norm_squared(c.point - centre) > R * R)
       continue;
     // Sum over both particles of (x_c - x_p) (x) f_p: -(x_i - x_j) (x) f_i for a pair.
-    const Vec<dim> l = c.j >= 0 ? sim.x[c.j] - sim.x[c.i] : c.point - sim.x[c.i];
+    const Vec<dim> l = c.j >= 0 ? sim.positions()[c.j] - sim.positions()[c.i]
+                                : c.point - sim.positions()[c.i];
     for (int i = 0; i < dim; ++i)
       for (int j = 0; j < dim; ++j)
         a.sigma[i][j] += l[i] * c.force[j];
@@ -148,15 +150,15 @@ bool invert(const Tensor<dim>& a, Tensor<dim>& inv)
 }
 
 template <int dim>
-void select(const Simulation<dim>& sim, const Vec<dim>& centre, double diameter,
+void select(const ParticleSnapshot<dim>& sim, const Vec<dim>& centre, double diameter,
             std::vector<Vec<dim>>& x, std::vector<Vec<dim>>& v)
 {
   const double R2 = 0.25 * diameter * diameter;
   for (std::size_t i = 0; i < sim.n_particles(); ++i)
-    if (norm_squared(sim.x[i] - centre) <= R2)
+    if (norm_squared(sim.positions()[i] - centre) <= R2)
     {
-      x.push_back(sim.x[i]);
-      v.push_back(sim.v[i]);
+      x.push_back(sim.positions()[i]);
+      v.push_back(sim.velocities()[i]);
     }
 }
 } // namespace
@@ -198,8 +200,9 @@ Tensor<dim> best_fit_velocity_gradient(const std::vector<Vec<dim>>& x,
 }
 
 template <int dim>
-Tensor<dim> best_fit_velocity_gradient(const Simulation<dim>& sim, const Vec<dim>& centre,
-                                       double diameter, std::size_t* n_used)
+Tensor<dim> best_fit_velocity_gradient(const ParticleSnapshot<dim>& sim,
+                                       const Vec<dim>& centre, double diameter,
+                                       std::size_t* n_used)
 {
   std::vector<Vec<dim>> x, v;
   select(sim, centre, diameter, x, v);
@@ -287,8 +290,9 @@ Tensor<dim> delaunay_velocity_gradient(const std::vector<Vec<dim>>& x,
 }
 
 template <int dim>
-Tensor<dim> delaunay_velocity_gradient(const Simulation<dim>& sim, const Vec<dim>& centre,
-                                       double diameter, std::size_t* n_simplices)
+Tensor<dim> delaunay_velocity_gradient(const ParticleSnapshot<dim>& sim,
+                                       const Vec<dim>& centre, double diameter,
+                                       std::size_t* n_simplices)
 {
   std::vector<Vec<dim>> x, v;
   select(sim, centre, diameter, x, v);
@@ -296,18 +300,19 @@ Tensor<dim> delaunay_velocity_gradient(const Simulation<dim>& sim, const Vec<dim
 }
 
 template <int dim>
-Spin<dim> average_rotation(const Simulation<dim>& sim, const Vec<dim>& centre, double R)
+Spin<dim> average_rotation(const ParticleSnapshot<dim>& sim, const Vec<dim>& centre,
+                           double R)
 {
   Spin<dim> w{};
   double weights = 0;
   for (std::size_t p = 0; p < sim.n_particles(); ++p)
   {
-    const double r = sim.r[p];
-    const Vec<dim> dvec = sim.x[p] - centre;
+    const double r = sim.radii()[p];
+    const Vec<dim> dvec = sim.positions()[p] - centre;
     const double d = norm(dvec);
     if (d + R <= r)
     {
-      w += sim.w[p]; // the whole circle lies in the particle
+      w += sim.spins()[p]; // the whole circle lies in the particle
       weights += 1.0;
       continue;
     }
@@ -319,9 +324,9 @@ Spin<dim> average_rotation(const Simulation<dim>& sim, const Vec<dim>& centre, d
     const Vec<dim> rpi = ra - dvec;     // particle centre -> that point
     Vec<dim> vi;
     if constexpr (dim == 2)
-      vi = sim.v[p] + cross(sim.w[p], rpi); // eq. 2.21
+      vi = sim.velocities()[p] + cross(sim.spins()[p], rpi); // eq. 2.21
     else
-      vi = sim.v[p] + cross(sim.w[p], rpi);
+      vi = sim.velocities()[p] + cross(sim.spins()[p], rpi);
     const auto wi = (1.0 / (R * R)) * cross(ra, vi);       // eq. 2.22
     const double weight = dim == 2 ? 2 * beta / (2 * M_PI) // eq. 2.23
                                    : 0.5 * (1 - cb); // cap area fraction, see the header
@@ -336,9 +341,9 @@ Spin<dim> average_rotation(const Simulation<dim>& sim, const Vec<dim>& centre, d
 }
 
 template <int dim>
-std::vector<GridAverage<dim>> map_to_grid(const Simulation<dim>& sim, const Vec<dim>& lo,
-                                          const Vec<dim>& hi, double spacing,
-                                          double diameter)
+std::vector<GridAverage<dim>> map_to_grid(const ParticleSnapshot<dim>& sim,
+                                          const Vec<dim>& lo, const Vec<dim>& hi,
+                                          double spacing, double diameter)
 {
   std::vector<GridAverage<dim>> out;
   std::array<int, 3> n{1, 1, 1};
@@ -375,8 +380,6 @@ template <int dim>
 void write_grid_csv(const std::string& path, const std::vector<GridAverage<dim>>& g)
 {
   AtomicFile out(path);
-  if (!out)
-    throw std::runtime_error("cannot write " + path);
   out << "# averages at grid points; stress in kPa, compression negative; velocity "
          "gradient "
          "L_ij = dv_i/dx_j [1/s]; rotation = averaged angular velocity [rad/s]\n";
@@ -410,14 +413,13 @@ void write_grid_csv(const std::string& path, const std::vector<GridAverage<dim>>
         << 1e-3 * p.stress.sigma_3 << ',' << p.solid_fraction << ','
         << p.stress.n_contacts << '\n';
   }
+  out.commit();
 }
 
 template <int dim>
 void write_grid_vtu(const std::string& path, const std::vector<GridAverage<dim>>& g)
 {
   AtomicFile out(path);
-  if (!out)
-    throw std::runtime_error("cannot write " + path);
   const std::size_t n = g.size();
   out << std::setprecision(8);
   out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n"
@@ -471,16 +473,17 @@ void write_grid_vtu(const std::string& path, const std::vector<GridAverage<dim>>
   for (const auto& p : g)
     out << p.solid_fraction << '\n';
   out << "</DataArray>\n</PointData>\n</Piece></UnstructuredGrid>\n</VTKFile>\n";
+  out.commit();
 }
 
 template <int dim>
-std::vector<AsymmetryRow> stress_asymmetry_study(const Simulation<dim>& sim,
+std::vector<AsymmetryRow> stress_asymmetry_study(const ParticleSnapshot<dim>& sim,
                                                  const Vec<dim>& lo, const Vec<dim>& hi,
                                                  const std::vector<double>& ratios)
 {
   double d50 = 0;
   {
-    std::vector<double> d(sim.r.begin(), sim.r.end());
+    std::vector<double> d(sim.radii().begin(), sim.radii().end());
     std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
     d50 = 2 * d[d.size() / 2];
   }
@@ -502,9 +505,9 @@ std::vector<AsymmetryRow> stress_asymmetry_study(const Simulation<dim>& sim,
         double s = 0;
         int cnt = 0;
         for (std::size_t p = 0; p < sim.n_particles(); ++p)
-          if (norm_squared(sim.x[p] - c) < 4 * d50 * d50)
+          if (norm_squared(sim.positions()[p] - c) < 4 * d50 * d50)
           {
-            s += spin_norm(sim.w[p]);
+            s += spin_norm(sim.spins()[p]);
             ++cnt;
           }
         if (cnt == 0)
@@ -558,22 +561,24 @@ std::vector<AsymmetryRow> stress_asymmetry_study(const Simulation<dim>& sim,
 #define COSSERAT_DEM_INSTANTIATE(D)                                                      \
   template double ball_intersection_volume<D>(double, double, double);                   \
   template std::array<double, D> symmetric_eigenvalues<D>(const Tensor<D>&);             \
-  template StressAverage<D> average_stress(const Simulation<D>&, const Vec<D>&, double); \
-  template Tensor<D> best_fit_velocity_gradient<D>(const Simulation<D>&, const Vec<D>&,  \
-                                                   double, std::size_t*);                \
+  template StressAverage<D> average_stress(const ParticleSnapshot<D>&, const Vec<D>&,    \
+                                           double);                                      \
+  template Tensor<D> best_fit_velocity_gradient<D>(const ParticleSnapshot<D>&,           \
+                                                   const Vec<D>&, double, std::size_t*); \
   template Tensor<D> best_fit_velocity_gradient<D>(const std::vector<Vec<D>>&,           \
                                                    const std::vector<Vec<D>>&);          \
-  template Tensor<D> delaunay_velocity_gradient<D>(const Simulation<D>&, const Vec<D>&,  \
-                                                   double, std::size_t*);                \
+  template Tensor<D> delaunay_velocity_gradient<D>(const ParticleSnapshot<D>&,           \
+                                                   const Vec<D>&, double, std::size_t*); \
   template Tensor<D> delaunay_velocity_gradient<D>(                                      \
       const std::vector<Vec<D>>&, const std::vector<Vec<D>>&, std::size_t*);             \
-  template Spin<D> average_rotation(const Simulation<D>&, const Vec<D>&, double);        \
-  template std::vector<GridAverage<D>> map_to_grid(const Simulation<D>&, const Vec<D>&,  \
-                                                   const Vec<D>&, double, double);       \
+  template Spin<D> average_rotation(const ParticleSnapshot<D>&, const Vec<D>&, double);  \
+  template std::vector<GridAverage<D>> map_to_grid(                                      \
+      const ParticleSnapshot<D>&, const Vec<D>&, const Vec<D>&, double, double);         \
   template void write_grid_csv(const std::string&, const std::vector<GridAverage<D>>&);  \
   template void write_grid_vtu(const std::string&, const std::vector<GridAverage<D>>&);  \
   template std::vector<AsymmetryRow> stress_asymmetry_study(                             \
-      const Simulation<D>&, const Vec<D>&, const Vec<D>&, const std::vector<double>&);
+      const ParticleSnapshot<D>&, const Vec<D>&, const Vec<D>&,                          \
+      const std::vector<double>&);
 COSSERAT_DEM_INSTANTIATE(2)
 COSSERAT_DEM_INSTANTIATE(3)
 } // namespace cosserat::dem

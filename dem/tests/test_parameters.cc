@@ -1,6 +1,7 @@
 // The cosserat-dem command line: bad input, an unstable run, a small
 // biaxial run with its outputs and the calibrate command.
 #include "dem/app/calibration_link.h"
+#include "dem/tests/command_line.h"
 
 #include <gtest/gtest.h>
 
@@ -14,47 +15,7 @@
 
 namespace fs = std::filesystem;
 
-namespace
-{
-fs::path scratch(const std::string& name)
-{
-  const fs::path p = fs::temp_directory_path() / ("cosserat_dem_test_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
-std::string slurp(const fs::path& p)
-{
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-/// Run cosserat-dem with @p args, returning the exit code; output in @p log.
-int run(const std::string& args, const fs::path& log)
-{
-  const std::string cmd = std::string("'") + COSSERAT_DEM_EXECUTABLE + "' " + args +
-                          " > '" + log.string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-/// As run(), in the working directory @p dir.
-int run_in(const fs::path& dir, const std::string& args, const fs::path& log)
-{
-  const std::string cmd = "cd '" + dir.string() + "' && '" + COSSERAT_DEM_EXECUTABLE +
-                          "' " + args + " > '" + log.string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-void write(const fs::path& p, const std::string& text)
-{
-  std::ofstream(p) << text;
-}
-} // namespace
+using namespace dem_test;
 
 TEST(DemCommandLine, UnknownSelectionNamesEntryAndFile)
 {
@@ -108,7 +69,7 @@ TEST(DemCommandLine, BadParticleCsvNamesTheLine)
 }
 
 /// A free-motion parameter file for the particles in p.csv, output in d/out.
-std::string free_motion_prm(const fs::path& d, const std::string& extra = "")
+std::string free_motion_prm_in(const fs::path& d, const std::string& extra = "")
 {
   return "set Test = free motion\nsubsection Sample\n set Particle file = p.csv\nend\n" +
          extra + "subsection Output\n set Directory = " + (d / "out").string() +
@@ -124,13 +85,13 @@ TEST(DemCommandLine, UnstableRunStopsWithExitThreeBeforeWritingNonFiniteValues)
   write(d / "p.csv",
         "0,0,0.001,0,0,0\n0.00199,0,0.001,0.01,0,0\n0.00398,0,0.001,0,0,0\n");
   write(d / "run.prm",
-        free_motion_prm(d,
-                        "subsection Contact\n set Restitution coefficient = 1\n"
-                        " set Local damping = 0\n set Friction coefficient = 0\nend\n"
-                        "subsection Free motion\n set End time = 1e-3\n"
-                        " set Time step = 5.6e-6\n set Snapshots = 0\n set Box = true\n"
-                        " set Lower corner = -0.00099, -0.01, 0\n"
-                        " set Upper corner = 0.00497, 0.01, 0\nend\n"));
+        free_motion_prm_in(
+            d, "subsection Contact\n set Restitution coefficient = 1\n"
+               " set Local damping = 0\n set Friction coefficient = 0\nend\n"
+               "subsection Free motion\n set End time = 1e-3\n"
+               " set Time step = 5.6e-6\n set Snapshots = 0\n set Box = true\n"
+               " set Lower corner = -0.00099, -0.01, 0\n"
+               " set Upper corner = 0.00497, 0.01, 0\nend\n"));
   const int rc = run((d / "run.prm").string(), d / "log");
   const auto log = slurp(d / "log");
   EXPECT_EQ(rc, 3) << log;
@@ -167,7 +128,7 @@ TEST(DemCommandLine, ExplicitTimeStepAboveTheCriticalOneIsRefused)
   const auto d = scratch("step_too_large");
   write(d / "p.csv", "0,0,0.001,1,0,0\n0.0025,0,0.001,-1,0,0\n");
   write(d / "run.prm",
-        free_motion_prm(d, "subsection Free motion\n set Time step = 1e-4\nend\n"));
+        free_motion_prm_in(d, "subsection Free motion\n set Time step = 1e-4\nend\n"));
   const int rc = run((d / "run.prm").string(), d / "log");
   const auto log = slurp(d / "log");
   EXPECT_EQ(rc, 2) << log;
@@ -211,7 +172,7 @@ TEST(DemCommandLine, AutomaticHertzStepIsSetByTheContactDuration)
   EXPECT_NEAR(std::stod(cell), -10.0, 0.02) << line; // vx of the left sphere, reversed
 }
 
-TEST(DemCommandLine, FreeMotionWithPlanarWalls)
+TEST(DemCommandLine, FreeMotionRunsBetweenPlanarWalls)
 {
   // A sphere at rest and a rigid wall coming at 1 m/s: after the elastic
   // impact the sphere leaves at 2 m/s (the wall's mass is infinite), and
@@ -223,10 +184,10 @@ TEST(DemCommandLine, FreeMotionWithPlanarWalls)
                               " set Wall material = rigid\nend\n";
   write(d / "run.prm",
         "set Dimension = 3\n" +
-            free_motion_prm(d, contact +
-                                   "subsection Free motion\n set End time = 2e-4\n"
-                                   " set Snapshots = 0\n"
-                                   " set Walls = 0, 0, 0 : 0, 1, 0 : 0, 1, 0\nend\n"));
+            free_motion_prm_in(d, contact +
+                                      "subsection Free motion\n set End time = 2e-4\n"
+                                      " set Snapshots = 0\n"
+                                      " set Walls = 0, 0, 0 : 0, 1, 0 : 0, 1, 0\nend\n"));
   ASSERT_EQ(run((d / "run.prm").string(), d / "log"), 0) << slurp(d / "log");
   const auto fin = slurp(d / "out" / "particles_final.csv");
   std::istringstream rows(fin);
@@ -256,9 +217,9 @@ TEST(DemCommandLine, FreeMotionWithPlanarWalls)
   {
     write(d / "bad.prm",
           "set Dimension = 3\n" +
-              free_motion_prm(d, "subsection Free motion\n set Walls = 1, 1, 1 : "
-                                 "1, 0, 0; " +
-                                     walls + "\nend\n"));
+              free_motion_prm_in(d, "subsection Free motion\n set Walls = 1, 1, 1 : "
+                                    "1, 0, 0; " +
+                                        walls + "\nend\n"));
     fs::remove_all(d / "out");
     EXPECT_EQ(run((d / "bad.prm").string(), d / "log2"), 2) << walls;
     EXPECT_NE(slurp(d / "log2").find("'Free motion/Walls', wall 2"), std::string::npos)
@@ -296,7 +257,7 @@ TEST(DemCommandLine, EmptyFileAndDirectoryAreRefused)
   write(d / "empty.prm", "");
   write(d / "comments.prm", "# only a comment\n\n");
   fs::create_directories(d / "dir.prm");
-  // Run in d: the default output directory would be d/output/dem.
+  // Run in d: the default output directory would be d/results/dem_biaxial.
   EXPECT_EQ(run_in(d, "empty.prm", d / "log1"), 2);
   EXPECT_NE(slurp(d / "log1").find("'empty.prm' is empty"), std::string::npos)
       << slurp(d / "log1");
@@ -305,7 +266,7 @@ TEST(DemCommandLine, EmptyFileAndDirectoryAreRefused)
   EXPECT_EQ(run_in(d, "dir.prm", d / "log3"), 2);
   EXPECT_NE(slurp(d / "log3").find("'dir.prm' is a directory"), std::string::npos)
       << slurp(d / "log3");
-  EXPECT_FALSE(fs::exists(d / "output"));
+  EXPECT_FALSE(fs::exists(d / "results"));
 }
 
 TEST(DemCommandLine, ParticleFileErrorsNameTheLineAndCreateNothing)
@@ -320,9 +281,13 @@ TEST(DemCommandLine, ParticleFileErrorsNameTheLineAndCreateNothing)
       {"inf", "0,0,0.001,0,0,0\n0.003,inf,0.001,0,0,0\n", "", "line 2"},
       {"coincident", "0,0,0.001,0,0,0\n0.01,0,0.001,0,0,0\n0,0,0.001,0,0,0\n", "",
        "line 3: the particle coincides with the particle of line 1"},
-      // 30 % overlap: refused; 5 % is a normal packing overlap (below).
-      {"overlap", "0,0,0.001,0,0,0\n0.0017,0,0.001,0,0,0\n", "",
+      // 60 % overlap: refused by default; 30 % where the limit is 20 %; 5 %
+      // is a normal packing overlap (below).
+      {"overlap", "0,0,0.001,0,0,0\n0.0014,0,0.001,0,0,0\n", "",
        "line 2: the particle overlaps"},
+      {"overlap_limit", "0,0,0.001,0,0,0\n0.0017,0,0.001,0,0,0\n",
+       "subsection Sample\n set Maximum overlap = 0.2\nend\n",
+       "30 % of the smaller radius); allowed: an overlap up to 20 %"},
       {"outside", "0,0,0.001,0,0,0\n0.0025,0,0.001,-1,0,0\n",
        "subsection Free motion\n set Box = true\n set Lower corner = -0.01, -0.01, 0\n"
        " set Upper corner = 0.002, 0.01, 0\nend\n",
@@ -331,7 +296,7 @@ TEST(DemCommandLine, ParticleFileErrorsNameTheLineAndCreateNothing)
   {
     const auto d = scratch(std::string("particles_") + c.name);
     write(d / "p.csv", c.csv);
-    write(d / "run.prm", free_motion_prm(d, c.extra));
+    write(d / "run.prm", free_motion_prm_in(d, c.extra));
     EXPECT_EQ(run((d / "run.prm").string(), d / "log"), 2) << c.name << slurp(d / "log");
     EXPECT_NE(slurp(d / "log").find(c.expected), std::string::npos)
         << c.name << slurp(d / "log");
@@ -340,7 +305,7 @@ TEST(DemCommandLine, ParticleFileErrorsNameTheLineAndCreateNothing)
   const auto d = scratch("particles_ok");
   write(d / "p.csv", "0,0,0.001,0,0,0\n0.00195,0,0.001,0,0,0\n");
   write(d / "run.prm",
-        free_motion_prm(d, "subsection Free motion\n set End time = 1e-5\nend\n"));
+        free_motion_prm_in(d, "subsection Free motion\n set End time = 1e-5\nend\n"));
   EXPECT_EQ(run((d / "run.prm").string(), d / "log"), 0) << slurp(d / "log");
 }
 
@@ -357,7 +322,7 @@ TEST(DemCommandLine, InternalLengthZeroIsRefused)
   EXPECT_FALSE(fs::exists(d / "out"));
 }
 
-TEST(DemCommandLine, VersionParametersAndSetOverrides)
+TEST(DemCommandLine, VersionParametersAndSetOverridesWork)
 {
   const auto d = scratch("version");
   EXPECT_EQ(run("--version", d / "log1"), 0);
@@ -369,7 +334,7 @@ TEST(DemCommandLine, VersionParametersAndSetOverrides)
   // --set replaces the file's value: the output goes to the overridden directory.
   write(d / "p.csv", "0,0,0.001,0.1,0,0\n0.0025,0,0.001,-0.1,0,0\n");
   write(d / "run.prm",
-        free_motion_prm(d, "subsection Free motion\n set End time = 1e-5\nend\n"));
+        free_motion_prm_in(d, "subsection Free motion\n set End time = 1e-5\nend\n"));
   EXPECT_EQ(run((d / "run.prm").string() + " --set 'Output/Directory=" +
                     (d / "other").string() + "' --set 'Free motion/Snapshots=0'",
                 d / "log3"),
