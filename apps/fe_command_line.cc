@@ -8,7 +8,9 @@
 #include "common/run_directory.h"
 #include "common/version.h"
 #include "material/material_parameters.h"
+#include "solver/loading_programme.h"
 
+#include <deal.II/base/multithread_info.h>
 #include <deal.II/base/patterns.h>
 
 #include <algorithm>
@@ -73,6 +75,9 @@ void declare_application_parameters(ParameterHandler& prm)
   StepControlParameters::declare_parameters(prm);
   PathFollowingParameters::declare_parameters(prm);
   OutputParameters::declare_parameters(prm);
+  ParallelParameters::declare_parameters(prm);
+  AdaptiveRefinementParameters::declare_parameters(prm);
+  postprocess::PostprocessorSet::declare_parameters(prm);
   problems::VoidRatioField::declare_parameters(prm);
   for (const auto& s : all_material_sections())
   {
@@ -114,6 +119,10 @@ Application read_application(ParameterHandler& prm, const std::string& file,
     s.steps.parse_parameters(prm);
     s.path.parse_parameters(prm);
     s.output.parse_parameters(prm);
+    s.parallel.parse_parameters(prm);
+    app.refinement.parse_parameters(prm);
+    app.postprocessors = std::make_shared<postprocess::PostprocessorSet>();
+    app.postprocessors->parse_parameters(prm);
     for (const auto& section : app.problem->material_sections())
     {
       prm.enter_subsection(section);
@@ -321,7 +330,11 @@ int run_application(MPI_Comm comm, const std::vector<std::string>& args)
     for (const auto& w : app.warnings)
       std::cerr << "cosserat: warning: " << w << "\n";
   }
+  dealii::MultithreadInfo::set_thread_limit(app.settings.parallel.threads_per_rank);
   CosseratSolver solver(comm, app.settings, *app.problem);
-  return solver.run(options);
+  LoadingProgramme programme(solver, *app.postprocessors);
+  if (app.refinement.enabled)
+    programme.add_hook(std::make_unique<AdaptiveRefinement>(app.refinement));
+  return programme.run(options);
 }
 } // namespace cosserat::apps

@@ -4,6 +4,8 @@
  * The `cosserat` program: command line, parameter file, validation, run.
  */
 
+#include "postprocess/postprocessor.h"
+#include "solver/adaptive_refinement.h"
 #include "solver/cosserat_solver.h"
 
 #include <deal.II/base/parameter_handler.h>
@@ -22,6 +24,10 @@ struct Application
 {
   solver::SolverSettings settings;
   std::unique_ptr<problems::Problem> problem;
+  /// subsection Adaptive refinement.
+  solver::AdaptiveRefinementParameters refinement;
+  /// The postprocessors selected in `subsection Postprocess`.
+  std::shared_ptr<postprocess::PostprocessorSet> postprocessors;
   /// One line per material section: what its constants do along triaxial
   /// and plane-strain paths (material/admissibility.h), and whether to warn.
   std::vector<std::pair<std::string, bool>> material_summaries;

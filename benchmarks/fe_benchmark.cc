@@ -2,14 +2,50 @@
 // update and tangent at every quadrature point, and one linear solve with
 // the direct solver and with GMRES + ML multigrid.
 //   mpirun -np N fe_benchmark parameters/biaxial.prm [--set "Biaxial test/Mesh size=0.1"]
+//       [--threads T]   (T threads per rank in the assembly)
 #include "apps/fe_command_line.h"
 #include "common/parameter_file.h"
 
 #include <deal.II/base/mpi.h>
+#include <deal.II/base/multithread_info.h>
 #include <deal.II/base/utilities.h>
+
+#include <chrono>
 
 #include <iomanip>
 #include <iostream>
+
+namespace
+{
+double seconds(std::chrono::steady_clock::time_point t0)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Wall time of one assembly of the residual, tangent and load direction.
+double time_one_assembly(cosserat::solver::CosseratSolver& fe, MPI_Comm comm)
+{
+  MPI_Barrier(comm);
+  const auto t0 = std::chrono::steady_clock::now();
+  fe.evaluate();
+  MPI_Barrier(comm);
+  return seconds(t0);
+}
+
+/// Wall time of the linear solve of a step's first Newton iteration (one
+/// right-hand side, with the factorization or the multigrid setup).
+double time_one_solve(cosserat::solver::CosseratSolver& fe, MPI_Comm comm,
+                      unsigned int& iterations)
+{
+  fe.evaluate();
+  MPI_Barrier(comm);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = fe.solve(false);
+  MPI_Barrier(comm);
+  iterations = r.iterations;
+  return seconds(t0);
+}
+} // namespace
 
 int main(int argc, char** argv)
 {
@@ -24,6 +60,8 @@ int main(int argc, char** argv)
     for (std::size_t i = 0; i < args.size(); ++i)
       if (args[i] == "--set" && i + 1 < args.size())
         overrides.push_back(args[++i]);
+      else if (args[i] == "--threads" && i + 1 < args.size())
+        dealii::MultithreadInfo::set_thread_limit(std::stoul(args[++i]));
       else
         file = args[i];
     for (const std::string type : {"direct", "amg"})
@@ -39,16 +77,17 @@ int main(int argc, char** argv)
       {
         double best = 1e300;
         for (int r = 0; r < 3; ++r)
-          best = std::min(best, fe.time_one_assembly());
+          best = std::min(best, time_one_assembly(fe, comm));
         if (root)
           std::cout << "cells " << fe.n_cells() << ", DoFs " << fe.n_dofs() << ", ranks "
-                    << ranks << "\n"
+                    << ranks << ", threads per rank "
+                    << dealii::MultithreadInfo::n_threads() << "\n"
                     << "assembly with material update and tangent: "
                     << std::setprecision(4) << best << " s, "
-                    << fe.n_cells() / best / ranks << " cells/s per core\n";
+                    << fe.n_cells() / best / ranks << " cells/s per rank\n";
       }
       unsigned int iterations = 0;
-      const double t = fe.time_one_solve(iterations);
+      const double t = time_one_solve(fe, comm, iterations);
       if (root)
         std::cout << "linear solve (" << type
                   << (type == std::string("direct")

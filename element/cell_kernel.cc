@@ -25,17 +25,6 @@ ScratchData::ScratchData(const ScratchData& other)
 {
 }
 
-void CellStatus::merge(const CellStatus& other)
-{
-  n_unreliable += other.n_unreliable;
-  if (other.material_ok)
-    return;
-  if (material_ok || other.step_factor < step_factor)
-    message = other.message;
-  material_ok = false;
-  step_factor = std::min(step_factor, other.step_factor);
-}
-
 CopyData::CopyData(unsigned int n)
     : matrix(n, n), rhs(n), internal(n), load_slope(n), path_gradient(n), dofs(n)
 {
@@ -49,7 +38,7 @@ void CopyData::reset()
   load_slope = 0;
   path_gradient = 0;
   path_terms.clear();
-  status = CellStatus{};
+  status = material::StatusSummary{};
 }
 
 void assemble_cell(const DoFHandler<2>::active_cell_iterator& cell,
@@ -80,21 +69,9 @@ void assemble_cell(const DoFHandler<2>::active_cell_iterator& cell,
       const auto result = law.integrate_with_substeps(
           point.committed, dE, point.trial, with_matrix ? &K : nullptr,
           settings.freeze_substeps ? point.substeps : 0u);
-      if (result.ok())
-      {
-        if (settings.freeze_substeps)
-          point.substeps = result.n_substeps;
-        if (result.status == material::Status::unreliable)
-          ++copy.status.n_unreliable;
-      }
-      else
-      {
-        CellStatus failed;
-        failed.material_ok = false;
-        failed.step_factor = result.step_factor;
-        failed.message = result.message;
-        copy.status.merge(failed);
-      }
+      if (result.ok() && settings.freeze_substeps)
+        point.substeps = result.n_substeps;
+      copy.status.add(result);
       // path measure: the equivalent deviatoric strain increment
       copy.path_terms.push_back(material::equivalent_deviatoric_strain(dE) * w);
       if (with_matrix)

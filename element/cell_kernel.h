@@ -31,7 +31,7 @@
 
 namespace cosserat::element
 {
-/// What the kernel computes.
+/// What the kernel (and the assembly) computes.
 enum class CellMode
 {
   newton,          ///< residual, tangent, path gradient
@@ -68,21 +68,8 @@ struct ScratchData
   StrainMatrix B;
   /// K * B_l for one point and each local DoF l.
   std::vector<std::array<double, material::n_generalized>> KB;
-};
-
-/// What the material points of one cell report.
-struct CellStatus
-{
-  bool material_ok = true;
-  /// Smallest step factor asked for by a material point (MaterialLaw).
-  double step_factor = 1.0;
-  /// Message of the point that asked for the smallest factor.
-  const char* message = "";
-  /// Material points that returned an unreliable state.
-  unsigned int n_unreliable = 0;
-
-  /// Merge another status, keeping the message of the smallest factor.
-  void merge(const CellStatus& other);
+  /// Local DoF increments (trial minus committed) of the cell.
+  std::vector<double> du;
 };
 
 /// One cell's contribution.
@@ -100,7 +87,7 @@ struct CopyData
   /// Path measure of each quadrature point (added one by one by the host,
   /// so the global sum keeps the order of a plain loop).
   std::vector<double> path_terms;
-  CellStatus status;
+  material::StatusSummary status;
 };
 
 /**

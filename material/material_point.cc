@@ -1,5 +1,7 @@
 #include "material/material_point.h"
 
+#include <algorithm>
+
 #include <cmath>
 
 namespace cosserat::material
@@ -53,6 +55,35 @@ equivalent_deviatoric_strain_gradient(const StrainIncrement& increment)
   g[c21] = f * s12;
   return g;
 }
+void StatusSummary::add(const IntegrationResult& result)
+{
+  StatusSummary one;
+  one.status = result.status;
+  one.message = result.message;
+  if (result.status == Status::failure)
+    one.step_factor = result.step_factor;
+  else if (result.status == Status::unreliable)
+    one.n_unreliable = 1;
+  merge(one);
+}
+
+void StatusSummary::merge(const StatusSummary& other)
+{
+  n_unreliable += other.n_unreliable;
+  if (other.status == Status::failure)
+  {
+    if (status != Status::failure || other.step_factor < step_factor)
+      message = other.message;
+    status = Status::failure;
+    step_factor = std::min(step_factor, other.step_factor);
+  }
+  else if (other.status == Status::unreliable && status == Status::success)
+  {
+    status = Status::unreliable;
+    message = other.message;
+  }
+}
+
 bool is_finite(const State& s)
 {
   for (double x : s.stress)

@@ -226,6 +226,31 @@ public:
   }
 };
 
+/**
+ * The status of many material points (a cell, a mesh): the worst of their
+ * statuses, the smallest step factor a failing point asked for with its
+ * message, and how many returned an unreliable state. The one status type
+ * from the material point through the assembly to the Newton log.
+ */
+struct StatusSummary
+{
+  Status status = Status::success;
+  /// Smallest step factor asked for by a failing point (1 if none failed).
+  double step_factor = 1.0;
+  /// Message of the failing point with the smallest factor, or else of the
+  /// first unreliable point; empty when all succeeded.
+  const char* message = "";
+  /// Points that returned an unreliable state.
+  unsigned int n_unreliable = 0;
+
+  /// Add the outcome of one point.
+  void add(const IntegrationResult& result);
+  /// Merge the summary of other points.
+  void merge(const StatusSummary& other);
+  /// Whether every point returned a state.
+  bool ok() const { return status != Status::failure; }
+};
+
 /// Whether every value of @p s (stresses, couple stresses, void ratio,
 /// accumulated strain) is finite.
 bool is_finite(const State& s);

@@ -156,12 +156,18 @@ public:
     return {{left, constant}, {right, constant}};
   }
 
-  std::string response_header() const override
+  std::vector<Measure> measures() const override
   {
-    return "step,eps_axial,sigma_1,sigma_3,eps_vol,force_top,stress_ratio,lambda";
+    return {{"eps_axial", "-", "axial strain, top displacement over the height"},
+            {"sigma_1", "kPa", "axial stress, top reaction over the current mean width"},
+            {"sigma_3", "kPa", "lateral stress, minus the confining pressure"},
+            {"eps_vol", "-", "volumetric strain from the current area"},
+            {"force_top", "kPa*mm", "top reaction (N per m of thickness)"},
+            {"stress_ratio", "-", "sigma_1 / sigma_3"},
+            {"lambda", "-", "load factor"}};
   }
 
-  std::vector<double> response_row(const ResponseData& r) const override
+  std::vector<double> measure(const ResponseData& r) const override
   {
     const double eps_axial = r.lambda * eps;
     const double force = r.reactions.count({top, u2}) ? r.reactions.at({top, u2}) : 0.0;
@@ -170,8 +176,7 @@ public:
     const double sigma_1 = force / mean_width;
     const double sigma_3 = -p;
     const double eps_vol = (r.area - r.initial_area) / r.initial_area;
-    return {static_cast<double>(r.step), eps_axial, sigma_1, sigma_3, eps_vol, force,
-            sigma_1 / sigma_3,           r.lambda};
+    return {eps_axial, sigma_1, sigma_3, eps_vol, force, sigma_1 / sigma_3, r.lambda};
   }
 
   std::string progress_text(double lambda) const override

@@ -121,18 +121,21 @@ public:
 
   ProfileRequest profile() const override { return {true, left, 1}; }
 
-  std::string response_header() const override
+  std::vector<Measure> measures() const override
   {
-    return "step,shear_strain,shear_stress,normal_stress,vertical_strain";
+    return {{"shear_strain", "-", "U/H, the prescribed shear"},
+            {"shear_stress", "kPa", "horizontal top reaction per unit width"},
+            {"normal_stress", "kPa", "vertical top reaction per unit width"},
+            {"vertical_strain", "-", "mean vertical top displacement over H"}};
   }
 
-  std::vector<double> response_row(const ResponseData& r) const override
+  std::vector<double> measure(const ResponseData& r) const override
   {
     auto get = [&r](const auto& map, unsigned int c) {
       return map.count({top, c}) ? map.at({top, c}) : 0.0;
     };
-    return {static_cast<double>(r.step), r.lambda * gamma, get(r.reactions, u1) / W,
-            get(r.reactions, u2) / W, get(r.mean_values, u2) / H};
+    return {r.lambda * gamma, get(r.reactions, u1) / W, get(r.reactions, u2) / W,
+            get(r.mean_values, u2) / H};
   }
 
   std::string progress_text(double lambda) const override

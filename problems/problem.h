@@ -85,6 +85,14 @@ struct ResponseData
   double initial_area = 0; ///< [mm^2]
 };
 
+/// A named scalar measure of the global response.
+struct Measure
+{
+  std::string name;        ///< column name, snake_case, e.g. "sigma_1"
+  std::string unit;        ///< e.g. "kPa", "-"
+  std::string description; ///< one line
+};
+
 /// Nodal values along one boundary, written at every field output as
 /// profile_NNNNN.csv and at the end as profile.csv (columns: the coordinate,
 /// u1, u2, omega; vertices only, ordered by the coordinate).
@@ -137,12 +145,16 @@ public:
   /// Figure of the profile CSV (empty: no plot).
   virtual plot::Figure profile_figure() const { return {}; }
 
-  /// Header and one row of the global-response CSV.
-  virtual std::string response_header() const = 0;
-  virtual std::vector<double> response_row(const ResponseData& data) const = 0;
+  /// The named measures of the global response (e.g. sigma_1,
+  /// shear_stress), in the order of measure(); the response table writes
+  /// them after the step number.
+  virtual std::vector<Measure> measures() const = 0;
+  /// Their values for the committed state described by @p data.
+  virtual std::vector<double> measure(const ResponseData& data) const = 0;
   /// Short text for the progress line, e.g. "eps1 = -0.0123".
   virtual std::string progress_text(double lambda) const = 0;
-  /// Figure of the response CSV (columns of response_header(), 1-based).
+  /// Figure of response.csv: column 1 is the step, columns 2, 3, ... the
+  /// measures (gnuplot's 1-based columns).
   virtual plot::Figure response_figure() const = 0;
 };
 

@@ -108,19 +108,23 @@ public:
 
   std::vector<TieCondition> tie_conditions() const override { return {{top, u2}}; }
 
-  std::string response_header() const override
+  std::vector<Measure> measures() const override
   {
-    return "step,shear_strain,shear_force,shear_stress,normal_stress,vertical_strain";
+    return {{"shear_strain", "-", "U/H, the plate's prescribed displacement over H"},
+            {"shear_force", "kPa*mm", "horizontal plate reaction (N per m)"},
+            {"shear_stress", "kPa", "shear force over the plate length"},
+            {"normal_stress", "kPa", "vertical plate reaction over the plate length"},
+            {"vertical_strain", "-", "plate displacement over H"}};
   }
 
-  std::vector<double> response_row(const ResponseData& r) const override
+  std::vector<double> measure(const ResponseData& r) const override
   {
     auto get = [&r](const auto& map, unsigned int c) {
       return map.count({top, c}) ? map.at({top, c}) : 0.0;
     };
     const double force = get(r.reactions, u1);
-    return {static_cast<double>(r.step), r.lambda * gamma,          force, force / L,
-            get(r.reactions, u2) / L,    get(r.mean_values, u2) / H};
+    return {r.lambda * gamma, force, force / L, get(r.reactions, u2) / L,
+            get(r.mean_values, u2) / H};
   }
 
   std::string progress_text(double lambda) const override

@@ -38,6 +38,8 @@
  *   double relative_correction(double alpha) const;  |alpha d| / |u - u_start|
  */
 
+#include "solver/linear_solve_result.h"
+
 #include <cmath>
 #include <cstdio>
 #include <ostream>
@@ -71,15 +73,8 @@ struct Evaluation
   double force = 0;         ///< relative force residual
   double moment = 0;        ///< relative moment residual
   double path = 0;          ///< g(u), the path measure of the step so far
-};
-
-/// Outcome of a linear solve.
-struct LinearSolveResult
-{
-  bool ok = true;
-  unsigned int iterations = 0; ///< Krylov iterations, summed over right-hand sides
-  std::string error;           ///< why it failed
-  std::string note;            ///< e.g. "hierarchy rebuilt", "direct fall-back"
+  unsigned int unreliable_points = 0; ///< material points with an unchecked accuracy
+  std::string unreliable_reason;      ///< the message of one of them
 };
 
 /// Settings of the Newton loop.
@@ -91,6 +86,10 @@ struct NewtonSettings
   double moment_tolerance = 1e-6;
   double correction_tolerance = 1e-4;
   double path_tolerance = 1e-6; ///< |g - tau| / tau
+  /// Stop when the residual has not fallen below this fraction of its value
+  /// three Newton iterations before (0: never): Newton no longer contracts,
+  /// and a smaller step is cheaper than the iteration limit.
+  double minimum_contraction = 0.5;
 };
 
 /// Statistics of one Newton solve.
@@ -106,6 +105,8 @@ struct NewtonOutcome
   double step_factor = 1;             ///< smallest suggested factor of failing points
   double lambda = 0;                  ///< load factor reached
   double path = 0;                    ///< path measure g reached
+  unsigned int unreliable_points = 0; ///< of the last evaluation (material points)
+  std::string unreliable_reason;      ///< the message of one of them
   std::string reason;                 ///< why it failed, with the numbers
   std::vector<double> force_history;  ///< relative force residual per iteration
 };
@@ -142,6 +143,7 @@ NewtonOutcome solve_bordered(System& system, const StepTarget& target,
                              const NewtonSettings& s, std::ostream& log)
 {
   NewtonOutcome out;
+  std::vector<double> merits; ///< after each accepted correction
   double previous_merit = 0, alpha = 1.0, last_correction = 0;
   unsigned int halvings_now = 0;
   bool have_correction = false;
@@ -173,6 +175,8 @@ NewtonOutcome solve_bordered(System& system, const StepTarget& target,
     }
     out.lambda = system.lambda();
     out.path = e.path;
+    out.unreliable_points = e.unreliable_points;
+    out.unreliable_reason = e.unreliable_reason;
     if (!e.material_ok)
     {
       out.step_factor = e.step_factor;
@@ -207,6 +211,18 @@ NewtonOutcome solve_bordered(System& system, const StepTarget& target,
       {
         log << std::endl;
         out.converged = true;
+        return out;
+      }
+      merits.push_back(merit);
+      const std::size_t k = merits.size();
+      if (s.minimum_contraction > 0 && k >= 4 &&
+          !(merits[k - 1] <= s.minimum_contraction * merits[k - 4]))
+      {
+        log << "\n";
+        out.reason = "Newton stopped contracting: the residual went from " +
+                     detail::sci(merits[k - 4]) + " to " + detail::sci(merits[k - 1]) +
+                     " over 3 iterations (more than Newton/Minimum contraction = " +
+                     detail::sci(s.minimum_contraction) + " of it)";
         return out;
       }
       // no decrease after all halvings: go on from the shortest step (the

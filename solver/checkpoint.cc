@@ -8,7 +8,7 @@
 
 #include "common/input_error.h"
 #include "common/run_directory.h"
-#include "solver/binary_io.h"
+#include "common/binary_io.h"
 
 #include <deal.II/distributed/cell_data_transfer.h>
 #include <deal.II/distributed/cell_data_transfer.templates.h>
@@ -25,8 +25,9 @@ namespace fs = std::filesystem;
 
 namespace
 {
-// 2: the states carry the laws' internal variables
-const char* magic = "cosserat checkpoint 2";
+// 3: the postprocessors and hooks keep their own state in the programme
+// archive
+const char* magic = "cosserat checkpoint 3";
 /// Doubles per quadrature point in the attached history data.
 constexpr unsigned int state_size = material::State::n_values;
 
@@ -74,38 +75,25 @@ CheckpointInfo read_checkpoint_info(const std::string& run_directory)
   return info;
 }
 
-std::string CosseratSolver::checkpoint_archive() const
+std::string CosseratSolver::checkpoint_archive(const std::string& used_parameters,
+                                               unsigned int step) const
 {
   using binary::put;
   std::ostringstream out;
   put(out, std::string(magic));
-  put(out, used_parameters_text);
+  put(out, used_parameters);
   put(out, Utilities::MPI::n_mpi_processes(comm));
-  put(out, progress.step);
+  put(out, step);
   put(out, lambda_committed);
   put(out, committed_load);
   put(out, previous_dlambda);
   put(out, previous_path);
   put(out, last_path);
   put(out, have_previous);
-  put(out, std::uint64_t(pvd_records.size()));
-  for (const auto& [time, name] : pvd_records)
-  {
-    put(out, time);
-    put(out, name);
-  }
-  put(out, progress.path_total);
-  put(out, progress.response_text);
-  put(out, progress.steps_text);
-  put(out, progress.fields_current);
-  put(out, progress.wall_time_before);
-  put(out, progress.restarts);
-  put(out, progress.peak_load);
-  put(out, progress.peak_row);
-  put(out, progress.last_row);
-  std::ostringstream c;
-  control->save(c);
-  put(out, c.str());
+  put(out, assemblies);
+  put(out, linear_solves);
+  put(out, refinements);
+  put(out, programme_archive);
   return out.str();
 }
 
@@ -115,40 +103,24 @@ void CosseratSolver::read_checkpoint_archive(const std::string& folder)
   std::ifstream in(folder + "/state.bin", std::ios::binary);
   CheckpointInfo info;
   read_header(in, info);
-  progress.step = info.step;
   lambda_committed = lambda_trial = info.lambda;
   get(in, committed_load);
   get(in, previous_dlambda);
   get(in, previous_path);
   get(in, last_path);
   get(in, have_previous);
-  std::uint64_t n = 0;
-  get(in, n);
-  pvd_records.resize(n);
-  for (auto& [time, name] : pvd_records)
-  {
-    get(in, time);
-    get(in, name);
-  }
-  get(in, progress.path_total);
-  get(in, progress.response_text);
-  get(in, progress.steps_text);
-  get(in, progress.fields_current);
-  get(in, progress.wall_time_before);
-  get(in, progress.restarts);
-  get(in, progress.peak_load);
-  get(in, progress.peak_row);
-  get(in, progress.last_row);
-  std::string c;
-  get(in, c);
-  std::istringstream cs(c);
-  control = std::make_unique<StepController>(step_controller_settings(settings));
-  control->load(cs);
+  get(in, assemblies);
+  get(in, linear_solves);
+  get(in, refinements);
+  get(in, programme_archive);
 }
 
-void CosseratSolver::write_checkpoint()
+void CosseratSolver::write_checkpoint(const std::string& used_parameters,
+                                      unsigned int step,
+                                      const std::string& programme)
 {
   TimerOutput::Scope t(timer, "checkpoint");
+  programme_archive = programme;
   const bool root = Utilities::MPI::this_mpi_process(comm) == 0;
   const std::string dir = settings.output.directory;
   const std::string next = dir + "/checkpoint.new", current = dir + "/checkpoint",
@@ -164,11 +136,11 @@ void CosseratSolver::write_checkpoint()
   TrilinosWrappers::MPI::Vector previous(locally_owned, locally_relevant, comm);
   previous = previous_increment;
   parallel::distributed::SolutionTransfer<2, TrilinosWrappers::MPI::Vector> vectors(
-      dof_handler);
+      dof_handler_);
   vectors.prepare_for_serialization(
       std::vector<const TrilinosWrappers::MPI::Vector*>{&committed, &previous});
-  CellStates states(triangulation.n_active_cells());
-  for (const auto& cell : triangulation.active_cell_iterators())
+  CellStates states(triangulation_.n_active_cells());
+  for (const auto& cell : triangulation_.active_cell_iterators())
     if (cell->is_locally_owned())
     {
       auto& v = states[cell->active_cell_index()];
@@ -182,17 +154,17 @@ void CosseratSolver::write_checkpoint()
         v.insert(v.end(), s.internal.begin(), s.internal.end());
       }
     }
-  parallel::distributed::CellDataTransfer<2, 2, CellStates> cell_data(triangulation,
+  parallel::distributed::CellDataTransfer<2, 2, CellStates> cell_data(triangulation_,
                                                                       true);
   cell_data.prepare_for_serialization(states);
-  triangulation.save(next + "/mesh");
+  triangulation_.save(next + "/mesh");
 
   if (root)
   {
-    write_file_atomically(next + "/state.bin", checkpoint_archive());
+    write_file_atomically(next + "/state.bin", checkpoint_archive(used_parameters, step));
     std::ostringstream info;
-    info << "step " << progress.step << "\nload factor " << lambda_committed << "\n"
-         << problem.progress_text(lambda_committed) << "\nranks "
+    info << "step " << step << "\nload factor " << lambda_committed << "\n"
+         << problem_.progress_text(lambda_committed) << "\nranks "
          << Utilities::MPI::n_mpi_processes(comm) << "\n";
     write_file_atomically(next + "/info.txt", info.str());
     std::error_code ec;
@@ -208,19 +180,19 @@ void CosseratSolver::write_checkpoint()
 void CosseratSolver::deserialize_checkpoint()
 {
   parallel::distributed::SolutionTransfer<2, TrilinosWrappers::MPI::Vector> vectors(
-      dof_handler);
+      dof_handler_);
   TrilinosWrappers::MPI::Vector u(locally_owned, comm), du(locally_owned, comm);
   std::vector<TrilinosWrappers::MPI::Vector*> out = {&u, &du};
   vectors.deserialize(out);
   committed = u;
-  solution = u;
+  solution_ = u;
   previous_increment = du;
 
-  parallel::distributed::CellDataTransfer<2, 2, CellStates> cell_data(triangulation,
+  parallel::distributed::CellDataTransfer<2, 2, CellStates> cell_data(triangulation_,
                                                                       true);
-  CellStates states(triangulation.n_active_cells());
+  CellStates states(triangulation_.n_active_cells());
   cell_data.deserialize(states);
-  for (const auto& cell : triangulation.active_cell_iterators())
+  for (const auto& cell : triangulation_.active_cell_iterators())
     if (cell->is_locally_owned())
     {
       const auto& v = states[cell->active_cell_index()];

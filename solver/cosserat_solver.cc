@@ -46,11 +46,6 @@ private:
   unsigned int component;
 };
 
-double seconds_since(std::chrono::steady_clock::time_point t0)
-{
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 /// Newton's log goes to rank 0's standard output only.
 std::ostream& log_stream(MPI_Comm comm)
 {
@@ -90,74 +85,49 @@ NewtonSettings newton_settings(const NewtonParameters& p)
   n.moment_tolerance = p.moment_tolerance;
   n.correction_tolerance = p.correction_tolerance;
   n.path_tolerance = p.path_tolerance;
+  n.minimum_contraction = p.minimum_contraction;
   return n;
 }
 
 CosseratSolver::CosseratSolver(MPI_Comm comm, const SolverSettings& settings,
                                problems::Problem& problem)
-    : comm(comm), settings(settings), problem(problem),
+    : comm(comm), settings(settings), problem_(problem),
       pcout(std::cout, Utilities::MPI::this_mpi_process(comm) == 0),
       timer(comm, pcout, TimerOutput::never, TimerOutput::wall_times),
-      triangulation(comm), fe(FE_Q<2>(settings.discretization.displacement_degree), 2,
-                              FE_Q<2>(settings.discretization.rotation_degree), 1),
-      dof_handler(triangulation)
+      triangulation_(comm), fe(FE_Q<2>(settings.discretization.displacement_degree), 2,
+                               FE_Q<2>(settings.discretization.rotation_degree), 1),
+      dof_handler_(triangulation_), quadrature_(fe.degree + 1)
 {
 }
 
 CosseratSolver::~CosseratSolver()
 {
   linear_solver.reset();
-  dof_handler.clear();
+  dof_handler_.clear();
 }
 
 void CosseratSolver::setup(const std::string& checkpoint)
 {
   TimerOutput::Scope t(timer, "setup");
-  problem.make_coarse_grid(triangulation);
+  problem_.make_coarse_grid(triangulation_);
   {
     // periodicity goes on the coarse mesh, before refinement
     std::vector<GridTools::PeriodicFacePair<typename Triangulation<2>::cell_iterator>>
         pairs;
-    for (const auto& pc : problem.periodic_conditions())
-      GridTools::collect_periodic_faces(triangulation, pc.first, pc.second, pc.direction,
+    for (const auto& pc : problem_.periodic_conditions())
+      GridTools::collect_periodic_faces(triangulation_, pc.first, pc.second, pc.direction,
                                         pairs);
     if (!pairs.empty())
-      triangulation.add_periodicity(pairs);
+      triangulation_.add_periodicity(pairs);
   }
   if (checkpoint.empty())
-    triangulation.refine_global(problem.n_global_refinements());
+    triangulation_.refine_global(problem_.n_global_refinements());
   else
-    triangulation.load(checkpoint + "/mesh"); // the refinement and attached data
-  for (const auto& cell : triangulation.active_cell_iterators())
+    triangulation_.load(checkpoint + "/mesh"); // the refinement and attached data
+  for (const auto& cell : triangulation_.active_cell_iterators())
     if (!cell->is_artificial())
-      cell->set_material_id(problem.material_id(cell->center()));
-  dof_handler.distribute_dofs(fe);
-  locally_owned = dof_handler.locally_owned_dofs();
-  DoFTools::extract_locally_relevant_dofs(dof_handler, locally_relevant);
-
-  solution.reinit(locally_owned, locally_relevant, comm);
-  committed.reinit(locally_owned, locally_relevant, comm);
-  for (auto* v : {&rhs, &load_direction, &path_gradient, &f_int, &correction_a,
-                  &correction_b, &base, &direction, &prescribed_direction, &plane_normal,
-                  &plane_origin, &previous_increment})
-    v->reinit(locally_owned, comm);
-
-  // which owned DoFs are forces (u1, u2) and which moments (omega)
-  const std::vector<IndexSet> by_component =
-      DoFTools::locally_owned_dofs_per_component(dof_handler);
-  is_force_dof.assign(locally_owned.n_elements(), true);
-  for (const auto i : by_component[2])
-    is_force_dof[locally_owned.index_within_set(i)] = false;
-
-  // the constraint lines do not change with lambda; the sparsity holds the
-  // couplings of the tie and periodicity lines
-  make_constraints(constraints, ConstraintValues::homogeneous, 0.0);
-  set_load_direction(settings.steps.initial_increment);
-  DynamicSparsityPattern dsp(locally_relevant);
-  DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
-  SparsityTools::distribute_sparsity_pattern(dsp, locally_owned, comm, locally_relevant);
-  matrix.reinit(locally_owned, locally_owned, dsp, comm);
-  linear_solver = std::make_unique<LinearSolver>(settings.linear, dof_handler, timer);
+      cell->set_material_id(problem_.material_id(cell->center()));
+  setup_system();
 
   // the prescribed values at lambda = 0
   {
@@ -165,15 +135,15 @@ void CosseratSolver::setup(const std::string& checkpoint)
     make_constraints(initial, ConstraintValues::total, 0.0);
     TrilinosWrappers::MPI::Vector owned(locally_owned, comm);
     initial.distribute(owned);
-    solution = owned;
+    solution_ = owned;
     committed = owned;
   }
   lambda_committed = lambda_trial = 0;
 
   // quadrature-point history, initial state from the problem
-  const QGauss<2> quadrature(fe.degree + 1);
+  const Quadrature<2>& quadrature = quadrature_;
   FEValues<2> fe_values(fe, quadrature, update_quadrature_points);
-  for (const auto& cell : dof_handler.active_cell_iterators())
+  for (const auto& cell : dof_handler_.active_cell_iterators())
     if (cell->is_locally_owned())
     {
       AssertThrow(cell->material_id() < settings.laws.size(),
@@ -186,7 +156,7 @@ void CosseratSolver::setup(const std::string& checkpoint)
       for (unsigned int q = 0; q < quadrature.size(); ++q)
       {
         material::State s =
-            problem.initial_state(fe_values.quadrature_point(q), cell->material_id());
+            problem_.initial_state(fe_values.quadrature_point(q), cell->material_id());
         s.void_ratio =
             settings.void_ratio_field && settings.void_ratio_field->overrides_materials()
                 ? settings.void_ratio_field->value(fe_values.quadrature_point(q))
@@ -202,41 +172,73 @@ void CosseratSolver::setup(const std::string& checkpoint)
     read_checkpoint_archive(checkpoint);
   }
 
-  // owned DoFs per (boundary, component), for the reactions
-  owned_boundary_dofs.clear();
-  for (const auto id : triangulation.get_boundary_ids())
-    for (unsigned int c = 0; c < 3; ++c)
-    {
-      IndexSet dofs = DoFTools::extract_boundary_dofs(
-          dof_handler, fe.component_mask(FEValuesExtractors::Scalar(c)), {id});
-      dofs = dofs & locally_owned;
-      owned_boundary_dofs[{id, c}] = dofs;
-    }
-
   // the moment residual is measured against forces times a length
   moment_scale_length = 0;
   for (const auto& law : settings.laws)
     moment_scale_length = std::max(moment_scale_length, law->internal_length());
 
   double area = 0;
-  for (const auto& cell : triangulation.active_cell_iterators())
+  for (const auto& cell : triangulation_.active_cell_iterators())
     if (cell->is_locally_owned())
       area += cell->measure();
   initial_area = Utilities::MPI::sum(area, comm);
 
-  assemble(AssemblyMode::committed_forces);
+  assemble(element::CellMode::committed_forces);
   if (checkpoint.empty())
     committed_load = load_of_forces(); // a checkpoint holds the step's own value
-  is_setup = true;
+}
+
+void CosseratSolver::setup_system()
+{
+  dof_handler_.distribute_dofs(fe);
+  locally_owned = dof_handler_.locally_owned_dofs();
+  DoFTools::extract_locally_relevant_dofs(dof_handler_, locally_relevant);
+
+  solution_.reinit(locally_owned, locally_relevant, comm);
+  committed.reinit(locally_owned, locally_relevant, comm);
+  for (auto* v : {&rhs, &load_direction, &path_gradient, &f_int, &correction_a,
+                  &correction_b, &base, &direction, &prescribed_direction, &plane_normal,
+                  &plane_origin, &previous_increment})
+    v->reinit(locally_owned, comm);
+
+  // which owned DoFs are forces (u1, u2) and which moments (omega)
+  const std::vector<IndexSet> by_component =
+      DoFTools::locally_owned_dofs_per_component(dof_handler_);
+  is_force_dof.assign(locally_owned.n_elements(), true);
+  for (const auto i : by_component[2])
+    is_force_dof[locally_owned.index_within_set(i)] = false;
+
+  // the constraint lines do not change with lambda; the sparsity holds the
+  // couplings of the tie and periodicity lines
+  make_constraints(constraints, ConstraintValues::homogeneous, 0.0);
+  set_load_direction(settings.steps.initial_increment);
+  DynamicSparsityPattern dsp(locally_relevant);
+  DoFTools::make_sparsity_pattern(dof_handler_, dsp, constraints, false);
+  SparsityTools::distribute_sparsity_pattern(dsp, locally_owned, comm, locally_relevant);
+  matrix.reinit(locally_owned, locally_owned, dsp, comm);
+  if (!linear_solver)
+    linear_solver = std::make_unique<LinearSolver>(settings.linear, dof_handler_, timer);
+  linear_solver->pattern_changed();
+
+  // owned DoFs per (boundary, component), for the reactions
+  owned_boundary_dofs.clear();
+  for (const auto id : triangulation_.get_boundary_ids())
+    for (unsigned int c = 0; c < 3; ++c)
+    {
+      IndexSet dofs = DoFTools::extract_boundary_dofs(
+          dof_handler_, fe.component_mask(FEValuesExtractors::Scalar(c)), {id});
+      dofs = dofs & locally_owned;
+      owned_boundary_dofs[{id, c}] = dofs;
+    }
 }
 
 dealii::types::global_dof_index CosseratSolver::n_dofs() const
 {
-  return dof_handler.n_dofs();
+  return dof_handler_.n_dofs();
 }
 unsigned int CosseratSolver::n_cells() const
 {
-  return triangulation.n_global_active_cells();
+  return triangulation_.n_global_active_cells();
 }
 
 void CosseratSolver::set_load_direction(double h)
@@ -257,6 +259,9 @@ void CosseratSolver::make_constraints(AffineConstraints<double>& c,
 {
   c.clear();
   c.reinit(locally_relevant);
+  // hanging nodes of a refined mesh first: the prescribed values, the
+  // periodicity and the ties then act on the other DoFs
+  DoFTools::make_hanging_node_constraints(dof_handler_, c);
   // affine loads: value(lambda), or value(1) - value(0) for the direction
   auto prescribed = [&](const std::function<double(double)>& at) -> double
   {
@@ -274,7 +279,7 @@ void CosseratSolver::make_constraints(AffineConstraints<double>& c,
   const FEValuesExtractors::Scalar extract[3] = {FEValuesExtractors::Scalar(0),
                                                  FEValuesExtractors::Scalar(1),
                                                  FEValuesExtractors::Scalar(2)};
-  for (const auto& d : problem.dirichlet_conditions())
+  for (const auto& d : problem_.dirichlet_conditions())
   {
     std::map<types::global_dof_index, double> dof_values;
     if (!d.at_vertex)
@@ -282,12 +287,12 @@ void CosseratSolver::make_constraints(AffineConstraints<double>& c,
       ComponentFunction f([&](const Point<2>& p)
                           { return prescribed([&](double l) { return d.value(p, l); }); },
                           d.component);
-      VectorTools::interpolate_boundary_values(dof_handler, d.boundary_id, f, dof_values,
+      VectorTools::interpolate_boundary_values(dof_handler_, d.boundary_id, f, dof_values,
                                                fe.component_mask(extract[d.component]));
     }
     else
     {
-      for (const auto& cell : dof_handler.active_cell_iterators())
+      for (const auto& cell : dof_handler_.active_cell_iterators())
         if (!cell->is_artificial())
           for (const unsigned int v : cell->vertex_indices())
             if (cell->vertex(v).distance(d.vertex) < 1e-9 * (1.0 + d.vertex.norm()))
@@ -303,12 +308,12 @@ void CosseratSolver::make_constraints(AffineConstraints<double>& c,
   }
 
   // periodicity u(second) = u(first) + offset(lambda)
-  const auto periodic = problem.periodic_conditions();
+  const auto periodic = problem_.periodic_conditions();
   if (!periodic.empty())
   {
     std::map<types::global_dof_index, unsigned int> component;
     std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
-    for (const auto& cell : dof_handler.active_cell_iterators())
+    for (const auto& cell : dof_handler_.active_cell_iterators())
       if (!cell->is_artificial())
       {
         cell->get_dof_indices(dofs);
@@ -318,14 +323,16 @@ void CosseratSolver::make_constraints(AffineConstraints<double>& c,
     for (const auto& pc : periodic)
     {
       AffineConstraints<double> pairs(locally_relevant);
-      DoFTools::make_periodicity_constraints(dof_handler, pc.first, pc.second,
+      DoFTools::make_periodicity_constraints(dof_handler_, pc.first, pc.second,
                                              pc.direction, pairs);
       for (const auto& line : pairs.get_lines())
       {
-        if (c.is_constrained(line.index) || line.entries.size() != 1)
+        if (c.is_constrained(line.index) || line.entries.empty())
           continue;
         c.add_line(line.index);
-        c.add_entry(line.index, line.entries[0].first, line.entries[0].second);
+        // one entry, or the interpolation from a coarser face
+        for (const auto& [column, weight] : line.entries)
+          c.add_entry(line.index, column, weight);
         if (pc.offset)
         {
           const unsigned int comp =
@@ -338,10 +345,10 @@ void CosseratSolver::make_constraints(AffineConstraints<double>& c,
   }
 
   // ties: every DoF of the component on the boundary follows one master
-  for (const auto& tie : problem.tie_conditions())
+  for (const auto& tie : problem_.tie_conditions())
   {
     const IndexSet dofs = DoFTools::extract_boundary_dofs(
-        dof_handler, fe.component_mask(extract[tie.component]), {tie.boundary_id});
+        dof_handler_, fe.component_mask(extract[tie.component]), {tie.boundary_id});
     types::global_dof_index first =
         dofs.n_elements() ? *dofs.begin() : numbers::invalid_dof_index;
     const types::global_dof_index master = Utilities::MPI::min(first, comm);
@@ -368,14 +375,18 @@ double CosseratSolver::load_of_forces() const
 
 Evaluation CosseratSolver::evaluate()
 {
-  const AssemblyStatus status = assemble(AssemblyMode::newton);
+  const material::StatusSummary status = assemble(element::CellMode::newton);
   Evaluation e;
-  e.material_ok = status.material_ok;
+  e.material_ok = status.ok();
   e.step_factor = status.step_factor;
-  e.reason = status.reason;
-  e.path = status.path;
-  last_path = status.path;
-  if (status.material_ok)
+  e.path = assembled_path;
+  e.unreliable_points = status.n_unreliable;
+  if (!status.ok())
+    e.reason = status.message;
+  else if (status.n_unreliable > 0)
+    e.unreliable_reason = status.message;
+  last_path = assembled_path;
+  if (status.ok())
     residual_norms(e.force, e.moment);
   else
     e.force = e.moment = INFINITY;
@@ -392,6 +403,7 @@ LinearSolveResult CosseratSolver::solve(bool need_b)
     x.push_back(&correction_b);
     b.push_back(&load_direction);
   }
+  ++linear_solves;
   LinearSolveResult r = linear_solver->solve(matrix, x, b);
   if (!r.ok)
     return r;
@@ -406,14 +418,14 @@ LinearSolveResult CosseratSolver::solve(bool need_b)
 void CosseratSolver::fix_plane(double path)
 {
   plane_normal = path_gradient;
-  plane_origin = solution;
+  plane_origin = solution_;
   plane_value = path;
 }
 
 double CosseratSolver::plane_measure() const
 {
   TrilinosWrappers::MPI::Vector offset(locally_owned, comm);
-  offset = solution;
+  offset = solution_;
   offset -= plane_origin;
   return plane_value + plane_normal * offset;
 }
@@ -430,7 +442,7 @@ double CosseratSolver::gradient_dot_b() const
 
 void CosseratSolver::start_correction(double dlambda)
 {
-  base = solution;
+  base = solution_;
   direction = correction_a;
   if (dlambda != 0)
     direction.add(dlambda, correction_b);
@@ -447,7 +459,7 @@ void CosseratSolver::set_step_length(double alpha)
   // not affine in lambda, e.g. loading and unloading, leaves the secant)
   make_constraints(value_constraints, ConstraintValues::total, lambda_trial);
   value_constraints.distribute(owned);
-  solution = owned;
+  solution_ = owned;
 }
 
 double CosseratSolver::relative_correction(double alpha) const
@@ -456,7 +468,7 @@ double CosseratSolver::relative_correction(double alpha) const
   // displacement: in a tiny step near a bifurcation a soft mode moves by
   // amounts that are large only against that step
   TrilinosWrappers::MPI::Vector increment(locally_owned, comm), c(locally_owned, comm);
-  increment = solution;
+  increment = solution_;
   const double total = increment.l2_norm();
   c = committed;
   increment -= c;
@@ -491,7 +503,7 @@ NewtonOutcome CosseratSolver::solve_step(const StepTarget& target, std::ostream&
   lambda_trial = lambda_committed + scale * previous_dlambda;
   make_constraints(value_constraints, ConstraintValues::total, lambda_trial);
   value_constraints.distribute(predicted);
-  solution = predicted;
+  solution_ = predicted;
   // load direction: the secant over this step (load control) or over the
   // last step's length (path control)
   const double h = target.kind == ControlKind::load
@@ -524,26 +536,26 @@ void CosseratSolver::commit()
 {
   TrilinosWrappers::MPI::Vector c(locally_owned, comm);
   c = committed;
-  previous_increment = solution;
+  previous_increment = solution_;
   previous_increment -= c;
   previous_dlambda = lambda_trial - lambda_committed;
   previous_path = last_path;
   have_previous = true;
-  committed = solution;
+  committed = solution_;
   lambda_committed = lambda_trial;
-  for (const auto& cell : triangulation.active_cell_iterators())
+  for (const auto& cell : triangulation_.active_cell_iterators())
     if (cell->is_locally_owned())
       for (auto& p : history.get_data(cell))
         p->commit();
-  assemble(AssemblyMode::committed_forces);
+  assemble(element::CellMode::committed_forces);
   committed_load = load_of_forces();
 }
 
 void CosseratSolver::revert()
 {
-  solution = committed;
+  solution_ = committed;
   lambda_trial = lambda_committed;
-  for (const auto& cell : triangulation.active_cell_iterators())
+  for (const auto& cell : triangulation_.active_cell_iterators())
     if (cell->is_locally_owned())
       for (auto& p : history.get_data(cell))
         p->revert();
@@ -574,7 +586,7 @@ problems::ResponseData CosseratSolver::response(unsigned int step)
   std::vector<std::vector<Tensor<1, 2>>> grads(quadrature.size(),
                                                std::vector<Tensor<1, 2>>(3));
   double area = 0;
-  for (const auto& cell : dof_handler.active_cell_iterators())
+  for (const auto& cell : dof_handler_.active_cell_iterators())
     if (cell->is_locally_owned())
     {
       fe_values.reinit(cell);
@@ -590,113 +602,28 @@ problems::ResponseData CosseratSolver::response(unsigned int step)
   return r;
 }
 
-std::vector<material::State> CosseratSolver::local_states() const
+} // namespace cosserat::solver
+
+namespace cosserat::solver
 {
-  std::vector<material::State> states;
-  for (const auto& cell : triangulation.active_cell_iterators())
-    if (cell->is_locally_owned())
-      for (const auto& p : history.get_data(cell))
-        states.push_back(p->committed);
-  return states;
+void CosseratSolver::set_statistics(const postprocess::StepStatistics& statistics)
+{
+  stats = statistics;
+  response_data = response(statistics.step);
 }
 
-std::vector<CosseratSolver::CellSummary> CosseratSolver::cell_summaries() const
+unsigned int CosseratSolver::n_hierarchies() const
 {
-  std::vector<CellSummary> out;
-  std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
-  for (const auto& cell : dof_handler.active_cell_iterators())
-    if (cell->is_locally_owned())
-    {
-      CellSummary c{cell->center(), cell->material_id(), 0.0, 0.0};
-      const auto data = history.get_data(cell);
-      for (const auto& p : data)
-        c.deviatoric_strain += p->committed.accumulated_deviatoric_strain / data.size();
-      cell->get_dof_indices(dofs);
-      unsigned int n = 0;
-      for (unsigned int k = 0; k < dofs.size(); ++k)
-        if (fe.system_to_component_index(k).first == 2)
-        {
-          c.abs_omega += std::abs(committed[dofs[k]]);
-          ++n;
-        }
-      c.abs_omega /= n;
-      out.push_back(c);
-    }
-  return out;
+  return linear_solver ? linear_solver->n_hierarchies() : 0;
 }
 
-std::vector<std::array<double, 4>> CosseratSolver::profile(types::boundary_id id,
-                                                           unsigned int coordinate) const
+unsigned int CosseratSolver::n_fallbacks() const
 {
-  // vertices of the locally owned cells' faces on the boundary, once each
-  std::map<types::global_dof_index, std::array<double, 4>> rows;
-  for (const auto& cell : dof_handler.active_cell_iterators())
-    if (cell->is_locally_owned())
-      for (const unsigned int f : cell->face_indices())
-        if (cell->face(f)->at_boundary() && cell->face(f)->boundary_id() == id)
-          for (unsigned int v = 0; v < 2; ++v)
-          {
-            const auto face = cell->face(f);
-            const types::global_dof_index key = face->vertex_dof_index(v, 0);
-            rows[key] = {face->vertex(v)[coordinate],
-                         committed[face->vertex_dof_index(v, 0)],
-                         committed[face->vertex_dof_index(v, 1)],
-                         committed[face->vertex_dof_index(v, 2)]};
-          }
-  std::vector<double> flat;
-  for (const auto& [key, row] : rows)
-  {
-    flat.push_back(double(key));
-    flat.insert(flat.end(), row.begin(), row.end());
-  }
-  const auto all = Utilities::MPI::all_gather(comm, flat);
-  std::map<types::global_dof_index, std::array<double, 4>> merged;
-  for (const auto& part : all)
-    for (std::size_t k = 0; k + 4 < part.size(); k += 5)
-      merged[types::global_dof_index(part[k])] = {part[k + 1], part[k + 2], part[k + 3],
-                                                  part[k + 4]};
-  std::vector<std::array<double, 4>> out;
-  for (const auto& [key, row] : merged)
-    out.push_back(row);
-  std::sort(out.begin(), out.end(),
-            [](const auto& a, const auto& b) { return a[0] < b[0]; });
-  return out;
+  return linear_solver ? linear_solver->n_fallbacks() : 0;
 }
 
-std::vector<double> CosseratSolver::boundary_values(types::boundary_id id,
-                                                    unsigned int component) const
+void CosseratSolver::print_timer_summary() const
 {
-  const IndexSet dofs = DoFTools::extract_boundary_dofs(
-      dof_handler, fe.component_mask(FEValuesExtractors::Scalar(component)), {id});
-  std::vector<double> values;
-  for (const auto i : dofs)
-    if (locally_owned.is_element(i))
-      values.push_back(committed[i]);
-  return values;
-}
-
-double CosseratSolver::time_one_assembly()
-{
-  if (!is_setup)
-    setup();
-  MPI_Barrier(comm);
-  const auto t0 = std::chrono::steady_clock::now();
-  assemble(AssemblyMode::newton);
-  MPI_Barrier(comm);
-  return seconds_since(t0);
-}
-
-double CosseratSolver::time_one_solve(unsigned int& iterations)
-{
-  // the load-direction solve of a step's first Newton iteration
-  assemble(AssemblyMode::newton);
-  linear_solver->new_step();
-  MPI_Barrier(comm);
-  const auto t0 = std::chrono::steady_clock::now();
-  const LinearSolveResult r =
-      linear_solver->solve(matrix, {&correction_b}, {&load_direction});
-  MPI_Barrier(comm);
-  iterations = r.iterations;
-  return seconds_since(t0);
+  timer.print_summary();
 }
 } // namespace cosserat::solver

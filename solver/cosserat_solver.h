@@ -16,8 +16,10 @@
  * unloading programmes work as well as monotone ones.
  */
 
+#include "element/cell_kernel.h"
 #include "element/point_history.h"
 #include "material/material_point.h"
+#include "postprocess/simulation_view.h"
 #include "problems/problem.h"
 #include "problems/void_ratio_field.h"
 #include "solver/bordered_newton.h"
@@ -27,6 +29,7 @@
 
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/index_set.h>
+#include <deal.II/base/quadrature_lib.h>
 #include <deal.II/base/quadrature_point_data.h>
 #include <deal.II/base/timer.h>
 #include <deal.II/distributed/tria.h>
@@ -53,6 +56,7 @@ struct SolverSettings
   StepControlParameters steps;
   PathFollowingParameters path;
   OutputParameters output;
+  ParallelParameters parallel;
   /// One law per material id of the problem.
   std::vector<std::shared_ptr<const material::MaterialLaw>> laws;
   /// Initial void ratio per material id.
@@ -93,27 +97,27 @@ struct CheckpointInfo
 /// two). Throws InputError if there is none or it is unreadable.
 CheckpointInfo read_checkpoint_info(const std::string& run_directory);
 
-/// The solver. One object per run.
-class CosseratSolver
+/// The solver. One object per run. It implements the postprocessors' view
+/// of the simulation (postprocess/simulation_view.h).
+class CosseratSolver : public postprocess::SimulationView
 {
 public:
   CosseratSolver(MPI_Comm comm, const SolverSettings& settings,
                  problems::Problem& problem);
-  ~CosseratSolver();
+  ~CosseratSolver() override;
 
   /// Set up mesh, DoFs and history; from the checkpoint in folder
-  /// @p checkpoint if given. Called by run(); public for tests.
+  /// @p checkpoint if given (its programme archive is then
+  /// checkpoint_programme_archive()).
   void setup(const std::string& checkpoint = "");
 
-  /// Run the whole loading programme (or its rest, from a checkpoint) into
-  /// the output directory, which the caller has prepared. Returns the
-  /// process exit status: 0 done, 3 stopped without convergence, 128 + the
-  /// signal after SIGINT/SIGTERM.
-  int run(const RunOptions& options);
-
   /// Write a checkpoint of the committed state into the output directory's
-  /// checkpoint/ folder (collective). Public for tests.
-  void write_checkpoint();
+  /// checkpoint/ folder (collective): the mesh, the solution, the history, the
+  /// solver's scalars and the loading programme's @p programme_archive.
+  void write_checkpoint(const std::string& used_parameters, unsigned int step,
+                        const std::string& programme_archive);
+  /// The programme archive of the checkpoint read by setup().
+  const std::string& checkpoint_programme_archive() const { return programme_archive; }
 
   /// Solve one step from the committed state to @p target, starting from the
   /// extrapolated predictor.
@@ -126,55 +130,99 @@ public:
   void commit();
   void revert();
 
-  /// Global response of the committed state.
+  /// Global response of the committed state (collective).
   problems::ResponseData response(unsigned int step);
   /// Generalized load P = sum over prescribed DoFs of the internal force
   /// times d(prescribed value)/d(lambda), of the committed state.
   double generalized_load() const { return committed_load; }
   /// Load factor of the committed state.
   double committed_lambda() const { return lambda_committed; }
+  /// Path measure of the last solved step.
+  double last_path_measure() const { return last_path; }
 
   /// Cosine between the strain-increment field of the last solved step and
   /// the previous committed step, measured by the path gradient (negative:
   /// the step went back along the path).
   double path_alignment() const;
 
-  /// Committed history of all locally owned quadrature points (for tests).
-  std::vector<material::State> local_states() const;
+  /// Stress power T:dE of the last solved step over the points of its
+  /// active zone, where the equivalent deviatoric strain increment is at
+  /// least half its largest value [kPa*mm^2]. Positive when the zone that
+  /// carries the step's deformation goes on loading (a band that keeps
+  /// shearing, as on the loading branch past a snap-back); negative when it
+  /// unloads, as on a branch of global elastic unloading, which the strain-
+  /// based path measure cannot tell from the loading branch. Collective.
+  double active_zone_power() const;
 
-  /// Newton statistics of all steps so far (for tests and benchmarks).
-  const std::vector<NewtonOutcome>& step_log() const { return log; }
+  /// Refine the cells whose refine flag is set (and those p4est adds for its
+  /// 2:1 balance), transferring the committed solution, the last increment
+  /// and the branch references by interpolation and the history by
+  /// injection (every point of a child takes the state of the parent's
+  /// nearest point); then set up DoFs and constraints with hanging nodes on
+  /// the new mesh. Collective. The mesh is not in equilibrium afterwards:
+  /// call restore_equilibrium().
+  void refine_flagged_cells();
+  /// Newton at the committed load factor on the current mesh, committed if it
+  /// converges; the predictor of the next step stays that of the last
+  /// converged step.
+  NewtonOutcome restore_equilibrium(std::ostream& log);
+  /// The triangulation, to flag cells for refinement.
+  dealii::parallel::distributed::Triangulation<2>& mesh() { return triangulation_; }
+  /// Refinements so far.
+  unsigned int n_refinements() const { return refinements; }
 
-  /// Assemble the residual and the tangent at the current trial solution
-  /// once and return the wall time (for benchmarks).
-  double time_one_assembly();
-  /// One linear solve with the current matrix; returns the wall time.
-  double time_one_solve(unsigned int& iterations);
+  /// Set the statistics of the step just committed and compute its response
+  /// (collective); the postprocessors read both through the view.
+  void set_statistics(const postprocess::StepStatistics& statistics);
 
   dealii::types::global_dof_index n_dofs() const;
   unsigned int n_cells() const;
+  const SolverSettings& solver_settings() const { return settings; }
+  /// Counters of the run so far: assemblies with a tangent, linear solves
+  /// (one factorization or one Krylov solve set), multigrid hierarchies and
+  /// direct fall-backs.
+  unsigned int n_assemblies() const { return assemblies; }
+  unsigned int n_linear_solves() const { return linear_solves; }
+  unsigned int n_hierarchies() const;
+  unsigned int n_fallbacks() const;
+  /// Wall times per phase (TimerOutput), on rank 0's standard output.
+  void print_timer_summary() const;
 
-  /// Per locally owned cell: centre, material id, mean accumulated
-  /// deviatoric strain and mean |omega| of the committed state.
-  struct CellSummary
+  // The postprocessors' view (postprocess/simulation_view.h).
+  MPI_Comm mpi_communicator() const override { return comm; }
+  const problems::Problem& problem() const override { return problem_; }
+  const std::string& output_directory() const override
   {
-    dealii::Point<2> center;
-    unsigned int material_id;
-    double deviatoric_strain;
-    double abs_omega;
-  };
-  std::vector<CellSummary> cell_summaries() const;
-
-  /// Nodal (coordinate, u1, u2, omega) of the committed solution at the
-  /// vertices on boundary @p id, ordered by the coordinate (0: x, 1: y), on
-  /// every rank.
-  std::vector<std::array<double, 4>> profile(dealii::types::boundary_id id,
-                                             unsigned int coordinate) const;
-
-  /// Values of the committed solution at the locally owned DoFs of one
-  /// component on one boundary (for tests).
-  std::vector<double> boundary_values(dealii::types::boundary_id id,
-                                      unsigned int component) const;
+    return settings.output.directory;
+  }
+  bool plots_wanted() const override { return settings.output.plot; }
+  const dealii::parallel::distributed::Triangulation<2>& triangulation() const override
+  {
+    return triangulation_;
+  }
+  const dealii::DoFHandler<2>& dof_handler() const override { return dof_handler_; }
+  const dealii::Quadrature<2>& quadrature() const override { return quadrature_; }
+  const dealii::TrilinosWrappers::MPI::Vector& solution() const override
+  {
+    return committed;
+  }
+  const dealii::TrilinosWrappers::MPI::Vector& last_increment() const override
+  {
+    return previous_increment;
+  }
+  std::vector<std::shared_ptr<const element::PointHistory>>
+  point_history(const dealii::Triangulation<2>::cell_iterator& cell) const override
+  {
+    return history.get_data(cell);
+  }
+  unsigned int n_materials() const override { return settings.laws.size(); }
+  const material::MaterialLaw& law(unsigned int material_id) const override
+  {
+    return *settings.laws.at(material_id);
+  }
+  bool bbar() const override { return settings.discretization.bbar; }
+  const postprocess::StepStatistics& statistics() const override { return stats; }
+  const problems::ResponseData& response() const override { return response_data; }
 
   // The System interface of solve_bordered() (solver/bordered_newton.h).
   Evaluation evaluate();
@@ -195,65 +243,38 @@ private:
     direction,   ///< d(prescribed values)/d(lambda): the correction b
     total        ///< the prescribed values at a load factor
   };
-  enum class AssemblyMode
-  {
-    newton,          ///< residual, tangent, load direction, path gradient
-    residual,        ///< residual only
-    committed_forces ///< internal forces of the committed stresses, no integration
-  };
-  struct AssemblyStatus
-  {
-    bool material_ok = true;
-    double step_factor = 1.0; ///< smallest factor a material point asked for
-    const char* reason = "";
-    unsigned int n_unreliable = 0; ///< material points with an unchecked accuracy
-    double path = 0; ///< integral of the equivalent deviatoric strain increment
-  };
 
   /// Constraints with the prescribed values at @p lambda (total), their
   /// secant slope over [lambda, lambda + h] (direction), or zero.
   void make_constraints(dealii::AffineConstraints<double>& c, ConstraintValues values,
                         double lambda, double h = 1.0) const;
+  /// DoFs, constraints, sparsity, matrix and vectors for the current mesh.
+  void setup_system();
   /// The direction constraints and d(u_D)/d(lambda) for a step from the
   /// committed load factor over @p h.
   void set_load_direction(double h);
-  AssemblyStatus assemble(AssemblyMode mode);
+  /// Assemble in @p mode with deal.II's mesh_loop (solver/assembly.cc);
+  /// the status summed over all ranks.
+  material::StatusSummary assemble(element::CellMode mode);
   void residual_norms(double& force, double& moment) const;
   double load_of_forces() const;
-  void write_fields(unsigned int step, double lambda);
-  /// profile_NNNNN.csv and profile.csv when the problem asks for a profile.
-  void write_profile(unsigned int step);
-  void set_trial(const dealii::TrilinosWrappers::MPI::Vector& owned_values);
-
-  /// State of the loading programme outside the mechanics, kept in
-  /// checkpoints so a restart continues the files where they were.
-  struct Progress
-  {
-    unsigned int step = 0;
-    double path_total = 0;
-    std::string response_text, steps_text; ///< the CSV files' whole texts
-    bool fields_current = true;
-    double wall_time_before = 0; ///< of earlier run segments [s]
-    unsigned int restarts = 0;
-    double peak_load = -1e300;
-    std::vector<double> peak_row, last_row; ///< response rows at the peak, last
-  };
-  /// The rank-0 archive of a checkpoint: scalars, controller, progress.
-  std::string checkpoint_archive() const;
+  /// The rank-0 archive of a checkpoint: the solver's scalars.
+  std::string checkpoint_archive(const std::string& used_parameters,
+                                 unsigned int step) const;
   void read_checkpoint_archive(const std::string& folder);
   /// Restore the committed solution and history after triangulation.load().
   void deserialize_checkpoint();
-  void write_csv_files() const;
 
   MPI_Comm comm;
   SolverSettings settings;
-  problems::Problem& problem;
+  problems::Problem& problem_;
   dealii::ConditionalOStream pcout;
-  dealii::TimerOutput timer;
+  mutable dealii::TimerOutput timer;
 
-  dealii::parallel::distributed::Triangulation<2> triangulation;
+  dealii::parallel::distributed::Triangulation<2> triangulation_;
   dealii::FESystem<2> fe;
-  dealii::DoFHandler<2> dof_handler;
+  dealii::DoFHandler<2> dof_handler_;
+  dealii::QGauss<2> quadrature_;
   dealii::IndexSet locally_owned, locally_relevant;
   /// Same lines and entries; zero or d/dlambda inhomogeneities.
   dealii::AffineConstraints<double> constraints, direction_constraints, value_constraints;
@@ -262,7 +283,7 @@ private:
       owned_boundary_dofs;
   std::unique_ptr<LinearSolver> linear_solver;
   dealii::TrilinosWrappers::SparseMatrix matrix;
-  dealii::TrilinosWrappers::MPI::Vector solution;  // trial, ghosted
+  dealii::TrilinosWrappers::MPI::Vector solution_;  // trial, ghosted
   dealii::TrilinosWrappers::MPI::Vector committed; // ghosted
   dealii::TrilinosWrappers::MPI::Vector rhs, load_direction, path_gradient, f_int;
   dealii::TrilinosWrappers::MPI::Vector correction_a, correction_b;
@@ -273,8 +294,6 @@ private:
   dealii::CellDataStorage<typename dealii::Triangulation<2>::cell_iterator,
                           element::PointHistory>
       history;
-  std::vector<NewtonOutcome> log;
-  std::vector<std::pair<double, std::string>> pvd_records;
   dealii::TrilinosWrappers::MPI::Vector previous_increment; // of the last converged step
   double previous_dlambda = 0, previous_path = 0, last_path = 0;
   bool have_previous = false;
@@ -283,9 +302,11 @@ private:
   double load_step = 1.0; ///< lambda interval of the load direction's secant
   double initial_area = 0;
   double moment_scale_length = 1.0;
-  bool is_setup = false;
-  Progress progress;
-  std::unique_ptr<StepController> control;
-  std::string used_parameters_text;
+  unsigned int assemblies = 0, linear_solves = 0, refinements = 0;
+  double assembled_path = 0;  ///< path measure of the last assembly
+  std::string global_message; ///< of the last assembly's status
+  std::string programme_archive;
+  postprocess::StepStatistics stats;
+  problems::ResponseData response_data;
 };
 } // namespace cosserat::solver

@@ -55,6 +55,11 @@ void NewtonParameters::declare_parameters(ParameterHandler& prm)
       "Halvings of a Newton correction (every one, the first included) while the "
       "residual grows, before the step is cut [-].");
   prm.declare_entry(
+      "Minimum contraction", "0.5", Patterns::Double(0, 1),
+      "Cut the step when the residual (force + moment + constraint) has not fallen "
+      "below this fraction of its value three iterations before: Newton has stopped "
+      "contracting [-], in [0, 1) (0: only the iteration limit cuts).");
+  prm.declare_entry(
       "Freeze material substeps", "true", Patterns::Bool(),
       "Keep each quadrature point's Runge-Kutta substep count fixed within a load "
       "step (it only grows when the increment outgrows it), so that the update is "
@@ -73,7 +78,11 @@ void NewtonParameters::parse_parameters(ParameterHandler& prm)
   path_tolerance = prm.get_double("Path tolerance");
   line_search_halvings = prm.get_integer("Line search halvings");
   freeze_substeps = prm.get_bool("Freeze material substeps");
+  minimum_contraction = prm.get_double("Minimum contraction");
   prm.leave_subsection();
+  if (!(minimum_contraction >= 0 && minimum_contraction < 1))
+    throw_bad_entry("Newton/Minimum contraction", std::to_string(minimum_contraction),
+                    "in [0, 1)");
   for (auto [name, v] : {std::pair{"Force tolerance", force_tolerance},
                          {"Moment tolerance", moment_tolerance},
                          {"Correction tolerance", correction_tolerance},
@@ -101,7 +110,15 @@ void LinearSolverParameters::declare_parameters(ParameterHandler& prm)
       factory.Query("Amesos_Mumps") ? "Amesos_Mumps" : "Amesos_Klu";
   prm.declare_entry("Direct solver", default_solver, Patterns::Selection(available),
                     "Amesos solver used by Type = direct; the list holds the solvers "
-                    "of this Trilinos build.");
+                    "of this Trilinos build. On several ranks the matrix is gathered "
+                    "onto rank 0 and factorized there, so that every run gives the "
+                    "same bits.");
+  prm.declare_entry("Pivot threshold", "0.01", Patterns::Double(0, 1),
+                    "Relative threshold of MUMPS's numerical pivoting, CNTL(1) [-], in "
+                    "[0, 1] (0: no pivoting).");
+  prm.declare_entry("Reuse analysis", "true", Patterns::Bool(),
+                    "Keep the direct solver's ordering and symbolic factorization while "
+                    "the mesh is the same (false: a new analysis at every solve).");
   prm.declare_entry("Relative tolerance", "1e-8", Patterns::Double(),
                     "GMRES tolerance relative to the right-hand side [-], in (0, 1).");
   prm.declare_entry("Maximum iterations", "1000", Patterns::Integer(1),
@@ -129,6 +146,8 @@ void LinearSolverParameters::parse_parameters(ParameterHandler& prm)
   prm.enter_subsection("Linear solver");
   type = prm.get("Type");
   direct_solver = prm.get("Direct solver");
+  pivot_threshold = prm.get_double("Pivot threshold");
+  reuse_analysis = prm.get_bool("Reuse analysis");
   relative_tolerance = prm.get_double("Relative tolerance");
   max_iterations = prm.get_integer("Maximum iterations");
   reuse_preconditioner = prm.get_bool("Reuse preconditioner");
@@ -257,6 +276,24 @@ void PathFollowingParameters::parse_parameters(ParameterHandler& prm)
                     std::to_string(minimum_path_factor), "in (0, 1)");
 }
 
+void ParallelParameters::declare_parameters(ParameterHandler& prm)
+{
+  prm.enter_subsection("Parallel");
+  prm.declare_entry(
+      "Threads per rank", "1", Patterns::Integer(1, 256),
+      "Threads of each MPI rank in the assembly (deal.II's mesh_loop) [-], >= 1. "
+      "With mpirun -np N on a node of C cores, N x this should not exceed C. The "
+      "results do not depend on it.");
+  prm.leave_subsection();
+}
+
+void ParallelParameters::parse_parameters(ParameterHandler& prm)
+{
+  prm.enter_subsection("Parallel");
+  threads_per_rank = prm.get_integer("Threads per rank");
+  prm.leave_subsection();
+}
+
 void OutputParameters::declare_parameters(ParameterHandler& prm)
 {
   prm.enter_subsection("Output");
@@ -265,10 +302,9 @@ void OutputParameters::declare_parameters(ParameterHandler& prm)
                     "summary.txt, run_info.txt, used_parameters.prm and checkpoint/. "
                     "{Subsection/Entry} is replaced by that entry's value, e.g. "
                     "results/biaxial_l{Material normal/Internal length}.");
-  prm.declare_entry(
-      "Every", "5", Patterns::Integer(0),
-      "Write the fields every this many converged steps, and always the last "
-      "one (0: only the first and the last) [-].");
+  prm.declare_entry("Every", "", Patterns::Anything(),
+                    "Moved: the fields are written every 'Postprocess/fields/Every' "
+                    "steps and the profiles every 'Postprocess/profile/Every' steps.");
   prm.declare_entry("Plot", "true", Patterns::Bool(), "Make response.png with gnuplot.");
   prm.declare_entry(
       "Overwrite", "false", Patterns::Bool(),
@@ -289,12 +325,16 @@ void OutputParameters::parse_parameters(ParameterHandler& prm)
 {
   prm.enter_subsection("Output");
   directory = prm.get("Directory");
-  every = prm.get_integer("Every");
+  const std::string every = prm.get("Every");
   plot = prm.get_bool("Plot");
   overwrite = prm.get_bool("Overwrite");
   checkpoint_every_steps = prm.get_integer("Checkpoint every steps");
   checkpoint_every_minutes = prm.get_double("Checkpoint every minutes");
   prm.leave_subsection();
+  if (!every.empty())
+    throw InputError("the entry 'Output/Every' (= " + every +
+                     ") has moved: set 'Every' in 'subsection Postprocess', "
+                     "'subsection fields' (and in 'subsection profile' for profiles)");
   if (directory.find_first_not_of(" \t") == std::string::npos)
     throw_bad_entry("Output/Directory", "''", "a non-empty path");
 }

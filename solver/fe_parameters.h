@@ -31,6 +31,7 @@ struct NewtonParameters
   double path_tolerance = 1e-6;
   unsigned int line_search_halvings = 4;
   bool freeze_substeps = true;
+  double minimum_contraction = 0.5;
   static void declare_parameters(dealii::ParameterHandler& prm);
   void parse_parameters(dealii::ParameterHandler& prm);
 };
@@ -40,6 +41,8 @@ struct LinearSolverParameters
 {
   std::string type = "direct"; ///< direct | amg
   std::string direct_solver = "Amesos_Mumps";
+  double pivot_threshold = 0.01;
+  bool reuse_analysis = true;
   double relative_tolerance = 1e-8;
   unsigned int max_iterations = 1000;
   bool reuse_preconditioner = true;
@@ -80,11 +83,18 @@ struct PathFollowingParameters
   void parse_parameters(dealii::ParameterHandler& prm);
 };
 
+/// subsection Parallel
+struct ParallelParameters
+{
+  unsigned int threads_per_rank = 1;
+  static void declare_parameters(dealii::ParameterHandler& prm);
+  void parse_parameters(dealii::ParameterHandler& prm);
+};
+
 /// subsection Output
 struct OutputParameters
 {
   std::string directory = "results/biaxial";
-  unsigned int every = 5;
   bool plot = true;
   bool overwrite = false;
   unsigned int checkpoint_every_steps = 0;

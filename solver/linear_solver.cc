@@ -1,6 +1,7 @@
 #include "solver/linear_solver.h"
 
 #include "common/parameter_file.h"
+#include "solver/direct_solver.h"
 
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/mapping_q1.h>
@@ -75,14 +76,15 @@ LinearSolver::solve_direct(const TrilinosWrappers::SparseMatrix& matrix,
   LinearSolveResult r;
   try
   {
-    SolverControl control(1, 0);
-    TrilinosWrappers::SolverDirect solver(
-        control, TrilinosWrappers::SolverDirect::AdditionalData(false, p.direct_solver));
-    solver.initialize(matrix);
+    if (!direct)
+      direct = std::make_unique<DirectSolver>(p.direct_solver, p.pivot_threshold);
+    if (!p.reuse_analysis)
+      direct->pattern_changed();
+    direct->factorize(matrix);
     for (std::size_t i = 0; i < x.size(); ++i)
     {
       *x[i] = 0;
-      solver.solve(*x[i], *b[i]);
+      direct->solve(*x[i], *b[i]);
     }
   }
   catch (const std::exception& e)

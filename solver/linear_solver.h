@@ -8,11 +8,14 @@
  * of a step and rebuilt when GMRES needs more than a set factor of the
  * iterations it needed right after the last rebuild (the tangent changes
  * quickly once a band forms); when GMRES still fails, the direct solver
- * takes over before the step is cut.
+ * takes over before the step is cut. The direct solver is
+ * solver/direct_solver.h (reproducible bits, analysis kept while the
+ * pattern is the same).
  */
 
-#include "solver/bordered_newton.h"
+#include "solver/direct_solver.h"
 #include "solver/fe_parameters.h"
+#include "solver/linear_solve_result.h"
 
 #include <deal.II/base/timer.h>
 #include <deal.II/dofs/dof_handler.h>
@@ -36,6 +39,13 @@ public:
 
   /// A new load step starts: the next solve builds a fresh hierarchy.
   void new_step() { fresh_hierarchy_wanted = true; }
+  /// The mesh (and the sparsity pattern) changed.
+  void pattern_changed()
+  {
+    fresh_hierarchy_wanted = true;
+    if (direct)
+      direct->pattern_changed();
+  }
 
   /// Solve matrix * x[i] = b[i] for every pair, with one factorization or
   /// one hierarchy. The constraints are not applied here.
@@ -64,6 +74,7 @@ private:
   const dealii::DoFHandler<2>& dof_handler;
   dealii::TimerOutput& timer;
   std::unique_ptr<dealii::TrilinosWrappers::PreconditionAMG> amg;
+  std::unique_ptr<DirectSolver> direct;
   std::unique_ptr<Epetra_MultiVector> null_space;
   bool fresh_hierarchy_wanted = true;
   unsigned int iterations_after_rebuild = 0; ///< worst GMRES count with a fresh hierarchy

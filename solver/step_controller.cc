@@ -1,6 +1,6 @@
 #include "solver/step_controller.h"
 
-#include "solver/binary_io.h"
+#include "common/binary_io.h"
 
 #include <algorithm>
 #include <cmath>

@@ -10,7 +10,7 @@ trap 'rm -rf "$work"' EXIT
 opts=(--set "Biaxial test/Mesh size=2.5" --set "Biaxial test/Axial strain=-0.08"
       --set "Linear solver/Type=direct" --set "Linear solver/Direct solver=Amesos_Mumps"
       --set "Path following/Control=displacement"
-      --set "Output/Every=0" --set "Output/Plot=false")
+      --set "Postprocess/fields/Every=0" --set "Output/Plot=false")
 for n in 1 2; do
   mpirun -np $n "$exe" "$source_dir/parameters/biaxial.prm" "${opts[@]}" \
     --set "Output/Directory=$work/np$n" > "$work/np$n.log" 2>&1 \

@@ -14,7 +14,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 opts=(--set "Biaxial test/Mesh size=0.625" --set "Biaxial test/Axial strain=-0.06"
       --set "Material normal/Internal length=1" --set "Material soft/Internal length=1"
-      --set "Linear solver/Type=direct" --set "Output/Every=0" --set "Output/Plot=false")
+      --set "Linear solver/Type=direct" --set "Postprocess/fields/Every=0" --set "Output/Plot=false")
 run() { # name ranks control
   mpirun -np "$2" "$exe" "$source_dir/parameters/biaxial.prm" "${opts[@]}" \
     --set "Path following/Control=$3" --set "Output/Directory=$work/$1" > "$work/$1.log" 2>&1

@@ -66,8 +66,8 @@ refuse "gives 'Biaxial test/Mesh size' twice" "$prm" --set "Biaxial test/Mesh si
 refuse "option --overwrite is given twice" "$prm" --overwrite --overwrite
 refuse "unknown option '--frobnicate'" "$prm" --frobnicate
 refuse "does not match" "$prm" --set "Linear solver/Direct solver=Amesos_Superludist"
-printf 'set Problem = biaxial\nsubsection Output\n  set Every = 3\n  set Every = 4\nend\n' > "$work/dup.prm"
-refuse "line 4: entry 'Output/Every' is set again (first on line 3)" "$work/dup.prm"
+printf 'set Problem = biaxial\nsubsection Output\n  set Plot = true\n  set Plot = false\nend\n' > "$work/dup.prm"
+refuse "line 4: entry 'Output/Plot' is set again (first on line 3)" "$work/dup.prm"
 printf 'set Problem = biaxial\n\x00\x01\xfe\xff\n' > "$work/binary.prm"
 refuse "line 2 holds the byte 0x00" "$work/binary.prm"
 LC_ALL=C grep -q $'\x01' "$work/r.log" && fail "the binary file's bytes were echoed"

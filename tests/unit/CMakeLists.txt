@@ -51,3 +51,10 @@ target_link_libraries(problem_tests cosserat_fe_application GTest::gtest)
 cosserat_setup_target(problem_tests)
 gtest_discover_tests(problem_tests DISCOVERY_TIMEOUT 120
   PROPERTIES ENVIRONMENT "${_mpi_env}" LABELS fe)
+
+# The per-step postprocessors on synthetic fields (one rank).
+add_executable(postprocess_tests test_postprocess.cc)
+target_link_libraries(postprocess_tests cosserat_postprocess GTest::gtest)
+cosserat_setup_target(postprocess_tests)
+gtest_discover_tests(postprocess_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "${_mpi_env}" LABELS fe)

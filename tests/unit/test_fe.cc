@@ -45,10 +45,10 @@ public:
   {
     return {};
   }
-  std::string response_header() const override { return "step"; }
-  std::vector<double> response_row(const problems::ResponseData& r) const override
+  std::vector<problems::Measure> measures() const override { return {}; }
+  std::vector<double> measure(const problems::ResponseData&) const override
   {
-    return {double(r.step)};
+    return {};
   }
   std::string progress_text(double) const override { return ""; }
   plot::Figure response_figure() const override { return {}; }
@@ -247,7 +247,7 @@ TEST(FiniteElement, SingleElementEqualsTheMaterialPointDriver)
     ASSERT_TRUE(out.converged) << out.reason;
     fe.commit();
     const auto& point_state = rows[step].state;
-    for (const auto& s : fe.local_states())
+    for (const auto& s : postprocess::local_states(fe))
     {
       max_difference = std::max(
           {max_difference, std::abs(s.stress[1] - point_state.stress[0]),
@@ -285,7 +285,7 @@ TEST(FiniteElement, PatchTestWithBbar)
     material::State expected, start;
     start.stress = {-100, -100, -100, 0, 0};
     law->integrate(start, e, expected, nullptr);
-    for (const auto& st : fe.local_states())
+    for (const auto& st : postprocess::local_states(fe))
     {
       for (int i = 0; i < 5; ++i)
         EXPECT_NEAR(st.stress[i], expected.stress[i], 1e-9)
@@ -307,7 +307,7 @@ TEST(FiniteElement, RigidRotationLeavesTheStressUnchanged)
   fe.setup();
   ASSERT_TRUE(fe.solve_step(0.0, 1.0).converged);
   fe.commit();
-  for (const auto& st : fe.local_states())
+  for (const auto& st : postprocess::local_states(fe))
   {
     for (int i = 0; i < 3; ++i)
       EXPECT_NEAR(st.stress[i], -100.0, 1e-9);
@@ -334,7 +334,7 @@ TEST(FiniteElement, TiedTopMovesAsARigidPlate)
     fe.setup();
     ASSERT_TRUE(fe.solve_step(0.0, 1.0).converged);
     fe.commit();
-    const auto top = fe.boundary_values(3, problems::u2);
+    const auto top = postprocess::boundary_values(fe, 3, problems::u2);
     ASSERT_EQ(top.size(), 5u);
     const auto [lo, hi] = std::minmax_element(top.begin(), top.end());
     EXPECT_LT(*hi, -1e-3); // the plate went down
@@ -358,7 +358,7 @@ TEST(FiniteElement, PeriodicSimpleShearIsHomogeneous)
     ASSERT_TRUE(out.converged) << out.reason;
     fe.commit();
     // simple shear: E12 = E21 = gamma/2 (omega = -gamma/2), T12 = T21 = mu gamma
-    for (const auto& st : fe.local_states())
+    for (const auto& st : postprocess::local_states(fe))
     {
       EXPECT_NEAR(st.stress[3], mu * gamma, 1e-8) << "fully periodic " << fully_periodic;
       EXPECT_NEAR(st.stress[4], mu * gamma, 1e-8);
@@ -507,7 +507,7 @@ TEST(FiniteElement, BiaxialTestLocalizesInABandFromTheSoftZone)
   }
   // past the peak (about 4.5 %): the band is the set of cells whose
   // accumulated deviatoric strain is 1.5 times the median
-  const auto cells = fe.cell_summaries();
+  const auto cells = postprocess::cell_summaries(fe);
   std::vector<double> strains;
   for (const auto& c : cells)
     strains.push_back(c.deviatoric_strain);

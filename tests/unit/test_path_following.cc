@@ -28,10 +28,54 @@ struct SpringChain
   std::vector<std::vector<double>> K; // over free nodes 1..m
   std::vector<double> r, f_lambda;
 
-  SpringChain() : x(m + 2, 0.0), x_committed(m + 2, 0.0) {}
+  /// The softening spring unloads along its secant below the largest
+  /// elongation it has reached (a damaging spring), instead of back along
+  /// its curve.
+  bool irreversible = false;
+  double e_reached = 0; ///< largest committed elongation of the softening spring
 
-  double soft_force(double e) const { return k * e * std::exp(-e / e0); }
-  double soft_slope(double e) const { return k * (1.0 - e / e0) * std::exp(-e / e0); }
+  SpringChain() : x(m + 2, 0.0), x_committed(m + 2, 0.0) {}
+  explicit SpringChain(unsigned int springs)
+      : m(springs), x(m + 2, 0.0), x_committed(m + 2, 0.0)
+  {
+  }
+
+  double curve(double e) const { return k * e * std::exp(-e / e0); }
+  double soft_force(double e) const
+  {
+    return irreversible && e < e_reached ? curve(e_reached) / e_reached * e : curve(e);
+  }
+  double soft_slope(double e) const
+  {
+    return irreversible && e < e_reached ? curve(e_reached) / e_reached
+                                         : k * (1.0 - e / e0) * std::exp(-e / e0);
+  }
+  /// Stress power of the step over the springs whose elongation increment
+  /// is at least half the largest: LoadingProgramme's branch criterion
+  /// (CosseratSolver::active_zone_power) on the chain.
+  double active_zone_power() const
+  {
+    double largest = 0;
+    for (unsigned int j = 0; j <= m; ++j)
+      largest = std::max(largest, std::abs((x[j + 1] - x[j]) -
+                                           (x_committed[j + 1] - x_committed[j])));
+    double power = 0;
+    for (unsigned int j = 0; j <= m; ++j)
+    {
+      const double de = (x[j + 1] - x[j]) - (x_committed[j + 1] - x_committed[j]);
+      if (std::abs(de) >= 0.5 * largest)
+        power += force(j, x[j + 1] - x[j]) * de;
+    }
+    return power;
+  }
+  /// The alignment of the step with the previous one (the other criterion).
+  double alignment() const
+  {
+    double s = 0;
+    for (unsigned int i = 0; i < m + 2; ++i)
+      s += grad[i] * previous_increment[i];
+    return s / previous_path;
+  }
   double spring_stiffness(unsigned int j) const { return j == 0 ? 0.0 : m * k_e; }
   double force(unsigned int j, double e) const
   {
@@ -216,6 +260,7 @@ struct SpringChain
     previous_dlambda = lam - lam_committed;
     previous_path = path;
     have_previous = true;
+    e_reached = std::max(e_reached, x[1] - x[0]);
     x_committed = x;
     lam_committed = lam;
   }
@@ -226,7 +271,7 @@ struct SpringChain
   }
   double end_force() const { return soft_force(x[1]); }
   /// the analytic end displacement at soft elongation e
-  double analytic_end(double e) const { return e + soft_force(e) / k_e; }
+  double analytic_end(double e) const { return e + curve(e) / k_e; }
 };
 
 struct Traced
@@ -331,6 +376,73 @@ TEST(PathFollowing, TracesTheSnapBackOfASofteningSpringInSeries)
   // back down to u_min, and up again to U
   EXPECT_NEAR(seen_max, u_max, 2e-3 * u_max);
   EXPECT_NEAR(seen_min_after, u_min, 2e-3 * u_max);
+}
+
+TEST(PathFollowing, TheActiveZonePowerTellsGlobalUnloadingFromTheLoadingBranch)
+{
+  // a damaging softening spring past the first turning point of the
+  // snap-back: from the same state and for the same path increment, Newton
+  // can reach the loading branch (the softening spring goes on extending)
+  // or global unloading (it unloads along its secant with the others). With
+  // 16 elastic springs each takes less than half the softening spring's
+  // elongation increment, as the bulk beside a band does.
+  SpringChain chain(16);
+  chain.irreversible = true;
+  const SpringChain curve;
+  auto du = [&](double e) { return 1.0 + curve.soft_slope(e) / curve.k_e; };
+  const double x_max = bisect(du, 1.0, 2.0);
+  // a committed point on the branch, 0.3 past the turning point, and the
+  // step that led there
+  auto place = [&](SpringChain& c, double e)
+  {
+    const double f = c.curve(e);
+    c.x[0] = 0;
+    c.x[1] = e;
+    for (unsigned int i = 2; i <= c.m + 1; ++i)
+      c.x[i] = e + f / (c.m * c.k_e) * (i - 1);
+    c.lam = c.x[c.m + 1] / c.U;
+  };
+  place(chain, x_max + 0.2);
+  chain.commit(0);
+  place(chain, x_max + 0.3);
+  chain.evaluate();
+  double path = 0;
+  for (unsigned int j = 0; j <= chain.m; ++j)
+    path += std::abs((chain.x[j + 1] - chain.x[j]) -
+                     (chain.x_committed[j + 1] - chain.x_committed[j]));
+  chain.commit(path);
+  const double tau = 0.5 * path;
+  NewtonSettings ns;
+  ns.force_tolerance = 1e-12;
+  ns.moment_tolerance = 1;
+  ns.path_tolerance = 1e-12;
+  StepTarget target;
+  target.kind = ControlKind::path;
+  target.path_increment = tau;
+  std::ostringstream log;
+
+  // the loading branch, from the extrapolated predictor
+  chain.predict(target);
+  const NewtonOutcome loading = solve_bordered(chain, target, ns, log);
+  ASSERT_TRUE(loading.converged) << loading.reason;
+  EXPECT_GT(chain.x[1], chain.x_committed[1]); // the softening spring extends
+  EXPECT_GT(chain.alignment(), 0.0);
+  EXPECT_GT(chain.active_zone_power(), 0.0);
+
+  // global unloading, from a predictor that shortens every spring
+  chain.revert();
+  for (unsigned int i = 1; i <= chain.m + 1; ++i)
+    chain.x[i] = chain.x_committed[i] * (1 - 0.2 * tau / chain.x_committed[1]);
+  chain.lam = chain.x[chain.m + 1] / chain.U;
+  const NewtonOutcome unloading = solve_bordered(chain, target, ns, log);
+  ASSERT_TRUE(unloading.converged) << unloading.reason;
+  EXPECT_LT(chain.x[1], chain.x_committed[1]); // every spring shortens
+  EXPECT_LT(chain.lam, chain.lam_committed - 0.01);
+  // the alignment with the previous step does not see it: past the turning
+  // point the elastic springs carry more of the path than the softening one
+  EXPECT_GT(chain.alignment(), 0.0);
+  // the power of the active zone does
+  EXPECT_LT(chain.active_zone_power(), 0.0);
 }
 
 TEST(PathFollowing, DisplacementControlJumpsOverTheSnapBack)

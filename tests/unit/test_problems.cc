@@ -103,7 +103,7 @@ TEST(PeriodicShear, ElasticLayerWithFixedRotationMatchesTheClosedForm)
   ASSERT_TRUE(out.converged) << out.reason;
   fe.commit();
   const ElasticLayer exact;
-  const auto rows = fe.profile(0, 1);
+  const auto rows = postprocess::boundary_profile(fe, 0, 1);
   ASSERT_EQ(rows.size(), 81u);
   double omega_max = 0, error_omega = 0, error_u1 = 0;
   for (const auto& r : rows)
@@ -120,11 +120,12 @@ TEST(PeriodicShear, ElasticLayerWithFixedRotationMatchesTheClosedForm)
   EXPECT_LT(error_omega, 2e-3 * omega_max);
   EXPECT_LT(error_u1, 1e-3 * exact.U);
   // shear stress: the horizontal top reaction per unit width
-  const auto response = app.problem->response_row(fe.response(1));
-  EXPECT_NEAR(response[2], exact.tau(), 1e-3 * exact.tau());
-  EXPECT_NEAR(response[3], -100.0, 1e-9);
+  // shear_strain, shear_stress, normal_stress, vertical_strain
+  const auto response = app.problem->measure(fe.response(1));
+  EXPECT_NEAR(response[1], exact.tau(), 1e-3 * exact.tau());
+  EXPECT_NEAR(response[2], -100.0, 1e-9);
   // and not the classical value mu gamma, which the boundary layer stiffens
-  EXPECT_GT(response[2], 1.05 * exact.mu * exact.U / exact.H);
+  EXPECT_GT(response[1], 1.05 * exact.mu * exact.U / exact.H);
 }
 
 TEST(PeriodicShear, ElasticLayerWithFreeRotationIsHomogeneous)
@@ -136,12 +137,12 @@ TEST(PeriodicShear, ElasticLayerWithFreeRotationIsHomogeneous)
   ASSERT_TRUE(fe.solve_step(0.0, 1.0).converged);
   fe.commit();
   const double gamma = 0.01;
-  for (const auto& r : fe.profile(0, 1))
+  for (const auto& r : postprocess::boundary_profile(fe, 0, 1))
   {
     EXPECT_NEAR(r[1], gamma * r[0], 1e-8); // u1 linear
     EXPECT_NEAR(r[3], -0.5 * gamma, 1e-8); // omega = the continuum rotation
   }
-  for (const auto& s : fe.local_states())
+  for (const auto& s : postprocess::local_states(fe))
   {
     EXPECT_NEAR(s.stress[3], 10000 * gamma, 1e-8);
     EXPECT_NEAR(s.couple_stress[1], 0.0, 1e-8);
@@ -209,23 +210,23 @@ TEST(SimpleShear, TheTopStaysFlatUnderAConstantNormalForce)
     ASSERT_TRUE(out.converged) << out.reason;
     fe.commit();
     lambda += 0.2;
-    const auto top = fe.boundary_values(3, 1);
+    const auto top = postprocess::boundary_values(fe, 3, 1);
     ASSERT_FALSE(top.empty());
     const auto [lo, hi] = std::minmax_element(top.begin(), top.end());
     EXPECT_LT(*hi - *lo, 1e-14) << "step " << step; // one vertical displacement
-    const auto row = app.problem->response_row(fe.response(step));
-    // step, shear_strain, shear_force, shear_stress, normal_stress, vertical_strain
-    EXPECT_NEAR(row[4], -100.0, 1e-8) << "step " << step;
-    EXPECT_NEAR(row[1], 0.02 * lambda, 1e-14);
-    EXPECT_NEAR(row[3], row[2] / 16.0, 1e-12);
-    EXPECT_GT(row[2], 0.0); // the plate resists the shear
-    vertical.push_back(row[5]);
-    EXPECT_NEAR(row[5], *lo / 8.0, 1e-14);
+    const auto row = app.problem->measure(fe.response(step));
+    // shear_strain, shear_force, shear_stress, normal_stress, vertical_strain
+    EXPECT_NEAR(row[3], -100.0, 1e-8) << "step " << step;
+    EXPECT_NEAR(row[0], 0.02 * lambda, 1e-14);
+    EXPECT_NEAR(row[2], row[1] / 16.0, 1e-12);
+    EXPECT_GT(row[1], 0.0); // the plate resists the shear
+    vertical.push_back(row[4]);
+    EXPECT_NEAR(row[4], *lo / 8.0, 1e-14);
   }
   // psi = 10 deg by default: the sample first contracts
   EXPECT_LT(vertical.front(), 0.0);
   // the sides turn as rigid lines: u1 = U y / H
-  const auto side = fe.profile(0, 1);
+  const auto side = postprocess::boundary_profile(fe, 0, 1);
   for (const auto& r : side)
     EXPECT_NEAR(r[1], 0.02 * 8 * r[0] / 8.0, 1e-14);
 }
@@ -419,7 +420,7 @@ end
   fe.setup();
   // the layer of thickness 5 mm along y = 40 + 0.8 x, the bottom rectangle
   unsigned int in_layer = 0, at_bottom = 0, elsewhere = 0;
-  const auto states = fe.local_states();
+  const auto states = postprocess::local_states(fe);
   for (const auto& s : states)
   {
     if (std::abs(s.void_ratio - 0.75) < 1e-15)

@@ -14,7 +14,7 @@
 #include <type_traits>
 #include <vector>
 
-namespace cosserat::solver::binary
+namespace cosserat::binary
 {
 template <typename T>
 void put(std::ostream& out, const T& x)
@@ -69,4 +69,4 @@ void get(std::istream& in, std::vector<T>& v)
   for (auto& x : v)
     get(in, x);
 }
-} // namespace cosserat::solver::binary
+} // namespace cosserat::binary
