@@ -10,7 +10,9 @@
 #include "common/version.h"
 #include "element/abaqus_uel.h"
 #include "material/material_parameters.h"
+#include "solver/loading_programme.h"
 
+#include <deal.II/base/multithread_info.h>
 #include <deal.II/base/patterns.h>
 
 #include <algorithm>
@@ -108,6 +110,9 @@ void declare_application_parameters(ParameterHandler& prm)
   StepControlParameters::declare_parameters(prm);
   PathFollowingParameters::declare_parameters(prm);
   OutputParameters::declare_parameters(prm);
+  ParallelParameters::declare_parameters(prm);
+  AdaptiveRefinementParameters::declare_parameters(prm);
+  postprocess::PostprocessorSet::declare_parameters(prm);
   problems::declare_initial_state_parameters(prm);
   element::UelSettings::declare_parameters(prm);
   for (const auto& s : all_material_sections())
@@ -151,6 +156,10 @@ Application read_application(ParameterHandler& prm, const std::string& file,
     s.steps.parse_parameters(prm);
     s.path.parse_parameters(prm);
     s.output.parse_parameters(prm);
+    s.parallel.parse_parameters(prm);
+    app.refinement.parse_parameters(prm);
+    app.postprocessors = std::make_shared<postprocess::PostprocessorSet>();
+    app.postprocessors->parse_parameters(prm);
     std::vector<problems::MaterialDefaults> materials;
     for (const auto& section : app.problem->material_sections())
     {
@@ -389,6 +398,7 @@ int run_application(MPI_Comm comm, const std::vector<std::string>& args, bool& r
     for (const auto& w : app.warnings)
       std::cerr << "cosserat: warning: " << w << "\n";
   }
+  dealii::MultithreadInfo::set_thread_limit(app.settings.parallel.threads_per_rank);
   running = true;
   // a failure ends the solver before it travels on: deal.II's TimerOutput
   // prints a banner about skipped output when it dies during an exception
@@ -397,7 +407,10 @@ int run_application(MPI_Comm comm, const std::vector<std::string>& args, bool& r
   int status = exit_done;
   try
   {
-    status = solver->run(options);
+    LoadingProgramme programme(*solver, *app.postprocessors);
+    if (app.refinement.enabled)
+      programme.add_hook(std::make_unique<AdaptiveRefinement>(app.refinement));
+    status = programme.run(options);
   }
   catch (...)
   {

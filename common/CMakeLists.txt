@@ -10,6 +10,7 @@ add_library(cosserat_common STATIC
   file_manifest.cc
   interrupt.cc
   memory.cc
+  collective_output.cc
   plot.cc
   text.cc
   csv_table.cc

@@ -286,16 +286,11 @@ void assemble_cell_uel(const DoFHandler<2>::active_cell_iterator& cell,
                   !std::isnan(pnewdt);
   if (!ok || pnewdt < 1.0)
   {
-    CellStatus failed;
-    failed.material_ok = false;
-    failed.step_factor = ok ? std::max(pnewdt, 0.01) : 0.25;
-    failed.message = ok ? "the UEL asked for a smaller increment (PNEWDT < 1)"
-                        : "the UEL returned a non-finite RHS, AMATRX, SVARS or PNEWDT";
-    failed.element = jelem;
-    failed.point = 0; // the element as a whole
     const Point<2> centre = cell->center();
-    failed.x = {centre[0], centre[1]};
-    copy.status.merge(failed);
+    copy.status.add_failure(ok ? std::max(pnewdt, 0.01) : 0.25,
+                            ok ? "the UEL asked for a smaller increment (PNEWDT < 1)"
+                               : "the UEL returned a non-finite RHS, AMATRX, SVARS or PNEWDT",
+                            jelem, {centre[0], centre[1]});
     RHS.fill(0.0);
     AMATRX.fill(0.0);
     for (unsigned int a = 0; a < n_dofs; ++a)

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace cosserat::element
@@ -27,43 +28,28 @@ ScratchData::ScratchData(const ScratchData& other)
 {
 }
 
-void CellStatus::merge(const CellStatus& other)
+material::StatusSummary gather_status(const material::StatusSummary& local, MPI_Comm comm)
 {
-  n_unreliable += other.n_unreliable;
-  if (other.material_ok)
-    return;
-  if (material_ok || other.step_factor < step_factor ||
-      (other.step_factor == step_factor && other.element < element))
-  {
-    message = other.message;
-    element = other.element;
-    point = other.point;
-    x = other.x;
-  }
-  material_ok = false;
-  step_factor = std::min(step_factor, other.step_factor);
-}
-
-std::string describe_failure(const CellStatus& local, MPI_Comm comm)
-{
-  // the rank holding the smallest factor (and the lowest element among equal
-  // ones) tells the others
-  const double factor = local.material_ok ? 1e300 : local.step_factor;
-  const auto all =
-      Utilities::MPI::all_gather(comm, std::make_pair(factor, local.element));
+  material::StatusSummary global;
+  global.status = material::Status(Utilities::MPI::max(int(local.status), comm));
+  global.step_factor = Utilities::MPI::min(local.step_factor, comm);
+  global.n_unreliable = Utilities::MPI::sum(local.n_unreliable, comm);
+  if (global.status == material::Status::success)
+    return global;
+  // the rank of the reported point tells the others: the smallest factor
+  // and the lowest element among equal ones, or the lowest unreliable element
+  const bool reports = local.status == global.status;
+  const double factor =
+      reports && global.status == material::Status::failure ? local.step_factor : 1e300;
+  const unsigned int element =
+      reports ? local.element : std::numeric_limits<unsigned int>::max();
+  const auto all = Utilities::MPI::all_gather(comm, std::make_pair(factor, element));
   unsigned int owner = 0;
   for (unsigned int r = 1; r < all.size(); ++r)
     if (all[r] < all[owner])
       owner = r;
-  std::ostringstream text;
-  if (Utilities::MPI::this_mpi_process(comm) == owner)
-  {
-    text << "element " << local.element;
-    if (local.point > 0)
-      text << ", point " << local.point;
-    text << " at (" << local.x[0] << ", " << local.x[1] << "): " << local.message;
-  }
-  return Utilities::MPI::broadcast(comm, text.str(), owner);
+  global.message = Utilities::MPI::broadcast(comm, local.describe(), owner);
+  return global;
 }
 
 CopyData::CopyData(unsigned int n)
@@ -79,7 +65,7 @@ void CopyData::reset()
   load_slope = 0;
   path_gradient = 0;
   path_terms.clear();
-  status = CellStatus{};
+  status = material::StatusSummary{};
 }
 
 void add_path_measure(const StrainMatrix& B, const material::StrainIncrement& dE,
@@ -136,24 +122,9 @@ void assemble_cell(const DoFHandler<2>::active_cell_iterator& cell,
       const auto result = law.integrate_at(
           where, point.committed, dE, point.trial, with_matrix ? &K : nullptr,
           settings.freeze_substeps ? point.substeps : 0u);
-      if (result.ok())
-      {
-        if (settings.freeze_substeps)
-          point.substeps = result.n_substeps;
-        if (result.status == material::Status::unreliable)
-          ++copy.status.n_unreliable;
-      }
-      else
-      {
-        CellStatus failed;
-        failed.material_ok = false;
-        failed.step_factor = result.step_factor;
-        failed.message = result.message;
-        failed.element = where.element;
-        failed.point = where.point;
-        failed.x = {where.coordinates[0], where.coordinates[1]};
-        copy.status.merge(failed);
-      }
+      if (result.ok() && settings.freeze_substeps)
+        point.substeps = result.n_substeps;
+      copy.status.add(result, where);
       add_path_measure(B, dE, w, with_matrix, copy);
     }
     const auto sigma =

@@ -33,7 +33,7 @@
 
 namespace cosserat::element
 {
-/// What the kernel computes.
+/// What the kernel (and the assembly) computes.
 enum class CellMode
 {
   newton,          ///< residual, tangent, path gradient
@@ -75,36 +75,18 @@ struct ScratchData
   StrainMatrix B;
   /// K * B_l for one point and each local DoF l.
   std::vector<std::array<double, material::n_generalized>> KB;
-};
-
-/// What the material points of one cell report.
-struct CellStatus
-{
-  bool material_ok = true;
-  /// Smallest step factor asked for by a material point (MaterialLaw).
-  double step_factor = 1.0;
-  /// Message of the point that asked for the smallest factor.
-  const char* message = "";
-  /// Material points that returned an unreliable state.
-  unsigned int n_unreliable = 0;
-  /// Where the point of the smallest factor is: 1-based global number of
-  /// its cell (cell->global_active_cell_index() + 1, the same on any number
-  /// of ranks), 1-based point number and its coordinates [mm].
-  unsigned int element = 0, point = 0;
-  std::array<double, 2> x{};
-
-  /// Merge another status, keeping the message and place of the smallest
-  /// factor (of the lowest element among equal factors).
-  void merge(const CellStatus& other);
+  /// Local DoF increments (trial minus committed) of the cell.
+  std::vector<double> du;
 };
 
 /**
- * Over all ranks of @p comm (collective): where the failing point of the
- * smallest factor is and why, e.g. "element 12, point 3 at (1.5, 2.25):
- * the UMAT returned ..." (point 0: the element as a whole, a UEL's). Call
- * when some rank has a failed point.
+ * The status of all ranks of @p comm (collective): the worst status, the
+ * smallest step factor, the number of unreliable points, and as message
+ * where the reported point is and why, e.g. "element 12, point 3 at
+ * (1.5, 2.25): the UMAT returned ..." (point 0: the element as a whole, a
+ * UEL's), from the rank that holds it (material::StatusSummary::merge).
  */
-std::string describe_failure(const CellStatus& local, MPI_Comm comm);
+material::StatusSummary gather_status(const material::StatusSummary& local, MPI_Comm comm);
 
 /// One cell's contribution.
 struct CopyData
@@ -121,7 +103,7 @@ struct CopyData
   /// Path measure of each quadrature point (added one by one by the host,
   /// so the global sum keeps the order of a plain loop).
   std::vector<double> path_terms;
-  CellStatus status;
+  material::StatusSummary status;
 };
 
 /**

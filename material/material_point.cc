@@ -1,6 +1,9 @@
 #include "material/material_point.h"
 
+#include <algorithm>
+
 #include <cmath>
+#include <sstream>
 
 namespace cosserat::material
 {
@@ -89,6 +92,74 @@ bool deserialize(const std::vector<double>& in, std::size_t& k, State& s)
   s.internal.assign(first, first + static_cast<std::ptrdiff_t>(count));
   k += fixed + static_cast<std::size_t>(count);
   return true;
+
+void StatusSummary::add(const IntegrationResult& result, const PointContext& where)
+{
+  if (result.status == Status::success)
+    return;
+  StatusSummary one;
+  one.status = result.status;
+  one.message = result.message;
+  one.element = where.element;
+  one.point = where.point;
+  one.x = {where.coordinates[0], where.coordinates[1]};
+  if (result.status == Status::failure)
+    one.step_factor = result.step_factor;
+  else
+    one.n_unreliable = 1;
+  merge(one);
+}
+
+void StatusSummary::add_failure(double factor, const std::string& why,
+                                unsigned int element_number,
+                                const std::array<double, 2>& centre)
+{
+  StatusSummary one;
+  one.status = Status::failure;
+  one.step_factor = factor;
+  one.message = why;
+  one.element = element_number;
+  one.point = 0;
+  one.x = centre;
+  merge(one);
+}
+
+void StatusSummary::merge(const StatusSummary& other)
+{
+  n_unreliable += other.n_unreliable;
+  const auto take_place = [&]()
+  {
+    message = other.message;
+    element = other.element;
+    point = other.point;
+    x = other.x;
+  };
+  if (other.status == Status::failure)
+  {
+    if (status != Status::failure || other.step_factor < step_factor ||
+        (other.step_factor == step_factor && other.element < element))
+      take_place();
+    status = Status::failure;
+    step_factor = std::min(step_factor, other.step_factor);
+  }
+  else if (other.status == Status::unreliable && status == Status::success)
+  {
+    status = Status::unreliable;
+    take_place();
+  }
+}
+
+std::string StatusSummary::describe() const
+{
+  if (status == Status::success)
+    return "";
+  std::ostringstream text;
+  text << "element " << element;
+  if (point > 0)
+    text << ", point " << point;
+  text << " at (" << x[0] << ", " << x[1] << "): " << message;
+  return text.str();
+}
 }
 
 bool is_finite(const State& s)

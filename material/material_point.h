@@ -274,6 +274,43 @@ public:
   }
 };
 
+/**
+ * The status of many material points (a cell, a mesh): the worst of their
+ * statuses, the smallest step factor a failing point asked for with its
+ * message, and how many returned an unreliable state. The one status type
+ * from the material point through the assembly to the Newton log.
+ */
+struct StatusSummary
+{
+  Status status = Status::success;
+  /// Smallest step factor asked for by a failing point (1 if none failed).
+  double step_factor = 1.0;
+  /// Message of the reported point: the failing point with the smallest
+  /// factor (the lowest element among equal factors), or else the first
+  /// unreliable point; empty when all succeeded.
+  std::string message;
+  /// Points that returned an unreliable state.
+  unsigned int n_unreliable = 0;
+  /// Where the reported point is: 1-based global number of its element
+  /// (the same on any number of ranks), 1-based point number (0: the
+  /// element as a whole) and its coordinates [mm].
+  unsigned int element = 0, point = 0;
+  std::array<double, 2> x{};
+
+  /// Add the outcome of one point integrated at @p where.
+  void add(const IntegrationResult& result, const PointContext& where);
+  /// Add a failure of a whole element (e.g. a user element), asking for
+  /// @p factor, at @p centre.
+  void add_failure(double factor, const std::string& why, unsigned int element_number,
+                   const std::array<double, 2>& centre);
+  /// Merge the summary of other points.
+  void merge(const StatusSummary& other);
+  /// Whether every point returned a state.
+  bool ok() const { return status != Status::failure; }
+  /// "element E, point P at (x, y): message" (empty when all succeeded).
+  std::string describe() const;
+};
+
 /// Whether every value of @p s (stresses, couple stresses, void ratio,
 /// accumulated strain) is finite.
 bool is_finite(const State& s);

@@ -28,7 +28,7 @@ target_link_libraries(umat_host_tests cosserat_point cosserat_testing GTest::gte
 target_compile_definitions(umat_host_tests PRIVATE ${_abaqus_definitions})
 add_dependencies(umat_host_tests cosserat_test_umats cosserat_abaqus)
 cosserat_setup_target(umat_host_tests)
-gtest_discover_tests(umat_host_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;material")
+cosserat_discover_tests(umat_host_tests LABELS unit material)
 
 # The exported uel_ and the UEL host against the native cell kernel.
 add_executable(uel_tests test_uel.cc)

@@ -61,3 +61,9 @@ target_compile_definitions(data_reader_tests PRIVATE
   COSSERAT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 cosserat_setup_target(data_reader_tests)
 cosserat_discover_tests(data_reader_tests LABELS unit)
+
+# The per-step postprocessors on synthetic fields (one rank).
+add_executable(postprocess_tests test_postprocess.cc)
+target_link_libraries(postprocess_tests cosserat_postprocess GTest::gtest)
+cosserat_setup_target(postprocess_tests)
+cosserat_discover_tests(postprocess_tests LABELS fe ENVIRONMENT ${_mpi_env})

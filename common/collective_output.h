@@ -11,7 +11,7 @@
 #include <functional>
 #include <string>
 
-namespace cosserat::solver
+namespace cosserat
 {
 /// Run @p write on this rank (it may do nothing on some ranks). If it throws
 /// on any rank, every rank throws an OutputError (common/output_file.h) with
@@ -21,4 +21,4 @@ void collective_output(MPI_Comm comm, const std::function<void()>& write);
 /// The same for a failure known as text: "" on every rank that succeeded.
 /// Throws OutputError(text of the lowest failing rank) on every rank. Collective.
 void throw_if_any_failed(MPI_Comm comm, const std::string& failure);
-} // namespace cosserat::solver
+} // namespace cosserat

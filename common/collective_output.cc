@@ -1,11 +1,11 @@
-#include "solver/collective_output.h"
+#include "common/collective_output.h"
 
 #include "common/output_file.h"
 #include "common/parameter_file.h"
 
 #include <deal.II/base/mpi.h>
 
-namespace cosserat::solver
+namespace cosserat
 {
 void throw_if_any_failed(MPI_Comm comm, const std::string& failure)
 {
@@ -33,4 +33,4 @@ void collective_output(MPI_Comm comm, const std::function<void()>& write)
   }
   throw_if_any_failed(comm, failure);
 }
-} // namespace cosserat::solver
+} // namespace cosserat
