@@ -287,18 +287,15 @@ int run_command(const std::vector<std::string>& args)
     std::cerr << "cosserat-point: warning: " << w << "\n";
   // what the constants do, as at the start of a finite-element run; the
   // plane-strain warning matters to plane-strain paths only
-  if (par.material.hypoplastic)
+  if (!par.material.summary.text.empty())
   {
-    bool warning = false;
-    const std::string line = material::admissibility_summary(
-        par.material.constants, warning, par.material.calibrated_test,
-        par.material.calibrated_friction_angle);
-    warning = warning && (par.mixed || par.test_type == point::TestType::biaxial);
+    const bool warning = par.material.summary.warning &&
+                         (par.mixed || par.test_type == point::TestType::biaxial);
     if (warning || !quiet)
       (warning ? std::cerr : std::cout)
           << (warning ? "cosserat-point: warning: Material: "
                       : "cosserat-point: Material: ")
-          << line << "\n";
+          << par.material.summary.text << "\n";
   }
 
   namespace fs = std::filesystem;

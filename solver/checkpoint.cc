@@ -213,6 +213,12 @@ void CosseratSolver::write_checkpoint()
           throw OutputError("cannot create '" + next + "': " + ec.message());
         const double cells = triangulation.n_global_active_cells();
         const double q = std::pow(fe.degree + 1, 2);
+        // doubles per point: stresses, void ratio, accumulated strain, count
+        // and the largest number of internal variables of the laws in use
+        std::size_t n_internal = 0;
+        for (const auto& law : settings.laws)
+          n_internal = std::max(n_internal, law->internal_variables().size());
+        const double state_size = material::n_generalized + 3 + n_internal;
         const double largest = cells * std::max(2.0 * fe.n_dofs_per_cell() * 8 + 64,
                                                 q * state_size * 8 + 64);
         try

@@ -339,6 +339,12 @@ int cosserat_dem_main(int argc, char** argv)
     run_log().error(std::string("cosserat-dem: run stopped: ") + e.what());
     return 3;
   }
+  catch (const OutputError& e)
+  {
+    // the same from the shared checked writes (common/output_file.h)
+    run_log().error(std::string("cosserat-dem: run stopped: ") + e.what());
+    return 3;
+  }
   catch (const InstabilityError& e)
   {
     // The stop reason goes to stderr and the log file of the run.
