@@ -1,6 +1,5 @@
 #include "apps/fe_command_line.h"
 
-
 #include "common/exit_status.h"
 #include "common/input_error.h"
 #include "common/interrupt.h"

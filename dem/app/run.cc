@@ -1,7 +1,7 @@
 #include "dem/app/run.h"
 
-#include "common/exit_status.h"
 #include "common/atomic_file.h"
+#include "common/exit_status.h"
 #include "common/interrupt.h"
 #include "common/memory.h"
 #include "common/parameter_file.h"
