@@ -1,7 +1,7 @@
 #include "dem/app/run.h"
 
-#include "common/exit_status.h"
 #include "common/atomic_file.h"
+#include "common/exit_status.h"
 #include "common/interrupt.h"
 #include "common/memory.h"
 #include "common/parameter_file.h"
@@ -336,6 +336,12 @@ int cosserat_dem_main(int argc, char** argv)
   {
     // A full disk or a file-size limit: the files written so far stay as
     // they were (each is replaced whole), the run stops.
+    run_log().error(std::string("cosserat-dem: run stopped: ") + e.what());
+    return 3;
+  }
+  catch (const OutputError& e)
+  {
+    // the same from the shared checked writes (common/output_file.h)
     run_log().error(std::string("cosserat-dem: run stopped: ") + e.what());
     return 3;
   }
