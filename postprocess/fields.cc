@@ -2,6 +2,7 @@
 // quantities as pvtu pieces indexed by solution.pvd, every `Every` steps, at
 // the initial state and at the last converged step.
 #include "common/archive_io.h"
+#include "common/collective_output.h"
 #include "common/run_directory.h"
 #include "postprocess/postprocessor.h"
 
@@ -215,28 +216,34 @@ void Fields::write(const SimulationView& view, const Messages& messages)
     return base + "." +
            Utilities::int_to_string(r, Utilities::needed_digits(n_ranks - 1)) + ".vtu";
   };
-  {
-    std::ostringstream piece;
-    data_out.write_vtu(piece);
-    write_file_atomically(dir + "/" + piece_name(Utilities::MPI::this_mpi_process(comm)),
+  // a failed write on any rank stops every rank (collective_output)
+  collective_output(comm,
+                    [&]()
+                    {
+                      std::ostringstream piece;
+                      data_out.write_vtu(piece);
+                      write_file_atomically(
+                          dir + "/" + piece_name(Utilities::MPI::this_mpi_process(comm)),
                           piece.str());
-  }
-  MPI_Barrier(comm);
-  if (Utilities::MPI::this_mpi_process(comm) == 0)
-  {
-    std::vector<std::string> pieces;
-    for (unsigned int r = 0; r < n_ranks; ++r)
-      pieces.push_back(piece_name(r));
-    std::ostringstream pvtu;
-    data_out.write_pvtu_record(pvtu, pieces);
-    write_file_atomically(dir + "/" + base + ".pvtu", pvtu.str());
-    // the pvd time axis is the load factor
-    auto all = records;
-    all.emplace_back(lambda, base + ".pvtu");
-    std::ostringstream pvd;
-    DataOutBase::write_pvd_record(pvd, all);
-    write_file_atomically(dir + "/solution.pvd", pvd.str());
-  }
+                    });
+  collective_output(comm,
+                    [&]()
+                    {
+                      if (Utilities::MPI::this_mpi_process(comm) != 0)
+                        return;
+                      std::vector<std::string> pieces;
+                      for (unsigned int r = 0; r < n_ranks; ++r)
+                        pieces.push_back(piece_name(r));
+                      std::ostringstream pvtu;
+                      data_out.write_pvtu_record(pvtu, pieces);
+                      write_file_atomically(dir + "/" + base + ".pvtu", pvtu.str());
+                      // the pvd time axis is the load factor
+                      auto all = records;
+                      all.emplace_back(lambda, base + ".pvtu");
+                      std::ostringstream pvd;
+                      DataOutBase::write_pvd_record(pvd, all);
+                      write_file_atomically(dir + "/solution.pvd", pvd.str());
+                    });
   records.emplace_back(lambda, base + ".pvtu");
   current = true;
 }

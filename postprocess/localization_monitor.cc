@@ -6,6 +6,7 @@
 // alone, is reported on the terminal, in summary.txt, in localization.csv
 // and as cell fields, with the entries that resolve it.
 #include "common/archive_io.h"
+#include "common/collective_output.h"
 #include "common/run_directory.h"
 #include "element/generalized_strain.h"
 #include "postprocess/field_queries.h"
@@ -216,10 +217,19 @@ public:
   }
 
 private:
+  // collective: a failed write stops every rank here, before the next
+  // collective call of the monitor
   void write(const SimulationView& view) const
   {
-    if (Utilities::MPI::this_mpi_process(view.mpi_communicator()) == 0)
-      write_file_atomically(view.output_directory() + "/localization.csv", text);
+    const MPI_Comm comm = view.mpi_communicator();
+    collective_output(comm,
+                      [&]()
+                      {
+                        if (Utilities::MPI::this_mpi_process(comm) == 0)
+                          write_file_atomically(view.output_directory() +
+                                                    "/localization.csv",
+                                                text);
+                      });
   }
 
   double min_cells = 4, max_contrast = 5, floor = 0.1;
