@@ -287,10 +287,11 @@ void assemble_cell_uel(const DoFHandler<2>::active_cell_iterator& cell,
   if (!ok || pnewdt < 1.0)
   {
     const Point<2> centre = cell->center();
-    copy.status.add_failure(ok ? std::max(pnewdt, 0.01) : 0.25,
-                            ok ? "the UEL asked for a smaller increment (PNEWDT < 1)"
-                               : "the UEL returned a non-finite RHS, AMATRX, SVARS or PNEWDT",
-                            jelem, {centre[0], centre[1]});
+    copy.status.add_failure(
+        ok ? std::max(pnewdt, 0.01) : 0.25,
+        ok ? "the UEL asked for a smaller increment (PNEWDT < 1)"
+           : "the UEL returned a non-finite RHS, AMATRX, SVARS or PNEWDT",
+        jelem, {centre[0], centre[1]});
     RHS.fill(0.0);
     AMATRX.fill(0.0);
     for (unsigned int a = 0; a < n_dofs; ++a)
@@ -311,7 +312,7 @@ void assemble_cell_uel(const DoFHandler<2>::active_cell_iterator& cell,
   {
     material::State& st = points[q]->trial;
     st = points[q]->committed;
-    if (!copy.status.material_ok)
+    if (!copy.status.ok())
       continue;
     for (unsigned int i = 0; i < per_point; ++i)
     {

@@ -86,7 +86,8 @@ struct ScratchData
  * (1.5, 2.25): the UMAT returned ..." (point 0: the element as a whole, a
  * UEL's), from the rank that holds it (material::StatusSummary::merge).
  */
-material::StatusSummary gather_status(const material::StatusSummary& local, MPI_Comm comm);
+material::StatusSummary gather_status(const material::StatusSummary& local,
+                                      MPI_Comm comm);
 
 /// One cell's contribution.
 struct CopyData

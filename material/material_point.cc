@@ -92,6 +92,7 @@ bool deserialize(const std::vector<double>& in, std::size_t& k, State& s)
   s.internal.assign(first, first + static_cast<std::ptrdiff_t>(count));
   k += fixed + static_cast<std::size_t>(count);
   return true;
+}
 
 void StatusSummary::add(const IntegrationResult& result, const PointContext& where)
 {
@@ -159,7 +160,6 @@ std::string StatusSummary::describe() const
     text << ", point " << point;
   text << " at (" << x[0] << ", " << x[1] << "): " << message;
   return text.str();
-}
 }
 
 bool is_finite(const State& s)

@@ -99,8 +99,9 @@ dealii::Vector<float> cell_strain_increments(const SimulationView& view)
       for (unsigned int q = 0; q < fe_values.n_quadrature_points; ++q)
       {
         element::strain_matrix(fe_values, q, mean_grad, view.bbar(), B);
-        sum += material::equivalent_deviatoric_strain(element::strain_increment(B, local)) *
-               fe_values.JxW(q);
+        sum +=
+            material::equivalent_deviatoric_strain(element::strain_increment(B, local)) *
+            fe_values.JxW(q);
         area += fe_values.JxW(q);
       }
       increment[cell->active_cell_index()] = sum / area;

@@ -139,9 +139,9 @@ void Fields::write(const SimulationView& view, const Messages& messages)
   };
   std::vector<std::string> cell_names(material::stress_component_names().begin(),
                                       material::stress_component_names().end());
-  for (const char* name : {"void_ratio", "accumulated_deviatoric_strain",
-                           "continuum_rotation", "relative_rotation", "mpi_rank",
-                           "refinement_level"})
+  for (const char* name :
+       {"void_ratio", "accumulated_deviatoric_strain", "continuum_rotation",
+        "relative_rotation", "mpi_rank", "refinement_level"})
     cell_names.push_back(name);
   // the laws' own internal variables, one field per name over all materials
   // (zero in cells whose law does not have it)

@@ -226,9 +226,8 @@ private:
                       [&]()
                       {
                         if (Utilities::MPI::this_mpi_process(comm) == 0)
-                          write_file_atomically(view.output_directory() +
-                                                    "/localization.csv",
-                                                text);
+                          write_file_atomically(
+                              view.output_directory() + "/localization.csv", text);
                       });
   }
 
@@ -344,9 +343,9 @@ void LocalizationMonitor::execute(const SimulationView& view, Messages& messages
         increment[cell->active_cell_index()] >= 0.5 * max_increment)
     {
       const double h = std::sqrt(cell->measure());
-      mine.insert(mine.end(), {cell->center()[0], cell->center()[1], h,
-                               double(increment[cell->active_cell_index()]),
-                               cell->measure()});
+      mine.insert(mine.end(),
+                  {cell->center()[0], cell->center()[1], h,
+                   double(increment[cell->active_cell_index()]), cell->measure()});
     }
   const auto gathered = Utilities::MPI::gather(comm, mine, 0);
   // main zone: width, cells across, angle, x, y, cell size; number of zones;
@@ -363,8 +362,18 @@ void LocalizationMonitor::execute(const SimulationView& view, Messages& messages
     if (!zones.empty())
     {
       const Zone& z = zones.front();
-      result = {z.width,   z.cells_across, z.angle, z.x, z.y, z.cell_size,
-                double(zones.size()), 1e300, 0, 0, 0, 0};
+      result = {z.width,
+                z.cells_across,
+                z.angle,
+                z.x,
+                z.y,
+                z.cell_size,
+                double(zones.size()),
+                1e300,
+                0,
+                0,
+                0,
+                0};
       // a zone counts when it holds a tenth of the largest zone's area at
       // least: fragments of the active zone at a band's ends are not bands
       double largest = 0;
@@ -372,9 +381,9 @@ void LocalizationMonitor::execute(const SimulationView& view, Messages& messages
         largest = std::max(largest, zone.area);
       for (const auto& zone : zones)
         if (zone.area >= 0.1 * largest && zone.cells_across < result[7])
-          result = {result[0],         result[1], result[2], result[3], result[4],
-                    result[5],         result[6], zone.cells_across, zone.width,
-                    zone.x,            zone.y,    zone.cell_size};
+          result = {result[0],  result[1], result[2], result[3],
+                    result[4],  result[5], result[6], zone.cells_across,
+                    zone.width, zone.x,    zone.y,    zone.cell_size};
     }
   }
   result = Utilities::MPI::broadcast(comm, result, 0);
@@ -393,7 +402,8 @@ void LocalizationMonitor::execute(const SimulationView& view, Messages& messages
     if (Utilities::MPI::this_mpi_process(comm) == 0)
       for (const auto& z : zones)
         if (z.cells_across < min_cells && z.area >= 0.1 * largest)
-          narrow_zones.insert(narrow_zones.end(), {z.x, z.y, 0.5 * z.length + z.cell_size});
+          narrow_zones.insert(narrow_zones.end(),
+                              {z.x, z.y, 0.5 * z.length + z.cell_size});
     narrow_zones = Utilities::MPI::broadcast(comm, narrow_zones, 0);
     for (const auto& cell : tria.active_cell_iterators())
       if (cell->is_locally_owned())
@@ -401,11 +411,11 @@ void LocalizationMonitor::execute(const SimulationView& view, Messages& messages
         const unsigned int i = cell->active_cell_index();
         bool in_narrow = false;
         for (std::size_t k = 0; k + 2 < narrow_zones.size(); k += 3)
-          in_narrow = in_narrow ||
-                      (increment[i] >= 0.5 * max_increment &&
-                       cell->center().distance(Point<2>(narrow_zones[k],
-                                                        narrow_zones[k + 1])) <=
-                           narrow_zones[k + 2]);
+          in_narrow =
+              in_narrow ||
+              (increment[i] >= 0.5 * max_increment &&
+               cell->center().distance(Point<2>(narrow_zones[k], narrow_zones[k + 1])) <=
+                   narrow_zones[k + 2]);
         if (in_narrow || contrast[i] > max_contrast)
           flagged[i] = 1;
       }
@@ -448,14 +458,15 @@ void LocalizationMonitor::execute(const SimulationView& view, Messages& messages
     material = Utilities::MPI::max(material, comm);
     const auto sections = view.problem().material_sections();
     const std::string section = material < sections.size() ? sections[material] : "";
-    const double l = view.law(std::min(material, view.n_materials() - 1)).internal_length();
+    const double l =
+        view.law(std::min(material, view.n_materials() - 1)).internal_length();
     std::ostringstream w;
     w << "step " << step << ": ";
     if (spike)
       w << "one cell (or a line of cells) at (" << fixed(contrast_at[0], 2) << ", "
         << fixed(contrast_at[1], 2) << ") mm deforms " << std::setprecision(3)
-        << step_contrast << " times more than its neighbours (limit "
-        << max_contrast << ")";
+        << step_contrast << " times more than its neighbours (limit " << max_contrast
+        << ")";
     if (spike && narrow)
       w << "; ";
     if (narrow)
@@ -465,9 +476,8 @@ void LocalizationMonitor::execute(const SimulationView& view, Messages& messages
         << min_cells << ")";
     w << ": the localization is not resolved by the mesh. Use smaller cells there ("
       << (view.problem().mesh_size_entry().empty() ? std::string("the mesh size")
-                                                    : view.problem().mesh_size_entry())
-      << ", or subsection Adaptive refinement; h <= l/4 = " << fixed(l / 4, 3)
-      << " mm)";
+                                                   : view.problem().mesh_size_entry())
+      << ", or subsection Adaptive refinement; h <= l/4 = " << fixed(l / 4, 3) << " mm)";
     if (!section.empty())
       w << " or a larger " << section << "/Internal length (now " << l << " mm)";
     w << "; see localization.csv";

@@ -68,23 +68,23 @@ void PostprocessorSet::parse_parameters(dealii::ParameterHandler& prm)
           std::find(names.begin(), names.end(), e.name) != names.end())
         order.push_back(&e);
   for (const PostprocessorEntry* entry : order)
+  {
+    const PostprocessorEntry& e = *entry;
+    auto p = e.create();
+    prm.enter_subsection(e.name);
+    try
     {
-      const PostprocessorEntry& e = *entry;
-      auto p = e.create();
-      prm.enter_subsection(e.name);
-      try
-      {
-        p->parse_parameters(prm);
-      }
-      catch (...)
-      {
-        prm.leave_subsection();
-        prm.leave_subsection();
-        throw;
-      }
-      prm.leave_subsection();
-      members.emplace_back(e.name, std::move(p));
+      p->parse_parameters(prm);
     }
+    catch (...)
+    {
+      prm.leave_subsection();
+      prm.leave_subsection();
+      throw;
+    }
+    prm.leave_subsection();
+    members.emplace_back(e.name, std::move(p));
+  }
   prm.leave_subsection();
 }
 
@@ -125,7 +125,8 @@ void PostprocessorSet::finalize(const SimulationView& view, bool interrupted,
 {
   // a failed write on any rank stops every rank at the same point
   for (auto& [name, p] : members)
-    collective_output(view.mpi_communicator(), [&]() { p->finalize(view, interrupted, messages); });
+    collective_output(view.mpi_communicator(),
+                      [&]() { p->finalize(view, interrupted, messages); });
 }
 
 std::vector<std::string> PostprocessorSet::summary() const

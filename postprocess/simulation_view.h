@@ -61,7 +61,8 @@ public:
   /// Output/Plot: whether figures are wanted.
   virtual bool plots_wanted() const = 0;
 
-  virtual const dealii::parallel::distributed::Triangulation<2>& triangulation() const = 0;
+  virtual const dealii::parallel::distributed::Triangulation<2>&
+  triangulation() const = 0;
   virtual const dealii::DoFHandler<2>& dof_handler() const = 0;
   /// The quadrature of the history (one PointHistory per point and cell).
   virtual const dealii::Quadrature<2>& quadrature() const = 0;

@@ -66,8 +66,8 @@ void AdaptiveRefinementParameters::parse_parameters(ParameterHandler& prm)
   start = prm.get_double("Start");
   prm.leave_subsection();
   if (!(refine_fraction > 0))
-    throw_bad_entry("Adaptive refinement/Refine fraction", std::to_string(refine_fraction),
-                    "in (0, 1]");
+    throw_bad_entry("Adaptive refinement/Refine fraction",
+                    std::to_string(refine_fraction), "in (0, 1]");
   // the forms are checked here, the values once l is known
   length_entry("Adaptive refinement/Minimum cell size", minimum_cell_size, 1.0);
   length_entry("Adaptive refinement/Margin", margin, 1.0);
@@ -181,7 +181,8 @@ void AdaptiveRefinement::after_step(LoadingProgramme& programme)
   std::map<std::pair<long, long>, std::vector<Point<2>>> buckets;
   for (const auto& part : gathered)
     for (std::size_t k = 0; k + 1 < part.size(); k += 2)
-      buckets[{long(std::floor(part[k] / bucket)), long(std::floor(part[k + 1] / bucket))}]
+      buckets[{long(std::floor(part[k] / bucket)),
+               long(std::floor(part[k + 1] / bucket))}]
           .emplace_back(part[k], part[k + 1]);
   unsigned int flagged = 0;
   auto& mesh = fe.mesh();
@@ -195,7 +196,8 @@ void AdaptiveRefinement::after_step(LoadingProgramme& programme)
       if (0.5 * h < h_min * (1 - 1e-9) || cell->level() >= base + int(p.maximum_levels))
         continue;
       const Point<2> c = cell->center();
-      const long bx = long(std::floor(c[0] / bucket)), by = long(std::floor(c[1] / bucket));
+      const long bx = long(std::floor(c[0] / bucket)),
+                 by = long(std::floor(c[1] / bucket));
       bool near = false;
       for (long dx = -1; dx <= 1 && !near; ++dx)
         for (long dy = -1; dy <= 1 && !near; ++dy)

@@ -50,8 +50,8 @@ material::StatusSummary CosseratSolver::assemble(element::CellMode mode)
   double path = 0;
 
   using Iterator = decltype(dof_handler_.begin_active());
-  auto cell_worker = [&](const Iterator& cell, element::ScratchData& scratch,
-                         element::CopyData& copy)
+  auto cell_worker =
+      [&](const Iterator& cell, element::ScratchData& scratch, element::CopyData& copy)
   {
     cell->get_dof_indices(copy.dofs);
     scratch.du.resize(n);
@@ -78,10 +78,10 @@ material::StatusSummary CosseratSolver::assemble(element::CellMode mode)
     std::vector<element::FacePressure> face_pressures;
     for (const auto& pc : pressures)
       if (cell->face(face)->boundary_id() == pc.boundary_id)
-        face_pressures.push_back({face, pc.pressure(lambda_trial),
-                                  (pc.pressure(lambda_committed + load_step) -
-                                   pc.pressure(lambda_committed)) /
-                                      load_step});
+        face_pressures.push_back(
+            {face, pc.pressure(lambda_trial),
+             (pc.pressure(lambda_committed + load_step) - pc.pressure(lambda_committed)) /
+                 load_step});
     if (!face_pressures.empty())
       element::assemble_pressures(cell, face_pressures, scratch, copy);
   };

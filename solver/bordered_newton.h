@@ -68,11 +68,11 @@ struct StepTarget
 struct Evaluation
 {
   bool material_ok = true;
-  double step_factor = 1.0; ///< smallest step factor asked by failing points
-  std::string reason;       ///< why a material point failed
-  double force = 0;         ///< relative force residual
-  double moment = 0;        ///< relative moment residual
-  double path = 0;          ///< g(u), the path measure of the step so far
+  double step_factor = 1.0;           ///< smallest step factor asked by failing points
+  std::string reason;                 ///< why a material point failed
+  double force = 0;                   ///< relative force residual
+  double moment = 0;                  ///< relative moment residual
+  double path = 0;                    ///< g(u), the path measure of the step so far
   unsigned int unreliable_points = 0; ///< material points with an unchecked accuracy
   std::string unreliable_reason;      ///< the message of one of them
 };

@@ -10,12 +10,12 @@
 // reads anything.
 #include "solver/cosserat_solver.h"
 
+#include "common/archive_io.h"
+#include "common/collective_output.h"
 #include "common/file_manifest.h"
 #include "common/input_error.h"
 #include "common/parameter_file.h"
 #include "common/run_directory.h"
-#include "common/archive_io.h"
-#include "common/collective_output.h"
 
 #include <deal.II/distributed/cell_data_transfer.h>
 #include <deal.II/distributed/cell_data_transfer.templates.h>
@@ -161,8 +161,7 @@ void CosseratSolver::read_checkpoint_archive(const std::string& folder)
 }
 
 void CosseratSolver::write_checkpoint(const std::string& used_parameters,
-                                      unsigned int step,
-                                      const std::string& programme)
+                                      unsigned int step, const std::string& programme)
 {
   TimerOutput::Scope t(timer, "checkpoint");
   programme_archive = programme;
@@ -238,7 +237,8 @@ void CosseratSolver::write_checkpoint(const std::string& used_parameters,
   if (root && failure.empty())
     try
     {
-      write_file_atomically(next + "/state.bin", checkpoint_archive(used_parameters, step));
+      write_file_atomically(next + "/state.bin",
+                            checkpoint_archive(used_parameters, step));
       std::ostringstream info;
       info << "step " << step << "\nload factor " << lambda_committed << "\n"
            << problem_.progress_text(lambda_committed) << "\nranks "

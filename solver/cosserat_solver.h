@@ -19,8 +19,8 @@
 #include "element/cell_kernel.h"
 #include "element/point_history.h"
 #include "material/material_point.h"
-#include "problems/initial_state.h"
 #include "postprocess/simulation_view.h"
+#include "problems/initial_state.h"
 #include "problems/problem.h"
 #include "solver/bordered_newton.h"
 #include "solver/fe_parameters.h"
@@ -304,7 +304,7 @@ private:
       owned_boundary_dofs;
   std::unique_ptr<LinearSolver> linear_solver;
   dealii::TrilinosWrappers::SparseMatrix matrix;
-  dealii::TrilinosWrappers::MPI::Vector solution_;  // trial, ghosted
+  dealii::TrilinosWrappers::MPI::Vector solution_; // trial, ghosted
   dealii::TrilinosWrappers::MPI::Vector committed; // ghosted
   dealii::TrilinosWrappers::MPI::Vector rhs, load_direction, path_gradient, f_int;
   dealii::TrilinosWrappers::MPI::Vector correction_a, correction_b;
@@ -326,7 +326,7 @@ private:
   unsigned int assemblies = 0, linear_solves = 0, refinements = 0;
   /// Number of the last committed step (the UMAT's KINC is this plus one).
   unsigned int current_step_ = 0;
-  double assembled_path = 0;  ///< path measure of the last assembly
+  double assembled_path = 0; ///< path measure of the last assembly
   std::string programme_archive;
   postprocess::StepStatistics stats;
   problems::ResponseData response_data;

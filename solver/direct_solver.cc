@@ -43,8 +43,7 @@ void DirectSolver::copy_values()
       local_matrix->ReplaceGlobalValues(serial_map->GID(i), count, values,
                                         columns.data());
     else
-      local_matrix->InsertGlobalValues(serial_map->GID(i), count, values,
-                                       columns.data());
+      local_matrix->InsertGlobalValues(serial_map->GID(i), count, values, columns.data());
   }
 }
 

@@ -76,7 +76,8 @@ void LoadingProgramme::restore(const std::string& text)
   std::string c;
   get(in, c);
   std::istringstream cs(c);
-  control = std::make_unique<StepController>(step_controller_settings(fe.solver_settings()));
+  control =
+      std::make_unique<StepController>(step_controller_settings(fe.solver_settings()));
   control->load(cs);
   std::string p;
   get(in, p);
@@ -260,12 +261,14 @@ int LoadingProgramme::run(const RunOptions& options)
     }
     progress.path_total += outcome.path;
     fe.commit();
-    control->accepted(outcome, fe.committed_lambda(), fe.generalized_load(), outcome.path);
+    control->accepted(outcome, fe.committed_lambda(), fe.generalized_load(),
+                      outcome.path);
     ++progress.step;
     const unsigned int step = progress.step;
     const double lambda = fe.committed_lambda();
     const double elapsed = progress.wall_time_before + seconds_since(t_start);
-    pcout << "  step " << std::setw(4) << step << "  " << fe.problem().progress_text(lambda)
+    pcout << "  step " << std::setw(4) << step << "  "
+          << fe.problem().progress_text(lambda)
           << (target.kind == ControlKind::path ? "  [arc length]" : "") << "  iterations "
           << outcome.iterations << "  residual " << std::scientific
           << std::setprecision(2) << outcome.force_residual << std::defaultfloat

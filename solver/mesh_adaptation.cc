@@ -15,30 +15,18 @@ using namespace dealii;
 namespace
 {
 using CellStates = std::vector<std::vector<double>>;
-constexpr unsigned int state_size = material::State::n_values;
 
-void pack(const material::State& s, std::vector<double>& v)
+/// The states of a cell's points from its packed values (material::serialize).
+std::vector<material::State> unpack_cell(const std::vector<double>& v, unsigned int n_q)
 {
-  v.insert(v.end(), s.stress.begin(), s.stress.end());
-  v.insert(v.end(), s.couple_stress.begin(), s.couple_stress.end());
-  v.push_back(s.void_ratio);
-  v.push_back(s.accumulated_deviatoric_strain);
-  v.insert(v.end(), s.internal.begin(), s.internal.end());
-}
-
-material::State unpack(const double* v)
-{
-  material::State s;
+  std::vector<material::State> states(n_q);
   std::size_t k = 0;
-  for (auto& x : s.stress)
-    x = v[k++];
-  for (auto& x : s.couple_stress)
-    x = v[k++];
-  s.void_ratio = v[k++];
-  s.accumulated_deviatoric_strain = v[k++];
-  for (auto& x : s.internal)
-    x = v[k++];
-  return s;
+  for (auto& s : states)
+    AssertThrow(material::deserialize(v, k, s),
+                dealii::ExcMessage("the refined history does not fit the mesh"));
+  AssertThrow(k == v.size(),
+              dealii::ExcMessage("the refined history does not fit the mesh"));
+  return states;
 }
 } // namespace
 
@@ -67,12 +55,11 @@ void CosseratSolver::refine_flagged_cells()
   auto refine = [&nearest, n_q](const typename Triangulation<2>::cell_iterator& parent,
                                 const std::vector<double>& parent_values)
   {
+    const auto parent_states = unpack_cell(parent_values, n_q);
     std::vector<std::vector<double>> children(parent->n_children());
     for (unsigned int c = 0; c < parent->n_children(); ++c)
       for (unsigned int i = 0; i < n_q; ++i)
-        children[c].insert(children[c].end(),
-                           parent_values.begin() + nearest[c][i] * state_size,
-                           parent_values.begin() + (nearest[c][i] + 1) * state_size);
+        material::serialize(parent_states[nearest[c][i]], children[c]);
     return children;
   };
 
@@ -80,7 +67,7 @@ void CosseratSolver::refine_flagged_cells()
   for (const auto& cell : triangulation_.active_cell_iterators())
     if (cell->is_locally_owned())
       for (const auto& p : history.get_data(cell))
-        pack(p->committed, states[cell->active_cell_index()]);
+        material::serialize(p->committed, states[cell->active_cell_index()]);
   parallel::distributed::CellDataTransfer<2, 2, CellStates> cell_data(triangulation_,
                                                                       true, refine);
   // the vectors with ghost values, as SolutionTransfer wants them
@@ -132,13 +119,11 @@ void CosseratSolver::refine_flagged_cells()
     if (cell->is_locally_owned())
     {
       history.initialize(cell, n_q);
-      const auto& v = new_states[cell->active_cell_index()];
-      AssertThrow(v.size() == n_q * state_size,
-                  ExcMessage("the refined history does not fit the mesh"));
+      const auto states_here = unpack_cell(new_states[cell->active_cell_index()], n_q);
       auto data = history.get_data(cell);
       for (unsigned int i = 0; i < n_q; ++i)
       {
-        data[i]->committed = unpack(v.data() + i * state_size);
+        data[i]->committed = states_here[i];
         data[i]->trial = data[i]->committed;
         data[i]->substeps = 0;
       }

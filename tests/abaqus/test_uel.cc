@@ -129,7 +129,7 @@ TEST(ExportedUel, EqualsTheNativeElementOnADistortedCell)
     const auto it = cell.dofs.begin_active();
     element::assemble_cell(it, du, *c.law, points, element::CellMode::newton, settings,
                            scratch, native);
-    ASSERT_TRUE(native.status.material_ok);
+    ASSERT_TRUE(native.status.ok());
 
     // the same through uel_, as Abaqus calls it
     std::vector<double> svars(40), U(12), DU(12), V(12), A(12), RHS(12), K(144);
@@ -180,7 +180,7 @@ TEST(ExportedUel, EqualsTheNativeElementOnADistortedCell)
     element::CopyData via_host(12);
     element::assemble_cell_uel(it, u, du, host, hosted, element::CellMode::newton,
                                settings, scratch, via_host);
-    ASSERT_TRUE(via_host.status.material_ok) << via_host.status.message;
+    ASSERT_TRUE(via_host.status.ok()) << via_host.status.message;
 
     double scale_r = 0, scale_k = 0;
     for (unsigned int k = 0; k < 12; ++k)

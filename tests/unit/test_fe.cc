@@ -7,6 +7,7 @@
 #include "material/elastic_law.h"
 #include "material/hypoplastic_law.h"
 #include "point/strain_path_driver.h"
+#include "postprocess/field_queries.h"
 #include "problems/problem.h"
 #include "solver/cosserat_solver.h"
 
@@ -46,10 +47,7 @@ public:
     return {};
   }
   std::vector<problems::Measure> measures() const override { return {}; }
-  std::vector<double> measure(const problems::ResponseData&) const override
-  {
-    return {};
-  }
+  std::vector<double> measure(const problems::ResponseData&) const override { return {}; }
   std::string progress_text(double) const override { return ""; }
   plot::Figure response_figure() const override { return {}; }
 };

@@ -57,8 +57,8 @@ struct SpringChain
   {
     double largest = 0;
     for (unsigned int j = 0; j <= m; ++j)
-      largest = std::max(largest, std::abs((x[j + 1] - x[j]) -
-                                           (x_committed[j + 1] - x_committed[j])));
+      largest = std::max(
+          largest, std::abs((x[j + 1] - x[j]) - (x_committed[j + 1] - x_committed[j])));
     double power = 0;
     for (unsigned int j = 0; j <= m; ++j)
     {

@@ -61,8 +61,7 @@ class SyntheticView : public postprocess::SimulationView
 public:
   explicit SyntheticView(const std::string& dir)
       : directory(dir), tria(MPI_COMM_WORLD), fe(FE_Q<2>(1), 2, FE_Q<2>(1), 1),
-        dofs(tria), gauss(2),
-        elastic(material::ElasticConstants{5000, 10000, 5000}, 1.0)
+        dofs(tria), gauss(2), elastic(material::ElasticConstants{5000, 10000, 5000}, 1.0)
   {
     GridGenerator::subdivided_hyper_rectangle(tria, {40, 40}, Point<2>(0, 0),
                                               Point<2>(20, 20));

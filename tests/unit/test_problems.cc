@@ -3,6 +3,7 @@
 // shear under a rigid plate, and the initial void-ratio field.
 #include "apps/fe_command_line.h"
 #include "common/input_error.h"
+#include "postprocess/field_queries.h"
 #include "problems/initial_state_file.h"
 #include "solver/cosserat_solver.h"
 
