@@ -291,7 +291,7 @@ void assemble_cell_uel(const DoFHandler<2>::active_cell_iterator& cell,
         ok ? std::max(pnewdt, 0.01) : 0.25,
         ok ? "the UEL asked for a smaller increment (PNEWDT < 1)"
            : "the UEL returned a non-finite RHS, AMATRX, SVARS or PNEWDT",
-        jelem, {centre[0], centre[1]});
+        jelem, {{centre[0], centre[1]}});
     RHS.fill(0.0);
     AMATRX.fill(0.0);
     for (unsigned int a = 0; a < n_dofs; ++a)

@@ -114,7 +114,7 @@ void assemble_cell(const DoFHandler<2>::active_cell_iterator& cell,
       where.element = static_cast<unsigned int>(cell->global_active_cell_index() + 1);
       where.point = q + 1;
       const Point<2>& xq = fe_values.quadrature_point(q);
-      where.coordinates = {xq[0], xq[1], 0.0};
+      where.coordinates = {{xq[0], xq[1], 0.0}};
       where.characteristic_length = std::sqrt(cell->measure());
       where.time = settings.time;
       where.time_increment = settings.time_increment;

@@ -30,10 +30,10 @@ std::vector<std::array<double, 4>> boundary_profile(const SimulationView& view,
           {
             const auto face = cell->face(f);
             const types::global_dof_index key = face->vertex_dof_index(v, 0);
-            rows[key] = {face->vertex(v)[coordinate],
-                         committed[face->vertex_dof_index(v, 0)],
-                         committed[face->vertex_dof_index(v, 1)],
-                         committed[face->vertex_dof_index(v, 2)]};
+            rows[key] = {{face->vertex(v)[coordinate],
+                          committed[face->vertex_dof_index(v, 0)],
+                          committed[face->vertex_dof_index(v, 1)],
+                          committed[face->vertex_dof_index(v, 2)]}};
           }
   std::vector<double> flat;
   for (const auto& [key, row] : rows)
@@ -45,8 +45,8 @@ std::vector<std::array<double, 4>> boundary_profile(const SimulationView& view,
   std::map<types::global_dof_index, std::array<double, 4>> merged;
   for (const auto& part : all)
     for (std::size_t k = 0; k + 4 < part.size(); k += 5)
-      merged[types::global_dof_index(part[k])] = {part[k + 1], part[k + 2], part[k + 3],
-                                                  part[k + 4]};
+      merged[types::global_dof_index(part[k])] = {
+          {part[k + 1], part[k + 2], part[k + 3], part[k + 4]}};
   std::vector<std::array<double, 4>> out;
   for (const auto& [key, row] : merged)
     out.push_back(row);

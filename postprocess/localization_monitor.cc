@@ -477,7 +477,7 @@ void LocalizationMonitor::execute(const SimulationView& view, Messages& messages
     w << ": the localization is not resolved by the mesh. Use smaller cells there ("
       << (view.problem().mesh_size_entry().empty() ? std::string("the mesh size")
                                                    : view.problem().mesh_size_entry())
-      << ", or subsection Adaptive refinement; h <= l/4 = " << fixed(l / 4, 3) << " mm)";
+      << "; h <= l/4 = " << fixed(l / 4, 3) << " mm)";
     if (!section.empty())
       w << " or a larger " << section << "/Internal length (now " << l << " mm)";
     w << "; see localization.csv";

@@ -71,18 +71,23 @@ void PostprocessorSet::parse_parameters(dealii::ParameterHandler& prm)
   {
     const PostprocessorEntry& e = *entry;
     auto p = e.create();
-    prm.enter_subsection(e.name);
-    try
+    // only a declared subsection is entered: entering creates it, and the
+    // used parameters (and a checkpoint's) would name one that is not declared
+    if (e.declare_parameters)
     {
-      p->parse_parameters(prm);
-    }
-    catch (...)
-    {
+      prm.enter_subsection(e.name);
+      try
+      {
+        p->parse_parameters(prm);
+      }
+      catch (...)
+      {
+        prm.leave_subsection();
+        prm.leave_subsection();
+        throw;
+      }
       prm.leave_subsection();
-      prm.leave_subsection();
-      throw;
     }
-    prm.leave_subsection();
     members.emplace_back(e.name, std::move(p));
   }
   prm.leave_subsection();

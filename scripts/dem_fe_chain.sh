@@ -73,7 +73,7 @@ sets=(--set "Biaxial test/Width=$width" --set "Biaxial test/Height=$height"
       --set "Biaxial test/Mesh size=$mesh" --set "Biaxial test/Soft zone size=$(awk -v w="$width" -v h="$mesh" 'BEGIN { printf "%.2f", h * int(w / 4 / h + 0.5) }')"
       --set "Biaxial test/Soft zone y=$(awk -v H="$height" -v h="$mesh" 'BEGIN { printf "%.2f", h * int(H / 10 / h + 0.5) }')"
       --set "Biaxial test/Confining pressure=$pressure" --set "Biaxial test/Axial strain=-$strain"
-      --set "Output/Directory=$out/fe" --set "Output/Every=1")
+      --set "Output/Directory=$out/fe" --set "Postprocess/fields/Every=1")
 for m in "Material normal" "Material soft"; do
   f=$phi; [ "$m" = "Material soft" ] && f=$phi_soft
   sets+=(--set "$m/Internal length=$d50"

@@ -66,7 +66,7 @@ sets=(--set "Biaxial test/Width=$width" --set "Biaxial test/Height=$height"
       --set "Biaxial test/Mesh size=$mesh" --set "Biaxial test/Soft zone size=0"
       --set "Biaxial test/Confining pressure=$pressure" --set "Biaxial test/Axial strain=-$strain"
       --set "Void ratio field/Type=file" --set "Void ratio field/File=$map"
-      --set "Output/Directory=$out/fe" --set "Output/Every=1")
+      --set "Output/Directory=$out/fe" --set "Postprocess/fields/Every=1")
 for m in "Material normal" "Material soft"; do
   s="$m/Micropolar hypoplastic void ratio"
   sets+=(--set "$m/Law=micropolar hypoplastic void ratio" --set "$m/Internal length=$l"

@@ -21,7 +21,9 @@ void AdaptiveRefinementParameters::declare_parameters(ParameterHandler& prm)
   prm.enter_subsection("Adaptive refinement");
   prm.declare_entry("Enabled", "false", Patterns::Bool(),
                     "Refine the mesh during the loading where the deformation "
-                    "localizes (never coarsened).");
+                    "localizes (never coarsened). Unfinished: one MPI rank only, and "
+                    "the marking still refines most of a specimen whose deformation is "
+                    "nearly uniform.");
   prm.declare_entry(
       "Indicator", "strain increment",
       Patterns::Selection("strain increment|accumulated strain|rotation gradient"),

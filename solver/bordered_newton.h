@@ -86,10 +86,11 @@ struct NewtonSettings
   double moment_tolerance = 1e-6;
   double correction_tolerance = 1e-4;
   double path_tolerance = 1e-6; ///< |g - tau| / tau
-  /// Stop when the residual has not fallen below this fraction of its value
-  /// three Newton iterations before (0: never): Newton no longer contracts,
-  /// and a smaller step is cheaper than the iteration limit.
-  double minimum_contraction = 0.5;
+  /// Stop when the residual, still above 100 times the force tolerance, has
+  /// not fallen below this fraction of its value three Newton iterations
+  /// before (0: never): Newton no longer contracts, and a smaller step is
+  /// cheaper than the iteration limit.
+  double minimum_contraction = 0;
 };
 
 /// Statistics of one Newton solve.
@@ -215,7 +216,10 @@ NewtonOutcome solve_bordered(System& system, const StepTarget& target,
       }
       merits.push_back(merit);
       const std::size_t k = merits.size();
+      // near the tolerance a slow contraction still ends within a few
+      // iterations: only a residual far above it is given up
       if (s.minimum_contraction > 0 && k >= 4 &&
+          merits[k - 1] > 100 * s.force_tolerance &&
           !(merits[k - 1] <= s.minimum_contraction * merits[k - 4]))
       {
         log << "\n";

@@ -215,10 +215,11 @@ void CosseratSolver::setup_system()
   DynamicSparsityPattern dsp(locally_relevant);
   DoFTools::make_sparsity_pattern(dof_handler_, dsp, constraints, false);
   SparsityTools::distribute_sparsity_pattern(dsp, locally_owned, comm, locally_relevant);
-  matrix.reinit(locally_owned, locally_owned, dsp, comm);
+  // the solvers let go of the old matrix before it is replaced
   if (!linear_solver)
     linear_solver = std::make_unique<LinearSolver>(settings.linear, dof_handler_, timer);
   linear_solver->pattern_changed();
+  matrix.reinit(locally_owned, locally_owned, dsp, comm);
 
   // owned DoFs per (boundary, component), for the reactions
   owned_boundary_dofs.clear();

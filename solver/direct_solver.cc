@@ -27,6 +27,14 @@ DirectSolver::~DirectSolver()
   problem.reset();
 }
 
+void DirectSolver::pattern_changed()
+{
+  solver.reset();
+  problem.reset();
+  symbolic_done = false;
+  source = nullptr;
+}
+
 void DirectSolver::copy_values()
 {
   std::vector<int> columns;

@@ -40,9 +40,10 @@ public:
   DirectSolver(const std::string& name, double pivot_threshold);
   ~DirectSolver();
 
-  /// The sparsity pattern changed (a new mesh): the next factorization
-  /// starts with a new symbolic factorization.
-  void pattern_changed() { symbolic_done = false; }
+  /// The sparsity pattern is about to change (a new mesh): the solver lets
+  /// go of the matrix while it still exists (Amesos refers to it when it is
+  /// destroyed), and the next factorization starts with a new analysis.
+  void pattern_changed();
 
   /// Numeric factorization of @p matrix (and the symbolic one when needed).
   /// Throws std::runtime_error on failure.

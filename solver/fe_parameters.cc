@@ -55,8 +55,9 @@ void NewtonParameters::declare_parameters(ParameterHandler& prm)
       "Halvings of a Newton correction (every one, the first included) while the "
       "residual grows, before the step is cut [-].");
   prm.declare_entry(
-      "Minimum contraction", "0.5", Patterns::Double(0, 1),
-      "Cut the step when the residual (force + moment + constraint) has not fallen "
+      "Minimum contraction", "0", Patterns::Double(0, 1),
+      "Cut the step when the residual (force + moment + constraint), still above 100 "
+      "times the force tolerance, has not fallen "
       "below this fraction of its value three iterations before: Newton has stopped "
       "contracting [-], in [0, 1) (0: only the iteration limit cuts).");
   prm.declare_entry(

@@ -43,6 +43,8 @@ public:
   void pattern_changed()
   {
     fresh_hierarchy_wanted = true;
+    amg.reset(); // built on the old matrix
+    null_space.reset();
     if (direct)
       direct->pattern_changed();
   }

@@ -94,7 +94,7 @@ echo "2. von Mises UMAT: closed form tau(gamma) to 1e-8 on 1 and 2 ranks; STATEV
 # the same interrupted by SIGINT after a checkpoint and restarted
 long=("${vm[@]}" --set "Step control/Initial increment=0.004" --set "Step control/Maximum increment=0.004"
       --set "Step control/Minimum increment=0.001"
-      --set "Output/Every=0" --set "Output/Checkpoint every steps=5")
+      --set "Postprocess/fields/Every=0" --set "Output/Checkpoint every steps=5")
 "$exe" "$layer" "${long[@]}" --set "Output/Directory=$work/whole" --quiet > "$work/whole.log" 2>&1 \
   || fail "uninterrupted von Mises run: $(tail -n 3 "$work/whole.log")"
 "$exe" "$layer" "${long[@]}" --set "Output/Directory=$work/interrupted" --quiet > "$work/interrupted.log" 2>&1 &
@@ -126,7 +126,7 @@ small=(--set "Biaxial test/Width=5" --set "Biaxial test/Height=10" --set "Biaxia
        --set "Path following/Control=displacement" --set "Newton/Freeze material substeps=false"
        --set "Newton/Force tolerance=1e-12" --set "Newton/Moment tolerance=1e-12"
        --set "Step control/Initial increment=0.1" --set "Step control/Maximum increment=0.1"
-       --set "Output/Every=0" --set "Output/Plot=false")
+       --set "Postprocess/fields/Every=0" --set "Output/Plot=false")
 run 1 biax_native "$biaxial" "${small[@]}"
 host=(--set "Material normal/Law=abaqus umat" --set "Material soft/Law=abaqus umat")
 run 1 biax_umat1 "$biaxial" "${small[@]}" "${host[@]}"
@@ -140,7 +140,7 @@ soft=(--set "Biaxial test/Width=10" --set "Biaxial test/Height=20" --set "Biaxia
       --set "Biaxial test/Soft zone size=2.5" --set "Biaxial test/Soft zone y=5"
       --set "Biaxial test/Axial strain=-0.03" --set "Path following/Control=displacement"
       --set "Newton/Freeze material substeps=false" --set "Newton/Force tolerance=1e-11"
-      --set "Newton/Moment tolerance=1e-11" --set "Output/Every=0" --set "Output/Plot=false")
+      --set "Newton/Moment tolerance=1e-11" --set "Postprocess/fields/Every=0" --set "Output/Plot=false")
 uel=(--set "Element/Type=abaqus uel"
      --set "Element/Abaqus uel/Properties=1, 1, 200, 35, 10, 0.2, 0.6, 0, 0, 0, 0, 0, 0, 1, 1, 0; 1, 1, 180, 30, 10, 0.2, 0.6, 0, 0, 0, 0, 0, 0, 1, 1, 0")
 run 1 uel_native "$biaxial" "${soft[@]}"

@@ -81,7 +81,7 @@ std::string section_error(const std::string& law, const std::vector<std::string>
 State isotropic_state(const MaterialLaw& law)
 {
   State s;
-  s.stress = {-100, -100, -100, 0, 0};
+  s.stress = {{-100, -100, -100, 0, 0}};
   law.initialize_state(s);
   return s;
 }
@@ -139,14 +139,14 @@ TEST(UmatHost, PassesEveryArgumentAsAbaqusDefinesIt)
     PointContext where;
     where.element = 7;
     where.point = 3;
-    where.coordinates = {1.5, 2.5, 0};
+    where.coordinates = {{1.5, 2.5, 0}};
     where.characteristic_length = 0.25;
     where.time = 0.3;
     where.time_increment = 0.1;
     where.step = 2;
     where.increment = 11;
     StrainIncrement d;
-    d.strain = {1e-4, 2e-4, 0, 3e-4, 1e-4}; // gamma12 = 4e-4
+    d.strain = {{1e-4, 2e-4, 0, 3e-4, 1e-4}}; // gamma12 = 4e-4
     State end;
     Tangent K;
     const auto r = law->integrate_at(where, s, d, end, &K, 0);
@@ -484,7 +484,7 @@ struct UmatCall
 {
   std::vector<double> props = {1, 1, 200, 35, 10, 0.2};
   int ntens = 4, ndi = 3, nstatv = 5;
-  std::array<double, 6> stress{-100, -130, -90, 12, 0, 0}, dstran{};
+  std::array<double, 6> stress{{-100, -130, -90, 12, 0, 0}}, dstran{};
   std::array<double, 36> ddsdde{};
   std::vector<double> statev = std::vector<double>(5, 0.0);
   double pnewdt = 1e30;
@@ -523,7 +523,7 @@ TEST(ExportedUmat, DdsddeIsTheExactDerivativeOfTheDiscreteUpdate)
     UmatCall base;
     base.props = props;
     base.statev[0] = 0.62;
-    base.dstran = {-2e-4, 1e-4, 0, 3e-4, 0, 0};
+    base.dstran = {{-2e-4, 1e-4, 0, 3e-4, 0, 0}};
     UmatCall c = base;
     c.run(f);
     ASSERT_GT(c.pnewdt, 0.99);
@@ -556,7 +556,7 @@ TEST(ExportedUmat, RefusesWhatItCannotDoWithPnewdtAndTheStressAsItCame)
   auto* f = exported_umat();
   ASSERT_NE(f, nullptr);
   UmatCall tension;
-  tension.stress = {10, 10, 10, 0, 0, 0};
+  tension.stress = {{10, 10, 10, 0, 0, 0}};
   tension.dstran[0] = -1e-4;
   tension.run(f);
   EXPECT_LE(tension.pnewdt, 0.25);

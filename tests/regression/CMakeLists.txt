@@ -12,6 +12,10 @@ add_test(NAME cosserat_path_following_snap_back
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_path_following.sh
           $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cosserat_path_following_snap_back PROPERTIES PROCESSORS 2)
+add_test(NAME cosserat_repeatable_on_2_ranks
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_repeatable.sh
+          $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cosserat_repeatable_on_2_ranks PROPERTIES PROCESSORS 2)
 add_test(NAME cosserat_problems
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_problems.sh
           $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR})
@@ -56,9 +60,9 @@ add_test(NAME paraview_reads_the_outputs
 set_tests_properties(paraview_reads_the_outputs PROPERTIES PROCESSORS 2 TIMEOUT 600
   SKIP_RETURN_CODE 77)
 
-set_property(TEST cosserat_point_cli cosserat_cli cosserat_mpi_1_vs_2_ranks cosserat_path_following_snap_back cosserat_problems band_analysis_synthetic cosserat_restart cosserat_reliability cosserat_faults cosserat_shipped_inputs_on_1_and_2_ranks
+set_property(TEST cosserat_point_cli cosserat_cli cosserat_mpi_1_vs_2_ranks cosserat_path_following_snap_back cosserat_repeatable_on_2_ranks cosserat_problems band_analysis_synthetic cosserat_restart cosserat_reliability cosserat_faults cosserat_shipped_inputs_on_1_and_2_ranks
   paraview_reads_the_outputs APPEND PROPERTY LABELS regression)
-set_property(TEST cosserat_mpi_1_vs_2_ranks cosserat_path_following_snap_back cosserat_problems
+set_property(TEST cosserat_mpi_1_vs_2_ranks cosserat_path_following_snap_back cosserat_repeatable_on_2_ranks cosserat_problems
   cosserat_restart cosserat_shipped_inputs_on_1_and_2_ranks paraview_reads_the_outputs
   APPEND PROPERTY LABELS mpi)
 

@@ -24,7 +24,7 @@ cleanup() {
 }
 trap cleanup EXIT
 prm="$source_dir/parameters/biaxial.prm"
-coarse=(--set "Biaxial test/Mesh size=2.5" --set "Output/Plot=false" --set "Output/Every=0" --quiet)
+coarse=(--set "Biaxial test/Mesh size=2.5" --set "Output/Plot=false" --set "Postprocess/fields/Every=0" --quiet)
 small=("${coarse[@]}" --set "Biaxial test/Axial strain=-0.01")
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }

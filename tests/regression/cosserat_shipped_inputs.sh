@@ -13,7 +13,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-common=(--set "Output/Plot=false" --set "Output/Every=0" --set "Step control/Maximum steps=12" --quiet)
+common=(--set "Output/Plot=false" --set "Postprocess/fields/Every=0" --set "Step control/Maximum steps=12" --quiet)
 
 # one line per shipped input: name, file, then its coarse settings
 inputs=(

@@ -24,7 +24,7 @@ fi
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 prm="$source_dir/parameters/biaxial.prm"
-small=(--set "Biaxial test/Mesh size=2.5" --set "Output/Plot=false" --set "Output/Every=1" --quiet)
+small=(--set "Biaxial test/Mesh size=2.5" --set "Output/Plot=false" --set "Postprocess/fields/Every=1" --quiet)
 
 # a small run on 2 ranks
 mpirun -np 2 "$exe" "$prm" "${small[@]}" --set "Biaxial test/Axial strain=-0.006" \

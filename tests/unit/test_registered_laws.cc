@@ -186,13 +186,13 @@ TEST(RegisteredLaws, ALawWithItsOwnStateIsRegisteredFromItsOwnFile)
 TEST(RegisteredLaws, StatesWithAnyNumberOfInternalValuesSerializeAndComeBack)
 {
   State a, b;
-  a.stress = {-1, -2, -3, 4, 5};
-  a.couple_stress = {6, 7};
+  a.stress = {{-1, -2, -3, 4, 5}};
+  a.couple_stress = {{6, 7}};
   a.void_ratio = 0.61;
   a.accumulated_deviatoric_strain = 0.02;
   for (int i = 0; i < 13; ++i)
     a.internal.push_back(0.5 * i);
-  b.stress = {-8, -9, -10, 0, 0};
+  b.stress = {{-8, -9, -10, 0, 0}};
   std::vector<double> v;
   serialize(a, v);
   serialize(b, v);
