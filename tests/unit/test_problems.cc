@@ -18,6 +18,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <unistd.h>
 
 using namespace cosserat;
 using namespace dealii;
@@ -29,7 +30,9 @@ namespace
 apps::Application read(const std::string& text, const std::vector<std::string>& overrides,
                        ParameterHandler& prm)
 {
-  const std::string dir = testing::TempDir() + "/cosserat_problems";
+  // one folder per process: ctest runs the tests of this file side by side
+  const std::string dir =
+      testing::TempDir() + "/cosserat_problems_" + std::to_string(::getpid());
   std::filesystem::create_directories(dir);
   const std::string file = dir + "/input.prm";
   std::ofstream(file) << text;
