@@ -102,8 +102,7 @@ if(COSSERAT_BUILD_TESTS)
     tests/test_parameters.cc
     tests/test_reliability.cc
     tests/test_fidelity.cc
-    tests/test_runs.cc
-    tests/test_lammps.cc)
+    tests/test_runs.cc)
   target_link_libraries(dem_tests cosserat_dem_app GTest::gtest_main)
   deal_ii_setup_target(dem_tests)
   target_compile_options(dem_tests PRIVATE -Wno-missing-braces)
@@ -114,6 +113,17 @@ if(COSSERAT_BUILD_TESTS)
   # Sleeping OpenMP waits keep the tests fast on a loaded machine.
   gtest_discover_tests(dem_tests TEST_PREFIX "dem." DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive" LABELS dem)
+  # The LAMMPS tests run lmp on 2 MPI ranks: alone on the 2 cores, since
+  # polling MPI ranks next to another test run several times slower.
+  add_executable(dem_lammps_tests tests/test_lammps.cc)
+  target_link_libraries(dem_lammps_tests cosserat_dem_app GTest::gtest_main)
+  deal_ii_setup_target(dem_lammps_tests)
+  target_compile_definitions(dem_lammps_tests PRIVATE
+    COSSERAT_DEM_PARAMETER_DIR="${COSSERAT_ROOT}/parameters"
+    COSSERAT_DEM_EXECUTABLE="$<TARGET_FILE:cosserat-dem>")
+  add_dependencies(dem_lammps_tests cosserat-dem)
+  gtest_discover_tests(dem_lammps_tests TEST_PREFIX "dem." DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive" LABELS dem PROCESSORS 2)
 endif()
 
 if(COSSERAT_BUILD_BENCHMARKS)

@@ -324,6 +324,10 @@ def radon_peak(X, Y, g, grid, min_len, cell):
     """Largest median of g along lines: (alpha, p, contrast, spread, profile width)."""
     ok = np.isfinite(g)
     x, y, w = X[ok], Y[ok], g[ok]
+    # sorted by value once: a stable sort by line index below then orders
+    # every line by value, as a lexsort would, at a fraction of its cost
+    by_value = np.argsort(w, kind="stable")
+    x, y, w = x[by_value], y[by_value], w[by_value]
     best = None
     nmin = max(min_len / grid, 3)
     for alpha in np.radians(np.arange(0.0, 180.0, 1.0)):
@@ -333,7 +337,8 @@ def radon_peak(X, Y, g, grid, min_len, cell):
         cnt = np.bincount(k)
         # median of g along every line: a blob that covers a part of a
         # line does not make it a band
-        order = np.lexsort((w, k))
+        # (16-bit line indices sort by radix)
+        order = np.argsort(k.astype(np.uint16) if len(cnt) < 65536 else k, kind="stable")
         starts = np.concatenate([[0], np.cumsum(cnt)[:-1]])
         mean = np.full(len(cnt), np.nan)
         good = cnt >= nmin

@@ -12,7 +12,12 @@ source_dir="$2"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-opts=(--set "Biaxial test/Mesh size=0.625" --set "Biaxial test/Axial strain=-0.06"
+# the target lies just past the end of the snap-back (eps1 = -0.0503), far
+# enough for the hardening branch behind it; the increments are those of
+# the shipped input's -0.06 in strain (0.0006 first, 0.0012 at most)
+target=-0.053
+opts=(--set "Biaxial test/Mesh size=0.625" --set "Biaxial test/Axial strain=$target"
+      --set "Step control/Initial increment=0.011320754717" --set "Step control/Maximum increment=0.022641509434"
       --set "Material normal/Internal length=1" --set "Material soft/Internal length=1"
       --set "Linear solver/Type=direct" --set "Postprocess/fields/Every=0" --set "Output/Plot=false")
 run() { # name ranks control
@@ -30,10 +35,10 @@ read -r e_stop r_stop < <(awk -F, 'NR > 1 { e = $2; r = $7 } END { print e, r }'
 echo "displacement control stops at eps1 = $e_stop, stress ratio $r_stop"
 
 # arc length: target reached, and the steep drop behind the turning point traced
-awk -F, -v e_stop="$e_stop" -v r_stop="$r_stop" 'NR == 1 { next }
+awk -F, -v e_stop="$e_stop" -v r_stop="$r_stop" -v target="$target" 'NR == 1 { next }
   { e[NR] = $2; r[NR] = $7; last = NR; if ($7 > peak) { peak = $7; at = NR } }
   END {
-    if (e[last] > -0.06 + 1e-9) { print "FAIL: arc length ended at " e[last]; exit 1 }
+    if (e[last] > target + 1e-9) { print "FAIL: arc length ended at " e[last] ", not at the target " target; exit 1 }
     low = peak
     for (i = at + 1; i <= last; ++i)
       if (r[i] < low) { low = r[i]; e_low = e[i] }

@@ -83,8 +83,9 @@ echo "kill -9 after the checkpoint at step $killed_at, $((rows_b - 1)) rows writ
 
 # 2. SIGTERM to mpirun and both ranks after the checkpoint at step 9; mpirun
 # kills the ranks odls_base_sigkill_timeout (1 s) after it passed the signal
-# on, less than a step of this mesh on a busy machine: 120 s here
-OMPI_MCA_odls_base_sigkill_timeout=120 setsid mpirun -np 2 "$exe" "$prm" "${opts[@]}" \
+# on, less than a step of this mesh on a busy machine: 15 s here (mpirun
+# sleeps that long even when the ranks are gone)
+OMPI_MCA_odls_base_sigkill_timeout=15 setsid mpirun -np 2 "$exe" "$prm" "${opts[@]}" \
   --set "Output/Directory=$work/c" > "$work/c.log" 2> "$work/c.err" &
 pid=$!
 wait_for_checkpoint "$work/c" 9 $pid || fail "no checkpoint at step >= 9"

@@ -4,7 +4,7 @@
 # omega to a PNG, the solution.pvd of a run killed by SIGKILL (only complete
 # pieces named), and the particle and contact .pvd files of a small DEM run
 # (tests/regression/paraview_check.py). pvbatch of Debian's paraview renders
-# through X: without a display it runs under xvfb-run. Exit 77 (skipped)
+# through X: without a display the script starts its own Xvfb. Exit 77 (skipped)
 # when ParaView is not installed (scripts/install_dependencies.sh installs it).
 # Usage: paraview_outputs.sh COSSERAT SOURCE_DIR [COSSERAT-DEM]
 set -u
@@ -15,11 +15,24 @@ command -v pvbatch > /dev/null || { echo "SKIP: no pvbatch (apt-get install para
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
 work=$(mktemp -d)
 pid=""
-trap '[ -n "$pid" ] && kill -9 $pid 2> /dev/null; rm -rf "$work"' EXIT
+xvfb=""
+trap '[ -n "$pid" ] && kill -9 $pid 2> /dev/null; [ -n "$xvfb" ] && kill $xvfb 2> /dev/null; rm -rf "$work"' EXIT
 check=(pvbatch "$source_dir/tests/regression/paraview_check.py")
 if [ -z "${DISPLAY:-}" ]; then
-  command -v xvfb-run > /dev/null || { echo "FAIL: no display and no xvfb-run"; exit 1; }
-  check=(xvfb-run -a -s "-screen 0 1024x768x24" "${check[@]}")
+  # One X server for all three checks, started here: run by ctest, pvbatch
+  # under xvfb-run aborted with "bad X server connection" (while the same
+  # command from a shell worked). Xvfb writes the display number it chose to
+  # -displayfd once it accepts connections.
+  command -v Xvfb > /dev/null || { echo "FAIL: no display and no Xvfb (apt-get install xvfb)"; exit 1; }
+  Xvfb -displayfd 3 -screen 0 1024x768x24 -nolisten tcp 3> "$work/display" 2> "$work/xvfb.log" &
+  xvfb=$!
+  for _ in $(seq 1 200); do
+    [ -s "$work/display" ] && break
+    kill -0 $xvfb 2> /dev/null || break
+    sleep 0.05
+  done
+  [ -s "$work/display" ] || { echo "FAIL: Xvfb did not start: $(tail -3 "$work/xvfb.log")"; exit 1; }
+  export DISPLAY=":$(head -1 "$work/display")"
 fi
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
