@@ -102,7 +102,8 @@ if(COSSERAT_BUILD_TESTS)
     tests/test_parameters.cc
     tests/test_reliability.cc
     tests/test_fidelity.cc
-    tests/test_runs.cc)
+    tests/test_runs.cc
+    tests/test_periodic.cc)
   target_link_libraries(dem_tests cosserat_dem_app GTest::gtest_main)
   deal_ii_setup_target(dem_tests)
   target_compile_options(dem_tests PRIVATE -Wno-missing-braces)
@@ -128,6 +129,12 @@ endif()
 
 if(COSSERAT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
+  # The paired CPU-time comparison with LAMMPS (needs lmp at run time).
+  add_executable(dem_lammps_paired benchmarks/lammps_paired.cc)
+  target_link_libraries(dem_lammps_paired PRIVATE cosserat_dem_engine)
+  if(CMAKE_BUILD_TYPE STREQUAL "Release")
+    target_compile_options(dem_lammps_paired PRIVATE ${cosserat_dem_engine_flags})
+  endif()
   add_executable(dem_benchmark ${COSSERAT_ROOT}/benchmarks/dem_benchmark.cc)
   target_link_libraries(dem_benchmark PRIVATE cosserat_dem_engine benchmark::benchmark)
   if(CMAKE_BUILD_TYPE STREQUAL "Release")

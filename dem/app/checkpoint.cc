@@ -162,7 +162,7 @@ void write_output_state(std::ostream& out, const OutputState& s)
   write_raw(out, s.snapshots);
   write_pvd_entries(out, s.particles_pvd);
   write_pvd_entries(out, s.contacts_pvd);
-  write_raw(out, s.rotation_maps);
+  write_raw(out, s.computes);
   write_raw(out, s.wall_seconds);
 }
 
@@ -172,7 +172,7 @@ void read_output_state(std::istream& in, OutputState& s)
   read_raw(in, s.snapshots);
   read_pvd_entries(in, s.particles_pvd);
   read_pvd_entries(in, s.contacts_pvd);
-  read_raw(in, s.rotation_maps);
+  read_raw(in, s.computes);
   read_raw(in, s.wall_seconds);
 }
 } // namespace cosserat::dem

@@ -71,8 +71,8 @@ struct OutputState
   std::string csv;            ///< the main CSV so far
   unsigned int snapshots = 0; ///< VTU files written
   std::vector<std::pair<double, std::string>> particles_pvd, contacts_pvd;
-  std::string rotation_maps; ///< the rotation-map compute's restart data
-  double wall_seconds = 0;   ///< wall time of the earlier processes [s]
+  std::string computes;    ///< the computes' restart data (save_computes)
+  double wall_seconds = 0; ///< wall time of the earlier processes [s]
 };
 void write_output_state(std::ostream& out, const OutputState& s);
 void read_output_state(std::istream& in, OutputState& s);

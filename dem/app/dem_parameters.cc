@@ -24,10 +24,14 @@ void declare_run_parameters(ParameterHandler& prm)
                     "2: disks of unit thickness; 3: spheres [-]");
   prm.declare_entry(
       "Test", "biaxial",
-      Selection("biaxial|biaxial stress boundary|simple shear|free motion"),
+      Selection(
+          "biaxial|biaxial stress boundary|simple shear|periodic shear|free motion"),
       "Test to run: biaxial (seed 2.2.1, servo walls), biaxial stress boundary "
       "(2.2.2, forces on boundary balls), simple shear (2.2.3, rotating side "
-      "walls), free motion (particles from a CSV file, no loading)");
+      "walls), periodic shear (a layer periodic along x (3D: and y) between rough "
+      "layers of fixed particles, sheared at constant normal stress, as the FE "
+      "problem of seed 6.4; profile.csv across the layer), free motion (particles "
+      "from a CSV file, no loading)");
   prm.declare_entry("Threads", "2", Integer(1, 256), "Threads of the force loop [-]");
   std::ostringstream safety;
   safety << default_time_step_safety;
@@ -119,6 +123,10 @@ void declare_run_parameters(ParameterHandler& prm)
   prm.declare_entry("Generation friction", "0.0", Double(0),
                     "Friction during expansion and isotropic loading; low values give "
                     "dense samples [-]");
+  prm.declare_entry(
+      "Rough layer thickness", "1", Double(0.1, 10),
+      "Periodic shear: the particles whose centres lie within this many mean "
+      "diameters of the bottom or top wall become the rough layers (fixed) [-]");
   prm.declare_entry("Random seed", "12345", Integer(0),
                     "Seed of the random generator [-]");
   {
@@ -141,7 +149,7 @@ void declare_run_parameters(ParameterHandler& prm)
   prm.declare_entry(
       "Confining pressure", "6000", Double(0),
       "Isotropic pressure, lateral pressure of the biaxial test and vertical pressure "
-      "of simple shear, positive [kPa]");
+      "of simple shear and periodic shear, positive [kPa]");
   prm.declare_entry(
       "Servo relaxation factor", "0.3", Double(1e-6, 1.0),
       "alpha of eq. 2.14 [-]; the wall corrects this fraction of its stress error per "
@@ -156,7 +164,7 @@ void declare_run_parameters(ParameterHandler& prm)
       "Biaxial test: the axial wall accelerates linearly from rest to its speed over "
       "this many steps, so that the lateral servo follows the first lateral "
       "expansion (a jump of the wall speed overshot the lateral stress by 1.2 % in "
-      "3D); 0 = at once [-]");
+      "3D); periodic shear: the top layer likewise; 0 = at once [-]");
   prm.declare_entry("Maximum wall velocity", "1.0", Double(0),
                     "Largest servo wall speed [m/s]");
   prm.declare_entry("Stress tolerance", "0.01", Double(0),
@@ -170,9 +178,16 @@ void declare_run_parameters(ParameterHandler& prm)
       "each half-diameter tile of the side carries P times the tile area");
   prm.declare_entry(
       "Strain rate", "5", Double(0),
-      "Axial strain rate (biaxial) or shear strain rate (simple shear) [1/s]");
+      "Axial strain rate (biaxial) or shear strain rate (simple shear; periodic "
+      "shear: the top layer's speed over the layer's height at the shear start) [1/s]");
+  prm.declare_entry(
+      "Shear local damping", "0", Double(0, 1),
+      "Periodic shear: Cundall's local damping during the shear stage (the earlier "
+      "stages use Contact/Local damping) [-]; it opposes the absolute velocities, so it "
+      "drags the layer's flow towards rest and pins the shear next to the moving layer "
+      "(0.7 did); 0 = only the contacts' dashpots");
   prm.declare_entry("Final strain", "0.1", Double(0, 1),
-                    "Final axial or shear strain, magnitude [-]");
+                    "Final axial or shear strain, magnitude (periodic shear: U/H) [-]");
   prm.leave_subsection();
 
   prm.enter_subsection("Free motion");
@@ -390,6 +405,7 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   r.test = r.test_name == "biaxial"                   ? TestKind::biaxial
            : r.test_name == "biaxial stress boundary" ? TestKind::biaxial_stress_boundary
            : r.test_name == "simple shear"            ? TestKind::simple_shear
+           : r.test_name == "periodic shear"          ? TestKind::periodic_shear
                                                       : TestKind::free_motion;
   r.threads = static_cast<unsigned int>(prm.get_integer("Threads"));
   r.time_step_safety = prm.get_double("Time step safety factor");
@@ -466,6 +482,8 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   r.experiment.aspect_ratio = prm.get_double("Aspect ratio");
   r.experiment.depth_in_diameters = prm.get_double("Depth in diameters");
   r.experiment.generation_friction = prm.get_double("Generation friction");
+  r.experiment.rough_layer_thickness = prm.get_double("Rough layer thickness");
+  r.experiment.periodic_lateral = r.test == TestKind::periodic_shear;
   r.particle_file = prm.get("Particle file");
   r.max_file_overlap = prm.get_double("Maximum overlap");
   if (!(g.mean_radius > 0))
@@ -478,6 +496,38 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
     throw bad("Sample/Depth in diameters", "must be at least 1 in 3D");
   if (r.test == TestKind::free_motion && r.particle_file.empty())
     throw bad("Sample/Particle file", "is required for Test = free motion");
+  if (r.test == TestKind::periodic_shear)
+  {
+    // The periods (x; 3D also y) must hold a pair's reach twice over.
+    const double d_mean = 2 * g.mean_radius, shortest = minimum_period(g);
+    const auto refuse = [&](const std::string& axis, double length,
+                            const std::string& entries)
+    {
+      std::ostringstream s;
+      s << "Test = periodic shear: the sample is " << length / d_mean
+        << " mean diameters wide along " << axis << ", but a periodic axis must be at "
+        << "least " << shortest / d_mean << " mean diameters wide (twice the reach "
+        << "2 r_max + skin of the neighbour search for Radius ratio = " << g.radius_ratio
+        << "): " << entries;
+      return InputError(file + ": " + s.str());
+    };
+    if (r.dimension == 2)
+    {
+      const Vec<2> box = element_test_box<2>(r.experiment);
+      if (box[0] < shortest)
+        throw refuse("x", box[0], "raise Sample/Number of particles or lower "
+                                  "Sample/Aspect ratio");
+    }
+    else
+    {
+      const Vec<3> box = element_test_box<3>(r.experiment);
+      if (box[0] < shortest)
+        throw refuse("x", box[0], "raise Sample/Number of particles or lower "
+                                  "Sample/Aspect ratio or Sample/Depth in diameters");
+      if (box[1] < shortest)
+        throw refuse("y", box[1], "raise Sample/Depth in diameters");
+    }
+  }
   prm.leave_subsection();
 
   prm.enter_subsection("Loading");
@@ -496,6 +546,7 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
                          ? BoundaryForce::seed
                          : BoundaryForce::tributary_area;
   e.final_strain = prm.get_double("Final strain");
+  e.shear_local_damping = prm.get_double("Shear local damping");
   if (r.test != TestKind::free_motion)
   {
     if (!(e.confining_stress > 0))

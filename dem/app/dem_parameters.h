@@ -36,7 +36,8 @@ enum class TestKind
   biaxial,
   biaxial_stress_boundary,
   simple_shear,
-  free_motion
+  free_motion,
+  periodic_shear
 };
 
 /// A planar wall of a free-motion run.

@@ -40,8 +40,11 @@ void run_element_test(const RunParameters& rp, const std::string& dir,
   sim.set_threads(rp.threads);
   Snapshots<dim> snaps{dir, rp.output.vtu};
   OutputState out;
-  const bool shear = rp.test == TestKind::simple_shear;
-  const std::string csv_name = shear ? "dem_simple_shear.csv" : "dem_biaxial.csv";
+  const bool periodic = rp.test == TestKind::periodic_shear;
+  const bool shear = rp.test == TestKind::simple_shear || periodic;
+  const std::string csv_name = periodic ? "dem_periodic_shear.csv"
+                               : shear  ? "dem_simple_shear.csv"
+                                        : "dem_biaxial.csv";
   const std::string csv_path = dir + "/" + csv_name;
   ExperimentState resume_state;
   if (ctx.checkpoint)
@@ -72,7 +75,8 @@ void run_element_test(const RunParameters& rp, const std::string& dir,
   else
   {
     std::ostringstream h;
-    shear ? write_shear_header(h, dim) : write_biaxial_header(h, dim, rp.test_name);
+    shear ? write_shear_header(h, dim, periodic)
+          : write_biaxial_header(h, dim, rp.test_name);
     out.csv = h.str();
   }
   // The rows of a killed run after its checkpoint are dropped here.
@@ -103,16 +107,16 @@ void run_element_test(const RunParameters& rp, const std::string& dir,
   // The computes: maps for the FE model at the snapshots, the averages on a
   // grid and the stress asymmetry at the end.
   std::vector<std::shared_ptr<Compute<dim>>> computes;
-  std::shared_ptr<Compute<dim>> rotation_maps;
   {
+    if (periodic)
+      computes.push_back(shear_profile_compute<dim>(dir, 1.0));
     const double d_mean = 2 * rp.experiment.generation.mean_radius;
     const double spacing = rp.output.map_spacing * d_mean,
                  cell = rp.output.map_cell * d_mean;
     if (spacing > 0)
     {
       computes.push_back(pore_ratio_map_compute<dim>(dir, spacing, cell));
-      rotation_maps = rotation_map_compute<dim>(dir, spacing, cell);
-      computes.push_back(rotation_maps);
+      computes.push_back(rotation_map_compute<dim>(dir, spacing, cell));
     }
     if (rp.output.averaging_study && !shear)
       computes.push_back(stress_asymmetry_compute<dim>(dir));
@@ -120,11 +124,8 @@ void run_element_test(const RunParameters& rp, const std::string& dir,
       computes.push_back(grid_average_compute<dim>(dir, rp.output.grid_spacing,
                                                    rp.output.grid_averaging_diameter));
   }
-  if (rotation_maps && ctx.checkpoint && !out.rotation_maps.empty())
-  {
-    std::istringstream in(out.rotation_maps);
-    rotation_maps->read_restart(in);
-  }
+  if (ctx.checkpoint)
+    restore_computes(computes, out.computes);
   obs.snapshot = [&](const Simulation<dim>& s, const std::string& stage, unsigned int)
   {
     s.check_state();
@@ -173,12 +174,7 @@ void run_element_test(const RunParameters& rp, const std::string& dir,
     o.snapshots = snaps.count;
     o.particles_pvd = snaps.particles.files();
     o.contacts_pvd = snaps.contacts.files();
-    {
-      std::ostringstream maps(std::ios::binary);
-      if (rotation_maps)
-        rotation_maps->write_restart(maps);
-      o.rotation_maps = maps.str();
-    }
+    o.computes = save_computes(computes);
     o.wall_seconds =
         out.wall_seconds + std::chrono::duration<double>(now - wall_start).count();
     write_output_state(c, o);
@@ -207,8 +203,10 @@ void run_element_test(const RunParameters& rp, const std::string& dir,
                                  "it again"));
   };
   const ExperimentState* resume = ctx.checkpoint ? &resume_state : nullptr;
-  const auto summary = shear ? run_simple_shear_test<dim>(sim, rp.experiment, obs, resume)
-                             : run_biaxial_test<dim>(sim, rp.experiment, obs, resume);
+  const auto summary =
+      periodic ? run_periodic_shear_test<dim>(sim, rp.experiment, obs, resume)
+      : shear  ? run_simple_shear_test<dim>(sim, rp.experiment, obs, resume)
+               : run_biaxial_test<dim>(sim, rp.experiment, obs, resume);
   write_particles_csv<dim>(dir + "/particles_final.csv", sim);
   const double wall =
       out.wall_seconds + std::chrono::duration<double>(Clock::now() - wall_start).count();
@@ -232,6 +230,7 @@ void run_element_test(const RunParameters& rp, const std::string& dir,
           << "wall time: " << wall << " s"
           << (ctx.checkpoint ? " (over the restarts)" : "") << "\n"
           << "files: " << dir << "/" << csv_name
+          << (periodic ? ", profile.csv, profile_NNNN.csv" : "")
           << ", summary.txt, particles_final.csv, log.txt"
           << (rp.output.vtu ? ", particles.pvd, contacts.pvd" : "") << "\n";
       });
@@ -251,7 +250,11 @@ void run_element_test(const RunParameters& rp, const std::string& dir,
   };
   stop_if_interrupted();
   if (rp.output.plots)
+  {
     plot_biaxial(dir, csv_name, shear);
+    if (periodic)
+      plot_profile(dir);
+  }
   stop_if_interrupted();
   for (const auto& line : notify(computes, sim, "end"))
     log.info(line);

@@ -207,7 +207,7 @@ std::string post_process(const std::string& dir, const std::string& out,
       {
         if (c.j < 0)
           continue;
-        const Vec<dim> l = snap.positions()[c.j] - snap.positions()[c.i];
+        const Vec<dim> l = -1.0 * c.separation;
         for (int i = 0; i < dim; ++i)
           for (int j = 0; j < dim; ++j)
             sum[i][j] += l[i] * c.force[j];

@@ -44,11 +44,13 @@ void write_biaxial_row(std::ostream& out, const TestRow& r)
       << r.unbalanced_ratio << ',' << r.servo_error << '\n';
 }
 
-void write_shear_header(std::ostream& out, int dim)
+void write_shear_header(std::ostream& out, int dim, bool periodic)
 {
-  out << "# " << csv_origin() << ": simple shear (" << dim
-      << "D); compression negative; stresses in kPa; "
-      << "gamma = tan(side wall angle); tau = shear stress on the top wall\n"
+  out << "# " << csv_origin() << ": " << (periodic ? "periodic shear" : "simple shear")
+      << " (" << dim << "D); compression negative; stresses in kPa; "
+      << (periodic ? "gamma = U/H of the top rough layer; tau and sigma_vertical on it; "
+                     "eps_vertical = the dilation (H - H0)/H0\n"
+                   : "gamma = tan(side wall angle); tau = shear stress on the top wall\n")
       << "stage,step,time_s,gamma,eps_vertical,eps_vol,tau_kPa,sigma_vertical_kPa,stress_"
          "ratio,"
          "pore_ratio,coordination,kinetic_energy_J,unbalanced_ratio,vertical_stress_"
@@ -87,6 +89,26 @@ void plot_biaxial(const std::string& dir, const std::string& csv, bool shear)
   gp.close();
   if (!run_gnuplot(dir, "stress_strain.gp"))
     run_log().info("gnuplot not available: stress_strain.gp written, no PNG");
+}
+
+void plot_profile(const std::string& dir)
+{
+  // Columns of profile.csv: y, u1, u2, omega, v1, v1_mean, solid_fraction, n, rough.
+  std::ofstream gp(dir + "/profile.gp");
+  gp << "set terminal pngcairo size 1200,500 noenhanced\nset output 'profile.png'\n"
+     << "set datafile separator ','\nset datafile commentschars '#'\nset grid\n"
+     << "set multiplot layout 1,2 title 'periodic shear: profiles across the layer "
+        "(profile.csv)'\n"
+     << "set ylabel 'y [mm]'\nset xlabel 'mean rotation omega [rad]'\n"
+     << "plot 'profile.csv' every ::1 using 4:1 with linespoints lw 2 title 'omega'\n"
+     << "set xlabel 'mean velocity along x [m/s]'\n"
+     << "plot 'profile.csv' every ::1 using 6:1 with linespoints lw 2 title "
+        "'v1 mean since the shear start', '' every ::1 using 5:1 with points title "
+        "'v1 now'\n"
+     << "unset multiplot\n";
+  gp.close();
+  if (!run_gnuplot(dir, "profile.gp"))
+    run_log().info("gnuplot not available: profile.gp written, no PNG");
 }
 
 std::string curve_summary(const std::string& csv, bool shear,

@@ -42,9 +42,13 @@ struct Snapshots
 /// Header and rows of dem_biaxial.csv (@p test names the biaxial variant).
 void write_biaxial_header(std::ostream& out, int dim, const std::string& test);
 void write_biaxial_row(std::ostream& out, const TestRow& r);
-/// Header and rows of dem_simple_shear.csv.
-void write_shear_header(std::ostream& out, int dim);
+/// Header and rows of dem_simple_shear.csv (dem_periodic_shear.csv with
+/// @p periodic).
+void write_shear_header(std::ostream& out, int dim, bool periodic = false);
 void write_shear_row(std::ostream& out, const TestRow& r);
+/// profile.gp and, with gnuplot, profile.png of the periodic shear test's
+/// profile.csv in @p dir (rotation and velocity across the layer).
+void plot_profile(const std::string& dir);
 /// stress_strain.gp and, with gnuplot, stress_strain.png of @p csv in @p dir.
 void plot_biaxial(const std::string& dir, const std::string& csv, bool shear);
 /// Peak and residual values for the summary: the peak over every step of

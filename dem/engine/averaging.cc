@@ -93,8 +93,7 @@ StressAverage<dim> average_stress(const ParticleSnapshot<dim>& sim,
     if (norm_squared(c.point - centre) > R * R)
       continue;
     // Sum over both particles of (x_c - x_p) (x) f_p: -(x_i - x_j) (x) f_i for a pair.
-    const Vec<dim> l = c.j >= 0 ? sim.positions()[c.j] - sim.positions()[c.i]
-                                : c.point - sim.positions()[c.i];
+    const Vec<dim> l = c.j >= 0 ? -1.0 * c.separation : c.point - sim.positions()[c.i];
     for (int i = 0; i < dim; ++i)
       for (int j = 0; j < dim; ++j)
         a.sigma[i][j] += l[i] * c.force[j];

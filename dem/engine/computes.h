@@ -70,6 +70,31 @@ std::shared_ptr<Compute<dim>> grid_average_compute(const std::string& dir, doubl
 template <int dim>
 std::shared_ptr<Compute<dim>> stress_asymmetry_compute(const std::string& dir);
 
+/**
+ * Periodic shear: the profiles across the layer (the DEM counterpart of the
+ * FE problem's profile.csv). At "shear start" it keeps the particles'
+ * unwrapped positions; at every "shear" snapshot (profile_NNNN.csv) and at
+ * "final" (profile.csv) it writes, in bins of @p bin mean diameters along
+ * the axial axis from the lowest particle centre: y [mm], the mean
+ * displacement u1 (along x) and u2 (axial) since the shear start [mm], the
+ * mean rotation omega (in-plane, counter-clockwise in the x-y plane of the
+ * FE model: 2D about z, 3D minus about y) [rad], the mean velocity v1 now
+ * and v1_mean = u1 over the time since the shear start [m/s], the solid
+ * fraction, the number of particles of each bin and the share of them on
+ * the rough layers.
+ */
+template <int dim>
+std::shared_ptr<Compute<dim>> shear_profile_compute(const std::string& dir, double bin);
+
+/// The restart data of the computes, by name (for checkpoints).
+template <int dim>
+std::string save_computes(const std::vector<std::shared_ptr<Compute<dim>>>& computes);
+/// Give each compute the data save_computes() kept under its name (a
+/// compute not there, e.g. switched on at a restart, starts afresh).
+template <int dim>
+void restore_computes(const std::vector<std::shared_ptr<Compute<dim>>>& computes,
+                      const std::string& data);
+
 /// Tell every compute of @p event; returns their log lines.
 template <int dim>
 std::vector<std::string>

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iomanip>
 #include <sstream>
+#include <stdexcept>
 
 namespace cosserat::dem
 {
@@ -184,21 +185,15 @@ public:
     auto& st = c.st;
     const auto& g = p.generation;
     auto& summary = st.summary;
-    // Box extents: width 1, height aspect, depth from the mean diameter.
-    const double solid = drawn_solid_volume<dim>(g);
-    Vec<dim> size;
-    if constexpr (dim == 2)
-    {
-      size = box_size_for<2>(solid, g.pore_ratio, {{1.0, p.aspect_ratio}});
-    }
-    else
-    {
-      const double depth = p.depth_in_diameters * 2 * g.mean_radius;
-      const double wh = solid * (1 + g.pore_ratio) / depth; // width * height
-      const double width = std::sqrt(wh / p.aspect_ratio);
-      size = Vec<3>{{width, depth, p.aspect_ratio * width}};
-    }
+    const Vec<dim> size = element_test_box<dim>(p);
     add_box_walls<dim>(sim, Vec<dim>{}, size);
+    if (p.periodic_lateral)
+      for (int d = 0; d < dim - 1; ++d)
+      {
+        // The lateral walls mark the period and are switched off.
+        sim.set_periodic(d, 0.0, size[d]);
+        sim.walls()[2 * d].active = sim.walls()[2 * d + 1].active = false;
+      }
     // Particles further than a box size away are lost.
     Vec<dim> lo, hi;
     for (int d = 0; d < dim; ++d)
@@ -259,7 +254,8 @@ public:
     const auto& g = p.generation;
     auto& summary = st.summary;
     const BoxWalls<dim> box{sim};
-    const std::vector<int> servo_walls = isotropic_servo_walls<dim>(false);
+    // A periodic sample is compressed by its axial walls alone.
+    const std::vector<int> servo_walls = isotropic_servo_walls<dim>(p.periodic_lateral);
     sim.add_fix(box_servo<dim>(p, p.confining_stress, servo_walls));
     c.progress.new_stage(sim.step_count);
     const unsigned long long start = st.stage_start;
@@ -639,6 +635,216 @@ public:
     summary.loading_steps = sim.step_count - start;
   }
 };
+
+/// Shear of a periodic layer between rough layers of fixed particles.
+template <int dim>
+class PeriodicShearStage : public Stage<dim>
+{
+public:
+  std::string name() const override { return "periodic shear"; }
+  ExperimentPhase phase() const override { return ExperimentPhase::loading; }
+  void run(StageContext<dim>& c) override
+  {
+    Simulation<dim>& sim = c.sim;
+    const auto& p = c.p;
+    const auto& obs = c.obs;
+    auto& st = c.st;
+    auto& summary = st.summary;
+    const BoxWalls<dim> box{sim};
+    constexpr int a = dim - 1;
+    const std::size_t n = sim.n_particles();
+    const auto r = sim.radii();
+    double d_mean = 0;
+    for (double ri : r)
+      d_mean += 2 * ri;
+    d_mean /= std::max<std::size_t>(1, n);
+    auto fixed = sim.fixed_particles();
+    const bool fresh = st.phase != ExperimentPhase::loading;
+    // Local damping opposes the absolute velocities: in shear it drags the
+    // layer's mean flow towards rest and pins the shear at the moving layer.
+    sim.contact.local_damping = p.shear_local_damping;
+    // The layers: marked fixed at the start; the top one is above the middle.
+    const double middle = 0.5 * (box.lo(a) + box.hi(a));
+    if (fresh)
+    {
+      const double t = p.rough_layer_thickness * d_mean;
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        const double xa = sim.positions()[i][a];
+        if (xa < box.lo(a) + t || xa > box.hi(a) - t)
+        {
+          fixed[i] = 1;
+          sim.velocities()[i] = Vec<dim>{};
+          sim.spins()[i] = Spin<dim>{};
+        }
+      }
+      for (int k : {2 * a, 2 * a + 1})
+      {
+        sim.walls()[k].active = false;
+        sim.walls()[k].velocity = Vec<dim>{};
+      }
+      // The layers' forces without the walls.
+      sim.compute_forces();
+    }
+    std::vector<std::uint32_t> top, bottom;
+    double top_y = 0, bottom_y = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (fixed[i])
+      {
+        const bool up = sim.positions()[i][a] > middle;
+        (up ? top : bottom).push_back(static_cast<std::uint32_t>(i));
+        (up ? top_y : bottom_y) += sim.positions()[i][a];
+      }
+    if (top.empty() || bottom.empty())
+      throw InstabilityError("the periodic shear test found no rough layer (no particle "
+                             "within the rough layer thickness of a wall)");
+    top_y /= top.size();
+    bottom_y /= bottom.size();
+    double area = 1;
+    for (int d = 0; d < dim - 1; ++d)
+      area *= sim.period(d);
+    double solid = 0;
+    for (double ri : r)
+      solid += ball_volume<dim>(ri);
+    if (fresh)
+    {
+      st.layer_gap0 = top_y - bottom_y;
+      st.layer_lift = 0;
+      st.layer_integral = 0;
+      st.gamma = 0;
+      st.h0 = st.layer_gap0;
+      for (auto& th : sim.rotations())
+        th = {};
+      if (obs.snapshot)
+        obs.snapshot(sim, "shear start", 0);
+    }
+    const double h0 = st.layer_gap0;
+    const ServoGains gains = servo_gains<dim>(p);
+    const double u_dot = p.strain_rate * h0; // the top layer's speed along x
+    // The force of the sample on the top layer (the contact forces on its
+    // fixed particles).
+    auto layer_force = [&]()
+    {
+      Vec<dim> f{};
+      for (std::uint32_t i : top)
+        f += sim.forces()[i];
+      return f;
+    };
+    // The servo's gain: the stiffness and dashpots of the top layer's
+    // contacts with the sample, updated every 200 steps.
+    auto update_gain = [&]()
+    {
+      const ContactModel m = ContactModel::compose(sim.contact, dim);
+      double k = 0, b = 0;
+      for (const auto& ct : sim.contacts())
+      {
+        if (ct.j < 0 || fixed[ct.i] == fixed[ct.j])
+          continue;
+        const std::uint32_t layer = fixed[ct.i] ? ct.i : static_cast<std::uint32_t>(ct.j);
+        if (sim.positions()[layer][a] < middle)
+          continue;
+        const double delta = r[ct.i] + r[ct.j] - norm(ct.separation);
+        double kc = m.particle_pair.k_lin;
+        if (m.normal == NormalLaw::hertz)
+          kc = 2.0 * m.particle_pair.e_star *
+               std::sqrt(r[ct.i] * r[ct.j] / (r[ct.i] + r[ct.j]) * std::max(delta, 0.0));
+        const std::uint32_t free =
+            layer == ct.i ? static_cast<std::uint32_t>(ct.j) : ct.i;
+        k += kc;
+        b += 2 * m.particle_pair.zeta * std::sqrt(sim.masses()[free] * kc);
+      }
+      st.layer_k = k;
+      st.layer_b = b;
+    };
+    auto record = [&]()
+    {
+      TestRow row = make_row(sim, "shear");
+      const Vec<dim> f = layer_force();
+      row.gamma = st.gamma;
+      row.tau = -f[0] / area;
+      row.sigma_axial = -f[a] / area;
+      row.eps_axial = st.layer_lift / h0;
+      row.eps_vol = row.eps_axial;
+      row.servo_error = -row.sigma_axial / p.confining_stress - 1.0;
+      row.pore_ratio = area * (h0 + st.layer_lift + d_mean) / solid - 1.0;
+      if (obs.row)
+        obs.row(row);
+    };
+    if (fresh)
+    {
+      update_gain();
+      record();
+      st.phase = ExperimentPhase::loading;
+      st.stage_start = sim.step_count;
+      st.next_row = p.output_strain_interval;
+      st.next_snap = p.snapshot_strain_interval;
+      st.snap = 1;
+    }
+    c.progress.new_stage(sim.step_count, st.gamma);
+    const unsigned long long start = st.stage_start;
+    const double dt = sim.time_step();
+    for (;;)
+    {
+      // The servo of eq. 2.14 on the top layer's normal stress, with the
+      // integral part, as ServoFix does for a wall.
+      const Vec<dim> f = layer_force();
+      const double sigma = f[a] / area; // compression positive
+      const double vn = -servo_speed(area, p.confining_stress - sigma, st.layer_k,
+                                     st.layer_b, dt, st.layer_integral, gains);
+      // The top layer starts from rest over the start-up steps (a jump to
+      // full speed sent a shock through the layer, tau/sigma 0.95 at once).
+      const double ramp =
+          p.axial_start_steps > 0
+              ? std::min(1.0, static_cast<double>(sim.step_count - start + 1) /
+                                  p.axial_start_steps)
+              : 1.0;
+      for (std::uint32_t i : top)
+      {
+        Vec<dim> u{};
+        u[0] = ramp * u_dot;
+        u[a] = vn;
+        sim.velocities()[i] = u;
+      }
+      sim.step();
+      st.layer_lift += vn * dt;
+      st.gamma += ramp * p.strain_rate * dt;
+      if ((sim.step_count - start) % 200 == 0)
+        update_gain();
+      {
+        const Vec<dim> fl = layer_force();
+        if (std::abs(fl[0]) / area > summary.peak_stress)
+        {
+          summary.peak_stress = std::abs(fl[0]) / area;
+          summary.peak_strain = st.gamma;
+          summary.peak_ratio = fl[a] != 0 ? std::abs(fl[0] / fl[a]) : 0.0;
+        }
+      }
+      c.progress.report("periodic shear", sim.step_count, st.gamma, p.final_strain);
+      if (st.gamma >= st.next_row - 1e-12)
+      {
+        record();
+        st.next_row += p.output_strain_interval;
+      }
+      if (p.snapshot_strain_interval > 0 && st.gamma >= st.next_snap && obs.snapshot)
+      {
+        obs.snapshot(sim, "shear", st.snap++);
+        st.next_snap += p.snapshot_strain_interval;
+      }
+      st.strain = st.gamma;
+      if (st.gamma >= p.final_strain)
+      {
+        c.progress.report("periodic shear", sim.step_count, st.gamma, p.final_strain,
+                          "done", true);
+        break;
+      }
+      if (obs.safe_point)
+        obs.safe_point(sim, st);
+    }
+    if (obs.snapshot)
+      obs.snapshot(sim, "final", st.snap);
+    summary.loading_steps = sim.step_count - start;
+  }
+};
 } // namespace
 
 template <int dim>
@@ -692,6 +898,50 @@ ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParamet
   stages.push_back(generation_stage<dim>());
   stages.push_back(isotropic_stage<dim>());
   stages.push_back(axial_loading_stage<dim>(p.lateral_boundary));
+  return run_stages<dim>(stages, sim, p, obs, resume);
+}
+
+template <int dim>
+Vec<dim> element_test_box(const ExperimentParameters& p)
+{
+  // Width 1, height aspect, depth from the mean diameter.
+  const auto& g = p.generation;
+  const double solid = drawn_solid_volume<dim>(g);
+  if constexpr (dim == 2)
+    return box_size_for<2>(solid, g.pore_ratio, {{1.0, p.aspect_ratio}});
+  else
+  {
+    const double depth = p.depth_in_diameters * 2 * g.mean_radius;
+    const double wh = solid * (1 + g.pore_ratio) / depth; // width * height
+    const double width = std::sqrt(wh / p.aspect_ratio);
+    return Vec<3>{{width, depth, p.aspect_ratio * width}};
+  }
+}
+
+double minimum_period(const GenerationParameters& g)
+{
+  const double r_min = 2.0 * g.mean_radius / (1.0 + g.radius_ratio);
+  const double r_max = g.radius_ratio * r_min;
+  return 2 * (2 * r_max + 0.5 * r_min);
+}
+
+template <int dim>
+std::unique_ptr<Stage<dim>> periodic_shear_stage()
+{
+  return std::make_unique<PeriodicShearStage<dim>>();
+}
+
+template <int dim>
+ExperimentSummary
+run_periodic_shear_test(Simulation<dim>& sim, const ExperimentParameters& p,
+                        const ExperimentObserver<dim>& obs, const ExperimentState* resume)
+{
+  if (!p.periodic_lateral)
+    throw std::invalid_argument("run_periodic_shear_test needs periodic_lateral");
+  std::vector<std::unique_ptr<Stage<dim>>> stages;
+  stages.push_back(generation_stage<dim>());
+  stages.push_back(isotropic_stage<dim>());
+  stages.push_back(periodic_shear_stage<dim>());
   return run_stages<dim>(stages, sim, p, obs, resume);
 }
 
@@ -782,6 +1032,11 @@ IsotropicCompression isotropic_compression(Simulation<dim>& sim,
   template std::unique_ptr<Stage<dim>> isotropic_stage<dim>();                           \
   template std::unique_ptr<Stage<dim>> axial_loading_stage<dim>(LateralBoundary);        \
   template std::unique_ptr<Stage<dim>> simple_shear_stage<dim>();                        \
+  template std::unique_ptr<Stage<dim>> periodic_shear_stage<dim>();                      \
+  template Vec<dim> element_test_box<dim>(const ExperimentParameters&);                  \
+  template ExperimentSummary run_periodic_shear_test(                                    \
+      Simulation<dim>&, const ExperimentParameters&, const ExperimentObserver<dim>&,     \
+      const ExperimentState*);                                                           \
   template ExperimentSummary run_stages(const std::vector<std::unique_ptr<Stage<dim>>>&, \
                                         Simulation<dim>&, const ExperimentParameters&,   \
                                         const ExperimentObserver<dim>&,                  \

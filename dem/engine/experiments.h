@@ -39,6 +39,15 @@ struct ExperimentParameters
   double aspect_ratio = 2.0;
   /// 3D: depth (plane-strain direction) in mean particle diameters [-].
   double depth_in_diameters = 5.0;
+  /// Periodic boundaries along the lateral axes (x; 3D also y) instead of
+  /// walls: the sample of the periodic shear test.
+  bool periodic_lateral = false;
+  /// Periodic shear: the particles whose centres lie within this many mean
+  /// diameters of the bottom or top wall become the rough layers [-].
+  double rough_layer_thickness = 1.0;
+  /// Periodic shear: Cundall's local damping during the shear stage [-]
+  /// (it acts on the absolute velocities, so it would drag the mean flow).
+  double shear_local_damping = 0.0;
   /// Isotropic confining stress, magnitude [Pa] (the seed used 6000 kPa).
   double confining_stress = 6e6;
   /// Relaxation factor alpha of the servo (eq. 2.14), in (0, 1] [-].
@@ -150,6 +159,11 @@ struct ExperimentState
   unsigned int snap = 1;
   /// Simple shear: the shear strain and the sample's fixed sizes.
   double gamma = 0, width = 0, bottom = 0, area_top = 0;
+  /// Periodic shear: the top layer's height over the bottom layer at the
+  /// start of shear [m], its vertical displacement since [m], and the
+  /// servo's integral speed and gain (contact stiffness and dashpots) [m/s,
+  /// N/m, N s/m].
+  double layer_gap0 = 0, layer_lift = 0, layer_integral = 0, layer_k = 0, layer_b = 0;
   /// Loading strain reached (axial strain magnitude or gamma) [-].
   double strain = 0;
 };
@@ -253,6 +267,27 @@ std::unique_ptr<Stage<dim>> axial_loading_stage(LateralBoundary lateral);
 /// Shear loading of the simple shear test.
 template <int dim>
 std::unique_ptr<Stage<dim>> simple_shear_stage();
+/// The box of the element tests' samples: width and height (aspect ratio)
+/// for the pore ratio of the drawn radii; 3D: the depth in mean diameters.
+template <int dim>
+Vec<dim> element_test_box(const ExperimentParameters& p);
+
+/// The shortest period the neighbour search accepts for the radii of @p g:
+/// twice the reach 2 r_max + skin (skin half the smallest radius), so that
+/// a pair has one image within reach [m].
+double minimum_period(const GenerationParameters& g);
+
+/**
+ * Shear of a periodic layer (ExperimentParameters::periodic_lateral): the
+ * particles next to the bottom and top walls become rough layers of fixed
+ * particles (the walls are switched off); the bottom layer stays, the top
+ * one moves along x at the shear rate times the layer's height and along
+ * the axis by the servo of eq. 2.14 on its normal stress. Rows: gamma = U/H,
+ * tau and sigma on the top layer, the dilation; snapshots "shear start",
+ * "shear" and "final" (for the profiles).
+ */
+template <int dim>
+std::unique_ptr<Stage<dim>> periodic_shear_stage();
 
 /**
  * Run @p stages in order. With @p resume (a state passed to the observer's
@@ -277,6 +312,18 @@ template <int dim>
 ExperimentSummary run_biaxial_test(Simulation<dim>& sim, const ExperimentParameters& p,
                                    const ExperimentObserver<dim>& observer,
                                    const ExperimentState* resume = nullptr);
+
+/**
+ * Periodic shear test (like the FE problem of seed §6.4): a sample periodic
+ * along the lateral axes generated between the axial walls, compressed to
+ * the confining stress by the axial walls alone, then sheared between rough
+ * layers (periodic_shear_stage).
+ */
+template <int dim>
+ExperimentSummary run_periodic_shear_test(Simulation<dim>& sim,
+                                          const ExperimentParameters& p,
+                                          const ExperimentObserver<dim>& observer,
+                                          const ExperimentState* resume = nullptr);
 
 /**
  * Simple shear test: sample and isotropic stage as the biaxial test, then

@@ -6,29 +6,33 @@
 
 namespace cosserat::dem
 {
+double servo_speed(double area, double stress_error, double stiffness, double damping,
+                   double dt, double& integral, const ServoGains& g)
+{
+  double v = g.max_velocity;
+  if (stiffness > 0)
+  {
+    // Eq. 2.14 with the gain from the current contact stiffness, plus an
+    // integral part that learns the speed a dilating sample needs. Without
+    // the dashpots b the gain was too high where b/dt exceeds k (small
+    // steps): the wall chattered at its speed limit, two steps per period,
+    // 8 % off its stress.
+    const double proportional = g.alpha * area * stress_error / (stiffness * dt + damping);
+    integral = std::clamp(integral + g.integral_gain * proportional, -g.max_velocity,
+                          g.max_velocity);
+    v = proportional + integral;
+  }
+  return std::clamp(v, -g.max_velocity, g.max_velocity);
+}
+
 template <int dim>
 void ServoFix<dim>::apply(Simulation<dim>& s, unsigned int k, double target, double area,
                           const ServoGains& g)
 {
   auto& wl = s.walls()[k];
   const double sigma = -dot(wl.force, wl.normal) / area;
-  double v = g.max_velocity;
-  if (wl.stiffness > 0)
-  {
-    // Eq. 2.14 with the gain from the wall's current contact stiffness, plus
-    // an integral part that learns the speed a dilating sample needs. A wall
-    // moving at v for one step changes its force by (k dt + b) v: the
-    // springs by k v dt, the dashpots at once by b v. Without b the gain was
-    // too high where b/dt exceeds k (small steps): the wall chattered at
-    // its speed limit, two steps per period, 8 % off its stress.
-    const double dt = s.time_step();
-    const double proportional =
-        g.alpha * area * (target - sigma) / (wl.stiffness * dt + wl.damping);
-    wl.servo_integral = std::clamp(wl.servo_integral + g.integral_gain * proportional,
-                                   -g.max_velocity, g.max_velocity);
-    v = proportional + wl.servo_integral;
-  }
-  v = std::clamp(v, -g.max_velocity, g.max_velocity);
+  const double v = servo_speed(area, target - sigma, wl.stiffness, wl.damping,
+                               s.time_step(), wl.servo_integral, g);
   const Vec<dim> tangential = wl.velocity - dot(wl.velocity, wl.normal) * wl.normal;
   wl.velocity = tangential + v * wl.normal;
 }

@@ -52,6 +52,18 @@ struct ServoGains
 };
 
 /**
+ * The speed of eq. 2.14 for a boundary of @p area [m^2] whose stress is
+ * @p stress_error short of its target [Pa] (positive: move towards the
+ * sample), with the gain from
+ * the @p stiffness [N/m] and @p damping [N s/m] of its contacts: a boundary
+ * moving at v for one step changes its force by (k dt + b) v. @p integral
+ * holds the integral part between calls [m/s]. No contacts: the speed
+ * limit, towards the sample. Clamped to the speed limit [m/s].
+ */
+double servo_speed(double area, double stress_error, double stiffness, double damping,
+                   double dt, double& integral, const ServoGains& g);
+
+/**
  * The servo of eq. 2.14 on some walls: at the start of every step each
  * wall's normal speed is set from the error of its stress against the
  * target, with the gain from the stiffness and dashpots of its current

@@ -121,8 +121,11 @@ generate_by_radius_expansion(Simulation<dim>& sim, const Vec<dim>& lo, const Vec
     Vec<dim> p;
     for (int attempt = 0; attempt < 1000; ++attempt)
     {
+      // Periodic axes: anywhere in the period, overlaps with the nearest
+      // images (none across the boundary).
       for (int d = 0; d < dim; ++d)
-        p[d] = rng.uniform(lo[d] + ri, hi[d] - ri);
+        p[d] = sim.periodic(d) ? rng.uniform(lo[d], hi[d])
+                               : rng.uniform(lo[d] + ri, hi[d] - ri);
       std::array<long, 3> c{0, 0, 0};
       cell_index(p, c);
       bool free = true;
@@ -130,15 +133,27 @@ generate_by_radius_expansion(Simulation<dim>& sim, const Vec<dim>& lo, const Vec
         for (long dy = -1; dy <= 1 && free; ++dy)
           for (long dx = -1; dx <= 1 && free; ++dx)
           {
-            const long x = c[0] + dx, y = c[1] + dy, z = c[2] + dz;
-            if (x < 0 || y < 0 || z < 0 || x >= nc[0] || y >= nc[1] || z >= nc[2])
+            std::array<long, 3> q{c[0] + dx, c[1] + dy, c[2] + dz};
+            bool inside = true;
+            for (int d = 0; d < dim; ++d)
+              if (sim.periodic(d))
+                q[d] = (q[d] + nc[d]) % nc[d];
+              else if (q[d] < 0 || q[d] >= nc[d])
+                inside = false;
+            if (!inside)
               continue;
-            for (std::uint32_t k : grid[(z * nc[1] + y) * nc[0] + x])
-              if (norm(placed[k] - p) < placed_r[k] + ri)
+            for (std::uint32_t k : grid[(q[2] * nc[1] + q[1]) * nc[0] + q[0]])
+            {
+              Vec<dim> dd = placed[k] - p;
+              for (int d = 0; d < dim; ++d)
+                if (sim.periodic(d))
+                  dd[d] -= sim.period(d) * std::round(dd[d] / sim.period(d));
+              if (norm(dd) < placed_r[k] + ri)
               {
                 free = false;
                 break;
               }
+            }
           }
       if (free)
         break;

@@ -53,7 +53,13 @@ std::string model(const ContactParameters& p, const NormalCoefficients& c, doubl
   const double e = damped ? tsuji_restitution(alpha) : 0.0;
   const double x_t = p.tangential_damping ? std::sqrt(p.tangential_stiffness_ratio) : 0.0;
   std::ostringstream s;
-  if (!hertz)
+  // No tangential spring or no friction: no tangential force (ours skips the
+  // spring where k_t = 0 and caps it at 0 where mu = 0).
+  const bool tangential = p.tangential_stiffness_ratio > 0 && mu > 0;
+  if (!tangential)
+    s << (hertz ? "hertz " + number(4.0 / 3.0 * c.e_star) : "hooke " + number(c.k_lin))
+      << ' ' << number(e) << " tangential linear_nohistory 0 0";
+  else if (!hertz)
     s << "hooke " << number(c.k_lin) << ' ' << number(e) << " tangential linear_history "
       << number(p.tangential_stiffness_ratio * c.k_lin) << ' ' << number(x_t) << ' '
       << number(mu);
@@ -307,7 +313,8 @@ ParticleSnapshot<dim> snapshot_from_dumps(const DumpFrame& atoms, const DumpFram
       ContactInfo<dim> c{};
       c.i = i;
       c.j = static_cast<int>(j);
-      c.normal = (1.0 / norm(s.x[i] - s.x[j])) * (s.x[i] - s.x[j]);
+      c.separation = s.x[i] - s.x[j];
+      c.normal = (1.0 / norm(c.separation)) * c.separation;
       c.point = s.x[i] - (s.r[i] - 0.5 * delta) * c.normal;
       for (int d = 0; d < dim; ++d)
         c.force[d] = e[cf[d]] + e[ct[d]];

@@ -337,7 +337,8 @@ void write_contacts_vtu(const std::string& path, const Simulation<dim>& sim)
   {
     const auto& c = cs[k];
     push_point3<dim>(xyz, sim.positions()[c.i]);
-    push_point3<dim>(xyz, c.j >= 0 ? sim.positions()[c.j] : c.point);
+    // the other end at the image next to i (periodic boundaries)
+    push_point3<dim>(xyz, c.j >= 0 ? sim.positions()[c.i] - c.separation : c.point);
     conn[2 * k] = static_cast<std::int64_t>(2 * k);
     conn[2 * k + 1] = static_cast<std::int64_t>(2 * k + 1);
     offsets[k] = static_cast<std::int64_t>(2 * k + 2);

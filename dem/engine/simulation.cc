@@ -67,6 +67,8 @@ std::uint32_t Simulation<dim>::add_particle(const V& xx, double radius, const V&
   external_force.push_back(V{});
   fixed.push_back(0);
   rotation.push_back(S{});
+  if (has_periods)
+    image_offset.push_back(V{});
   neighbours_valid = false;
   forces_valid = false;
   return static_cast<std::uint32_t>(x.size() - 1);
@@ -156,7 +158,7 @@ double Simulation<dim>::critical_time_step(double reference_overlap) const
       const bool wall = c.j < 0;
       if (!wall)
       {
-        delta = ri + r[c.j] - norm(x[c.i] - x[c.j]);
+        delta = ri + r[c.j] - norm(c.separation);
         r_eff = ri * r[c.j] / (ri + r[c.j]);
         mass = m[c.i] * m[c.j] / (m[c.i] + m[c.j]);
       }
@@ -361,6 +363,8 @@ void Simulation<dim>::sort_spatially()
   };
   permute(x), permute(v), permute(f), permute(w), permute(torque), permute(rotation),
       permute(r), permute(m), permute(inertia), permute(external_force), permute(fixed);
+  if (has_periods)
+    permute(image_offset);
   pairs.clear();
   wall_history.clear();
   neighbours_valid = false;
@@ -555,6 +559,221 @@ void Simulation<dim>::build_neighbour_list()
 }
 
 template <int dim>
+void Simulation<dim>::set_periodic(int axis, double lo, double hi)
+{
+  if (axis < 0 || axis >= dim || !(hi > lo))
+    throw std::invalid_argument("set_periodic: an axis of the dimension and hi > lo");
+  period_lo[axis] = lo;
+  period_length[axis] = hi - lo;
+  has_periods = true;
+  image_offset.resize(x.size());
+  neighbours_valid = false;
+  forces_valid = false;
+}
+
+template <int dim>
+void Simulation<dim>::wrap_positions()
+{
+  image_offset.resize(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i)
+    for (int a = 0; a < dim; ++a)
+    {
+      const double L = period_length[a];
+      if (!(L > 0))
+        continue;
+      const double k = std::floor((x[i][a] - period_lo[a]) / L);
+      if (k != 0)
+      {
+        x[i][a] -= k * L;
+        image_offset[i][a] += k * L;
+      }
+    }
+}
+
+template <int dim>
+void Simulation<dim>::build_periodic_neighbour_list()
+{
+  const std::size_t n = x.size();
+  ++builds;
+  if (skin < 0)
+    skin = 0.5 * (n ? *std::min_element(r.begin(), r.end()) : 0.0);
+  PairList<dim>& old = old_pairs;
+  old.swap(pairs);
+  pairs.clear();
+  wrap_positions();
+  x_at_build = x;
+  max_displacement2 = 0.0;
+  if (n == 0)
+  {
+    build_wall_list(V{}, V{});
+    return;
+  }
+  V lo = x[0], hi = x[0];
+  double rmax = 0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    for (int d = 0; d < dim; ++d)
+    {
+      if (!std::isfinite(x[i][d]))
+        throw InstabilityError("particle " + std::to_string(i) +
+                               " has a non-finite position: the run became unstable");
+      lo[d] = std::min(lo[d], x[i][d]);
+      hi[d] = std::max(hi[d], x[i][d]);
+    }
+    rmax = std::max(rmax, r[i]);
+  }
+  const double reach = 2 * rmax + skin;
+  // Cells: a period holds a whole number of them, each at least the reach.
+  // The nearest image is the only one within reach where the period is at
+  // least twice the reach (periods of one or two cells visit each cell once).
+  std::array<long, 3> nc{1, 1, 1};
+  std::array<double, 3> cs{1, 1, 1}, c0{0, 0, 0};
+  for (int d = 0; d < dim; ++d)
+  {
+    if (period_length[d] > 0)
+    {
+      if (period_length[d] < 2 * reach)
+        throw InstabilityError(
+            "the period along axis " + std::to_string(d) + " (" +
+            std::to_string(period_length[d]) +
+            " m) is shorter than twice the neighbour reach 2 r_max + skin = " +
+            std::to_string(reach) + " m: make the periodic sample wider");
+      nc[d] = std::max(1L, static_cast<long>(period_length[d] / reach));
+      nc[d] = std::min<long>(nc[d], static_cast<long>(2 * std::cbrt(8.0 * n)) + 3);
+      cs[d] = period_length[d] / nc[d];
+      c0[d] = period_lo[d];
+      lo[d] = period_lo[d];
+      hi[d] = period_lo[d] + period_length[d];
+    }
+    else
+    {
+      nc[d] = std::max(1L, static_cast<long>((hi[d] - lo[d]) / reach) + 1);
+      cs[d] = reach;
+      c0[d] = lo[d];
+    }
+  }
+  while (static_cast<double>(nc[0]) * nc[1] * nc[2] > 8.0 * n + 64)
+  {
+    // Sparse or runaway particles: coarser cells along the open axes.
+    bool coarsened = false;
+    for (int d = 0; d < dim; ++d)
+      if (!(period_length[d] > 0) && nc[d] > 1)
+      {
+        cs[d] *= 2;
+        nc[d] = std::max(1L, static_cast<long>((hi[d] - lo[d]) / cs[d]) + 1);
+        coarsened = true;
+      }
+    if (!coarsened)
+      break;
+  }
+  const long n_cells = nc[0] * nc[1] * nc[2];
+  cell_of.resize(n);
+  items.resize(n);
+  start.assign(n_cells + 1, 0);
+  std::vector<std::array<long, 3>> idx(n, std::array<long, 3>{0, 0, 0});
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    long c = 0;
+    for (int d = dim - 1; d >= 0; --d)
+    {
+      idx[i][d] = std::clamp(static_cast<long>((x[i][d] - c0[d]) / cs[d]), 0L, nc[d] - 1);
+      c = c * nc[d] + idx[i][d];
+    }
+    cell_of[i] = c;
+    ++start[c + 1];
+  }
+  for (long c = 0; c < n_cells; ++c)
+    start[c + 1] += start[c];
+  fill.assign(start.begin(), start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+  pairs.row_start.resize(n + 1);
+  pairs.row_start[0] = 0;
+  const std::size_t old_rows = old.rows();
+  struct Candidate
+  {
+    std::uint32_t j;
+    V shift;
+  };
+  std::vector<Candidate> cand;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    cand.clear();
+    const V xi = x[i];
+    const double ri_skin = r[i] + skin;
+    // The cells around i, each once (a period of one or two cells wraps
+    // several offsets onto the same cell).
+    std::array<long, 27> around{};
+    int n_around = 0;
+    const long z0 = dim == 3 ? -1 : 0, z1 = dim == 3 ? 1 : 0;
+    for (long dz = z0; dz <= z1; ++dz)
+      for (long dy = -1; dy <= 1; ++dy)
+        for (long dx = -1; dx <= 1; ++dx)
+        {
+          std::array<long, 3> c{idx[i][0] + dx, idx[i][1] + dy, idx[i][2] + dz};
+          bool inside = true;
+          for (int d = 0; d < dim; ++d)
+          {
+            if (period_length[d] > 0)
+              c[d] = (c[d] + nc[d]) % nc[d];
+            else if (c[d] < 0 || c[d] >= nc[d])
+              inside = false;
+          }
+          if (!inside)
+            continue;
+          const long cell = (c[2] * nc[1] + c[1]) * nc[0] + c[0];
+          if (std::find(around.begin(), around.begin() + n_around, cell) ==
+              around.begin() + n_around)
+            around[n_around++] = cell;
+        }
+    for (int q = 0; q < n_around; ++q)
+    {
+      const long cell = around[q];
+      for (std::uint32_t k = start[cell]; k < start[cell + 1]; ++k)
+      {
+        const std::uint32_t j = items[k];
+        if (j <= i)
+          continue;
+        const V raw = xi - x[j];
+        V d = raw;
+        for (int a = 0; a < dim; ++a)
+          if (period_length[a] > 0)
+            d[a] -= period_length[a] * std::round(d[a] / period_length[a]);
+        const double reach_ij = ri_skin + r[j];
+        if (norm_squared(d) < reach_ij * reach_ij)
+          cand.push_back({j, d - raw});
+      }
+    }
+    std::sort(cand.begin(), cand.end(),
+              [](const Candidate& a, const Candidate& b) { return a.j < b.j; });
+    std::size_t o = i < old_rows ? old.row_start[i] : 0;
+    const std::size_t oe = i < old_rows ? old.row_start[i + 1] : 0;
+    for (const auto& cd : cand)
+    {
+      while (o < oe && old.j[o] < cd.j)
+        ++o;
+      pairs.j.push_back(cd.j);
+      pairs.shift.push_back(cd.shift);
+      if (o < oe && old.j[o] == cd.j)
+      {
+        pairs.history.push_back(old.history[o]);
+        pairs.force.push_back(old.force[o]);
+        pairs.normal_force.push_back(old.normal_force[o]);
+      }
+      else
+      {
+        pairs.history.push_back(ContactHistory<dim>{});
+        pairs.force.push_back(V{});
+        pairs.normal_force.push_back(0.0);
+      }
+    }
+    pairs.row_start[i + 1] = static_cast<std::uint32_t>(pairs.j.size());
+  }
+  build_wall_list(lo, hi);
+  neighbours_valid = true;
+}
+
+template <int dim>
 void Simulation<dim>::build_wall_list(const V& lo, const V& hi)
 {
   const std::size_t n = x.size(), nw = walls_.size();
@@ -688,7 +907,12 @@ void Simulation<dim>::force_loop(const double h, const ContactModel& model)
   const std::size_t n = x.size();
   const std::size_t nw = walls_.size();
   if (!neighbours_valid || needs_rebuild())
-    build_neighbour_list();
+  {
+    if (has_periods)
+      build_periodic_neighbour_list();
+    else
+      build_neighbour_list();
+  }
   displacement_checked = false;
   if (wall_history.size() != n * nw)
   {
@@ -753,6 +977,7 @@ void Simulation<dim>::force_loop(const double h, const ContactModel& model)
   ContactHistory<dim>* pair_history = pairs.history.data();
   V* pair_force = pairs.force.data();
   double* pair_normal = pairs.normal_force.data();
+  const V* pair_shift = has_periods ? pairs.shift.data() : nullptr;
 
 #pragma omp parallel num_threads(nt)
   {
@@ -780,7 +1005,9 @@ void Simulation<dim>::force_loop(const double h, const ContactModel& model)
         for (std::uint32_t k = k0; k < k1; ++k)
         {
           const std::uint32_t j = pair_j[k];
-          const V d = xi - x[j];
+          V d = xi - x[j];
+          if (pair_shift)
+            d += pair_shift[k];
           const double dist2 = norm_squared(d);
           const double rs = ri + r[j];
           if (dist2 >= rs * rs)
@@ -1185,7 +1412,10 @@ double Simulation<dim>::elastic_energy() const
     {
       const std::uint32_t j = pairs.j[k];
       const double rs = r[i] + r[j];
-      const double delta = rs - norm(x[i] - x[j]);
+      V d = x[i] - x[j];
+      if (!pairs.shift.empty())
+        d += pairs.shift[k];
+      const double delta = rs - norm(d);
       if (delta > 0)
         add(pc, delta, r[i] * r[j] / rs, pairs.history[k]);
     }
@@ -1212,7 +1442,9 @@ std::vector<ContactInfo<dim>> Simulation<dim>::contacts() const
       if (pairs.normal_force[k] == 0.0)
         continue;
       const std::uint32_t j = pairs.j[k];
-      const V d = x[i] - x[j];
+      V d = x[i] - x[j];
+      if (!pairs.shift.empty())
+        d += pairs.shift[k];
       const double dist = norm(d);
       const double rs = r[i] + r[j];
       if (dist >= rs)
@@ -1224,7 +1456,8 @@ std::vector<ContactInfo<dim>> Simulation<dim>::contacts() const
                          x[i] - (r[i] - 0.5 * delta) * nrm,
                          nrm,
                          pairs.force[k],
-                         pairs.normal_force[k]};
+                         pairs.normal_force[k],
+                         d};
       out.push_back(c);
     }
   const std::size_t nw = walls_.size();
@@ -1240,7 +1473,7 @@ std::vector<ContactInfo<dim>> Simulation<dim>::contacts() const
           continue;
         out.push_back({static_cast<std::uint32_t>(i), -static_cast<int>(k) - 1,
                        x[i] - (r[i] - delta) * walls_[k].normal, walls_[k].normal,
-                       wall_contact_force[hk], wall_normal_force[hk]});
+                       wall_contact_force[hk], wall_normal_force[hk], V{}});
       }
   return out;
 }
@@ -1291,8 +1524,9 @@ namespace
 {
 /// Marks a Simulation state and its layout version.
 /// Layout 2: the neighbour list in compressed rows (issue 10, §7); layout 4:
-/// the tangential stiffness of the last update in each contact history.
-constexpr std::uint64_t state_magic = 0x434f5353444d5334ULL; // "COSSDMS4"
+/// the tangential stiffness of the last update in each contact history;
+/// layout 5: periodic boundaries (periods, image offsets and shifts).
+constexpr std::uint64_t state_magic = 0x434f5353444d5335ULL; // "COSSDMS5"
 } // namespace
 
 template <int dim>
@@ -1325,6 +1559,8 @@ void Simulation<dim>::save_state(std::ostream& out) const
   write_raw(out, wall_history), write_raw(out, wall_contact_force);
   write_raw(out, wall_normal_force);
   write_raw(out, limit_lo), write_raw(out, limit_hi), write_raw(out, has_limits);
+  write_raw(out, period_lo), write_raw(out, period_length), write_raw(out, has_periods);
+  write_raw(out, image_offset), write_raw(out, pairs.shift);
   write_raw(out, state_magic);
 }
 
@@ -1359,6 +1595,8 @@ void Simulation<dim>::load_state(std::istream& in)
   read_raw(in, wall_history), read_raw(in, wall_contact_force);
   read_raw(in, wall_normal_force);
   read_raw(in, limit_lo), read_raw(in, limit_hi), read_raw(in, has_limits);
+  read_raw(in, period_lo), read_raw(in, period_length), read_raw(in, has_periods);
+  read_raw(in, image_offset), read_raw(in, pairs.shift);
   read_raw(in, magic);
   const std::size_t n = x.size();
   if (magic != state_magic || v.size() != n || f.size() != n || w.size() != n ||
@@ -1369,7 +1607,9 @@ void Simulation<dim>::load_state(std::istream& in)
                  (pairs.row_start.size() == n + 1 && pairs.row_start[0] == 0 &&
                   pairs.row_start[n] == np);
   list_ok = list_ok && pairs.history.size() == np && pairs.force.size() == np &&
-            pairs.normal_force.size() == np;
+            pairs.normal_force.size() == np &&
+            pairs.shift.size() == (has_periods ? np : 0) &&
+            image_offset.size() == (has_periods ? n : 0);
   for (std::size_t k = 0; list_ok && k < np; ++k)
     list_ok = pairs.j[k] < n;
   for (std::size_t i = 0; list_ok && i + 1 < pairs.row_start.size(); ++i)

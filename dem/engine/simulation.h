@@ -15,6 +15,7 @@
 #include "dem/engine/vec.h"
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
@@ -71,6 +72,10 @@ struct PairList
   std::vector<ContactHistory<dim>> history;
   /// Force on i from j at the last evaluation [N]; zero when not touching.
   std::vector<Vec<dim>> force;
+  /// Periodic boundaries: the image shift of j, x_i - x_j + shift being the
+  /// separation of the nearest images (multiples of the periods); empty
+  /// without periodic boundaries.
+  std::vector<Vec<dim>> shift;
   /// Signed normal force at the last evaluation [N]; exactly 0 when not
   /// touching (a touching pair with zero force holds 1e-300).
   std::vector<double> normal_force;
@@ -84,9 +89,11 @@ struct PairList
     history.clear();
     force.clear();
     normal_force.clear();
+    shift.clear();
   }
   void swap(PairList& o) noexcept
   {
+    shift.swap(o.shift);
     row_start.swap(o.row_start);
     j.swap(o.j);
     history.swap(o.history);
@@ -142,6 +149,9 @@ struct ContactInfo
   Vec<dim> normal;     ///< unit normal from j to i
   Vec<dim> force;      ///< force on i [N]
   double normal_force; ///< magnitude of the normal part [N]
+  /// Pairs: x_i - x_j between the nearest images (periodic boundaries);
+  /// walls: zero.
+  Vec<dim> separation{};
 };
 
 /**
@@ -153,6 +163,7 @@ class Simulation
 public:
   using V = Vec<dim>;
   using S = Spin<dim>;
+  static constexpr int dimension = dim;
 
   explicit Simulation(const ContactParameters& parameters = {});
 
@@ -291,6 +302,37 @@ public:
   /// Move walls by velocity * h and rotate them about their pivots.
   void move_walls(double h);
 
+  /**
+   * Make axis @p axis periodic with period [lo, hi) (issue: periodic
+   * boundaries): particles are wrapped into it at each neighbour-list build
+   * (image_offsets() keeps what was added), pairs interact between their
+   * nearest images, and walls normal to the axis make no sense. The period
+   * must hold at least three cells of the neighbour search (2 r_max + skin
+   * each); set before the first step.
+   */
+  void set_periodic(int axis, double lo, double hi);
+  bool periodic(int axis) const { return period_length[axis] > 0; }
+  bool any_periodic() const { return has_periods; }
+  /// The period along @p axis (0 if not periodic) and its low end [m].
+  double period(int axis) const { return period_length[axis]; }
+  double period_low(int axis) const { return period_lo[axis]; }
+  /// The position plus what the wrapping into the periods took off: the
+  /// trajectory without jumps [m].
+  V unwrapped_position(std::size_t i) const
+  {
+    return image_offset.empty() ? x[i] : x[i] + image_offset[i];
+  }
+  /// x_i - x_j between the nearest images [m].
+  V separation(std::size_t i, std::size_t j) const
+  {
+    V d = x[i] - x[j];
+    if (has_periods)
+      for (int a = 0; a < dim; ++a)
+        if (period_length[a] > 0)
+          d[a] -= period_length[a] * std::round(d[a] / period_length[a]);
+    return d;
+  }
+
   /// Bounds beyond which a particle counts as lost (default: none).
   void set_domain_limits(const V& lo, const V& hi)
   {
@@ -339,6 +381,14 @@ public:
 
 private:
   void build_neighbour_list();
+  /// The build with periodic axes (nearest images, image shifts per pair).
+  void build_periodic_neighbour_list();
+  /// Wrap the positions into the periods (at a build).
+  void wrap_positions();
+  std::array<double, dim> period_lo{}, period_length{};
+  bool has_periods = false;
+  /// Per particle, what the wrapping added to its position, negated.
+  std::vector<V> image_offset;
   /// Evaluate the contacts gathered in @p b and add them to the thread's sums.
   /// Wall contacts add their force, stiffness and count to @p wall_sums.
   void flush_batch(const ContactBatchConstants& c, ContactBatch& b, std::vector<V>& tf,
