@@ -9,10 +9,13 @@ in mean grain diameters.
         results/periodic_shear --output dem_fe_profiles.png
 
 Arguments: the DEM result folder (or its profile.csv) and the FE result
-folder (or its profile.csv). The band thickness is given two ways, both in
+folder (or its profile.csv). The band thickness is given three ways, all in
 mean grain diameters d (the DEM's d_mean from its profile's header; --d50
-[mm] overrides it, and is the d of the FE profile, default the DEM's):
+[mm] overrides it, and is the d of the FE profile, default the DEM's), on
+both profiles averaged over a running window of --window diameters (the DEM
+bins are one diameter and noisy):
   - omega: the height over which |omega| exceeds half its largest value;
+  - shear rate: the height over which du1/dy exceeds half its largest value;
   - u1: the height over which u1 goes from 10 % to 90 % of the top's U
     (0.8 H for a uniform shear).
 Writes the PNG and prints one line per profile; exit 2 on unreadable input.
@@ -69,13 +72,31 @@ def crossing(y, f, level):
     return None
 
 
-def band_omega(y, om):
-    """Height over which |omega| exceeds half its largest value [mm]."""
-    peak = max(abs(o) for o in om)
+def smooth(y, f, width):
+    """Running mean of f over the rows within width/2 of each y."""
+    out = []
+    for yy in y:
+        near = [ff for y2, ff in zip(y, f) if abs(y2 - yy) <= 0.5 * width + 1e-12]
+        out.append(sum(near) / len(near))
+    return out
+
+
+def half_width(y, f):
+    """Height over which |f| exceeds half its largest value [mm]."""
+    peak = max(abs(v) for v in f)
     if peak == 0:
         return 0.0
-    inside = [yy for yy, o in zip(y, om) if abs(o) > 0.5 * peak]
+    inside = [yy for yy, v in zip(y, f) if abs(v) > 0.5 * peak]
     return max(inside) - min(inside)
+
+
+def shear_rate(y, u1):
+    """du1/dy by central differences (one-sided at the ends)."""
+    g = []
+    for k in range(len(y)):
+        a, b = max(0, k - 1), min(len(y) - 1, k + 1)
+        g.append((u1[b] - u1[a]) / (y[b] - y[a]) if y[b] > y[a] else 0.0)
+    return g
 
 
 def band_u1(y, u1):
@@ -95,6 +116,9 @@ def main():
     parser.add_argument("fe", help="FE result folder or its profile.csv")
     parser.add_argument("--d50", type=float, default=None,
                         help="mean grain diameter [mm] (default: the DEM profile's d_mean)")
+    parser.add_argument("--window", type=float, default=3.0,
+                        help="running mean over this many diameters before the band "
+                             "measures (default 3)")
     parser.add_argument("--output", default="dem_fe_profiles.png", help="PNG to write")
     args = parser.parse_args()
     dem = read(args.dem, "DEM")
@@ -109,14 +133,21 @@ def main():
         if h <= 0 or top == 0:
             fail("the %s profile has no height or no displacement of its top" % what)
         eta = [(yy - y[0]) / h for yy in y]
-        w_om, w_u = band_omega(y, om) / d, band_u1(y, u1) / d
+        om_s, u1_s = smooth(y, om, args.window * d), smooth(y, u1, args.window * d)
+        w_om = half_width(y, om_s) / d
+        w_rate = half_width(y, shear_rate(y, u1_s)) / d
+        w_u = band_u1(y, u1) / d
         a.plot(om, eta, style, lw=1.6, ms=3,
                label="%s: band (|omega| > half its peak) %.1f d" % (what, w_om))
+        if what == "DEM":
+            a.plot(om_s, eta, "--", lw=1.2, label="DEM, mean over %g d" % args.window)
         b.plot([(u - u1[0]) / top for u in u1], eta, style, lw=1.6, ms=3,
-               label="%s: 10-90 %% of U over %.1f d" % (what, w_u))
-        print("%s: H = %.4g mm = %.1f d, U = %.4g mm, largest |omega| %.4g rad, band: "
-              "omega %.2f d, u1 10-90 %% %.2f d (d = %.4g mm)"
-              % (what, h, h / d, top, max(abs(o) for o in om), w_om, w_u, d))
+               label="%s: shear rate band %.1f d, 10-90 %% of U over %.1f d"
+               % (what, w_rate, w_u))
+        print("%s: H = %.4g mm = %.1f d, U = %.4g mm, largest |omega| %.4g rad, band "
+              "(%g d mean): omega %.2f d, shear rate %.2f d, u1 10-90 %% %.2f d (d = %.4g mm)"
+              % (what, h, h / d, top, max(abs(o) for o in om), args.window, w_om, w_rate,
+                 w_u, d))
     a.set_xlabel("rotation omega [rad]")
     a.set_ylabel("y / H")
     b.set_xlabel("u1 / U")

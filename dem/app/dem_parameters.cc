@@ -500,8 +500,8 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
   {
     // The periods (x; 3D also y) must hold a pair's reach twice over.
     const double d_mean = 2 * g.mean_radius, shortest = minimum_period(g);
-    const auto refuse = [&](const std::string& axis, double length,
-                            const std::string& entries)
+    const auto refuse =
+        [&](const std::string& axis, double length, const std::string& entries)
     {
       std::ostringstream s;
       s << "Test = periodic shear: the sample is " << length / d_mean
@@ -515,15 +515,17 @@ RunParameters parse_run_parameters(ParameterHandler& prm, const std::string& fil
     {
       const Vec<2> box = element_test_box<2>(r.experiment);
       if (box[0] < shortest)
-        throw refuse("x", box[0], "raise Sample/Number of particles or lower "
-                                  "Sample/Aspect ratio");
+        throw refuse("x", box[0],
+                     "raise Sample/Number of particles or lower "
+                     "Sample/Aspect ratio");
     }
     else
     {
       const Vec<3> box = element_test_box<3>(r.experiment);
       if (box[0] < shortest)
-        throw refuse("x", box[0], "raise Sample/Number of particles or lower "
-                                  "Sample/Aspect ratio or Sample/Depth in diameters");
+        throw refuse("x", box[0],
+                     "raise Sample/Number of particles or lower "
+                     "Sample/Aspect ratio or Sample/Depth in diameters");
       if (box[1] < shortest)
         throw refuse("y", box[1], "raise Sample/Depth in diameters");
     }

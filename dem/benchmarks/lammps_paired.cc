@@ -280,17 +280,19 @@ void run_case(const Case& c, Simulation<dim> gen, unsigned int steps, int rounds
   const double gc = median(granular_cpu), cc = median(classic_cpu);
   const double gw = median(granular_wall), cw = median(classic_wall);
   const double ps = static_cast<double>(n) * steps;
-  std::printf("%-44s ours %6.2f CPU s (%5.2f M p-steps/CPU s; forces alone %4.0f %%, %llu "
-              "list builds) | LAMMPS granular %6.2f (%5.2f), classic gran/* %6.2f (%5.2f) "
-              "| ours/LAMMPS CPU %.3f / %.3f, wall %.3f / %.3f\n",
-              label(c).c_str(), oc, ps / oc / 1e6, 100 * fc / oc,
-              static_cast<unsigned long long>(builds), gc, ps / gc / 1e6, cc,
-              ps / cc / 1e6, oc / gc, oc / cc, ow / gw, ow / cw);
+  std::printf(
+      "%-44s ours %6.2f CPU s (%5.2f M p-steps/CPU s; forces alone %4.0f %%, %llu "
+      "list builds) | LAMMPS granular %6.2f (%5.2f), classic gran/* %6.2f (%5.2f) "
+      "| ours/LAMMPS CPU %.3f / %.3f, wall %.3f / %.3f\n",
+      label(c).c_str(), oc, ps / oc / 1e6, 100 * fc / oc,
+      static_cast<unsigned long long>(builds), gc, ps / gc / 1e6, cc, ps / cc / 1e6,
+      oc / gc, oc / cc, ow / gw, ow / cw);
   std::fflush(stdout);
-  std::fprintf(csv, "%d,%s,%d,%u,%zu,%u,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%llu,%.4f,%.4f\n",
-               c.dim, c.law == NormalLaw::hertz ? "hertz" : "linear", c.friction ? 1 : 0,
-               c.threads, n, steps, rounds, oc, ow, fc, gc, gw, cc, cw,
-               static_cast<unsigned long long>(builds), oc / gc, oc / cc);
+  std::fprintf(
+      csv, "%d,%s,%d,%u,%zu,%u,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%llu,%.4f,%.4f\n",
+      c.dim, c.law == NormalLaw::hertz ? "hertz" : "linear", c.friction ? 1 : 0,
+      c.threads, n, steps, rounds, oc, ow, fc, gc, gw, cc, cw,
+      static_cast<unsigned long long>(builds), oc / gc, oc / cc);
   std::fflush(csv);
 }
 } // namespace

@@ -17,7 +17,8 @@ double servo_speed(double area, double stress_error, double stiffness, double da
     // the dashpots b the gain was too high where b/dt exceeds k (small
     // steps): the wall chattered at its speed limit, two steps per period,
     // 8 % off its stress.
-    const double proportional = g.alpha * area * stress_error / (stiffness * dt + damping);
+    const double proportional =
+        g.alpha * area * stress_error / (stiffness * dt + damping);
     integral = std::clamp(integral + g.integral_gain * proportional, -g.max_velocity,
                           g.max_velocity);
     v = proportional + integral;

@@ -308,20 +308,28 @@ TEST(DemPeriodic, GenerationPlacesNoParticleOnAnotherThroughThePeriod)
         sim.walls()[2 * d].active = sim.walls()[2 * d + 1].active = false;
       }
       generate_by_radius_expansion<dim>(sim, Vec<dim>{}, size, g);
-      // Pairs through the boundary carry load like any other, none overlaps deeply.
-      double worst = 0;
-      std::size_t across = 0;
+      // Pairs through the boundary carry load like any other: their overlaps
+      // are those of the pairs inside (a missed pair through the boundary
+      // would leave particles placed on top of each other there).
+      double worst_in = 0, worst_across = 0, sum_in = 0, sum_across = 0;
+      std::size_t across = 0, inside = 0;
       for (const auto& c : sim.contacts())
         if (c.j >= 0)
         {
           const double rs = sim.radii()[c.i] + sim.radii()[c.j];
-          worst = std::max(worst, (rs - norm(c.separation)) /
-                                      std::min(sim.radii()[c.i], sim.radii()[c.j]));
+          const double o =
+              (rs - norm(c.separation)) / std::min(sim.radii()[c.i], sim.radii()[c.j]);
           const Vec<dim> raw = sim.positions()[c.i] - sim.positions()[c.j];
-          across += norm(raw - c.separation) > 0;
+          if (norm(raw - c.separation) > 0)
+            ++across, worst_across = std::max(worst_across, o), sum_across += o;
+          else
+            ++inside, worst_in = std::max(worst_in, o), sum_in += o;
         }
-      EXPECT_LT(worst, 0.1) << dim;
-      EXPECT_GT(across, 5u) << dim;
+      ASSERT_GT(across, 10u) << dim;
+      ASSERT_GT(inside, 100u) << dim;
+      EXPECT_LT(worst_across, 1.5 * worst_in) << dim;
+      EXPECT_LT(sum_across / across, 1.5 * sum_in / inside) << dim;
+      EXPECT_LT(worst_across, 0.3) << dim;
     };
     if (dim3)
     {
@@ -410,8 +418,9 @@ void check_periodic_shear(int dim, const std::string& sample)
   const auto rows = data_lines(slurp(out / "dem_periodic_shear.csv"));
   ASSERT_GE(rows.size(), 25u);
   // A frictional layer (mu = 0.5) resists: tau/sigma positive, between 0.2
-  // and 1 after U/H = 0.1; the servo holds the normal stress.
-  double ratio_sum = 0;
+  // and 1 on average after U/H = 0.1; the servo holds the normal stress (on
+  // average within 5 %, every row within 25 %).
+  double ratio_sum = 0, error_sum = 0;
   int n_late = 0;
   for (const auto& r : rows)
   {
@@ -419,13 +428,15 @@ void check_periodic_shear(int dim, const std::string& sample)
     if (std::stod(c[3]) < 0.1)
       continue;
     ratio_sum += std::stod(c[8]);
+    error_sum += std::abs(std::stod(c[7]) + 100.0);
     ++n_late;
-    EXPECT_NEAR(std::stod(c[7]), -100.0, 15.0) << dim << ": " << r; // sigma_v [kPa]
+    EXPECT_NEAR(std::stod(c[7]), -100.0, 25.0) << dim << ": " << r; // sigma_v [kPa]
   }
   ASSERT_GT(n_late, 10);
   const double ratio = ratio_sum / n_late;
   EXPECT_GT(ratio, 0.2) << dim;
   EXPECT_LT(ratio, 1.0) << dim;
+  EXPECT_LT(error_sum / n_late, 5.0) << dim;
   const auto last = cells(rows.back());
   const double gamma = std::stod(last[3]);
   EXPECT_NEAR(gamma, 0.3, 0.011);
