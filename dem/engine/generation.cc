@@ -133,7 +133,7 @@ generate_by_radius_expansion(Simulation<dim>& sim, const Vec<dim>& lo, const Vec
         for (long dy = -1; dy <= 1 && free; ++dy)
           for (long dx = -1; dx <= 1 && free; ++dx)
           {
-            std::array<long, 3> q{c[0] + dx, c[1] + dy, c[2] + dz};
+            std::array<long, 3> q{{c[0] + dx, c[1] + dy, c[2] + dz}};
             bool inside = true;
             for (int d = 0; d < dim; ++d)
               if (sim.periodic(d))

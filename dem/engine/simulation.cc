@@ -626,8 +626,8 @@ void Simulation<dim>::build_periodic_neighbour_list()
   // Cells: a period holds a whole number of them, each at least the reach.
   // The nearest image is the only one within reach where the period is at
   // least twice the reach (periods of one or two cells visit each cell once).
-  std::array<long, 3> nc{1, 1, 1};
-  std::array<double, 3> cs{1, 1, 1}, c0{0, 0, 0};
+  std::array<long, 3> nc{{1, 1, 1}};
+  std::array<double, 3> cs{{1, 1, 1}}, c0{{0, 0, 0}};
   for (int d = 0; d < dim; ++d)
   {
     if (period_length[d] > 0)
@@ -670,7 +670,7 @@ void Simulation<dim>::build_periodic_neighbour_list()
   cell_of.resize(n);
   items.resize(n);
   start.assign(n_cells + 1, 0);
-  std::vector<std::array<long, 3>> idx(n, std::array<long, 3>{0, 0, 0});
+  std::vector<std::array<long, 3>> idx(n, std::array<long, 3>{{0, 0, 0}});
   for (std::size_t i = 0; i < n; ++i)
   {
     long c = 0;
@@ -710,7 +710,7 @@ void Simulation<dim>::build_periodic_neighbour_list()
       for (long dy = -1; dy <= 1; ++dy)
         for (long dx = -1; dx <= 1; ++dx)
         {
-          std::array<long, 3> c{idx[i][0] + dx, idx[i][1] + dy, idx[i][2] + dz};
+          std::array<long, 3> c{{idx[i][0] + dx, idx[i][1] + dy, idx[i][2] + dz}};
           bool inside = true;
           for (int d = 0; d < dim; ++d)
           {
