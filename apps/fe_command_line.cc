@@ -298,12 +298,6 @@ int run_application(MPI_Comm comm, const std::vector<std::string>& args, bool& r
   prm.print_parameters(used, ParameterHandler::PRM);
 
   // Everything below is checked before anything is written.
-  if (app.refinement.enabled && dealii::Utilities::MPI::n_mpi_processes(comm) > 1)
-    throw InputError(
-        "'Adaptive refinement/Enabled' = true runs on one MPI rank only so "
-        "far (the refinement of a mesh distributed over several ranks is not "
-        "finished): run it without mpirun (or with -np 1), or set Enabled = "
-        "false");
   RunOptions options;
   options.used_parameters = used.str();
   options.quiet = quiet;

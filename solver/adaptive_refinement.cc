@@ -21,9 +21,7 @@ void AdaptiveRefinementParameters::declare_parameters(ParameterHandler& prm)
   prm.enter_subsection("Adaptive refinement");
   prm.declare_entry("Enabled", "false", Patterns::Bool(),
                     "Refine the mesh during the loading where the deformation "
-                    "localizes (never coarsened). Unfinished: one MPI rank only, and "
-                    "the marking still refines most of a specimen whose deformation is "
-                    "nearly uniform.");
+                    "localizes (never coarsened).");
   prm.declare_entry(
       "Indicator", "strain increment",
       Patterns::Selection("strain increment|accumulated strain|rotation gradient"),
@@ -34,6 +32,12 @@ void AdaptiveRefinementParameters::declare_parameters(ParameterHandler& prm)
   prm.declare_entry("Refine fraction", "0.25", Patterns::Double(0, 1),
                     "Mark the cells whose indicator is at least this fraction of its "
                     "largest value [-], in (0, 1].");
+  prm.declare_entry(
+      "Marked area fraction", "0.05", Patterns::Double(0, 1),
+      "Of the cells above Refine fraction, mark only those with the largest "
+      "indicator that together cover at most this fraction of the area, before "
+      "the Margin is added [-], in (0, 1]. A diffuse field (before the peak) "
+      "then marks its few strongest cells instead of most of the specimen.");
   prm.declare_entry(
       "Localization ratio", "4", Patterns::Double(1),
       "Refine only once the largest indicator is at least this many times its mean "
@@ -60,6 +64,7 @@ void AdaptiveRefinementParameters::parse_parameters(ParameterHandler& prm)
   enabled = prm.get_bool("Enabled");
   indicator = prm.get("Indicator");
   refine_fraction = prm.get_double("Refine fraction");
+  marked_area_fraction = prm.get_double("Marked area fraction");
   localization_ratio = prm.get_double("Localization ratio");
   minimum_cell_size = prm.get("Minimum cell size");
   maximum_levels = prm.get_integer("Maximum levels");
@@ -70,6 +75,9 @@ void AdaptiveRefinementParameters::parse_parameters(ParameterHandler& prm)
   if (!(refine_fraction > 0))
     throw_bad_entry("Adaptive refinement/Refine fraction",
                     std::to_string(refine_fraction), "in (0, 1]");
+  if (!(marked_area_fraction > 0))
+    throw_bad_entry("Adaptive refinement/Marked area fraction",
+                    std::to_string(marked_area_fraction), "in (0, 1]");
   // the forms are checked here, the values once l is known
   length_entry("Adaptive refinement/Minimum cell size", minimum_cell_size, 1.0);
   length_entry("Adaptive refinement/Margin", margin, 1.0);
@@ -172,11 +180,34 @@ void AdaptiveRefinement::after_step(LoadingProgramme& programme)
   if (!(max > 0) || max < p.localization_ratio * mean)
     return;
 
+  // the threshold: Refine fraction of the maximum, raised (by bisection on
+  // the global area above it) until the marked cells cover at most the
+  // Marked area fraction
+  const double area = Utilities::MPI::sum(local_area, comm);
+  auto area_above = [&](const double t)
+  {
+    double a = 0;
+    for (const auto& cell : fe.triangulation().active_cell_iterators())
+      if (cell->is_locally_owned() && indicator[cell->active_cell_index()] >= t)
+        a += cell->measure();
+    return Utilities::MPI::sum(a, comm);
+  };
+  double threshold = p.refine_fraction * max;
+  if (area_above(threshold) > p.marked_area_fraction * area)
+  {
+    double low = threshold, high = max;
+    for (unsigned int k = 0; k < 40; ++k)
+    {
+      const double mid = 0.5 * (low + high);
+      (area_above(mid) > p.marked_area_fraction * area ? low : high) = mid;
+    }
+    threshold = high;
+  }
+
   // marked cells, then every cell within the margin of one
   std::vector<double> centres;
   for (const auto& cell : fe.triangulation().active_cell_iterators())
-    if (cell->is_locally_owned() &&
-        indicator[cell->active_cell_index()] >= p.refine_fraction * max)
+    if (cell->is_locally_owned() && indicator[cell->active_cell_index()] >= threshold)
       centres.insert(centres.end(), {cell->center()[0], cell->center()[1]});
   const auto gathered = Utilities::MPI::all_gather(comm, centres);
   const double bucket = std::max(margin, 1e-12);

@@ -6,7 +6,10 @@
  * converged steps it marks the cells where the indicator (the step's
  * equivalent deviatoric strain increment, the accumulated one, or |grad
  * omega|) reaches `Refine fraction` of its maximum, once the deformation has
- * localized (maximum >= `Localization ratio` times the mean), adds every
+ * localized (maximum >= `Localization ratio` times the mean), keeps of those
+ * only the largest values that cover at most `Marked area fraction` of the
+ * specimen (a diffuse field before the peak would otherwise mark most of
+ * it), adds every
  * cell within `Margin` of a marked one, refines those that are coarser than
  * twice the `Minimum cell size` and fewer than `Maximum levels` below the
  * base mesh, transfers the state (CosseratSolver::refine_flagged_cells) and
@@ -28,6 +31,7 @@ struct AdaptiveRefinementParameters
   bool enabled = false;
   std::string indicator = "strain increment";
   double refine_fraction = 0.25;
+  double marked_area_fraction = 0.05;
   double localization_ratio = 4;
   /// "l/4" (a fraction of the smallest internal length) or a length [mm]
   std::string minimum_cell_size = "l/4";

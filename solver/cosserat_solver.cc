@@ -107,6 +107,13 @@ CosseratSolver::~CosseratSolver()
   dof_handler_.clear();
 }
 
+void CosseratSolver::assign_material_ids()
+{
+  for (const auto& cell : triangulation_.active_cell_iterators())
+    if (!cell->is_artificial())
+      cell->set_material_id(problem_.material_id(cell->center()));
+}
+
 void CosseratSolver::setup(const std::string& checkpoint)
 {
   TimerOutput::Scope t(timer, "setup");
@@ -125,9 +132,7 @@ void CosseratSolver::setup(const std::string& checkpoint)
     triangulation_.refine_global(problem_.n_global_refinements());
   else
     triangulation_.load(checkpoint + "/mesh"); // the refinement and attached data
-  for (const auto& cell : triangulation_.active_cell_iterators())
-    if (!cell->is_artificial())
-      cell->set_material_id(problem_.material_id(cell->center()));
+  assign_material_ids();
   setup_system();
 
   // the prescribed values at lambda = 0

@@ -271,6 +271,10 @@ private:
                         double lambda, double h = 1.0) const;
   /// DoFs, constraints, sparsity, matrix and vectors for the current mesh.
   void setup_system();
+  /// The material of every active cell from Problem::material_id at its
+  /// centre: after setup, a refinement and a repartition (a cell that moves
+  /// to another rank arrives with its coarse cell's id).
+  void assign_material_ids();
   /// The direction constraints and d(u_D)/d(lambda) for a step from the
   /// committed load factor over @p h.
   void set_load_direction(double h);

@@ -90,6 +90,7 @@ void CosseratSolver::refine_flagged_cells()
   vectors.prepare_for_coarsening_and_refinement(in);
   cell_data.prepare_for_coarsening_and_refinement(states);
   triangulation_.execute_coarsening_and_refinement();
+  assign_material_ids();
 
   setup_system();
   std::vector<TrilinosWrappers::MPI::Vector> out(2);

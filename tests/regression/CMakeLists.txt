@@ -26,6 +26,11 @@ set_tests_properties(cosserat_problems PROPERTIES PROCESSORS 2
 add_test(NAME band_analysis_synthetic
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/band_analysis_synthetic.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(band_analysis_synthetic PROPERTIES TIMEOUT 900)
+add_test(NAME cosserat_refinement
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_refinement.sh
+          $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cosserat_refinement PROPERTIES PROCESSORS 2 TIMEOUT 900
+  LABELS "regression;mpi")
 add_test(NAME cosserat_restart
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cosserat_restart.sh
           $<TARGET_FILE:cosserat> ${PROJECT_SOURCE_DIR})
