@@ -19,6 +19,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 using namespace cosserat;
 using namespace dealii;
@@ -292,6 +293,96 @@ TEST(FiniteElement, PatchTestWithBbar)
       EXPECT_NEAR(st.couple_stress[0], 0.0, 1e-9);
       EXPECT_NEAR(st.couple_stress[1], 0.0, 1e-9);
     }
+  }
+}
+
+TEST(FiniteElement, PatchTestHoldsWithHangingNodesAndAfterARefinementUnderLoad)
+{
+  // the patch of PatchTestWithBbar with two cells refined before the load
+  // (hanging nodes) and two more after it (transfer, then equilibrium at
+  // the same load): the homogeneous field stays exact to round-off
+  Tensor<2, 2> A;
+  A[0][0] = -1e-3, A[0][1] = 4e-4, A[1][0] = -2e-4, A[1][1] = 6e-4;
+  const double w0 = 0.5 * (A[1][0] - A[0][1]);
+  const material::ElasticConstants c{4000, 6000, 1500};
+  auto law = std::make_shared<material::MicropolarElasticLaw>(c, 0.5);
+  PatchTest problem(A, w0);
+  solver::CosseratSolver fe(MPI_COMM_WORLD, settings(law), problem);
+  fe.setup();
+  auto refine_near = [&fe](const Point<2>& p)
+  {
+    for (const auto& cell : fe.mesh().active_cell_iterators())
+      if (cell->is_locally_owned() && cell->center().distance(p) < 0.2)
+        cell->set_refine_flag();
+    fe.refine_flagged_cells();
+  };
+  refine_near(Point<2>(0.4, 0.4));
+  ASSERT_GT(fe.n_cells(), 16u);
+  ASSERT_TRUE(fe.solve_step(0.0, 1.0).converged);
+  fe.commit();
+  material::StrainIncrement e;
+  e.strain = {{A[0][0], A[1][1], 0.0, A[0][1] + w0, A[1][0] - w0}};
+  material::State expected, start;
+  start.stress = {{-100, -100, -100, 0, 0}};
+  law->integrate(start, e, expected, nullptr);
+  auto check = [&](const char* when)
+  {
+    for (const auto& st : postprocess::local_states(fe))
+    {
+      for (int i = 0; i < 5; ++i)
+        EXPECT_NEAR(st.stress[i], expected.stress[i], 1e-9) << when << " i " << i;
+      EXPECT_NEAR(st.couple_stress[0], 0.0, 1e-9) << when;
+      EXPECT_NEAR(st.couple_stress[1], 0.0, 1e-9) << when;
+    }
+  };
+  check("hanging nodes");
+  const unsigned int before = fe.n_cells();
+  refine_near(Point<2>(0.75, 0.6));
+  EXPECT_GT(fe.n_cells(), before);
+  std::ostringstream log;
+  const auto out = fe.restore_equilibrium(log);
+  ASSERT_TRUE(out.converged) << out.reason << log.str();
+  check("refined under load");
+}
+
+TEST(FiniteElement, RefinementGivesEveryChildPointAStateOfItsParent)
+{
+  // a hypoplastic element loaded past the elastic range, then refined: every
+  // point of the children holds exactly one of the parent's states (so an
+  // admissible one), equilibrium is found again and the loading goes on
+  auto law = std::make_shared<material::MicropolarHypoplasticLaw>(normal, 1.0);
+  SingleElement problem;
+  solver::CosseratSolver fe(MPI_COMM_WORLD, settings(law), problem);
+  fe.setup();
+  for (unsigned int step = 1; step <= 20; ++step)
+  {
+    ASSERT_TRUE(fe.solve_step((step - 1) * 0.01, step * 0.01).converged);
+    fe.commit();
+  }
+  const auto parent = postprocess::local_states(fe);
+  ASSERT_EQ(parent.size(), 4u);
+  for (const auto& cell : fe.mesh().active_cell_iterators())
+    cell->set_refine_flag();
+  fe.refine_flagged_cells();
+  ASSERT_EQ(fe.n_cells(), 4u);
+  const auto children = postprocess::local_states(fe);
+  ASSERT_EQ(children.size(), 16u);
+  for (const auto& c : children)
+  {
+    bool found = false;
+    for (const auto& p : parent)
+      found = found || (c.stress == p.stress && c.void_ratio == p.void_ratio &&
+                        c.accumulated_deviatoric_strain == p.accumulated_deviatoric_strain);
+    EXPECT_TRUE(found) << "a child point holds a state no parent point had: sigma_11 = "
+                       << c.stress[0];
+  }
+  EXPECT_LT(parent[0].stress[1], -150.0); // the element was loaded
+  std::ostringstream log;
+  ASSERT_TRUE(fe.restore_equilibrium(log).converged) << log.str();
+  for (unsigned int step = 21; step <= 30; ++step)
+  {
+    ASSERT_TRUE(fe.solve_step((step - 1) * 0.01, step * 0.01).converged) << step;
+    fe.commit();
   }
 }
 
