@@ -371,8 +371,9 @@ TEST(FiniteElement, RefinementGivesEveryChildPointAStateOfItsParent)
   {
     bool found = false;
     for (const auto& p : parent)
-      found = found || (c.stress == p.stress && c.void_ratio == p.void_ratio &&
-                        c.accumulated_deviatoric_strain == p.accumulated_deviatoric_strain);
+      found =
+          found || (c.stress == p.stress && c.void_ratio == p.void_ratio &&
+                    c.accumulated_deviatoric_strain == p.accumulated_deviatoric_strain);
     EXPECT_TRUE(found) << "a child point holds a state no parent point had: sigma_11 = "
                        << c.stress[0];
   }
