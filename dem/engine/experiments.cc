@@ -908,13 +908,13 @@ Vec<dim> element_test_box(const ExperimentParameters& p)
   const auto& g = p.generation;
   const double solid = drawn_solid_volume<dim>(g);
   if constexpr (dim == 2)
-    return box_size_for<2>(solid, g.pore_ratio, {{1.0, p.aspect_ratio}});
+    return box_size_for<2>(solid, g.pore_ratio, {{{1.0, p.aspect_ratio}}});
   else
   {
     const double depth = p.depth_in_diameters * 2 * g.mean_radius;
     const double wh = solid * (1 + g.pore_ratio) / depth; // width * height
     const double width = std::sqrt(wh / p.aspect_ratio);
-    return Vec<3>{{width, depth, p.aspect_ratio * width}};
+    return Vec<3>{{{width, depth, p.aspect_ratio * width}}};
   }
 }
 

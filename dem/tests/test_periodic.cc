@@ -81,7 +81,7 @@ Simulation<dim> sliding_pair(double x0, NormalLaw law, unsigned int steps)
   if constexpr (dim == 2)
     sim.spins()[0] = 20.0;
   else
-    sim.spins()[0] = Vec<3>{{5.0, -10.0, 20.0}};
+    sim.spins()[0] = Vec<3>{{{5.0, -10.0, 20.0}}};
   sim.compute_forces(); // the contact, for the critical step
   sim.set_time_step(0.02 * sim.critical_time_step());
   step_held(sim, steps);
@@ -127,8 +127,8 @@ TEST(DemPeriodic, APairAcrossThePeriodFeelsItsNearestImage)
   Simulation<2> sim(p);
   sim.set_threads(1);
   sim.set_periodic(0, 0.0, 0.02);
-  sim.add_particle({{0.0009, 0.01}}, 1e-3);
-  sim.add_particle({{0.0191, 0.01}}, 1e-3);
+  sim.add_particle({{{0.0009, 0.01}}}, 1e-3);
+  sim.add_particle({{{0.0191, 0.01}}}, 1e-3);
   sim.compute_forces();
   EXPECT_NEAR(sim.forces()[0][0], 1e6 * 0.2e-3, 1e-6);
   EXPECT_NEAR(sim.forces()[1][0], -1e6 * 0.2e-3, 1e-6);
@@ -241,8 +241,8 @@ TEST(DemPeriodic, MomentumIsConservedAndARestartContinuesBitwiseAcrossThePeriod)
     SeededRandom rng(7);
     for (int i = 0; i < 15; ++i)
       for (int j = 0; j < 10; ++j)
-        sim.add_particle({{i * 2.0e-3 + 1e-3, j * 1.99e-3 + 1.05e-3}}, 0.99e-3,
-                         {{2.0 + rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5)}});
+        sim.add_particle({{{i * 2.0e-3 + 1e-3, j * 1.99e-3 + 1.05e-3}}}, 0.99e-3,
+                         {{{2.0 + rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5)}}});
     sim.set_time_step(0.05 * sim.critical_time_step());
     return sim;
   };
@@ -356,8 +356,8 @@ TEST(DemPeriodic, APeriodShorterThanTwiceTheReachIsRefused)
     Simulation<2> sim(frictional());
     sim.set_threads(1);
     sim.set_periodic(0, 0.0, period);
-    sim.add_particle({{1e-3, 0.01}}, 1e-3);
-    sim.add_particle({{2.9e-3, 0.01}}, 1e-3);
+    sim.add_particle({{{1e-3, 0.01}}}, 1e-3);
+    sim.add_particle({{{2.9e-3, 0.01}}}, 1e-3);
     if (period < 5e-3)
     {
       try
