@@ -22,10 +22,12 @@ namespace dem_test
 {
 namespace fs = std::filesystem;
 
-/// An empty folder in the temporary directory, named after @p name.
+/// An empty folder in the temporary directory, named after @p name and the
+/// process (two builds' suites running at once must not share it).
 inline fs::path scratch(const std::string& name)
 {
-  const fs::path p = fs::temp_directory_path() / ("cosserat_dem_test_" + name);
+  const fs::path p = fs::temp_directory_path() /
+                     ("cosserat_dem_test_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
