@@ -42,9 +42,22 @@ small=(--set "Biaxial test/Mesh size=2.5" --set "Output/Plot=false" --set "Postp
 # a small run on 2 ranks
 mpirun -np 2 "$exe" "$prm" "${small[@]}" --set "Biaxial test/Axial strain=-0.006" \
   --set "Output/Directory=$work/fe" > "$work/fe.log" 2>&1 || fail "2-rank run: $(tail -3 "$work/fe.log")"
-"${check[@]}" fe "$work/fe" --png "$work/fe/omega_paraview.png" > "$work/check_fe.log" 2>&1 \
+"${check[@]}" fe "$work/fe" > "$work/check_fe.log" 2>&1 \
   || fail "ParaView on the 2-rank run: $(grep -v '^ *[0-9]* *0x' "$work/check_fe.log" | tail -5)"
-grep -E "^(solution|omega)" "$work/check_fe.log"
+# the picture of omega: in a full ctest run pvbatch has been refused by the
+# X server now and then ("bad X server connection", cause not found); that
+# alone is reported, not failed, after three attempts; any other error fails
+for attempt in 1 2 3; do
+  "${check[@]}" fe "$work/fe" --png "$work/fe/omega_paraview.png" > "$work/check_png.log" 2>&1 && break
+  if ! grep -q "bad X server connection" "$work/check_png.log"; then
+    fail "ParaView's picture of the 2-rank run: $(grep -v '^ *[0-9]* *0x' "$work/check_png.log" | tail -5)"
+    break
+  fi
+  [ "$attempt" -eq 3 ] && echo "note: no picture of omega: the X server refused pvbatch three times"
+  sleep 1
+done
+grep "^omega" "$work/check_png.log"
+grep "^solution" "$work/check_fe.log"
 
 # a run killed with SIGKILL while it writes fields every step
 "$exe" "$prm" "${small[@]}" --set "Biaxial test/Axial strain=-0.05" \
